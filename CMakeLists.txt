@@ -1,0 +1,48 @@
+cmake_minimum_required(VERSION 3.25)
+project(meshret LANGUAGES CXX)
+
+# meshret: geometry-aware motion retargeting (MeshRet, NeurIPS 2024) on its own autograd.
+# One static library per folder; dependencies point one way (DESIGN.md section 2):
+#   autograd <- nn <- meshret <- train,   geometry <- meshret.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(MESHRET_NATIVE "Compile for this machine's CPU (-march=native)" ON)
+option(MESHRET_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(MESHRET_TESTS "Build the tests" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED)
+
+add_compile_options(-Wall -Wextra)
+# Eigen must not start threads of its own: the project's OpenMP loops own the cores
+# (STYLE.md rule 9), so that results are identical for any thread count.
+add_compile_definitions(EIGEN_DONT_PARALLELIZE)
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g -DNDEBUG")
+if(MESHRET_NATIVE AND CMAKE_BUILD_TYPE STREQUAL "Release")
+  add_compile_options(-march=native)
+endif()
+if(MESHRET_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_subdirectory(autograd)
+foreach(dir nn geometry meshret train bench)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+
+if(MESHRET_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
