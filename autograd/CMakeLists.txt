@@ -1,0 +1,17 @@
+# autograd: tensors and reverse-mode differentiation. Depends on Eigen and OpenMP only.
+add_library(autograd STATIC
+  shape.cpp
+  storage.cpp
+  tensor.cpp
+  index.cpp
+  gemm.cpp
+  elementwise.cpp
+  reduce.cpp
+  linalg.cpp
+  shape_ops.cpp
+  fused.cpp
+)
+target_include_directories(autograd PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(autograd PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
+# GCC 12 reports false "may be used uninitialized" warnings inside Eigen's AVX-512 GEMM kernels.
+set_source_files_properties(gemm.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)

@@ -1,0 +1,86 @@
+#include "autograd/storage.h"
+
+#include <cstdlib>
+#include <mutex>
+#include <new>
+#include <unordered_map>
+#include <vector>
+
+namespace ag::pool {
+namespace {
+
+// Past this many cached bytes, released buffers go back to the system.
+constexpr size_t kMaxCachedBytes = size_t(4) << 30;
+constexpr size_t kAlignment = 64;
+
+struct Pool {
+  std::mutex mutex;
+  std::unordered_map<size_t, std::vector<void*>> free_lists;  // by rounded size in bytes
+  Stats stats;
+  ~Pool() {
+    for (auto& [bytes, list] : free_lists)
+      for (void* p : list) std::free(p);
+  }
+};
+
+Pool& the_pool() {
+  static Pool* pool = new Pool;  // never destroyed: tensors may outlive static destruction order
+  return *pool;
+}
+
+size_t rounded(size_t bytes) { return (bytes + kAlignment - 1) / kAlignment * kAlignment; }
+
+}  // namespace
+
+void* acquire(size_t bytes) {
+  if (bytes == 0) return nullptr;
+  size_t size = rounded(bytes);
+  Pool& pool = the_pool();
+  {
+    std::lock_guard lock(pool.mutex);
+    auto it = pool.free_lists.find(size);
+    if (it != pool.free_lists.end() && !it->second.empty()) {
+      void* p = it->second.back();
+      it->second.pop_back();
+      pool.stats.cached_bytes -= size;
+      ++pool.stats.reuses;
+      return p;
+    }
+    ++pool.stats.system_allocations;
+  }
+  void* p = std::aligned_alloc(kAlignment, size);
+  if (!p) throw std::bad_alloc();
+  return p;
+}
+
+void release(void* ptr, size_t bytes) {
+  if (!ptr) return;
+  size_t size = rounded(bytes);
+  Pool& pool = the_pool();
+  {
+    std::lock_guard lock(pool.mutex);
+    if (pool.stats.cached_bytes + size <= kMaxCachedBytes) {
+      pool.free_lists[size].push_back(ptr);
+      pool.stats.cached_bytes += size;
+      return;
+    }
+  }
+  std::free(ptr);
+}
+
+Stats stats() {
+  Pool& pool = the_pool();
+  std::lock_guard lock(pool.mutex);
+  return pool.stats;
+}
+
+void clear() {
+  Pool& pool = the_pool();
+  std::lock_guard lock(pool.mutex);
+  for (auto& [bytes, list] : pool.free_lists)
+    for (void* p : list) std::free(p);
+  pool.free_lists.clear();
+  pool.stats.cached_bytes = 0;
+}
+
+}  // namespace ag::pool

@@ -1,0 +1,14 @@
+add_executable(test_autograd
+  gradcheck.cpp
+  test_tensor.cpp
+  test_engine.cpp
+  test_gradcheck_elementwise.cpp
+  test_gradcheck_reduce.cpp
+  test_gradcheck_linalg.cpp
+  test_gradcheck_shape.cpp
+  test_gradcheck_fused.cpp
+  test_op_coverage.cpp
+)
+target_link_libraries(test_autograd PRIVATE autograd test_main)
+target_include_directories(test_autograd PRIVATE ${PROJECT_SOURCE_DIR})
+doctest_discover_tests(test_autograd)
