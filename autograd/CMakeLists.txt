@@ -13,5 +13,3 @@ add_library(autograd STATIC
 )
 target_include_directories(autograd PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(autograd PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
-# GCC 12 reports false "may be used uninitialized" warnings inside Eigen's AVX-512 GEMM kernels.
-set_source_files_properties(gemm.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)

@@ -11,7 +11,7 @@ using MatR = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 // Rows of C computed by one task. Fixed (not derived from the thread count), so that every row
 // is computed by the same sequence of operations whatever the number of threads.
-constexpr int64_t kRowsPerTask = 64;
+constexpr int64_t kRowsPerTask = 128;
 
 }  // namespace
 

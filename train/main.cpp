@@ -1,0 +1,54 @@
+// meshret: the command-line program. `meshret --help` lists the commands.
+#include <cstring>
+#include <iostream>
+#include <string>
+
+#include "train/self_check.h"
+
+namespace {
+
+const char* kUsage = R"(meshret: geometry-aware motion retargeting (MeshRet, NeurIPS 2024) in C++.
+
+Moves a motion from one skinned character to another while keeping the contacts between body
+parts and avoiding interpenetration.
+
+usage: meshret <command> [options]        meshret <command> --help for a command's options
+
+commands:
+  self-check   checks this build: known gradients, and a small network trained until its loss
+               falls (deterministic); exits non-zero on failure
+  demo         the main job on the embedded synthetic characters      (not built yet: issue 7)
+  train        train a model on a dataset folder                      (not built yet: issue 7)
+  retarget     retarget a BVH clip from one character to another      (not built yet: issue 7)
+  eval         the evaluation table of a model against Copy and peers (not built yet: issue 7)
+  inspect      what meshret makes of a character or a motion file    (not built yet: issue 7)
+  synth        write a synthetic dataset of characters and motions   (not built yet: issue 5)
+
+example:
+  meshret self-check
+)";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
+    std::cout << kUsage;
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string command = argv[1];
+  if (command == "self-check") {
+    if (argc > 2 && (!std::strcmp(argv[2], "--help") || !std::strcmp(argv[2], "-h"))) {
+      std::cout << "usage: meshret self-check\n\nRuns a short check of this build (under a minute) and prints what "
+                   "it checked; exit code 0 when it passed.\n";
+      return 0;
+    }
+    return meshret::cli::run_self_check(std::cout);
+  }
+  for (const char* planned : {"demo", "train", "retarget", "eval", "inspect", "synth"})
+    if (command == planned) {
+      std::cerr << "meshret: '" << command << "' is not built yet in this version; see meshret --help\n";
+      return 2;
+    }
+  std::cerr << "meshret: unknown command '" << command << "'; meshret --help lists the commands\n";
+  return 2;
+}
