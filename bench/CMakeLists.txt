@@ -1,3 +1,8 @@
 # Benchmarks: programs that print tables; they assert nothing and are not tests.
 add_executable(bench_autograd bench_autograd.cpp)
 target_link_libraries(bench_autograd PRIVATE autograd)
+
+# nn benchmark against PyTorch (bench/nn.cmake).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/nn.cmake)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/nn.cmake)
+endif()

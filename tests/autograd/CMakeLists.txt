@@ -1,5 +1,9 @@
+# The finite-difference gradient checker, shared by the tests of every folder.
+add_library(gradcheck STATIC gradcheck.cpp)
+target_link_libraries(gradcheck PUBLIC autograd doctest::doctest)
+target_include_directories(gradcheck PUBLIC ${PROJECT_SOURCE_DIR})
+
 add_executable(test_autograd
-  gradcheck.cpp
   test_tensor.cpp
   test_engine.cpp
   test_gradcheck_elementwise.cpp
@@ -9,6 +13,6 @@ add_executable(test_autograd
   test_gradcheck_fused.cpp
   test_op_coverage.cpp
 )
-target_link_libraries(test_autograd PRIVATE autograd test_main)
+target_link_libraries(test_autograd PRIVATE autograd gradcheck test_main)
 target_include_directories(test_autograd PRIVATE ${PROJECT_SOURCE_DIR})
 doctest_discover_tests(test_autograd)

@@ -1,0 +1,148 @@
+// Checkpoints: bit-exact round trips, and rejection of truncated, corrupted and mismatched files.
+#include <doctest/doctest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include "nn/checkpoint.h"
+#include "nn/mlp.h"
+#include "nn/optim.h"
+
+using namespace nn;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string temp_path(const std::string& name) { return std::string(MESHRET_TEST_TMP) + "/" + name; }
+
+std::vector<uint8_t> read_bytes(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+void write_bytes(const std::string& path, const std::vector<uint8_t>& bytes) {
+  std::ofstream f(path, std::ios::binary);
+  f.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+}
+
+// A trained-a-little model and its optimiser, so that the Adam moments are not zeros.
+struct Trained {
+  ag::Rng rng{3};
+  MLP<float> mlp{{4, 8, 2}, Activation::tanh, rng};
+  Adam<float> adam{mlp.named_parameters(), AdamOptions{.lr = 1e-2}};
+  Trained() {
+    for (int i = 0; i < 3; ++i) {
+      ag::sum(mlp.forward(Tensor<float>::randn({5, 4}, rng))).backward();
+      adam.step();
+      adam.zero_grad();
+    }
+  }
+  Checkpoint save() {
+    Checkpoint c;
+    c.metadata["preset"] = "test";
+    save_module(c, mlp);
+    adam.save_state(c);
+    return c;
+  }
+};
+
+}  // namespace
+
+TEST_CASE("a checkpoint round trip restores bit-identical parameters and optimiser state") {
+  Trained a;
+  const std::string path = temp_path("roundtrip.ckpt");
+  save_checkpoint(path, a.save());
+  Checkpoint loaded = load_checkpoint(path);
+  CHECK(loaded.metadata.at("preset") == "test");
+  ag::Rng other(99);
+  MLP<float> mlp({4, 8, 2}, Activation::tanh, other);
+  Adam<float> adam(mlp.named_parameters(), AdamOptions{.lr = 1e-2});
+  load_module(loaded, mlp);
+  adam.load_state(loaded);
+  for (auto& [name, p] : a.mlp.named_parameters()) CHECK(mlp.parameter(name).to_vector() == p->to_vector());
+  // Same state: one more identical step gives identical parameters.
+  ag::Rng r1(5), r2(5);
+  ag::sum(a.mlp.forward(Tensor<float>::randn({5, 4}, r1))).backward();
+  ag::sum(mlp.forward(Tensor<float>::randn({5, 4}, r2))).backward();
+  a.adam.step();
+  adam.step();
+  for (auto& [name, p] : a.mlp.named_parameters()) CHECK(mlp.parameter(name).to_vector() == p->to_vector());
+  // No temporary file is left beside the checkpoint.
+  for (auto& entry : fs::directory_iterator(MESHRET_TEST_TMP))
+    CHECK(entry.path().filename().string().find("roundtrip.ckpt.tmp") == std::string::npos);
+}
+
+TEST_CASE("truncated and corrupted checkpoints are rejected with the offending place") {
+  Trained a;
+  const std::string path = temp_path("good.ckpt");
+  save_checkpoint(path, a.save());
+  const std::vector<uint8_t> good = read_bytes(path);
+
+  const std::string bad = temp_path("bad.ckpt");
+  write_bytes(bad, std::vector<uint8_t>(good.begin(), good.begin() + long(good.size() / 2)));
+  CHECK_THROWS_WITH_AS(load_checkpoint(bad), doctest::Contains("bad.ckpt: truncated in tensor '"), ag::Error);
+  write_bytes(bad, std::vector<uint8_t>(good.begin(), good.end() - 4));
+  CHECK_THROWS_WITH_AS(load_checkpoint(bad), doctest::Contains("truncated in the final checksum"), ag::Error);
+  write_bytes(bad, {});
+  CHECK_THROWS_WITH_AS(load_checkpoint(bad), doctest::Contains("truncated in the header"), ag::Error);
+
+  // Flip one byte of the last float of the first tensor's data ("model.0.weight", 8 x 4).
+  std::vector<uint8_t> flipped = good;
+  const std::string first = "model.0.weight";
+  auto at = std::search(flipped.begin(), flipped.end(), first.begin(), first.end()) - flipped.begin();
+  const size_t data_start = size_t(at) + first.size() + 1 + 1 + 2 * 8 + 8 + 8;
+  flipped[data_start + 8 * 4 * 4 - 1] ^= 0x40;
+  write_bytes(bad, flipped);
+  CHECK_THROWS_WITH_AS(load_checkpoint(bad), doctest::Contains("tensor 'model.0.weight' is corrupted"), ag::Error);
+
+  std::vector<uint8_t> header = good;
+  header[14] ^= 0x01;  // inside the metadata
+  write_bytes(bad, header);
+  CHECK_THROWS_AS(load_checkpoint(bad), ag::Error);
+
+  std::vector<uint8_t> magic = good;
+  magic[0] = 'X';
+  write_bytes(bad, magic);
+  CHECK_THROWS_WITH_AS(load_checkpoint(bad), doctest::Contains("not a meshret checkpoint"), ag::Error);
+  std::vector<uint8_t> version = good;
+  version[8] = 7;
+  write_bytes(bad, version);
+  CHECK_THROWS_WITH_AS(load_checkpoint(bad), doctest::Contains("version 7 is newer than this build reads (1)"), ag::Error);
+  CHECK_THROWS_WITH_AS(load_checkpoint(temp_path("missing.ckpt")), doctest::Contains("missing.ckpt: cannot open"), ag::Error);
+}
+
+TEST_CASE("a mismatched checkpoint loads nothing into the model") {
+  Trained a;
+  Checkpoint c = a.save();
+  ag::Rng rng(8);
+  MLP<float> wider({4, 9, 2}, Activation::tanh, rng);
+  const std::vector<float> before = wider.parameter("0.weight").to_vector();
+  const std::vector<float> before_last = wider.parameter("1.bias").to_vector();
+  CHECK_THROWS_WITH_AS(load_module(c, wider), doctest::Contains("tensor 'model.0.weight' has shape [8, 4] but [9, 4] is expected"),
+                       ag::Error);
+  CHECK(wider.parameter("0.weight").to_vector() == before);
+  CHECK(wider.parameter("1.bias").to_vector() == before_last);
+  MLP<double> as_double({4, 8, 2}, Activation::tanh, rng);
+  CHECK_THROWS_WITH_AS(load_module(c, as_double), doctest::Contains("is float32, expected float64"), ag::Error);
+  MLP<float> deeper({4, 8, 8, 2}, Activation::tanh, rng);
+  CHECK_THROWS_WITH_AS(load_module(c, deeper), doctest::Contains("tensor 'model.1.weight' has shape [2, 8] but [8, 8]"),
+                       ag::Error);
+  CHECK_THROWS_WITH_AS(load_module(c, deeper, "other."), doctest::Contains("no tensor named 'other.0.weight'"), ag::Error);
+  // A checkpoint with parameters the model does not have is another architecture.
+  MLP<float> shallow({4, 2}, Activation::tanh, rng);
+  Checkpoint narrow;
+  save_module(narrow, shallow);
+  narrow.put("model.1.weight", Tensor<float>::zeros({2, 2}));
+  CHECK_THROWS_WITH_AS(load_module(narrow, shallow), doctest::Contains("'model.1.weight', which the model does not have"),
+                       ag::Error);
+}
+
+TEST_CASE("a failed write leaves the previous checkpoint intact") {
+  Trained a;
+  const std::string path = temp_path("keep.ckpt");
+  save_checkpoint(path, a.save());
+  const std::vector<uint8_t> before = read_bytes(path);
+  CHECK_THROWS_WITH_AS(save_checkpoint(temp_path("no/such/dir/x.ckpt"), a.save()), doctest::Contains("cannot create"), ag::Error);
+  CHECK(read_bytes(path) == before);
+}
