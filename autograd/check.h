@@ -28,7 +28,7 @@ template <typename... Args>
 }  // namespace ag
 
 // AG_CHECK(cond, "op: ", a, " and ", b) throws ag::Error with the message when cond is false.
-#define AG_CHECK(cond, ...)             \
-  do {                                  \
+#define AG_CHECK(cond, ...)               \
+  do {                                    \
     if (!(cond)) ::ag::fail(__VA_ARGS__); \
   } while (0)

@@ -5,6 +5,7 @@
 
 #include "autograd/gemm.h"
 #include "autograd/ops.h"
+#include "autograd/parallel.h"
 #include "autograd/walk.h"
 
 namespace ag {
@@ -28,8 +29,7 @@ Tensor<T> softmax_impl(OpKind kind, const Tensor<T>& x) {
   Tensor<T> out = Tensor<T>::empty(x.shape());
   const T* px = x.data();
   T* y = out.data();
-#pragma omp parallel for if (x.numel() >= kParallelThreshold) schedule(static)
-  for (int64_t r = 0; r < R; ++r) {
+  detail::parallel_for(R, x.numel() >= kParallelThreshold, [&](int64_t r) {
     const T* xr = px + r * D;
     T* yr = y + r * D;
     const T top = *std::max_element(xr, xr + D);
@@ -41,13 +41,12 @@ Tensor<T> softmax_impl(OpKind kind, const Tensor<T>& x) {
     } else {
       for (int64_t j = 0; j < D; ++j) yr[j] = std::exp(xr[j] - top) / total;
     }
-  }
+  });
   // softmax: dx = y (g - sum(g y)); log_softmax: dx = g - exp(y) sum(g).
   record<T>(out, kind, {&x}, [R, D, log_form](Node<T>& o) {
     T* gx = o.inputs[0]->grad_data();
     const T *y = o.value.data(), *g = o.grad.data();
-#pragma omp parallel for if (R * D >= kParallelThreshold) schedule(static)
-    for (int64_t r = 0; r < R; ++r) {
+    detail::parallel_for(R, R * D >= kParallelThreshold, [&](int64_t r) {
       const T *yr = y + r * D, *gr = g + r * D;
       T* gxr = gx + r * D;
       T acc = 0;
@@ -58,7 +57,7 @@ Tensor<T> softmax_impl(OpKind kind, const Tensor<T>& x) {
         for (int64_t j = 0; j < D; ++j) acc += gr[j] * yr[j];
         for (int64_t j = 0; j < D; ++j) gxr[j] += yr[j] * (gr[j] - acc);
       }
-    }
+    });
   });
   return out;
 }
@@ -66,10 +65,14 @@ Tensor<T> softmax_impl(OpKind kind, const Tensor<T>& x) {
 }  // namespace
 
 template <typename T>
-Tensor<T> softmax(const Tensor<T>& x) { return softmax_impl(OpKind::softmax, x); }
+Tensor<T> softmax(const Tensor<T>& x) {
+  return softmax_impl(OpKind::softmax, x);
+}
 
 template <typename T>
-Tensor<T> log_softmax(const Tensor<T>& x) { return softmax_impl(OpKind::log_softmax, x); }
+Tensor<T> log_softmax(const Tensor<T>& x) {
+  return softmax_impl(OpKind::log_softmax, x);
+}
 
 template <typename T>
 Tensor<T> layer_norm(const Tensor<T>& x, const Tensor<T>& gamma, const Tensor<T>& beta, ScalarOf<T> eps) {
@@ -80,8 +83,7 @@ Tensor<T> layer_norm(const Tensor<T>& x, const Tensor<T>& gamma, const Tensor<T>
   Storage<T> xhat(x.numel()), rstd(R);  // normalised input and 1 / sqrt(var + eps) per row
   const T *px = x.data(), *pg = gamma.data(), *pb = beta.data();
   T *y = out.data(), *ph = xhat.data(), *ps = rstd.data();
-#pragma omp parallel for if (x.numel() >= kParallelThreshold) schedule(static)
-  for (int64_t r = 0; r < R; ++r) {
+  detail::parallel_for(R, x.numel() >= kParallelThreshold, [&](int64_t r) {
     const T* xr = px + r * D;
     T mu = 0, var = 0;
     for (int64_t j = 0; j < D; ++j) mu += xr[j];
@@ -92,7 +94,7 @@ Tensor<T> layer_norm(const Tensor<T>& x, const Tensor<T>& gamma, const Tensor<T>
       ph[r * D + j] = (xr[j] - mu) * ps[r];
       y[r * D + j] = ph[r * D + j] * pg[j] + pb[j];
     }
-  }
+  });
   // With h = xhat and dh = g gamma: dx = rstd (dh - mean(dh) - h mean(dh h)),
   // dgamma = sum_rows g h, dbeta = sum_rows g.
   record<T>(out, OpKind::layer_norm, {&x, &gamma, &beta}, [R, D](Node<T>& o) {
@@ -100,8 +102,7 @@ Tensor<T> layer_norm(const Tensor<T>& x, const Tensor<T>& gamma, const Tensor<T>
     const T *g = o.grad.data(), *ph = o.saved[0].data(), *ps = o.saved[1].data(), *pg = ng.value.data();
     if (nx.requires_grad) {
       T* gx = nx.grad_data();
-#pragma omp parallel for if (R * D >= kParallelThreshold) schedule(static)
-      for (int64_t r = 0; r < R; ++r) {
+      detail::parallel_for(R, R * D >= kParallelThreshold, [&](int64_t r) {
         T mean_dh = 0, mean_dhh = 0;
         for (int64_t j = 0; j < D; ++j) {
           const T dh = g[r * D + j] * pg[j];
@@ -112,7 +113,7 @@ Tensor<T> layer_norm(const Tensor<T>& x, const Tensor<T>& gamma, const Tensor<T>
         mean_dhh /= T(D);
         for (int64_t j = 0; j < D; ++j)
           gx[r * D + j] += ps[r] * (g[r * D + j] * pg[j] - mean_dh - ph[r * D + j] * mean_dhh);
-      }
+      });
     }
     if (ng.requires_grad) {
       T* gg = ng.grad_data();
@@ -147,9 +148,9 @@ Tensor<T> linear(const Tensor<T>& x, const Tensor<T>& W, const Tensor<T>& b) {
   detail::gemm(y, x.data(), W.data(), R, O, I, false, true, false, true);
   if (b.defined()) {
     const T* pb = b.data();
-#pragma omp parallel for if (R * O >= kParallelThreshold) schedule(static)
-    for (int64_t r = 0; r < R; ++r)
+    detail::parallel_for(R, R * O >= kParallelThreshold, [&](int64_t r) {
       for (int64_t j = 0; j < O; ++j) y[r * O + j] += pb[j];
+    });
   }
   // dx = G W, dW = G^T x, db = sum_rows G.
   record<T>(out, OpKind::linear, {&x, &W, &b}, [R = R, I = I, O](Node<T>& o) {
@@ -209,11 +210,11 @@ Tensor<T> cosine_similarity(const Tensor<T>& a, const Tensor<T>& b, int axis, Sc
   return out;
 }
 
-#define AG_INSTANTIATE(T)                                                                              \
-  template Tensor<T> softmax(const Tensor<T>&);                                                        \
-  template Tensor<T> log_softmax(const Tensor<T>&);                                                    \
-  template Tensor<T> layer_norm(const Tensor<T>&, const Tensor<T>&, const Tensor<T>&, ScalarOf<T>);   \
-  template Tensor<T> linear(const Tensor<T>&, const Tensor<T>&, const Tensor<T>&);                     \
+#define AG_INSTANTIATE(T)                                                                           \
+  template Tensor<T> softmax(const Tensor<T>&);                                                     \
+  template Tensor<T> log_softmax(const Tensor<T>&);                                                 \
+  template Tensor<T> layer_norm(const Tensor<T>&, const Tensor<T>&, const Tensor<T>&, ScalarOf<T>); \
+  template Tensor<T> linear(const Tensor<T>&, const Tensor<T>&, const Tensor<T>&);                  \
   template Tensor<T> cosine_similarity(const Tensor<T>&, const Tensor<T>&, int, ScalarOf<T>);
 AG_INSTANTIATE(float)
 AG_INSTANTIATE(double)

@@ -25,10 +25,14 @@ void gemm(T* C, const T* A, const T* B, int64_t M, int64_t N, int64_t K, bool ta
   auto rows = [&](int64_t r0, int64_t n) {
     auto block = c.middleRows(r0, n);
     if (!accumulate) block.setZero();
-    if (ta && tb) block.noalias() += a.middleCols(r0, n).transpose() * b.transpose();
-    else if (ta) block.noalias() += a.middleCols(r0, n).transpose() * b;
-    else if (tb) block.noalias() += a.middleRows(r0, n) * b.transpose();
-    else block.noalias() += a.middleRows(r0, n) * b;
+    if (ta && tb)
+      block.noalias() += a.middleCols(r0, n).transpose() * b.transpose();
+    else if (ta)
+      block.noalias() += a.middleCols(r0, n).transpose() * b;
+    else if (tb)
+      block.noalias() += a.middleRows(r0, n) * b.transpose();
+    else
+      block.noalias() += a.middleRows(r0, n) * b;
   };
   const int64_t tasks = (M + kRowsPerTask - 1) / kRowsPerTask;
   if (!parallel || tasks < 2 || M * N * K < (int64_t(1) << 18)) {

@@ -1,6 +1,7 @@
 // Matrix products through Eigen's GEMM, transposes and cross products.
 #include "autograd/gemm.h"
 #include "autograd/ops.h"
+#include "autograd/parallel.h"
 #include "autograd/walk.h"
 
 namespace ag {
@@ -34,8 +35,8 @@ BatchPlan plan_batches(const Shape& a, const Shape& b) {
 
 template <typename T>
 Tensor<T> matmul(const Tensor<T>& a, const Tensor<T>& b) {
-  AG_CHECK(a.rank() >= 2 && b.rank() >= 2, "matmul: both operands need rank 2 or more, got shapes ", a.shape(),
-           " and ", b.shape());
+  AG_CHECK(a.rank() >= 2 && b.rank() >= 2, "matmul: both operands need rank 2 or more, got shapes ", a.shape(), " and ",
+           b.shape());
   const int64_t M = a.dim(-2), K = a.dim(-1), N = b.dim(-1);
   AG_CHECK(b.dim(-2) == K, "matmul: inner dimensions differ in shapes ", a.shape(), " and ", b.shape());
   BatchPlan plan = plan_batches(a.shape(), b.shape());
@@ -46,9 +47,9 @@ Tensor<T> matmul(const Tensor<T>& a, const Tensor<T>& b) {
   const int64_t nb = plan.batch.numel();
   const T *pa = a.data(), *pb = b.data();
   T* pc = out.data();
-#pragma omp parallel for if (nb > 1 && nb * M * N * K >= (int64_t(1) << 16)) schedule(static)
-  for (int64_t i = 0; i < nb; ++i)
+  detail::parallel_for(nb, nb > 1 && nb * M * N * K >= (int64_t(1) << 16), [&](int64_t i) {
     gemm(pc + i * M * N, pa + plan.ia[i] * M * K, pb + plan.ib[i] * K * N, M, N, K, false, false, false, nb == 1);
+  });
   // dA = G B^T, dB = A^T G per batch; a broadcast operand sums over the batches that used it.
   record<T>(out, OpKind::matmul, {&a, &b}, [plan = std::move(plan), M, N, K](Node<T>& o) {
     Node<T>& na = *o.inputs[0];
@@ -58,15 +59,15 @@ Tensor<T> matmul(const Tensor<T>& a, const Tensor<T>& b) {
     const bool big = nb * M * N * K >= (int64_t(1) << 16);
     if (na.requires_grad) {
       T* ga = na.grad_data();
-#pragma omp parallel for if (nb > 1 && plan.a_unique && big) schedule(static)
-      for (int64_t i = 0; i < nb; ++i)
+      detail::parallel_for(nb, nb > 1 && plan.a_unique && big, [&](int64_t i) {
         gemm(ga + plan.ia[i] * M * K, g + i * M * N, pb + plan.ib[i] * K * N, M, K, N, false, true, true, nb == 1);
+      });
     }
     if (nb_.requires_grad) {
       T* gb = nb_.grad_data();
-#pragma omp parallel for if (nb > 1 && plan.b_unique && big) schedule(static)
-      for (int64_t i = 0; i < nb; ++i)
+      detail::parallel_for(nb, nb > 1 && plan.b_unique && big, [&](int64_t i) {
         gemm(gb + plan.ib[i] * K * N, pa + plan.ia[i] * M * K, g + i * M * N, K, N, M, true, false, true, nb == 1);
+      });
     }
   });
   return out;
@@ -106,8 +107,10 @@ Tensor<T> cross(const Tensor<T>& a, const Tensor<T>& b, int axis) {
     T c0 = u[s] * w[2 * s] - u[2 * s] * w[s];
     T c1 = u[2 * s] * w[0] - u[0] * w[2 * s];
     T c2 = u[0] * w[s] - u[s] * w[0];
-    if (accumulate) c[0] += c0, c[s] += c1, c[2 * s] += c2;
-    else c[0] = c0, c[s] = c1, c[2 * s] = c2;
+    if (accumulate)
+      c[0] += c0, c[s] += c1, c[2 * s] += c2;
+    else
+      c[0] = c0, c[s] = c1, c[2 * s] = c2;
   };
   for (int64_t o = 0; o < v.outer; ++o)
     for (int64_t i = 0; i < v.inner; ++i) {
@@ -129,9 +132,9 @@ Tensor<T> cross(const Tensor<T>& a, const Tensor<T>& b, int axis) {
   return out;
 }
 
-#define AG_INSTANTIATE(T)                                         \
-  template Tensor<T> matmul(const Tensor<T>&, const Tensor<T>&);  \
-  template Tensor<T> transpose(const Tensor<T>&);                 \
+#define AG_INSTANTIATE(T)                                        \
+  template Tensor<T> matmul(const Tensor<T>&, const Tensor<T>&); \
+  template Tensor<T> transpose(const Tensor<T>&);                \
   template Tensor<T> cross(const Tensor<T>&, const Tensor<T>&, int);
 AG_INSTANTIATE(float)
 AG_INSTANTIATE(double)

@@ -5,19 +5,15 @@
 
 #include <string_view>
 
-#define AG_FOR_EACH_OP(X)                                                                      \
-  /* element-wise */                                                                           \
-  X(add) X(sub) X(mul) X(div) X(neg) X(add_scalar) X(mul_scalar) X(exp) X(log) X(sqrt) X(pow)  \
-  X(abs) X(clamp) X(relu) X(leaky_relu) X(gelu) X(tanh) X(sigmoid)                              \
-  /* reductions */                                                                             \
-  X(sum) X(mean) X(max) X(min) X(norm) X(normalize)                                            \
-  /* linear algebra */                                                                         \
-  X(matmul) X(transpose) X(cross)                                                              \
-  /* shape */                                                                                  \
-  X(reshape) X(permute) X(slice) X(concat) X(stack) X(index_select) X(gather) X(masked_fill)   \
-  X(where)                                                                                     \
-  /* fused */                                                                                  \
-  X(softmax) X(log_softmax) X(layer_norm) X(linear) X(cosine_similarity)
+#define AG_FOR_EACH_OP(X)                                                                                             \
+  /* element-wise */                                                                                                  \
+  X(add)                                                                                                              \
+  X(sub) X(mul) X(div) X(neg) X(add_scalar) X(mul_scalar) X(exp) X(log) X(sqrt) X(pow) X(abs) X(clamp) X(relu)        \
+      X(leaky_relu) X(gelu) X(tanh) X(sigmoid)          /* reductions */                                              \
+      X(sum) X(mean) X(max) X(min) X(norm) X(normalize) /* linear algebra */                                          \
+      X(matmul) X(transpose) X(cross)                   /* shape */                                                   \
+      X(reshape) X(permute) X(slice) X(concat) X(stack) X(index_select) X(gather) X(masked_fill) X(where) /* fused */ \
+      X(softmax) X(log_softmax) X(layer_norm) X(linear) X(cosine_similarity)
 
 namespace ag {
 
@@ -36,10 +32,12 @@ inline constexpr OpKind kAllOps[] = {
 
 inline std::string_view op_name(OpKind kind) {
   switch (kind) {
-    case OpKind::leaf: return "leaf";
+    case OpKind::leaf:
+      return "leaf";
 #define AG_OP_NAME(name) \
-  case OpKind::name: return #name;
-    AG_FOR_EACH_OP(AG_OP_NAME)
+  case OpKind::name:     \
+    return #name;
+      AG_FOR_EACH_OP(AG_OP_NAME)
 #undef AG_OP_NAME
   }
   return "unknown";

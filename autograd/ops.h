@@ -33,89 +33,168 @@ struct Mask {
 };
 
 // ---- element-wise (elementwise.cpp) ----
-template <typename T> Tensor<T> add(const Tensor<T>& a, const Tensor<T>& b);  // broadcasting
-template <typename T> Tensor<T> sub(const Tensor<T>& a, const Tensor<T>& b);
-template <typename T> Tensor<T> mul(const Tensor<T>& a, const Tensor<T>& b);
-template <typename T> Tensor<T> div(const Tensor<T>& a, const Tensor<T>& b);
-template <typename T> Tensor<T> neg(const Tensor<T>& x);
-template <typename T> Tensor<T> add_scalar(const Tensor<T>& x, ScalarOf<T> s);  // x + s
-template <typename T> Tensor<T> mul_scalar(const Tensor<T>& x, ScalarOf<T> s);  // x * s
-template <typename T> Tensor<T> exp(const Tensor<T>& x);
-template <typename T> Tensor<T> log(const Tensor<T>& x);
-template <typename T> Tensor<T> sqrt(const Tensor<T>& x);
-template <typename T> Tensor<T> pow(const Tensor<T>& x, ScalarOf<T> exponent);
-template <typename T> Tensor<T> abs(const Tensor<T>& x);  // gradient sign(x), 0 at 0
-template <typename T> Tensor<T> clamp(const Tensor<T>& x, ScalarOf<T> lo, ScalarOf<T> hi);  // gradient 0 outside [lo, hi]
-template <typename T> Tensor<T> relu(const Tensor<T>& x);
-template <typename T> Tensor<T> leaky_relu(const Tensor<T>& x, ScalarOf<T> negative_slope = T(0.01));
-template <typename T> Tensor<T> gelu(const Tensor<T>& x);  // exact (erf) form, PyTorch's default
-template <typename T> Tensor<T> tanh(const Tensor<T>& x);
-template <typename T> Tensor<T> sigmoid(const Tensor<T>& x);
+template <typename T>
+Tensor<T> add(const Tensor<T>& a, const Tensor<T>& b);  // broadcasting
+template <typename T>
+Tensor<T> sub(const Tensor<T>& a, const Tensor<T>& b);
+template <typename T>
+Tensor<T> mul(const Tensor<T>& a, const Tensor<T>& b);
+template <typename T>
+Tensor<T> div(const Tensor<T>& a, const Tensor<T>& b);
+template <typename T>
+Tensor<T> neg(const Tensor<T>& x);
+template <typename T>
+Tensor<T> add_scalar(const Tensor<T>& x, ScalarOf<T> s);  // x + s
+template <typename T>
+Tensor<T> mul_scalar(const Tensor<T>& x, ScalarOf<T> s);  // x * s
+template <typename T>
+Tensor<T> exp(const Tensor<T>& x);
+template <typename T>
+Tensor<T> log(const Tensor<T>& x);
+template <typename T>
+Tensor<T> sqrt(const Tensor<T>& x);
+template <typename T>
+Tensor<T> pow(const Tensor<T>& x, ScalarOf<T> exponent);
+template <typename T>
+Tensor<T> abs(const Tensor<T>& x);  // gradient sign(x), 0 at 0
+template <typename T>
+Tensor<T> clamp(const Tensor<T>& x, ScalarOf<T> lo, ScalarOf<T> hi);  // gradient 0 outside [lo, hi]
+template <typename T>
+Tensor<T> relu(const Tensor<T>& x);
+template <typename T>
+Tensor<T> leaky_relu(const Tensor<T>& x, ScalarOf<T> negative_slope = T(0.01));
+template <typename T>
+Tensor<T> gelu(const Tensor<T>& x);  // exact (erf) form, PyTorch's default
+template <typename T>
+Tensor<T> tanh(const Tensor<T>& x);
+template <typename T>
+Tensor<T> sigmoid(const Tensor<T>& x);
 
-template <typename T> Tensor<T> operator+(const Tensor<T>& a, const Tensor<T>& b) { return add(a, b); }
-template <typename T> Tensor<T> operator-(const Tensor<T>& a, const Tensor<T>& b) { return sub(a, b); }
-template <typename T> Tensor<T> operator*(const Tensor<T>& a, const Tensor<T>& b) { return mul(a, b); }
-template <typename T> Tensor<T> operator/(const Tensor<T>& a, const Tensor<T>& b) { return div(a, b); }
-template <typename T> Tensor<T> operator-(const Tensor<T>& x) { return neg(x); }
-template <typename T> Tensor<T> operator+(const Tensor<T>& x, ScalarOf<T> s) { return add_scalar(x, s); }
-template <typename T> Tensor<T> operator+(ScalarOf<T> s, const Tensor<T>& x) { return add_scalar(x, s); }
-template <typename T> Tensor<T> operator-(const Tensor<T>& x, ScalarOf<T> s) { return add_scalar(x, -s); }
-template <typename T> Tensor<T> operator-(ScalarOf<T> s, const Tensor<T>& x) { return add_scalar(neg(x), s); }
-template <typename T> Tensor<T> operator*(const Tensor<T>& x, ScalarOf<T> s) { return mul_scalar(x, s); }
-template <typename T> Tensor<T> operator*(ScalarOf<T> s, const Tensor<T>& x) { return mul_scalar(x, s); }
-template <typename T> Tensor<T> operator/(const Tensor<T>& x, ScalarOf<T> s) { return mul_scalar(x, T(1) / s); }
+template <typename T>
+Tensor<T> operator+(const Tensor<T>& a, const Tensor<T>& b) {
+  return add(a, b);
+}
+template <typename T>
+Tensor<T> operator-(const Tensor<T>& a, const Tensor<T>& b) {
+  return sub(a, b);
+}
+template <typename T>
+Tensor<T> operator*(const Tensor<T>& a, const Tensor<T>& b) {
+  return mul(a, b);
+}
+template <typename T>
+Tensor<T> operator/(const Tensor<T>& a, const Tensor<T>& b) {
+  return div(a, b);
+}
+template <typename T>
+Tensor<T> operator-(const Tensor<T>& x) {
+  return neg(x);
+}
+template <typename T>
+Tensor<T> operator+(const Tensor<T>& x, ScalarOf<T> s) {
+  return add_scalar(x, s);
+}
+template <typename T>
+Tensor<T> operator+(ScalarOf<T> s, const Tensor<T>& x) {
+  return add_scalar(x, s);
+}
+template <typename T>
+Tensor<T> operator-(const Tensor<T>& x, ScalarOf<T> s) {
+  return add_scalar(x, -s);
+}
+template <typename T>
+Tensor<T> operator-(ScalarOf<T> s, const Tensor<T>& x) {
+  return add_scalar(neg(x), s);
+}
+template <typename T>
+Tensor<T> operator*(const Tensor<T>& x, ScalarOf<T> s) {
+  return mul_scalar(x, s);
+}
+template <typename T>
+Tensor<T> operator*(ScalarOf<T> s, const Tensor<T>& x) {
+  return mul_scalar(x, s);
+}
+template <typename T>
+Tensor<T> operator/(const Tensor<T>& x, ScalarOf<T> s) {
+  return mul_scalar(x, T(1) / s);
+}
 
 // ---- reductions (reduce.cpp): over one axis, or over all elements to a rank-0 tensor ----
-template <typename T> Tensor<T> sum(const Tensor<T>& x);
-template <typename T> Tensor<T> sum(const Tensor<T>& x, int axis, bool keepdim = false);
-template <typename T> Tensor<T> mean(const Tensor<T>& x);
-template <typename T> Tensor<T> mean(const Tensor<T>& x, int axis, bool keepdim = false);
+template <typename T>
+Tensor<T> sum(const Tensor<T>& x);
+template <typename T>
+Tensor<T> sum(const Tensor<T>& x, int axis, bool keepdim = false);
+template <typename T>
+Tensor<T> mean(const Tensor<T>& x);
+template <typename T>
+Tensor<T> mean(const Tensor<T>& x, int axis, bool keepdim = false);
 // max and min send the gradient to the first arg-max (arg-min).
-template <typename T> Tensor<T> max(const Tensor<T>& x);
-template <typename T> Tensor<T> max(const Tensor<T>& x, int axis, bool keepdim = false);
-template <typename T> Tensor<T> min(const Tensor<T>& x);
-template <typename T> Tensor<T> min(const Tensor<T>& x, int axis, bool keepdim = false);
+template <typename T>
+Tensor<T> max(const Tensor<T>& x);
+template <typename T>
+Tensor<T> max(const Tensor<T>& x, int axis, bool keepdim = false);
+template <typename T>
+Tensor<T> min(const Tensor<T>& x);
+template <typename T>
+Tensor<T> min(const Tensor<T>& x, int axis, bool keepdim = false);
 // Euclidean norm along an axis; its gradient is taken as 0 where the norm is 0.
-template <typename T> Tensor<T> norm(const Tensor<T>& x, int axis, bool keepdim = false);
+template <typename T>
+Tensor<T> norm(const Tensor<T>& x, int axis, bool keepdim = false);
 // x / max(|x|, eps) along an axis (keeps the shape), as torch.nn.functional.normalize.
-template <typename T> Tensor<T> normalize(const Tensor<T>& x, int axis, ScalarOf<T> eps = T(1e-12));
+template <typename T>
+Tensor<T> normalize(const Tensor<T>& x, int axis, ScalarOf<T> eps = T(1e-12));
 
 // ---- linear algebra (linalg.cpp) ----
 // [.., M, K] x [.., K, N] -> [.., M, N]; the leading (batch) axes broadcast. Eigen's GEMM.
-template <typename T> Tensor<T> matmul(const Tensor<T>& a, const Tensor<T>& b);
+template <typename T>
+Tensor<T> matmul(const Tensor<T>& a, const Tensor<T>& b);
 // Swaps the last two axes: [.., M, N] -> [.., N, M].
-template <typename T> Tensor<T> transpose(const Tensor<T>& x);
+template <typename T>
+Tensor<T> transpose(const Tensor<T>& x);
 // Cross product of 3-vectors along `axis` (size 3); a and b have the same shape.
-template <typename T> Tensor<T> cross(const Tensor<T>& a, const Tensor<T>& b, int axis = -1);
+template <typename T>
+Tensor<T> cross(const Tensor<T>& a, const Tensor<T>& b, int axis = -1);
 
 // ---- shape (shape_ops.cpp) ----
 // One dimension may be -1 (inferred).
-template <typename T> Tensor<T> reshape(const Tensor<T>& x, const std::vector<int64_t>& dims);
+template <typename T>
+Tensor<T> reshape(const Tensor<T>& x, const std::vector<int64_t>& dims);
 // Output axis i is input axis perm[i].
-template <typename T> Tensor<T> permute(const Tensor<T>& x, const std::vector<int>& perm);
+template <typename T>
+Tensor<T> permute(const Tensor<T>& x, const std::vector<int>& perm);
 // Elements [start, end) of `axis`.
-template <typename T> Tensor<T> slice(const Tensor<T>& x, int axis, int64_t start, int64_t end);
+template <typename T>
+Tensor<T> slice(const Tensor<T>& x, int axis, int64_t start, int64_t end);
 // Joins tensors along an existing axis (concat) or a new one (stack).
-template <typename T> Tensor<T> concat(const std::vector<Tensor<T>>& xs, int axis);
-template <typename T> Tensor<T> stack(const std::vector<Tensor<T>>& xs, int axis);
+template <typename T>
+Tensor<T> concat(const std::vector<Tensor<T>>& xs, int axis);
+template <typename T>
+Tensor<T> stack(const std::vector<Tensor<T>>& xs, int axis);
 // Picks entries of `axis` by a 1-D index: out has index.size() there (torch.index_select).
-template <typename T> Tensor<T> index_select(const Tensor<T>& x, int axis, const Index& index);
+template <typename T>
+Tensor<T> index_select(const Tensor<T>& x, int axis, const Index& index);
 // out[.., i, ..] = x[.., index[.., i, ..], ..] along `axis`; index has x's rank and its shape is
 // the output's; on the other axes it must not exceed x (torch.gather).
-template <typename T> Tensor<T> gather(const Tensor<T>& x, int axis, const Index& index);
+template <typename T>
+Tensor<T> gather(const Tensor<T>& x, int axis, const Index& index);
 // value where mask (broadcast to x) is set, x elsewhere.
-template <typename T> Tensor<T> masked_fill(const Tensor<T>& x, const Mask& mask, ScalarOf<T> value);
+template <typename T>
+Tensor<T> masked_fill(const Tensor<T>& x, const Mask& mask, ScalarOf<T> value);
 // a where mask is set, b elsewhere; mask, a and b broadcast together.
-template <typename T> Tensor<T> where(const Mask& mask, const Tensor<T>& a, const Tensor<T>& b);
+template <typename T>
+Tensor<T> where(const Mask& mask, const Tensor<T>& a, const Tensor<T>& b);
 
 // ---- fused (fused.cpp) ----
-template <typename T> Tensor<T> softmax(const Tensor<T>& x);      // over the last axis
-template <typename T> Tensor<T> log_softmax(const Tensor<T>& x);  // over the last axis
+template <typename T>
+Tensor<T> softmax(const Tensor<T>& x);  // over the last axis
+template <typename T>
+Tensor<T> log_softmax(const Tensor<T>& x);  // over the last axis
 // (x - mean) / sqrt(var + eps) * gamma + beta over the last axis D; gamma, beta: [D].
 template <typename T>
 Tensor<T> layer_norm(const Tensor<T>& x, const Tensor<T>& gamma, const Tensor<T>& beta, ScalarOf<T> eps = T(1e-5));
 // x W^T + b: x [.., I], W [O, I], b [O] or undefined -> [.., O].
-template <typename T> Tensor<T> linear(const Tensor<T>& x, const Tensor<T>& W, const Tensor<T>& b = {});
+template <typename T>
+Tensor<T> linear(const Tensor<T>& x, const Tensor<T>& W, const Tensor<T>& b = {});
 // a.b / (max(|a|, eps) max(|b|, eps)) along `axis` (finite gradient at zero length); same shapes.
 template <typename T>
 Tensor<T> cosine_similarity(const Tensor<T>& a, const Tensor<T>& b, int axis = -1, ScalarOf<T> eps = T(1e-8));

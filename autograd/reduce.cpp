@@ -2,6 +2,7 @@
 #include <cmath>
 
 #include "autograd/ops.h"
+#include "autograd/parallel.h"
 #include "autograd/walk.h"
 
 namespace ag {
@@ -19,22 +20,21 @@ Tensor<T> sum_impl(OpKind kind, const Tensor<T>& x, AxisView v, Shape out_shape,
   Tensor<T> out = Tensor<T>::zeros(out_shape);
   const T* px = x.data();
   T* y = out.data();
-#pragma omp parallel for if (v.outer * v.n * v.inner >= kParallelThreshold && v.outer * v.inner > 1) schedule(static)
-  for (int64_t oi = 0; oi < v.outer * v.inner; ++oi) {
-    const int64_t o = oi / v.inner, i = oi % v.inner;
-    T acc = 0;
-    for (int64_t k = 0; k < v.n; ++k) acc += px[(o * v.n + k) * v.inner + i];
-    y[oi] = acc * scale;
-  }
+  detail::parallel_for(v.outer * v.inner, v.outer * v.n * v.inner >= kParallelThreshold && v.outer * v.inner > 1,
+                       [&](int64_t oi) {
+                         const int64_t o = oi / v.inner, i = oi % v.inner;
+                         T acc = 0;
+                         for (int64_t k = 0; k < v.n; ++k) acc += px[(o * v.n + k) * v.inner + i];
+                         y[oi] = acc * scale;
+                       });
   record<T>(out, kind, {&x}, [v, scale](Node<T>& o) {
     Node<T>& nx = *o.inputs[0];
     T* gx = nx.grad_data();
     const T* g = o.grad.data();
-#pragma omp parallel for if (v.outer * v.n * v.inner >= kParallelThreshold) schedule(static)
-    for (int64_t ok = 0; ok < v.outer * v.n; ++ok) {
+    detail::parallel_for(v.outer * v.n, v.outer * v.n * v.inner >= kParallelThreshold, [&](int64_t ok) {
       const int64_t base = (ok / v.n) * v.inner;
       for (int64_t i = 0; i < v.inner; ++i) gx[ok * v.inner + i] += g[base + i] * scale;
-    }
+    });
   });
   return out;
 }
@@ -105,7 +105,8 @@ Tensor<T> max(const Tensor<T>& x) {
 template <typename T>
 Tensor<T> max(const Tensor<T>& x, int axis, bool keepdim) {
   int a = x.shape().normalize_axis(axis, "max");
-  return extreme_impl(OpKind::max, x, detail::axis_view(x.shape(), a), detail::reduced_shape(x.shape(), a, keepdim), true);
+  return extreme_impl(OpKind::max, x, detail::axis_view(x.shape(), a), detail::reduced_shape(x.shape(), a, keepdim),
+                      true);
 }
 
 template <typename T>
@@ -116,7 +117,8 @@ Tensor<T> min(const Tensor<T>& x) {
 template <typename T>
 Tensor<T> min(const Tensor<T>& x, int axis, bool keepdim) {
   int a = x.shape().normalize_axis(axis, "min");
-  return extreme_impl(OpKind::min, x, detail::axis_view(x.shape(), a), detail::reduced_shape(x.shape(), a, keepdim), false);
+  return extreme_impl(OpKind::min, x, detail::axis_view(x.shape(), a), detail::reduced_shape(x.shape(), a, keepdim),
+                      false);
 }
 
 template <typename T>
@@ -126,8 +128,7 @@ Tensor<T> norm(const Tensor<T>& x, int axis, bool keepdim) {
   Tensor<T> out = Tensor<T>::empty(detail::reduced_shape(x.shape(), a, keepdim));
   const T* px = x.data();
   T* y = out.data();
-#pragma omp parallel for if (x.numel() >= kParallelThreshold) schedule(static)
-  for (int64_t oi = 0; oi < v.outer * v.inner; ++oi) {
+  detail::parallel_for(v.outer * v.inner, x.numel() >= kParallelThreshold, [&](int64_t oi) {
     const int64_t o = oi / v.inner, i = oi % v.inner;
     T acc = 0;
     for (int64_t k = 0; k < v.n; ++k) {
@@ -135,22 +136,21 @@ Tensor<T> norm(const Tensor<T>& x, int axis, bool keepdim) {
       acc += value * value;
     }
     y[oi] = std::sqrt(acc);
-  }
+  });
   // d|x|/dx = x / |x|.
   record<T>(out, OpKind::norm, {&x}, [v](Node<T>& o) {
     Node<T>& nx = *o.inputs[0];
     T* gx = nx.grad_data();
     const T *px = nx.value.data(), *y = o.value.data(), *g = o.grad.data();
-#pragma omp parallel for if (v.outer * v.n * v.inner >= kParallelThreshold) schedule(static)
-    for (int64_t oi = 0; oi < v.outer * v.inner; ++oi) {
-      if (y[oi] == T(0)) continue;
+    detail::parallel_for(v.outer * v.inner, v.outer * v.n * v.inner >= kParallelThreshold, [&](int64_t oi) {
+      if (y[oi] == T(0)) return;
       const int64_t o = oi / v.inner, i = oi % v.inner;
       const T scale = g[oi] / y[oi];
       for (int64_t k = 0; k < v.n; ++k) {
         const int64_t at = (o * v.n + k) * v.inner + i;
         gx[at] += scale * px[at];
       }
-    }
+    });
   });
   return out;
 }
@@ -164,8 +164,7 @@ Tensor<T> normalize(const Tensor<T>& x, int axis, ScalarOf<T> eps) {
   const T* px = x.data();
   T* y = out.data();
   T* pd = denom.data();
-#pragma omp parallel for if (x.numel() >= kParallelThreshold) schedule(static)
-  for (int64_t oi = 0; oi < v.outer * v.inner; ++oi) {
+  detail::parallel_for(v.outer * v.inner, x.numel() >= kParallelThreshold, [&](int64_t oi) {
     const int64_t o = oi / v.inner, i = oi % v.inner;
     T acc = 0;
     for (int64_t k = 0; k < v.n; ++k) {
@@ -177,15 +176,14 @@ Tensor<T> normalize(const Tensor<T>& x, int axis, ScalarOf<T> eps) {
       const int64_t at = (o * v.n + k) * v.inner + i;
       y[at] = px[at] / pd[oi];
     }
-  }
+  });
   // With n = |x| > eps: dy = (g - y (y.g)) / n. Where the norm is clamped at eps the
   // denominator is constant: dy = g / eps.
   record<T>(out, OpKind::normalize, {&x}, [v, eps](Node<T>& o) {
     Node<T>& nx = *o.inputs[0];
     T* gx = nx.grad_data();
     const T *y = o.value.data(), *g = o.grad.data(), *pd = o.saved[0].data();
-#pragma omp parallel for if (v.outer * v.n * v.inner >= kParallelThreshold) schedule(static)
-    for (int64_t oi = 0; oi < v.outer * v.inner; ++oi) {
+    detail::parallel_for(v.outer * v.inner, v.outer * v.n * v.inner >= kParallelThreshold, [&](int64_t oi) {
       const int64_t o = oi / v.inner, i = oi % v.inner;
       T yg = 0;
       if (pd[oi] > T(eps))
@@ -197,22 +195,22 @@ Tensor<T> normalize(const Tensor<T>& x, int axis, ScalarOf<T> eps) {
         const int64_t at = (o * v.n + k) * v.inner + i;
         gx[at] += (g[at] - y[at] * yg) / pd[oi];
       }
-    }
+    });
   });
   if (out.requires_grad()) out.node().saved.push_back(std::move(denom));
   return out;
 }
 
-#define AG_INSTANTIATE(T)                                           \
-  template Tensor<T> sum(const Tensor<T>&);                         \
-  template Tensor<T> sum(const Tensor<T>&, int, bool);              \
-  template Tensor<T> mean(const Tensor<T>&);                        \
-  template Tensor<T> mean(const Tensor<T>&, int, bool);             \
-  template Tensor<T> max(const Tensor<T>&);                         \
-  template Tensor<T> max(const Tensor<T>&, int, bool);              \
-  template Tensor<T> min(const Tensor<T>&);                         \
-  template Tensor<T> min(const Tensor<T>&, int, bool);              \
-  template Tensor<T> norm(const Tensor<T>&, int, bool);             \
+#define AG_INSTANTIATE(T)                               \
+  template Tensor<T> sum(const Tensor<T>&);             \
+  template Tensor<T> sum(const Tensor<T>&, int, bool);  \
+  template Tensor<T> mean(const Tensor<T>&);            \
+  template Tensor<T> mean(const Tensor<T>&, int, bool); \
+  template Tensor<T> max(const Tensor<T>&);             \
+  template Tensor<T> max(const Tensor<T>&, int, bool);  \
+  template Tensor<T> min(const Tensor<T>&);             \
+  template Tensor<T> min(const Tensor<T>&, int, bool);  \
+  template Tensor<T> norm(const Tensor<T>&, int, bool); \
   template Tensor<T> normalize(const Tensor<T>&, int, ScalarOf<T>);
 AG_INSTANTIATE(float)
 AG_INSTANTIATE(double)

@@ -23,8 +23,8 @@ Tensor<T> reshape(const Tensor<T>& x, const std::vector<int64_t>& dims_in) {
     }
   }
   if (inferred >= 0) {
-    AG_CHECK(known > 0 && x.numel() % known == 0, "reshape: cannot infer the -1 for ", x.numel(),
-             " elements of shape ", x.shape());
+    AG_CHECK(known > 0 && x.numel() % known == 0, "reshape: cannot infer the -1 for ", x.numel(), " elements of shape ",
+             x.shape());
     dims[inferred] = x.numel() / known;
   }
   Shape shape(dims);
@@ -77,8 +77,7 @@ Tensor<T> slice(const Tensor<T>& x, int axis, int64_t start, int64_t end) {
   shape[a] = end - start;
   Tensor<T> out = Tensor<T>::empty(shape);
   const int64_t len = (end - start) * v.inner;
-  for (int64_t o = 0; o < v.outer; ++o)
-    std::copy_n(x.data() + (o * n + start) * v.inner, len, out.data() + o * len);
+  for (int64_t o = 0; o < v.outer; ++o) std::copy_n(x.data() + (o * n + start) * v.inner, len, out.data() + o * len);
   record<T>(out, OpKind::slice, {&x}, [v, n, start, len](Node<T>& o) {
     T* gx = o.inputs[0]->grad_data();
     const T* g = o.grad.data();
@@ -173,7 +172,8 @@ Tensor<T> index_select(const Tensor<T>& x, int axis, const Index& index) {
     const T* g = o.grad.data();
     for (int64_t outer = 0; outer < v.outer; ++outer)
       for (int64_t k = 0; k < m; ++k)
-        for (int64_t i = 0; i < v.inner; ++i) gx[(outer * n + idx[k]) * v.inner + i] += g[(outer * m + k) * v.inner + i];
+        for (int64_t i = 0; i < v.inner; ++i)
+          gx[(outer * n + idx[k]) * v.inner + i] += g[(outer * m + k) * v.inner + i];
   });
   return out;
 }
@@ -253,15 +253,15 @@ Tensor<T> where(const Mask& mask, const Tensor<T>& a, const Tensor<T>& b) {
   return out;
 }
 
-#define AG_INSTANTIATE(T)                                                                \
-  template Tensor<T> reshape(const Tensor<T>&, const std::vector<int64_t>&);             \
-  template Tensor<T> permute(const Tensor<T>&, const std::vector<int>&);                 \
-  template Tensor<T> slice(const Tensor<T>&, int, int64_t, int64_t);                     \
-  template Tensor<T> concat(const std::vector<Tensor<T>>&, int);                         \
-  template Tensor<T> stack(const std::vector<Tensor<T>>&, int);                          \
-  template Tensor<T> index_select(const Tensor<T>&, int, const Index&);                  \
-  template Tensor<T> gather(const Tensor<T>&, int, const Index&);                        \
-  template Tensor<T> masked_fill(const Tensor<T>&, const Mask&, ScalarOf<T>);            \
+#define AG_INSTANTIATE(T)                                                     \
+  template Tensor<T> reshape(const Tensor<T>&, const std::vector<int64_t>&);  \
+  template Tensor<T> permute(const Tensor<T>&, const std::vector<int>&);      \
+  template Tensor<T> slice(const Tensor<T>&, int, int64_t, int64_t);          \
+  template Tensor<T> concat(const std::vector<Tensor<T>>&, int);              \
+  template Tensor<T> stack(const std::vector<Tensor<T>>&, int);               \
+  template Tensor<T> index_select(const Tensor<T>&, int, const Index&);       \
+  template Tensor<T> gather(const Tensor<T>&, int, const Index&);             \
+  template Tensor<T> masked_fill(const Tensor<T>&, const Mask&, ScalarOf<T>); \
   template Tensor<T> where(const Mask&, const Tensor<T>&, const Tensor<T>&);
 AG_INSTANTIATE(float)
 AG_INSTANTIATE(double)

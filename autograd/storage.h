@@ -29,8 +29,7 @@ template <typename T>
 class Storage {
  public:
   Storage() = default;
-  explicit Storage(int64_t size)
-      : data_(static_cast<T*>(pool::acquire(size_t(size) * sizeof(T)))), size_(size) {}
+  explicit Storage(int64_t size) : data_(static_cast<T*>(pool::acquire(size_t(size) * sizeof(T)))), size_(size) {}
   Storage(Storage&& o) noexcept : data_(std::exchange(o.data_, nullptr)), size_(std::exchange(o.size_, 0)) {}
   Storage& operator=(Storage&& o) noexcept {
     if (this != &o) {

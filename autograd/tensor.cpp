@@ -45,18 +45,24 @@ Tensor<T> Tensor<T>::full(const Shape& shape, T value) {
 }
 
 template <typename T>
-Tensor<T> Tensor<T>::zeros(const Shape& shape) { return full(shape, T(0)); }
+Tensor<T> Tensor<T>::zeros(const Shape& shape) {
+  return full(shape, T(0));
+}
 
 template <typename T>
-Tensor<T> Tensor<T>::ones(const Shape& shape) { return full(shape, T(1)); }
+Tensor<T> Tensor<T>::ones(const Shape& shape) {
+  return full(shape, T(1));
+}
 
 template <typename T>
-Tensor<T> Tensor<T>::scalar(T value) { return full(Shape{}, value); }
+Tensor<T> Tensor<T>::scalar(T value) {
+  return full(Shape{}, value);
+}
 
 template <typename T>
 Tensor<T> Tensor<T>::from_values(const Shape& shape, const std::vector<T>& values) {
-  AG_CHECK(int64_t(values.size()) == shape.numel(), "Tensor::from_values: ", values.size(),
-           " values for shape ", shape, " (which holds ", shape.numel(), ")");
+  AG_CHECK(int64_t(values.size()) == shape.numel(), "Tensor::from_values: ", values.size(), " values for shape ", shape,
+           " (which holds ", shape.numel(), ")");
   Tensor t = empty(shape);
   std::copy(values.begin(), values.end(), t.data());
   return t;
@@ -78,13 +84,12 @@ Tensor<T> Tensor<T>::uniform(const Shape& shape, Rng& rng, T lo, T hi) {
 
 namespace {
 int64_t flat_index(const Shape& shape, std::initializer_list<int64_t> index) {
-  AG_CHECK(int(index.size()) == shape.rank(), "Tensor::at: ", index.size(),
-           " indices for a tensor of shape ", shape);
+  AG_CHECK(int(index.size()) == shape.rank(), "Tensor::at: ", index.size(), " indices for a tensor of shape ", shape);
   int64_t flat = 0;
   int axis = 0;
   for (int64_t i : index) {
-    AG_CHECK(i >= 0 && i < shape[axis], "Tensor::at: index ", i, " on axis ", axis,
-             " is out of range for shape ", shape);
+    AG_CHECK(i >= 0 && i < shape[axis], "Tensor::at: index ", i, " on axis ", axis, " is out of range for shape ",
+             shape);
     flat = flat * shape[axis] + i;
     ++axis;
   }
@@ -93,10 +98,14 @@ int64_t flat_index(const Shape& shape, std::initializer_list<int64_t> index) {
 }  // namespace
 
 template <typename T>
-T& Tensor<T>::at(std::initializer_list<int64_t> index) { return data()[flat_index(shape(), index)]; }
+T& Tensor<T>::at(std::initializer_list<int64_t> index) {
+  return data()[flat_index(shape(), index)];
+}
 
 template <typename T>
-T Tensor<T>::at(std::initializer_list<int64_t> index) const { return data()[flat_index(shape(), index)]; }
+T Tensor<T>::at(std::initializer_list<int64_t> index) const {
+  return data()[flat_index(shape(), index)];
+}
 
 template <typename T>
 T Tensor<T>::item() const {
@@ -120,7 +129,9 @@ Tensor<T> Tensor<T>::grad() const {
 }
 
 template <typename T>
-void Tensor<T>::zero_grad() { node().grad.reset(); }
+void Tensor<T>::zero_grad() {
+  node().grad.reset();
+}
 
 template <typename T>
 Tensor<T> Tensor<T>::detach() const {
@@ -155,7 +166,8 @@ std::vector<Node<T>*> topological_order(Node<T>* root) {
 
 template <typename T>
 void run_backward(Node<T>& root, const T* upstream) {
-  AG_CHECK(root.requires_grad, "backward: this tensor does not require grad (no input of the ops that "
+  AG_CHECK(root.requires_grad,
+           "backward: this tensor does not require grad (no input of the ops that "
            "made it requires one, or it was made under NoGradGuard)");
   std::vector<Node<T>*> order = topological_order(&root);
   for (Node<T>* n : order)
@@ -227,20 +239,17 @@ void record(Tensor<T>& out, OpKind kind, std::initializer_list<const Tensor<T>*>
 }
 
 template <typename T>
-void record(Tensor<T>& out, OpKind kind, const std::vector<Tensor<T>>& inputs,
-            std::function<void(Node<T>&)> backward) {
+void record(Tensor<T>& out, OpKind kind, const std::vector<Tensor<T>>& inputs, std::function<void(Node<T>&)> backward) {
   std::vector<const Tensor<T>*> ptrs;
   for (const Tensor<T>& t : inputs) ptrs.push_back(&t);
   record(out, kind, ptrs, backward);
 }
 
-#define AG_INSTANTIATE(T)                                                                        \
-  template struct Node<T>;                                                                       \
-  template class Tensor<T>;                                                                      \
-  template void record<T>(Tensor<T>&, OpKind, std::initializer_list<const Tensor<T>*>,          \
-                          std::function<void(Node<T>&)>);                                       \
-  template void record<T>(Tensor<T>&, OpKind, const std::vector<Tensor<T>>&,                    \
-                          std::function<void(Node<T>&)>);
+#define AG_INSTANTIATE(T)                                                                                              \
+  template struct Node<T>;                                                                                             \
+  template class Tensor<T>;                                                                                            \
+  template void record<T>(Tensor<T>&, OpKind, std::initializer_list<const Tensor<T>*>, std::function<void(Node<T>&)>); \
+  template void record<T>(Tensor<T>&, OpKind, const std::vector<Tensor<T>>&, std::function<void(Node<T>&)>);
 AG_INSTANTIATE(float)
 AG_INSTANTIATE(double)
 

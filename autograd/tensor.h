@@ -116,8 +116,7 @@ template <typename T>
 void record(Tensor<T>& out, OpKind kind, std::initializer_list<const Tensor<T>*> inputs,
             std::function<void(Node<T>&)> backward);
 template <typename T>
-void record(Tensor<T>& out, OpKind kind, const std::vector<Tensor<T>>& inputs,
-            std::function<void(Node<T>&)> backward);
+void record(Tensor<T>& out, OpKind kind, const std::vector<Tensor<T>>& inputs, std::function<void(Node<T>&)> backward);
 
 // Parallel loops over this many elements or more use OpenMP.
 inline constexpr int64_t kParallelThreshold = 1 << 15;

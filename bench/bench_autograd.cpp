@@ -48,7 +48,8 @@ std::string cpu_model() {
 int main(int argc, char** argv) {
   int repeats = 9;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--repeats") && i + 1 < argc) repeats = std::max(1, std::atoi(argv[++i]));
+    if (!std::strcmp(argv[i], "--repeats") && i + 1 < argc)
+      repeats = std::max(1, std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--help")) {
       std::printf("bench_autograd [--repeats N]: matmul GFLOP/s (autograd op vs raw Eigen) and per-op overhead\n");
       return 0;
@@ -97,27 +98,33 @@ int main(int argc, char** argv) {
     Tensor<float> x = Tensor<float>::randn({size}, rng);
     x.set_requires_grad();
     const int inner = std::max(1, 200000 / size);
-    const double t_chain = median_seconds(repeats, [&] {
-      for (int k = 0; k < inner; ++k) {
-        Tensor<float> y = sum(sigmoid(sub(mul(tanh(add_scalar(mul_scalar(x, 1.5f), 0.1f)), x), x)));
-        y.backward();
-      }
-    }) / inner;
+    const double t_chain =
+        median_seconds(repeats,
+                       [&] {
+                         for (int k = 0; k < inner; ++k) {
+                           Tensor<float> y = sum(sigmoid(sub(mul(tanh(add_scalar(mul_scalar(x, 1.5f), 0.1f)), x), x)));
+                           y.backward();
+                         }
+                       }) /
+        inner;
     // The same forward and backward arithmetic as a plain loop (the reference).
     std::vector<float> xs(x.data(), x.data() + size), gx(size);
     float sink = 0;
-    const double t_loop = median_seconds(repeats, [&] {
-      for (int k = 0; k < inner; ++k) {
-        float total = 0;
-        for (int i = 0; i < size; ++i) {
-          const float u = std::tanh(1.5f * xs[i] + 0.1f), v = u * xs[i] - xs[i], s = 1 / (1 + std::exp(-v));
-          total += s;
-          const float dv = s * (1 - s), du = dv * xs[i];
-          gx[i] += du * (1 - u * u) * 1.5f + dv * (u - 1);
-        }
-        sink += total;
-      }
-    }) / inner;
+    const double t_loop = median_seconds(repeats,
+                                         [&] {
+                                           for (int k = 0; k < inner; ++k) {
+                                             float total = 0;
+                                             for (int i = 0; i < size; ++i) {
+                                               const float u = std::tanh(1.5f * xs[i] + 0.1f), v = u * xs[i] - xs[i],
+                                                           s = 1 / (1 + std::exp(-v));
+                                               total += s;
+                                               const float dv = s * (1 - s), du = dv * xs[i];
+                                               gx[i] += du * (1 - u * u) * 1.5f + dv * (u - 1);
+                                             }
+                                             sink += total;
+                                           }
+                                         }) /
+                          inner;
     std::snprintf(label, sizeof label, "size %d", size);
     std::printf("%-44s %10.2f %10.2f %12.1f\n", label, t_chain * 1e6, t_chain * 1e6 / 7, t_chain / t_loop);
     if (sink == 12345.f) std::printf(" ");

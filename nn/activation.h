@@ -13,11 +13,16 @@ enum class Activation { none, relu, gelu, leaky_relu, tanh };
 template <typename T>
 ag::Tensor<T> activate(const ag::Tensor<T>& x, Activation a) {
   switch (a) {
-    case Activation::none: return x;
-    case Activation::relu: return ag::relu(x);
-    case Activation::gelu: return ag::gelu(x);
-    case Activation::leaky_relu: return ag::leaky_relu(x, T(0.2));
-    case Activation::tanh: return ag::tanh(x);
+    case Activation::none:
+      return x;
+    case Activation::relu:
+      return ag::relu(x);
+    case Activation::gelu:
+      return ag::gelu(x);
+    case Activation::leaky_relu:
+      return ag::leaky_relu(x, T(0.2));
+    case Activation::tanh:
+      return ag::tanh(x);
   }
   return x;
 }

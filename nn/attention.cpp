@@ -44,8 +44,8 @@ ag::Mask combine_masks(const AttentionMasks& m, int64_t B, int64_t Lq, int64_t L
       bool any_open = false;
       for (int64_t j = 0; j < Lk; ++j) {
         uint8_t& x = blocked[(b * Lq + i) * Lk + j];
-        x = (m.attn_mask && m.attn_mask->values[i * Lk + j]) || (m.key_padding_mask && m.key_padding_mask->values[b * Lk + j]) ||
-            (m.causal && j > i);
+        x = (m.attn_mask && m.attn_mask->values[i * Lk + j]) ||
+            (m.key_padding_mask && m.key_padding_mask->values[b * Lk + j]) || (m.causal && j > i);
         any_open = any_open || !x;
       }
       AG_CHECK(any_open, "MultiheadAttention: every key is masked for query ", i, " of batch ", b);
@@ -58,8 +58,8 @@ ag::Mask combine_masks(const AttentionMasks& m, int64_t B, int64_t Lq, int64_t L
 template <typename T>
 Tensor<T> MultiheadAttention<T>::forward(const Tensor<T>& query, const Tensor<T>& key, const Tensor<T>& value,
                                          const AttentionMasks& masks) {
-  AG_CHECK(query.rank() == 3 && query.dim(2) == d, "MultiheadAttention: query of shape ", query.shape(), " (expected [B, L, ",
-           d, "])");
+  AG_CHECK(query.rank() == 3 && query.dim(2) == d, "MultiheadAttention: query of shape ", query.shape(),
+           " (expected [B, L, ", d, "])");
   AG_CHECK(key.shape() == value.shape() && key.rank() == 3 && key.dim(0) == query.dim(0) && key.dim(2) == d,
            "MultiheadAttention: key ", key.shape(), " and value ", value.shape(), " do not fit query ", query.shape());
   const int64_t B = query.dim(0), Lq = query.dim(1), Lk = key.dim(1), dh = d / heads;

@@ -22,9 +22,13 @@ size_t dtype_size(DType d) { return d == DType::f32 ? 4 : 8; }
 template <typename T>
 DType dtype_of();
 template <>
-DType dtype_of<float>() { return DType::f32; }
+DType dtype_of<float>() {
+  return DType::f32;
+}
 template <>
-DType dtype_of<double>() { return DType::f64; }
+DType dtype_of<double>() {
+  return DType::f64;
+}
 
 template <typename T>
 StoredTensor store(const std::string& name, const Tensor<T>& t) {
@@ -77,9 +81,12 @@ struct Reader {
 
 const char* dtype_name(DType d) {
   switch (d) {
-    case DType::f32: return "float32";
-    case DType::f64: return "float64";
-    case DType::i64: return "int64";
+    case DType::f32:
+      return "float32";
+    case DType::f64:
+      return "float64";
+    case DType::i64:
+      return "int64";
   }
   return "unknown";
 }
@@ -108,8 +115,8 @@ const StoredTensor& Checkpoint::get(const std::string& name) const {
 template <typename T>
 Tensor<T> Checkpoint::tensor(const std::string& name, const ag::Shape* expected) const {
   const StoredTensor& s = get(name);
-  AG_CHECK(s.dtype == dtype_of<T>(), "checkpoint ", source, ": tensor '", name, "' is ", dtype_name(s.dtype), ", expected ",
-           dtype_name(dtype_of<T>()));
+  AG_CHECK(s.dtype == dtype_of<T>(), "checkpoint ", source, ": tensor '", name, "' is ", dtype_name(s.dtype),
+           ", expected ", dtype_name(dtype_of<T>()));
   AG_CHECK(!expected || s.shape == *expected, "checkpoint ", source, ": tensor '", name, "' has shape ", s.shape,
            " but ", *expected, " is expected");
   Tensor<T> t = Tensor<T>::empty(s.shape);
@@ -119,7 +126,8 @@ Tensor<T> Checkpoint::tensor(const std::string& name, const ag::Shape* expected)
 
 std::vector<int64_t> Checkpoint::int64_values(const std::string& name) const {
   const StoredTensor& s = get(name);
-  AG_CHECK(s.dtype == DType::i64, "checkpoint ", source, ": tensor '", name, "' is ", dtype_name(s.dtype), ", expected int64");
+  AG_CHECK(s.dtype == DType::i64, "checkpoint ", source, ": tensor '", name, "' is ", dtype_name(s.dtype),
+           ", expected int64");
   std::vector<int64_t> v(s.shape.numel());
   std::memcpy(v.data(), s.bytes.data(), s.bytes.size());
   return v;
@@ -146,8 +154,8 @@ void save_checkpoint(const std::string& path, const Checkpoint& ckpt) {
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   FILE* f = std::fopen(tmp.c_str(), "wb");
   AG_CHECK(f, "checkpoint ", path, ": cannot create the temporary file ", tmp, ": ", std::strerror(errno));
-  const bool written = std::fwrite(w.out.data(), 1, w.out.size(), f) == w.out.size() && std::fflush(f) == 0 &&
-                       ::fsync(fileno(f)) == 0;
+  const bool written =
+      std::fwrite(w.out.data(), 1, w.out.size(), f) == w.out.size() && std::fflush(f) == 0 && ::fsync(fileno(f)) == 0;
   const int saved_errno = errno;
   const bool closed = std::fclose(f) == 0;
   if (!written || !closed || std::rename(tmp.c_str(), path.c_str()) != 0) {
@@ -163,7 +171,8 @@ Checkpoint load_checkpoint(const std::string& path) {
   const std::vector<uint8_t> in((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
   Reader r{in, path};
   r.need(8, "the header");
-  AG_CHECK(std::memcmp(in.data(), kMagic, 8) == 0, "checkpoint ", path, ": not a meshret checkpoint (bad magic number)");
+  AG_CHECK(std::memcmp(in.data(), kMagic, 8) == 0, "checkpoint ", path,
+           ": not a meshret checkpoint (bad magic number)");
   r.at = 8;
   const uint32_t version = r.pod<uint32_t>("the header");
   AG_CHECK(version <= kCheckpointVersion, "checkpoint ", path, ": format version ", version,
@@ -231,7 +240,8 @@ void load_module(const Checkpoint& ckpt, Module<T>& module, const std::string& p
              "', which the model does not have (a checkpoint of another architecture or preset?)");
   }
   ag::NoGradGuard no_grad;
-  for (size_t i = 0; i < params.size(); ++i) std::memcpy(params[i].second->data(), values[i].data(), values[i].numel() * sizeof(T));
+  for (size_t i = 0; i < params.size(); ++i)
+    std::memcpy(params[i].second->data(), values[i].data(), values[i].numel() * sizeof(T));
 }
 
 template Tensor<float> Checkpoint::tensor<float>(const std::string&, const ag::Shape*) const;

@@ -44,7 +44,9 @@ class Checkpoint {
   template <typename T>
   Tensor<T> tensor(const std::string& name, const ag::Shape* expected = nullptr) const;
   template <typename T>
-  Tensor<T> tensor(const std::string& name, const ag::Shape& expected) const { return tensor<T>(name, &expected); }
+  Tensor<T> tensor(const std::string& name, const ag::Shape& expected) const {
+    return tensor<T>(name, &expected);
+  }
   std::vector<int64_t> int64_values(const std::string& name) const;
 
   void add(StoredTensor t);  // fails on a duplicate name

@@ -18,8 +18,8 @@ Conv1d<T>::Conv1d(int64_t in, int64_t out, int64_t k, ag::Rng& rng, int64_t s, i
 
 template <typename T>
 Tensor<T> Conv1d<T>::forward(const Tensor<T>& x) const {
-  AG_CHECK(x.rank() == 3 && x.dim(1) == in_channels, "Conv1d: input of shape ", x.shape(), " (expected [B, ", in_channels,
-           ", L])");
+  AG_CHECK(x.rank() == 3 && x.dim(1) == in_channels, "Conv1d: input of shape ", x.shape(), " (expected [B, ",
+           in_channels, ", L])");
   const int64_t B = x.dim(0), L = x.dim(2), Lo = out_length(L);
   AG_CHECK(Lo >= 1, "Conv1d: input length ", L, " is shorter than the kernel ", kernel, " (padding ", padding, ")");
   Tensor<T> padded = x;
@@ -31,9 +31,9 @@ Tensor<T> Conv1d<T>::forward(const Tensor<T>& x) const {
   std::vector<int64_t> taps;
   for (int64_t t = 0; t < Lo; ++t)
     for (int64_t j = 0; j < kernel; ++j) taps.push_back(t * stride + j);
-  Tensor<T> cols = ag::index_select(padded, 2, ag::Index(taps));                    // [B, C_in, Lo * k]
+  Tensor<T> cols = ag::index_select(padded, 2, ag::Index(taps));  // [B, C_in, Lo * k]
   cols = ag::reshape(ag::permute(ag::reshape(cols, {B, in_channels, Lo, kernel}), {0, 2, 1, 3}),
-                     {B, Lo, in_channels * kernel});                               // [B, Lo, C_in * k]
+                     {B, Lo, in_channels * kernel});                                                // [B, Lo, C_in * k]
   Tensor<T> y = ag::linear(cols, ag::reshape(weight, {out_channels, in_channels * kernel}), bias);  // [B, Lo, C_out]
   return ag::permute(y, {0, 2, 1});
 }

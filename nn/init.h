@@ -17,6 +17,8 @@ ag::Tensor<T> uniform_init(const ag::Shape& shape, double bound, ag::Rng& rng) {
 inline double kaiming_uniform_bound(int64_t fan_in) { return fan_in > 0 ? 1.0 / std::sqrt(double(fan_in)) : 0.0; }
 
 // xavier_uniform_: bound sqrt(6 / (fan_in + fan_out)) (PyTorch's attention in_proj_weight).
-inline double xavier_uniform_bound(int64_t fan_in, int64_t fan_out) { return std::sqrt(6.0 / double(fan_in + fan_out)); }
+inline double xavier_uniform_bound(int64_t fan_in, int64_t fan_out) {
+  return std::sqrt(6.0 / double(fan_in + fan_out));
+}
 
 }  // namespace nn

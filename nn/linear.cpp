@@ -51,8 +51,8 @@ Tensor<T> Dropout<T>::forward(const Tensor<T>& x) {
   return ag::mul(x, keep);
 }
 
-#define NN_INSTANTIATE(T) \
-  template class Linear<T>; \
+#define NN_INSTANTIATE(T)      \
+  template class Linear<T>;    \
   template class LayerNorm<T>; \
   template class Embedding<T>; \
   template class Dropout<T>;

@@ -26,12 +26,14 @@ Tensor<T> MLP<T>::forward(const Tensor<T>& x) const {
 
 template <typename T>
 PointNet<T>::PointNet(int64_t in, int64_t width, int depth, ag::Rng& rng, Activation activation)
-    : mlp_([&] {
-        AG_CHECK(depth >= 1, "PointNet: depth must be at least 1, got ", depth);
-        std::vector<int64_t> widths{in};
-        for (int i = 0; i < depth; ++i) widths.push_back(width);
-        return widths;
-      }(), activation, rng, /*activate_last=*/true) {
+    : mlp_(
+          [&] {
+            AG_CHECK(depth >= 1, "PointNet: depth must be at least 1, got ", depth);
+            std::vector<int64_t> widths{in};
+            for (int i = 0; i < depth; ++i) widths.push_back(width);
+            return widths;
+          }(),
+          activation, rng, /*activate_last=*/true) {
   this->register_module("mlp", &mlp_);
 }
 
@@ -41,14 +43,16 @@ Tensor<T> masked_max_pool(const Tensor<T>& features, const ag::Mask& valid) {
   AG_CHECK(s.rank() >= 2, "masked_max_pool: features need rank 2 or more, got ", s);
   std::vector<int64_t> set_dims = s.dims();
   set_dims.pop_back();  // [.., P]
-  AG_CHECK(valid.shape == ag::Shape(set_dims), "masked_max_pool: mask of shape ", valid.shape, " does not fit features ", s);
+  AG_CHECK(valid.shape == ag::Shape(set_dims), "masked_max_pool: mask of shape ", valid.shape,
+           " does not fit features ", s);
   // Invalid points are pushed to the lowest value so they never win; sets with no valid point
   // are then replaced by zeros.
   std::vector<int64_t> mask_dims = set_dims;
   mask_dims.push_back(1);
   std::vector<uint8_t> invalid(valid.values.size());
   for (size_t i = 0; i < invalid.size(); ++i) invalid[i] = !valid.values[i];
-  Tensor<T> filled = ag::masked_fill(features, ag::Mask(ag::Shape(mask_dims), invalid), std::numeric_limits<T>::lowest());
+  Tensor<T> filled =
+      ag::masked_fill(features, ag::Mask(ag::Shape(mask_dims), invalid), std::numeric_limits<T>::lowest());
   Tensor<T> pooled = ag::max(filled, -2);
   const int64_t P = s[s.rank() - 2], sets = P ? int64_t(valid.values.size()) / P : 0;
   std::vector<uint8_t> any(sets, 0);
@@ -65,9 +69,9 @@ Tensor<T> PointNet<T>::forward(const Tensor<T>& points, const ag::Mask* valid) c
   return valid ? masked_max_pool(h, *valid) : ag::max(h, -2);
 }
 
-#define NN_INSTANTIATE(T)       \
-  template class MLP<T>;        \
-  template class PointNet<T>;   \
+#define NN_INSTANTIATE(T)     \
+  template class MLP<T>;      \
+  template class PointNet<T>; \
   template Tensor<T> masked_max_pool(const Tensor<T>&, const ag::Mask&);
 NN_INSTANTIATE(float)
 NN_INSTANTIATE(double)

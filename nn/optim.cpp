@@ -8,7 +8,8 @@ namespace nn {
 
 template <typename T>
 Adam<T>::Adam(std::vector<std::pair<std::string, Tensor<T>*>> params, const AdamOptions& options) : options_(options) {
-  for (auto& [name, p] : params) slots_.push_back({name, p, std::vector<T>(p->numel(), T(0)), std::vector<T>(p->numel(), T(0))});
+  for (auto& [name, p] : params)
+    slots_.push_back({name, p, std::vector<T>(p->numel(), T(0)), std::vector<T>(p->numel(), T(0))});
 }
 
 template <typename T>
@@ -28,8 +29,10 @@ void Adam<T>::step() {
     for (int64_t i = 0; i < n; ++i) {
       T g = grad[i];
       if (o.weight_decay != 0) {
-        if (o.decoupled_weight_decay) p[i] *= decay;
-        else g += wd * p[i];
+        if (o.decoupled_weight_decay)
+          p[i] *= decay;
+        else
+          g += wd * p[i];
       }
       s.m[i] = s.m[i] * b1 + g * (T(1) - b1);
       s.v[i] = s.v[i] * b2 + g * g * (T(1) - b2);

@@ -115,11 +115,11 @@ Tensor<T> sinusoidal_encoding(int64_t length, int64_t d) {
   return pe;
 }
 
-#define NN_INSTANTIATE(T)                          \
-  template class TransformerEncoderLayer<T>;       \
-  template class TransformerDecoderLayer<T>;       \
-  template class TransformerEncoder<T>;            \
-  template class TransformerDecoder<T>;            \
+#define NN_INSTANTIATE(T)                    \
+  template class TransformerEncoderLayer<T>; \
+  template class TransformerDecoderLayer<T>; \
+  template class TransformerEncoder<T>;      \
+  template class TransformerDecoder<T>;      \
   template Tensor<T> sinusoidal_encoding<T>(int64_t, int64_t);
 NN_INSTANTIATE(float)
 NN_INSTANTIATE(double)

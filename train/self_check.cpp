@@ -33,8 +33,8 @@ std::pair<float, float> fit_sine(int steps) {
     p.set_requires_grad();
     return p;
   };
-  std::vector<Tensor<float>> params{param({32, 1}, 1.0f), param({32}, 1.0f), param({32, 32}, 0.18f),
-                                    param({32}, 0.18f), param({1, 32}, 0.18f), param({1}, 0.18f)};
+  std::vector<Tensor<float>> params{param({32, 1}, 1.0f), param({32}, 1.0f),     param({32, 32}, 0.18f),
+                                    param({32}, 0.18f),   param({1, 32}, 0.18f), param({1}, 0.18f)};
   std::vector<std::vector<float>> velocity;
   for (auto& p : params) velocity.emplace_back(p.numel(), 0.0f);
   Tensor<float> x = Tensor<float>::empty({64, 1}), y = Tensor<float>::empty({64, 1});

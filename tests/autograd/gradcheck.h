@@ -21,8 +21,8 @@ using Fn = std::function<Tensor<double>(const std::vector<Tensor<double>>&)>;
 struct GradCheckOptions {
   double step = 1e-6;
   double tolerance = 1e-6;
-  uint64_t seed = 7;            // of the upstream gradient and of the element sample
-  int64_t max_elements = -1;    // per input: check a random sample of this many (-1: all)
+  uint64_t seed = 7;          // of the upstream gradient and of the element sample
+  int64_t max_elements = -1;  // per input: check a random sample of this many (-1: all)
 };
 
 struct GradCheckResult {
@@ -58,16 +58,16 @@ Tensor<double> random_distinct(const Shape& shape, Rng& rng);
 // GRADCHECK_OP(add) { ... } defines the gradient-check case of op `add`: a doctest test case
 // named "gradcheck add" that ctest lists on its own, and an entry of the registry that the
 // coverage test runs to see that the case really puts op `add` through gradcheck.
-#define GRADCHECK_OP(op)                                                                      \
-  static void gradcheck_case_##op();                                                          \
-  static ::ag::testing::RegisterCase gradcheck_register_##op(#op, gradcheck_case_##op);       \
-  TEST_CASE("gradcheck " #op) { gradcheck_case_##op(); }                                      \
+#define GRADCHECK_OP(op)                                                                \
+  static void gradcheck_case_##op();                                                    \
+  static ::ag::testing::RegisterCase gradcheck_register_##op(#op, gradcheck_case_##op); \
+  TEST_CASE("gradcheck " #op) { gradcheck_case_##op(); }                                \
   static void gradcheck_case_##op()
 
 // Runs gradcheck and fails the current doctest case with the worst element when it fails.
-#define CHECK_GRADIENTS(f, ...)                                                        \
-  do {                                                                                 \
-    auto gradcheck_result = ::ag::testing::gradcheck(f, __VA_ARGS__);                  \
-    INFO(gradcheck_result.message);                                                    \
-    CHECK(gradcheck_result.ok);                                                        \
+#define CHECK_GRADIENTS(f, ...)                                       \
+  do {                                                                \
+    auto gradcheck_result = ::ag::testing::gradcheck(f, __VA_ARGS__); \
+    INFO(gradcheck_result.message);                                   \
+    CHECK(gradcheck_result.ok);                                       \
   } while (0)

@@ -106,7 +106,8 @@ TEST_CASE("results are identical for any thread count") {
     omp_set_num_threads(threads);
     Rng rng(9);
     Tensor<float> a = Tensor<float>::randn({300, 200}, rng), b = Tensor<float>::randn({200, 150}, rng);
-    Tensor<float> w = Tensor<float>::randn({64, 150}, rng), gamma = Tensor<float>::ones({64}), beta = Tensor<float>::zeros({64});
+    Tensor<float> w = Tensor<float>::randn({64, 150}, rng), gamma = Tensor<float>::ones({64}),
+                  beta = Tensor<float>::zeros({64});
     a.set_requires_grad();
     w.set_requires_grad();
     Tensor<float> y = layer_norm(linear(gelu(matmul(a, b)), w), gamma, beta);
@@ -134,8 +135,10 @@ T broken_square(const T& x, Broken mode) {
     double* gx = nx.grad_data();
     for (int64_t i = 0; i < o.shape.numel(); ++i) {
       const double d = o.grad.data()[i] * 2 * nx.value.data()[i];
-      if (mode == Broken::assigns) gx[i] = d;  // should be +=
-      else gx[i] += 1.01 * d;
+      if (mode == Broken::assigns)
+        gx[i] = d;  // should be +=
+      else
+        gx[i] += 1.01 * d;
     }
   });
   return out;

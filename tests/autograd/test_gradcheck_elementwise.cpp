@@ -56,22 +56,44 @@ auto kinked_values = [](const Shape& s, Rng& rng) { return random_away_from_zero
 
 }  // namespace
 
-GRADCHECK_OP(add) { check_binary([](const T& a, const T& b) { return add(a, b); }, any_values); }
-GRADCHECK_OP(sub) { check_binary([](const T& a, const T& b) { return sub(a, b); }, any_values); }
-GRADCHECK_OP(mul) { check_binary([](const T& a, const T& b) { return mul(a, b); }, any_values); }
-GRADCHECK_OP(div) { check_binary([](const T& a, const T& b) { return div(a, b); }, nonzero_values); }
-GRADCHECK_OP(neg) { check_unary([](const T& x) { return neg(x); }, any_values); }
-GRADCHECK_OP(add_scalar) { check_unary([](const T& x) { return add_scalar(x, 0.7); }, any_values); }
-GRADCHECK_OP(mul_scalar) { check_unary([](const T& x) { return mul_scalar(x, -1.3); }, any_values); }
-GRADCHECK_OP(exp) { check_unary([](const T& x) { return exp(x); }, any_values); }
-GRADCHECK_OP(log) { check_unary([](const T& x) { return log(x); }, positive_values); }
-GRADCHECK_OP(sqrt) { check_unary([](const T& x) { return sqrt(x); }, positive_values); }
+GRADCHECK_OP(add) {
+  check_binary([](const T& a, const T& b) { return add(a, b); }, any_values);
+}
+GRADCHECK_OP(sub) {
+  check_binary([](const T& a, const T& b) { return sub(a, b); }, any_values);
+}
+GRADCHECK_OP(mul) {
+  check_binary([](const T& a, const T& b) { return mul(a, b); }, any_values);
+}
+GRADCHECK_OP(div) {
+  check_binary([](const T& a, const T& b) { return div(a, b); }, nonzero_values);
+}
+GRADCHECK_OP(neg) {
+  check_unary([](const T& x) { return neg(x); }, any_values);
+}
+GRADCHECK_OP(add_scalar) {
+  check_unary([](const T& x) { return add_scalar(x, 0.7); }, any_values);
+}
+GRADCHECK_OP(mul_scalar) {
+  check_unary([](const T& x) { return mul_scalar(x, -1.3); }, any_values);
+}
+GRADCHECK_OP(exp) {
+  check_unary([](const T& x) { return exp(x); }, any_values);
+}
+GRADCHECK_OP(log) {
+  check_unary([](const T& x) { return log(x); }, positive_values);
+}
+GRADCHECK_OP(sqrt) {
+  check_unary([](const T& x) { return sqrt(x); }, positive_values);
+}
 GRADCHECK_OP(pow) {
   check_unary([](const T& x) { return pow(x, 2.5); }, positive_values);
   check_unary([](const T& x) { return pow(x, -1.0); }, positive_values);
   check_unary([](const T& x) { return pow(x, 3.0); }, any_values);
 }
-GRADCHECK_OP(abs) { check_unary([](const T& x) { return abs(x); }, kinked_values); }
+GRADCHECK_OP(abs) {
+  check_unary([](const T& x) { return abs(x); }, kinked_values);
+}
 GRADCHECK_OP(clamp) {
   // Bounds at +-0.5 with values at least 0.1 from zero and from the bounds.
   auto values = [](const Shape& s, Rng& rng) {
@@ -82,8 +104,18 @@ GRADCHECK_OP(clamp) {
   };
   check_unary([](const T& x) { return clamp(x, -0.5, 0.5); }, values);
 }
-GRADCHECK_OP(relu) { check_unary([](const T& x) { return relu(x); }, kinked_values); }
-GRADCHECK_OP(leaky_relu) { check_unary([](const T& x) { return leaky_relu(x, 0.2); }, kinked_values); }
-GRADCHECK_OP(gelu) { check_unary([](const T& x) { return gelu(x); }, [](const Shape& s, Rng& r) { return random_tensor(s, r, -3, 3); }); }
-GRADCHECK_OP(tanh) { check_unary([](const T& x) { return tanh(x); }, any_values); }
-GRADCHECK_OP(sigmoid) { check_unary([](const T& x) { return sigmoid(x); }, any_values); }
+GRADCHECK_OP(relu) {
+  check_unary([](const T& x) { return relu(x); }, kinked_values);
+}
+GRADCHECK_OP(leaky_relu) {
+  check_unary([](const T& x) { return leaky_relu(x, 0.2); }, kinked_values);
+}
+GRADCHECK_OP(gelu) {
+  check_unary([](const T& x) { return gelu(x); }, [](const Shape& s, Rng& r) { return random_tensor(s, r, -3, 3); });
+}
+GRADCHECK_OP(tanh) {
+  check_unary([](const T& x) { return tanh(x); }, any_values);
+}
+GRADCHECK_OP(sigmoid) {
+  check_unary([](const T& x) { return sigmoid(x); }, any_values);
+}

@@ -11,14 +11,16 @@ using Ts = std::vector<T>;
 GRADCHECK_OP(softmax) {
   Rng rng(51);
   for (int rank = 1; rank <= 4; ++rank)
-    CHECK_GRADIENTS([](const Ts& x) { return softmax(x[0]); }, {random_tensor(random_shape(rng, rank, 1, 4), rng, -2, 2)});
+    CHECK_GRADIENTS([](const Ts& x) { return softmax(x[0]); },
+                    {random_tensor(random_shape(rng, rank, 1, 4), rng, -2, 2)});
   CHECK_GRADIENTS([](const Ts& x) { return mul(x[0], softmax(x[0])); }, {random_tensor({3, 4}, rng)});
 }
 
 GRADCHECK_OP(log_softmax) {
   Rng rng(52);
   for (int rank = 1; rank <= 4; ++rank)
-    CHECK_GRADIENTS([](const Ts& x) { return log_softmax(x[0]); }, {random_tensor(random_shape(rng, rank, 1, 4), rng, -2, 2)});
+    CHECK_GRADIENTS([](const Ts& x) { return log_softmax(x[0]); },
+                    {random_tensor(random_shape(rng, rank, 1, 4), rng, -2, 2)});
 }
 
 GRADCHECK_OP(layer_norm) {
@@ -33,7 +35,8 @@ GRADCHECK_OP(linear) {
   auto lin = [](const Ts& x) { return linear(x[0], x[1], x[2]); };
   CHECK_GRADIENTS(lin, {random_tensor({4, 3}, rng), random_tensor({5, 3}, rng), random_tensor({5}, rng)});
   CHECK_GRADIENTS(lin, {random_tensor({2, 3, 4}, rng), random_tensor({2, 4}, rng), random_tensor({2}, rng)});
-  CHECK_GRADIENTS([](const Ts& x) { return linear(x[0], x[1]); }, {random_tensor({3}, rng), random_tensor({2, 3}, rng)});
+  CHECK_GRADIENTS([](const Ts& x) { return linear(x[0], x[1]); },
+                  {random_tensor({3}, rng), random_tensor({2, 3}, rng)});
   CHECK_GRADIENTS([](const Ts& x) { return linear(x[0], x[0]); }, {random_tensor({3, 3}, rng)});  // reuse
 }
 

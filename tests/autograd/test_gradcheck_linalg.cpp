@@ -13,11 +13,12 @@ GRADCHECK_OP(matmul) {
   auto mm = [](const Ts& x) { return matmul(x[0], x[1]); };
   CHECK_GRADIENTS(mm, {random_tensor({3, 5}, rng), random_tensor({5, 2}, rng)});
   CHECK_GRADIENTS(mm, {random_tensor({4, 3, 5}, rng), random_tensor({4, 5, 2}, rng)});
-  CHECK_GRADIENTS(mm, {random_tensor({2, 3, 3, 4}, rng), random_tensor({4, 2}, rng)});     // b broadcast
-  CHECK_GRADIENTS(mm, {random_tensor({1, 3, 4}, rng), random_tensor({2, 1, 4, 5}, rng)});  // both broadcast
+  CHECK_GRADIENTS(mm, {random_tensor({2, 3, 3, 4}, rng), random_tensor({4, 2}, rng)});               // b broadcast
+  CHECK_GRADIENTS(mm, {random_tensor({1, 3, 4}, rng), random_tensor({2, 1, 4, 5}, rng)});            // both broadcast
   CHECK_GRADIENTS([](const Ts& x) { return matmul(x[0], x[0]); }, {random_tensor({2, 4, 4}, rng)});  // reuse
   // Large enough for the row-parallel path of the GEMM (M x N x K >= 2^18, two row blocks).
-  CHECK_GRADIENTS(mm, {random_tensor({130, 48}, rng), random_tensor({48, 48}, rng)}, GradCheckOptions{.max_elements = 300});
+  CHECK_GRADIENTS(mm, {random_tensor({130, 48}, rng), random_tensor({48, 48}, rng)},
+                  GradCheckOptions{.max_elements = 300});
 }
 
 GRADCHECK_OP(transpose) {

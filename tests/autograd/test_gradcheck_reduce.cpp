@@ -31,7 +31,8 @@ auto distinct_values = [](const Shape& s, Rng& rng) { return random_distinct(s, 
 }  // namespace
 
 GRADCHECK_OP(sum) {
-  check_reduction([](const T& x, int a, bool k) { return sum(x, a, k); }, [](const T& x) { return sum(x); }, any_values);
+  check_reduction([](const T& x, int a, bool k) { return sum(x, a, k); }, [](const T& x) { return sum(x); },
+                  any_values);
 }
 GRADCHECK_OP(mean) {
   check_reduction([](const T& x, int a, bool k) { return mean(x, a, k); }, [](const T& x) { return mean(x); },

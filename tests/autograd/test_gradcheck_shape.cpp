@@ -12,7 +12,11 @@ GRADCHECK_OP(reshape) {
   Rng rng(41);
   CHECK_GRADIENTS([](const Ts& x) { return reshape(x[0], {4, -1}); }, {random_tensor({2, 3, 4}, rng)});
   CHECK_GRADIENTS([](const Ts& x) { return reshape(x[0], {6}); }, {random_tensor({2, 3}, rng)});
-  CHECK_GRADIENTS([](const Ts& x) { return mul(reshape(x[0], {3, 2}), reshape(x[0], {3, 2})); }, {random_tensor({6}, rng)});
+  CHECK_GRADIENTS(
+      [](const Ts& x) {
+        return mul(reshape(x[0], {3, 2}), reshape(x[0], {3, 2}));
+      },
+      {random_tensor({6}, rng)});
 }
 
 GRADCHECK_OP(permute) {
@@ -25,7 +29,8 @@ GRADCHECK_OP(slice) {
   Rng rng(43);
   CHECK_GRADIENTS([](const Ts& x) { return slice(x[0], 0, 1, 3); }, {random_tensor({4}, rng)});
   CHECK_GRADIENTS([](const Ts& x) { return slice(x[0], 1, 0, 2); }, {random_tensor({3, 4, 2}, rng)});
-  CHECK_GRADIENTS([](const Ts& x) { return mul(slice(x[0], -1, 0, 2), slice(x[0], -1, 1, 3)); }, {random_tensor({2, 3}, rng)});
+  CHECK_GRADIENTS([](const Ts& x) { return mul(slice(x[0], -1, 0, 2), slice(x[0], -1, 1, 3)); },
+                  {random_tensor({2, 3}, rng)});
 }
 
 GRADCHECK_OP(concat) {
@@ -67,7 +72,9 @@ GRADCHECK_OP(masked_fill) {
 GRADCHECK_OP(where) {
   Rng rng(49);
   Mask m(Shape{2, 3}, {1, 0, 1, 0, 0, 1});
-  CHECK_GRADIENTS([&](const Ts& x) { return where(m, x[0], x[1]); }, {random_tensor({2, 3}, rng), random_tensor({2, 3}, rng)});
-  CHECK_GRADIENTS([&](const Ts& x) { return where(m, x[0], x[1]); }, {random_tensor({3}, rng), random_tensor({2, 1}, rng)});
+  CHECK_GRADIENTS([&](const Ts& x) { return where(m, x[0], x[1]); },
+                  {random_tensor({2, 3}, rng), random_tensor({2, 3}, rng)});
+  CHECK_GRADIENTS([&](const Ts& x) { return where(m, x[0], x[1]); },
+                  {random_tensor({3}, rng), random_tensor({2, 1}, rng)});
   CHECK_GRADIENTS([&](const Ts& x) { return where(m, x[0], x[0]); }, {random_tensor({2, 3}, rng)});
 }

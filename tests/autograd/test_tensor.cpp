@@ -29,19 +29,19 @@ TEST_CASE("misuse gives errors that name the problem") {
   CHECK_THROWS_WITH_AS(t.item(), doctest::Contains("not one element"), Error);
   CHECK_THROWS_WITH_AS(Shape({1, 1, 1, 1, 1, 1, 1}), doctest::Contains("rank 7"), Error);
   CHECK_THROWS_AS(T().shape(), Error);
-  CHECK_THROWS_WITH_AS(add(T::zeros({2, 3}), T::zeros({4})), doctest::Contains("add: shapes [2, 3] and [4] cannot be broadcast"),
-                       Error);
+  CHECK_THROWS_WITH_AS(add(T::zeros({2, 3}), T::zeros({4})),
+                       doctest::Contains("add: shapes [2, 3] and [4] cannot be broadcast"), Error);
   CHECK_THROWS_WITH_AS(matmul(T::zeros({2, 3}), T::zeros({2, 3})),
                        doctest::Contains("matmul: inner dimensions differ in shapes [2, 3] and [2, 3]"), Error);
   CHECK_THROWS_WITH_AS(sum(t, 2), doctest::Contains("sum: axis 2 is out of range for shape [2, 3]"), Error);
-  CHECK_THROWS_WITH_AS(gather(t, 1, Index(Shape{2, 1}, {0, 3})),
-                       doctest::Contains("gather: index 3 at flat position 1 is out of range for axis 1 of shape [2, 3]"),
-                       Error);
+  CHECK_THROWS_WITH_AS(
+      gather(t, 1, Index(Shape{2, 1}, {0, 3})),
+      doctest::Contains("gather: index 3 at flat position 1 is out of range for axis 1 of shape [2, 3]"), Error);
   CHECK_THROWS_WITH_AS(index_select(t, 0, Index({0, -1})), doctest::Contains("index -1 at position 1 is out of range"),
                        Error);
   CHECK_THROWS_WITH_AS(reshape(t, {4, -1}), doctest::Contains("cannot infer"), Error);
-  CHECK_THROWS_WITH_AS(linear(t, T::zeros({4, 2})), doctest::Contains("linear: weight of shape [4, 2] does not fit input [2, 3]"),
-                       Error);
+  CHECK_THROWS_WITH_AS(linear(t, T::zeros({4, 2})),
+                       doctest::Contains("linear: weight of shape [4, 2] does not fit input [2, 3]"), Error);
   CHECK_THROWS_WITH_AS(cross(T::zeros({3, 2}), T::zeros({3, 2})), doctest::Contains("has size 2, not 3"), Error);
 }
 
@@ -77,7 +77,8 @@ TEST_CASE("forward values known by hand") {
   CHECK(min(a).item() == 1);
   CHECK(mean(a).item() == doctest::Approx(2.5));
   CHECK(norm(T::from_values({2}, {3, 4}), 0).item() == doctest::Approx(5));
-  CHECK(cross(T::from_values({3}, {1, 0, 0}), T::from_values({3}, {0, 1, 0})).to_vector() == std::vector<float>{0, 0, 1});
+  CHECK(cross(T::from_values({3}, {1, 0, 0}), T::from_values({3}, {0, 1, 0})).to_vector() ==
+        std::vector<float>{0, 0, 1});
   CHECK(permute(T::from_values({1, 2, 3}, {1, 2, 3, 4, 5, 6}), {2, 0, 1}).to_vector() ==
         std::vector<float>{1, 4, 2, 5, 3, 6});
   CHECK(concat<float>({a, reshape(b, {1, 2})}, 0).to_vector() == std::vector<float>{1, 2, 3, 4, 10, 20});

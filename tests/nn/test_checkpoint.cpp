@@ -108,8 +108,10 @@ TEST_CASE("truncated and corrupted checkpoints are rejected with the offending p
   std::vector<uint8_t> version = good;
   version[8] = 7;
   write_bytes(bad, version);
-  CHECK_THROWS_WITH_AS(load_checkpoint(bad), doctest::Contains("version 7 is newer than this build reads (1)"), ag::Error);
-  CHECK_THROWS_WITH_AS(load_checkpoint(temp_path("missing.ckpt")), doctest::Contains("missing.ckpt: cannot open"), ag::Error);
+  CHECK_THROWS_WITH_AS(load_checkpoint(bad), doctest::Contains("version 7 is newer than this build reads (1)"),
+                       ag::Error);
+  CHECK_THROWS_WITH_AS(load_checkpoint(temp_path("missing.ckpt")), doctest::Contains("missing.ckpt: cannot open"),
+                       ag::Error);
 }
 
 TEST_CASE("a mismatched checkpoint loads nothing into the model") {
@@ -119,8 +121,8 @@ TEST_CASE("a mismatched checkpoint loads nothing into the model") {
   MLP<float> wider({4, 9, 2}, Activation::tanh, rng);
   const std::vector<float> before = wider.parameter("0.weight").to_vector();
   const std::vector<float> before_last = wider.parameter("1.bias").to_vector();
-  CHECK_THROWS_WITH_AS(load_module(c, wider), doctest::Contains("tensor 'model.0.weight' has shape [8, 4] but [9, 4] is expected"),
-                       ag::Error);
+  CHECK_THROWS_WITH_AS(load_module(c, wider),
+                       doctest::Contains("tensor 'model.0.weight' has shape [8, 4] but [9, 4] is expected"), ag::Error);
   CHECK(wider.parameter("0.weight").to_vector() == before);
   CHECK(wider.parameter("1.bias").to_vector() == before_last);
   MLP<double> as_double({4, 8, 2}, Activation::tanh, rng);
@@ -128,14 +130,15 @@ TEST_CASE("a mismatched checkpoint loads nothing into the model") {
   MLP<float> deeper({4, 8, 8, 2}, Activation::tanh, rng);
   CHECK_THROWS_WITH_AS(load_module(c, deeper), doctest::Contains("tensor 'model.1.weight' has shape [2, 8] but [8, 8]"),
                        ag::Error);
-  CHECK_THROWS_WITH_AS(load_module(c, deeper, "other."), doctest::Contains("no tensor named 'other.0.weight'"), ag::Error);
+  CHECK_THROWS_WITH_AS(load_module(c, deeper, "other."), doctest::Contains("no tensor named 'other.0.weight'"),
+                       ag::Error);
   // A checkpoint with parameters the model does not have is another architecture.
   MLP<float> shallow({4, 2}, Activation::tanh, rng);
   Checkpoint narrow;
   save_module(narrow, shallow);
   narrow.put("model.1.weight", Tensor<float>::zeros({2, 2}));
-  CHECK_THROWS_WITH_AS(load_module(narrow, shallow), doctest::Contains("'model.1.weight', which the model does not have"),
-                       ag::Error);
+  CHECK_THROWS_WITH_AS(load_module(narrow, shallow),
+                       doctest::Contains("'model.1.weight', which the model does not have"), ag::Error);
 }
 
 TEST_CASE("a failed write leaves the previous checkpoint intact") {
@@ -143,6 +146,7 @@ TEST_CASE("a failed write leaves the previous checkpoint intact") {
   const std::string path = temp_path("keep.ckpt");
   save_checkpoint(path, a.save());
   const std::vector<uint8_t> before = read_bytes(path);
-  CHECK_THROWS_WITH_AS(save_checkpoint(temp_path("no/such/dir/x.ckpt"), a.save()), doctest::Contains("cannot create"), ag::Error);
+  CHECK_THROWS_WITH_AS(save_checkpoint(temp_path("no/such/dir/x.ckpt"), a.save()), doctest::Contains("cannot create"),
+                       ag::Error);
   CHECK(read_bytes(path) == before);
 }

@@ -27,11 +27,11 @@ ag::testing::GradCheckResult check_layer(Module<double>& m, const Ts& inputs, F 
       all, opts);
 }
 
-#define CHECK_LAYER(...)                       \
-  do {                                         \
+#define CHECK_LAYER(...)                          \
+  do {                                            \
     auto layer_result = check_layer(__VA_ARGS__); \
-    INFO(layer_result.message);                \
-    CHECK(layer_result.ok);                    \
+    INFO(layer_result.message);                   \
+    CHECK(layer_result.ok);                       \
   } while (0)
 
 T rnd(ag::Shape s, ag::Rng& rng) { return T::uniform(s, rng, -1, 1); }
@@ -88,16 +88,21 @@ TEST_CASE("gradcheck MultiheadAttention: self, cross and every mask") {
   // Non-zero biases so that their gradients are exercised.
   for (int64_t i = 0; i < mha.in_proj_bias.numel(); ++i) mha.in_proj_bias.data()[i] = rng.uniform(-0.5, 0.5);
   GradCheckOptions opts{.step = 1e-6, .tolerance = 1e-6};
-  CHECK_LAYER(mha, {rnd({2, 3, 6}, rng)}, [&](const Ts& x) { return mha.forward(x[0], x[0], x[0]); }, opts);
-  CHECK_LAYER(mha, {rnd({2, 3, 6}, rng), rnd({2, 4, 6}, rng)},
-              [&](const Ts& x) { return mha.forward(x[0], x[1], x[1]); }, opts);
+  CHECK_LAYER(
+      mha, {rnd({2, 3, 6}, rng)}, [&](const Ts& x) { return mha.forward(x[0], x[0], x[0]); }, opts);
+  CHECK_LAYER(
+      mha, {rnd({2, 3, 6}, rng), rnd({2, 4, 6}, rng)}, [&](const Ts& x) { return mha.forward(x[0], x[1], x[1]); },
+      opts);
   ag::Mask padding(ag::Shape{2, 4}, {0, 0, 1, 1, 0, 1, 0, 0});
-  CHECK_LAYER(mha, {rnd({2, 3, 6}, rng), rnd({2, 4, 6}, rng)},
-              [&](const Ts& x) { return mha.forward(x[0], x[1], x[1], {.key_padding_mask = &padding}); }, opts);
-  CHECK_LAYER(mha, {rnd({2, 4, 6}, rng)}, [&](const Ts& x) { return mha.forward(x[0], x[0], x[0], {.causal = true}); }, opts);
+  CHECK_LAYER(
+      mha, {rnd({2, 3, 6}, rng), rnd({2, 4, 6}, rng)},
+      [&](const Ts& x) { return mha.forward(x[0], x[1], x[1], {.key_padding_mask = &padding}); }, opts);
+  CHECK_LAYER(
+      mha, {rnd({2, 4, 6}, rng)}, [&](const Ts& x) { return mha.forward(x[0], x[0], x[0], {.causal = true}); }, opts);
   ag::Mask align = alignment_mask(4, 1);
-  CHECK_LAYER(mha, {rnd({1, 4, 6}, rng), rnd({1, 4, 6}, rng)},
-              [&](const Ts& x) { return mha.forward(x[0], x[1], x[1], {.attn_mask = &align}); }, opts);
+  CHECK_LAYER(
+      mha, {rnd({1, 4, 6}, rng), rnd({1, 4, 6}, rng)},
+      [&](const Ts& x) { return mha.forward(x[0], x[1], x[1], {.attn_mask = &align}); }, opts);
 }
 
 TEST_CASE("gradcheck Transformer encoder and decoder layers and stacks") {
@@ -126,7 +131,8 @@ TEST_CASE("gradcheck Conv1d and the temporal discriminator") {
   Conv1d<double> plain(2, 3, 3, rng);
   CHECK_LAYER(plain, {rnd({1, 2, 5}, rng)}, [&](const Ts& x) { return plain.forward(x[0]); });
   TemporalDiscriminator<double> disc(5, {4, 6}, rng);
-  CHECK_LAYER(disc, {ag::testing::random_away_from_zero({2, 8, 5}, rng)}, [&](const Ts& x) { return disc.forward(x[0]); });
+  CHECK_LAYER(disc, {ag::testing::random_away_from_zero({2, 8, 5}, rng)},
+              [&](const Ts& x) { return disc.forward(x[0]); });
 }
 
 TEST_CASE("Conv1d output length and values known by hand") {

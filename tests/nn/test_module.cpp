@@ -31,7 +31,8 @@ TEST_CASE("parameters have dotted names in registration order and are counted") 
                                           "head.weight", "head.bias"});
   CHECK(toy.parameter_count() == 2 + (3 * 5 + 5) + (5 * 4 + 4) + (4 * 2 + 2));
   CHECK(toy.parameter("trunk.1.bias").shape() == ag::Shape{4});
-  CHECK_THROWS_WITH_AS(toy.parameter("trunk.2.weight"), doctest::Contains("no parameter named 'trunk.2.weight'"), ag::Error);
+  CHECK_THROWS_WITH_AS(toy.parameter("trunk.2.weight"), doctest::Contains("no parameter named 'trunk.2.weight'"),
+                       ag::Error);
   for (auto& [name, p] : toy.named_parameters()) CHECK(p->requires_grad());
 }
 
@@ -108,17 +109,20 @@ TEST_CASE("layers reject bad shapes with clear messages") {
   MultiheadAttention<float> mha(8, 2, rng);
   Tensor<float> x = Tensor<float>::zeros({2, 3, 8});
   CHECK_THROWS_WITH_AS(MultiheadAttention<float>(10, 4, rng), doctest::Contains("not divisible by 4 heads"), ag::Error);
-  CHECK_THROWS_WITH_AS(mha.forward(Tensor<float>::zeros({2, 3, 7}), x, x), doctest::Contains("query of shape [2, 3, 7]"),
-                       ag::Error);
+  CHECK_THROWS_WITH_AS(mha.forward(Tensor<float>::zeros({2, 3, 7}), x, x),
+                       doctest::Contains("query of shape [2, 3, 7]"), ag::Error);
   ag::Mask all_blocked(ag::Shape{3, 3}, std::vector<uint8_t>(9, 1));
-  CHECK_THROWS_WITH_AS(mha.forward(x, x, x, {.attn_mask = &all_blocked}), doctest::Contains("every key is masked for query 0"),
-                       ag::Error);
+  CHECK_THROWS_WITH_AS(mha.forward(x, x, x, {.attn_mask = &all_blocked}),
+                       doctest::Contains("every key is masked for query 0"), ag::Error);
   Conv1d<float> conv(3, 4, 5, rng);
-  CHECK_THROWS_WITH_AS(conv.forward(Tensor<float>::zeros({1, 3, 4})), doctest::Contains("shorter than the kernel 5"), ag::Error);
-  CHECK_THROWS_WITH_AS(conv.forward(Tensor<float>::zeros({1, 2, 9})), doctest::Contains("expected [B, 3, L]"), ag::Error);
+  CHECK_THROWS_WITH_AS(conv.forward(Tensor<float>::zeros({1, 3, 4})), doctest::Contains("shorter than the kernel 5"),
+                       ag::Error);
+  CHECK_THROWS_WITH_AS(conv.forward(Tensor<float>::zeros({1, 2, 9})), doctest::Contains("expected [B, 3, L]"),
+                       ag::Error);
   PointNet<float> pn(3, 8, 2, rng);
   ag::Mask wrong(ag::Shape{2, 4}, std::vector<uint8_t>(8, 1));
-  CHECK_THROWS_WITH_AS(pn.forward(Tensor<float>::zeros({2, 5, 3}), &wrong), doctest::Contains("mask of shape [2, 4]"), ag::Error);
+  CHECK_THROWS_WITH_AS(pn.forward(Tensor<float>::zeros({2, 5, 3}), &wrong), doctest::Contains("mask of shape [2, 4]"),
+                       ag::Error);
 }
 
 TEST_CASE("alignment mask: query i sees the prefix and key i only") {

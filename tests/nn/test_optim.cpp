@@ -80,7 +80,8 @@ TEST_CASE("learning-rate schedules") {
   CHECK(warm.lr_at(0) == 0.25);
   CHECK(warm.lr_at(3) == 1.0);
   CHECK(warm.lr_at(100) == 1.0);
-  LrSchedule cosine{.kind = LrSchedule::Kind::cosine, .base_lr = 1.0, .warmup_steps = 0, .total_steps = 100, .min_lr = 0.1};
+  LrSchedule cosine{
+      .kind = LrSchedule::Kind::cosine, .base_lr = 1.0, .warmup_steps = 0, .total_steps = 100, .min_lr = 0.1};
   CHECK(cosine.lr_at(0) == doctest::Approx(1.0));
   CHECK(cosine.lr_at(50) == doctest::Approx(0.55));
   CHECK(cosine.lr_at(100) == doctest::Approx(0.1));
