@@ -11,6 +11,7 @@ add_executable(test_autograd
   test_gradcheck_linalg.cpp
   test_gradcheck_shape.cpp
   test_gradcheck_fused.cpp
+  test_gradcheck_kinematics.cpp
   test_op_coverage.cpp
 )
 target_link_libraries(test_autograd PRIVATE autograd gradcheck test_main)
