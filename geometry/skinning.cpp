@@ -1,0 +1,71 @@
+#include "geometry/skinning.h"
+
+#include <stdexcept>
+#include <string>
+
+namespace geo {
+
+namespace {
+void check_frame(const Eigen::MatrixX3d& P0, const Matrix3dList& R, const Eigen::MatrixX3d& P, int frame) {
+  const Eigen::Index J = P0.rows();
+  if (frame < 0 || static_cast<Eigen::Index>(R.size()) < (frame + 1) * J || P.rows() < (frame + 1) * J)
+    throw std::invalid_argument("skinning: frame " + std::to_string(frame) + " out of range for " +
+                                std::to_string(R.size()) + " transforms of " + std::to_string(J) + " joints");
+}
+}  // namespace
+
+Eigen::MatrixX3d linear_blend_skinning(const Eigen::MatrixX3d& V0, const Eigen::MatrixXd& W,
+                                       const Eigen::MatrixX3d& P0, const Matrix3dList& R,
+                                       const Eigen::MatrixX3d& P, int frame) {
+  const Eigen::Index J = P0.rows();
+  if (W.rows() != V0.rows() || W.cols() != J)
+    throw std::invalid_argument("linear_blend_skinning: W is " + std::to_string(W.rows()) + "x" +
+                                std::to_string(W.cols()) + ", expected " + std::to_string(V0.rows()) + "x" +
+                                std::to_string(J));
+  check_frame(P0, R, P, frame);
+  const Eigen::Index b = static_cast<Eigen::Index>(frame) * J;
+  Eigen::MatrixX3d out = Eigen::MatrixX3d::Zero(V0.rows(), 3);
+  for (Eigen::Index v = 0; v < V0.rows(); ++v) {
+    Eigen::Vector3d acc = Eigen::Vector3d::Zero();
+    const Eigen::Vector3d x = V0.row(v).transpose();
+    for (Eigen::Index j = 0; j < J; ++j) {
+      const double w = W(v, j);
+      if (w == 0.0) continue;
+      acc += w * (R[b + j] * (x - P0.row(j).transpose()) + P.row(b + j).transpose());
+    }
+    out.row(v) = acc.transpose();
+  }
+  return out;
+}
+
+Eigen::MatrixXd lbs_matrix(const Eigen::MatrixX3d& V0, const Eigen::MatrixXd& W) {
+  if (W.rows() != V0.rows())
+    throw std::invalid_argument("lbs_matrix: W has " + std::to_string(W.rows()) + " rows, V0 " +
+                                std::to_string(V0.rows()));
+  const Eigen::Index J = W.cols();
+  Eigen::MatrixXd M(V0.rows(), 4 * J);
+  for (Eigen::Index j = 0; j < J; ++j) {
+    M.col(4 * j + 0) = W.col(j).cwiseProduct(V0.col(0));
+    M.col(4 * j + 1) = W.col(j).cwiseProduct(V0.col(1));
+    M.col(4 * j + 2) = W.col(j).cwiseProduct(V0.col(2));
+    M.col(4 * j + 3) = W.col(j);
+  }
+  return M;
+}
+
+Eigen::MatrixXd lbs_transforms(const Eigen::MatrixX3d& P0, const Matrix3dList& R, const Eigen::MatrixX3d& P,
+                               int frame) {
+  check_frame(P0, R, P, frame);
+  const Eigen::Index J = P0.rows();
+  const Eigen::Index b = static_cast<Eigen::Index>(frame) * J;
+  Eigen::MatrixXd A(4 * J, 3);
+  for (Eigen::Index j = 0; j < J; ++j) {
+    const Eigen::Matrix3d& Rj = R[b + j];
+    const Eigen::Vector3d tj = P.row(b + j).transpose() - Rj * P0.row(j).transpose();
+    A.block(4 * j, 0, 3, 3) = Rj.transpose();
+    A.row(4 * j + 3) = tj.transpose();
+  }
+  return A;
+}
+
+}  // namespace geo

@@ -1,0 +1,32 @@
+// Linear blend skinning.
+//
+// Legend: V vertices, J joints, T frames.
+//   V0     V x 3    rest vertices
+//   W      V x J    skinning weights (rows sum to one)
+//   P0     J x 3    rest world joint positions
+//   R, P   from forward_kinematics for one frame (J rotations, J x 3 positions)
+//
+// Joint j moves a rest point x to G_j(x) = R_j (x - P0_j) + P_j (the rest world rotations are
+// the identity: offsets are world-aligned). A vertex goes to sum_j W(v,j) G_j(V0_v).
+#pragma once
+
+#include "geometry/forward_kinematics.h"
+
+#include <Eigen/Core>
+
+namespace geo {
+
+// Plain version: loop over vertices and joints with nonzero weight. Frame f of a clip is
+// R[f*J .. f*J+J-1], P.middleRows(f*J, J).
+Eigen::MatrixX3d linear_blend_skinning(const Eigen::MatrixX3d& V0, const Eigen::MatrixXd& W,
+                                       const Eigen::MatrixX3d& P0, const Matrix3dList& R,
+                                       const Eigen::MatrixX3d& P, int frame = 0);
+
+// Fast version as one product (libigl's lbs_matrix): M (V x 4J) with M(v, 4j+k) =
+// W(v,j) * [V0_v, 1]_k, built once; per frame, posed = M * A with A (4J x 3) stacking the
+// transposed affine maps [R_j | P_j - R_j P0_j]^T.
+Eigen::MatrixXd lbs_matrix(const Eigen::MatrixX3d& V0, const Eigen::MatrixXd& W);
+Eigen::MatrixXd lbs_transforms(const Eigen::MatrixX3d& P0, const Matrix3dList& R,
+                               const Eigen::MatrixX3d& P, int frame = 0);
+
+}  // namespace geo

@@ -1,0 +1,11 @@
+add_executable(test_geometry
+  test_rotation.cpp
+  test_kinematics.cpp
+  test_bvh_file.cpp
+  test_mixamo_reduction.cpp
+)
+target_link_libraries(test_geometry PRIVATE test_main geometry)
+target_compile_definitions(test_geometry PRIVATE
+  MESHRET_SHARED_DATA="${MESHRET_SHARED_DATA}"
+  MESHRET_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")
+doctest_discover_tests(test_geometry)
