@@ -7,6 +7,11 @@ add_library(geometry STATIC
   skinning.cpp
   bvh_file.cpp
   mixamo_reduction.cpp
+  npz.cpp
+  character.cpp
+  character_npz.cpp
 )
 target_include_directories(geometry PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(geometry PUBLIC Eigen3::Eigen)
+find_package(ZLIB REQUIRED)
+target_link_libraries(geometry PRIVATE ZLIB::ZLIB)

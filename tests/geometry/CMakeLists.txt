@@ -3,6 +3,9 @@ add_executable(test_geometry
   test_kinematics.cpp
   test_bvh_file.cpp
   test_mixamo_reduction.cpp
+  test_npz.cpp
+  test_character.cpp
+  test_real_characters.cpp
 )
 target_link_libraries(test_geometry PRIVATE test_main geometry)
 target_compile_definitions(test_geometry PRIVATE

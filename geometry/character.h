@@ -1,0 +1,83 @@
+// A skinned character in the project's rest-pose convention: T-pose, Y up, facing +Z,
+// centimetres, feet on the floor (lowest vertex near y = 0), on the 22-joint Mixamo skeleton.
+//
+// Legend: V vertices, F triangles, J = 22 joints.
+//   V  V x 3  rest vertices      F  F x 3  triangles (0-based, counter-clockwise seen from outside)
+//   W  V x J  skinning weights (rows sum to one after finalize_character)
+//
+// Segments and body parts (DESIGN.md section 5): a segment is the mesh dominated by one joint
+// after merging the toe bases into the feet and the shoulders into Spine2; a triangle belongs to
+// the segment with the largest summed weight over its three vertices, and to that segment's part.
+#pragma once
+
+#include "geometry/skeleton.h"
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+namespace geo {
+
+enum class BodyPart : int { Torso = 0, Head, LeftArm, RightArm, LeftLeg, RightLeg };
+constexpr int kBodyParts = 6;
+const char* body_part_name(BodyPart p);
+
+// The segment joint a joint's weight counts for (toe bases -> feet, shoulders -> Spine2).
+int segment_of_joint(int joint);
+BodyPart body_part_of_joint(int joint);
+
+struct Character {
+  std::string name;
+  std::string source;  // the file it came from
+  Eigen::MatrixX3d V;
+  Eigen::MatrixX3i F;
+  Eigen::MatrixXd W;
+  Skeleton skeleton;  // 22 joints; offsets[0] is the rest Hips position
+
+  // Derived by finalize_character.
+  Eigen::MatrixX3d rest_joints;                  // J x 3 rest world joint positions
+  Eigen::VectorXi vertex_joint;                  // V: argmax of W's row
+  Eigen::VectorXi vertex_segment;                // V: argmax after the merges
+  Eigen::VectorXi vertex_part;                   // V: BodyPart of vertex_segment
+  Eigen::VectorXi face_segment;                  // F: segment with the largest summed weight
+  Eigen::VectorXi face_part;                     // F: BodyPart of face_segment
+  std::vector<std::vector<int>> joint_vertices;  // J: vertices whose vertex_joint is j
+  double floor_y = 0;     // lowest vertex
+  double height = 0;      // top of the Head vertices (or of the mesh) minus floor_y
+  double hip_height = 0;  // rest Hips joint height above floor_y
+
+  // Defects found while checking; later stages can refuse or degrade knowingly.
+  std::vector<int> joints_without_weight;    // weight column all zero
+  std::vector<int> joints_without_vertices;  // dominate no vertex
+  bool partial_mesh = false;                 // the mesh does not cover the body (e.g. XBot.npz)
+  std::vector<std::string> warnings;
+
+  int vertex_count() const { return static_cast<int>(V.rows()); }
+  int face_count() const { return static_cast<int>(F.rows()); }
+  // Triangles of one body part / one segment (indices into F).
+  std::vector<int> faces_of_part(BodyPart p) const;
+  std::vector<int> vertices_of_part(BodyPart p) const;
+};
+
+struct CharacterCheckOptions {
+  // Rows whose weight sum is within this of one are renormalised quietly (Mixamo rows sum to
+  // 0.997); rows further off are renormalised with a warning.
+  double weight_sum_tolerance = 0.01;
+  // Joints may lie outside the mesh bounding box by this fraction of its diagonal.
+  double bbox_margin = 0.05;
+};
+
+struct CharacterLoadResult {
+  Character character;
+  std::string error;
+  std::vector<std::string> warnings;  // the same as character.warnings
+  bool ok() const { return error.empty(); }
+};
+
+// Validates sizes, indices, finite numbers and weights; renormalises weights; computes the
+// derived data; records defects as warnings (prefixed with c.source). Returns an error message
+// (empty when the character is usable).
+std::string finalize_character(Character& c, const CharacterCheckOptions& options = {});
+
+}  // namespace geo

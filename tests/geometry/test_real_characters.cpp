@@ -1,0 +1,72 @@
+// Real Mixamo characters (R2ET shape files) from MESHRET_SHARED_DATA; skipped when absent.
+#include "geometry/character_npz.h"
+#include "geometry/forward_kinematics.h"
+#include "geometry/skinning.h"
+
+#include "test_util.h"
+
+#include <filesystem>
+
+using namespace geo;
+
+namespace {
+std::vector<std::string> character_files() {
+  std::vector<std::string> out;
+  for (const std::string split : {"train", "test"})
+    for (const auto& e : std::filesystem::directory_iterator(geo_test::mixamo_dir() + "/characters/" + split))
+      if (e.path().extension() == ".npz") out.push_back(e.path().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+bool has_warning(const Character& c, const std::string& word) {
+  for (const auto& w : c.warnings)
+    if (w.find(word) != std::string::npos) return true;
+  return false;
+}
+}  // namespace
+
+TEST_CASE("real characters: every npz loads, skeleton inside the mesh box, rest skinning is the rest mesh") {
+  SKIP_WITHOUT_MIXAMO();
+  const auto files = character_files();
+  CHECK(files.size() == 18);
+  for (const auto& path : files) {
+    const CharacterLoadResult r = load_character_npz(path);
+    REQUIRE_MESSAGE(r.ok(), r.error);
+    const Character& c = r.character;
+    const std::string name = c.name;
+    // Units and placement: centimetres, feet within 2 cm of the floor, Y up, facing +Z, +X left.
+    CHECK_MESSAGE(std::abs(c.floor_y) < 2.5, name, " floor ", c.floor_y);
+    CHECK_MESSAGE((c.height > 100 && c.height < 260), name, " height ", c.height);
+    CHECK(c.rest_joints(LeftArm, 0) > 0);
+    CHECK(c.rest_joints(LeftToeBase, 2) > c.rest_joints(LeftFoot, 2));
+    CHECK(c.rest_joints(Head, 1) > c.rest_joints(Hips, 1));
+    CHECK((c.W.rowwise().sum().array() - 1.0).abs().maxCoeff() < 1e-12);
+    // Rest pose: identity rotations, root at the rest hips -> the rest mesh, both LBS forms.
+    const Eigen::MatrixX4d Q = identity_rotations(1, kMixamoJoints);
+    Matrix3dList R;
+    Eigen::MatrixX3d P;
+    forward_kinematics(c.skeleton, Q, c.skeleton.offsets.topRows(1), R, P);
+    CHECK((P - c.rest_joints).norm() < 1e-12);
+    const Eigen::MatrixX3d Vp = linear_blend_skinning(c.V, c.W, c.rest_joints, R, P);
+    CHECK_MESSAGE((Vp - c.V).cwiseAbs().maxCoeff() < 1e-9, name);
+    const Eigen::MatrixXd M = lbs_matrix(c.V, c.W);
+    CHECK_MESSAGE((M * lbs_transforms(c.rest_joints, R, P) - c.V).cwiseAbs().maxCoeff() < 1e-9, name);
+
+    const bool xbot = name == "XBot", mutant = name == "Mutant";
+    CHECK_MESSAGE(c.partial_mesh == xbot, name);
+    if (xbot) {
+      CHECK(has_warning(c, "partial mesh"));
+      CHECK(has_warning(c, "no vertex is dominated by Spine1, Spine2, Head, LeftToeBase, RightToeBase"));
+      CHECK(has_warning(c, "no skinning weight at all on Spine1, Spine2, Head, LeftToeBase, RightToeBase"));
+      CHECK(c.warnings.size() == 2);
+    }
+    if (mutant) {
+      CHECK(c.joints_without_weight == std::vector<int>{LeftHand});
+      CHECK(has_warning(c, "no skinning weight at all on LeftHand"));
+      CHECK(c.warnings.size() == 1);
+    }
+    if (!xbot && !mutant) CHECK_MESSAGE(c.warnings.empty(), name, ": ", (c.warnings.empty() ? "" : c.warnings[0]));
+    MESSAGE(name << ": V " << c.vertex_count() << ", F " << c.face_count() << ", height " << c.height << ", hips "
+                 << c.hip_height << ", warnings " << c.warnings.size());
+  }
+}
