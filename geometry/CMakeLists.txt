@@ -10,8 +10,16 @@ add_library(geometry STATIC
   npz.cpp
   character.cpp
   character_npz.cpp
+  ray_triangle.cpp
+  aabb_tree.cpp
+  normals.cpp
+  surface_frame.cpp
 )
 target_include_directories(geometry PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(geometry PUBLIC Eigen3::Eigen)
 find_package(ZLIB REQUIRED)
 target_link_libraries(geometry PRIVATE ZLIB::ZLIB)
+# The watertight ray-triangle test relies on an edge function computed for one triangle being
+# the exact negative of the same edge's function in its neighbour; fused multiply-adds
+# (-march=native enables FMA contraction) break that symmetry and let rays leak through edges.
+set_source_files_properties(ray_triangle.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")

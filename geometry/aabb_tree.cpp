@@ -1,0 +1,202 @@
+#include "geometry/aabb_tree.h"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+namespace geo {
+
+void AabbTree::build(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const Eigen::VectorXi& labels) {
+  const Eigen::Index nF = F.rows();
+  if (labels.size() != 0 && labels.size() != nF)
+    throw std::invalid_argument("AabbTree: " + std::to_string(labels.size()) + " labels for " + std::to_string(nF) +
+                                " triangles");
+  for (Eigen::Index f = 0; f < nF; ++f) {
+    for (int k = 0; k < 3; ++k)
+      if (F(f, k) < 0 || F(f, k) >= V.rows())
+        throw std::invalid_argument("AabbTree: triangle " + std::to_string(f) + " refers to vertex " +
+                                    std::to_string(F(f, k)) + " of " + std::to_string(V.rows()));
+    if (labels.size() && (labels[f] < 0 || labels[f] > 63))
+      throw std::invalid_argument("AabbTree: label " + std::to_string(labels[f]) + " of triangle " + std::to_string(f) +
+                                  " is outside 0..63");
+  }
+  V_ = V;
+  F_ = F;
+  label_.assign(nF, 0);
+  for (Eigen::Index f = 0; f < labels.size(); ++f) label_[f] = static_cast<uint8_t>(labels[f]);
+  order_.resize(nF);
+  std::vector<Eigen::Vector3d> centroids(nF);
+  for (Eigen::Index f = 0; f < nF; ++f) {
+    order_[f] = static_cast<int>(f);
+    centroids[f] = (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))).transpose() / 3.0;
+  }
+  nodes_.clear();
+  nodes_.reserve(2 * static_cast<size_t>(nF / 4 + 1));
+  if (nF > 0) build_node(0, static_cast<int>(nF), centroids);
+  if (nF > 0) refit_node(0);
+}
+
+int AabbTree::build_node(int begin, int end, std::vector<Eigen::Vector3d>& c) {
+  const int self = static_cast<int>(nodes_.size());
+  nodes_.push_back(Node{});
+  if (end - begin <= 4) {
+    nodes_[self].first = begin;
+    nodes_[self].count = end - begin;
+    return self;
+  }
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (int i = begin; i < end; ++i) {
+    lo = lo.cwiseMin(c[order_[i]]);
+    hi = hi.cwiseMax(c[order_[i]]);
+  }
+  int axis;
+  (hi - lo).maxCoeff(&axis);
+  const int mid = (begin + end) / 2;
+  std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
+                   [&](int a, int b) { return c[a][axis] < c[b][axis]; });
+  build_node(begin, mid, c);
+  const int right = build_node(mid, end, c);
+  nodes_[self].first = right;
+  nodes_[self].count = 0;
+  return self;
+}
+
+void AabbTree::refit_node(int n) {
+  // Children come after their parent in nodes_, so a reverse sweep is a bottom-up order; that
+  // avoids recursion entirely.
+  (void)n;
+  for (int i = static_cast<int>(nodes_.size()) - 1; i >= 0; --i) {
+    Node& node = nodes_[i];
+    if (node.count > 0) {
+      node.lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+      node.hi = -node.lo;
+      node.labels = 0;
+      for (int k = node.first; k < node.first + node.count; ++k) {
+        const int f = order_[k];
+        for (int q = 0; q < 3; ++q) {
+          node.lo = node.lo.cwiseMin(V_.row(F_(f, q)).transpose());
+          node.hi = node.hi.cwiseMax(V_.row(F_(f, q)).transpose());
+        }
+        node.labels |= uint64_t{1} << label_[f];
+      }
+    } else {
+      const Node& l = nodes_[i + 1];
+      const Node& r = nodes_[node.first];
+      node.lo = l.lo.cwiseMin(r.lo);
+      node.hi = l.hi.cwiseMax(r.hi);
+      node.labels = l.labels | r.labels;
+    }
+  }
+}
+
+void AabbTree::refit(const Eigen::MatrixX3d& V) {
+  if (V.rows() != V_.rows())
+    throw std::invalid_argument("AabbTree::refit: " + std::to_string(V.rows()) + " vertices, the tree was built on " +
+                                std::to_string(V_.rows()));
+  V_ = V;
+  if (!nodes_.empty()) refit_node(0);
+}
+
+namespace {
+// Slab test; returns the entry distance or +inf when the box is missed within (tmin, tmax).
+inline double box_entry(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Eigen::Vector3d& o,
+                        const Eigen::Vector3d& inv, double tmin, double tmax) {
+  double t0 = tmin, t1 = tmax;
+  for (int a = 0; a < 3; ++a) {
+    double n = (lo[a] - o[a]) * inv[a];
+    double f = (hi[a] - o[a]) * inv[a];
+    if (n > f) std::swap(n, f);
+    // A NaN bound (0 * inf: the origin on a slab plane of a ray parallel to it) must not cull;
+    // comparisons with NaN are false, so these keep the previous bound.
+    t0 = n > t0 ? n : t0;
+    t1 = f < t1 ? f : t1;
+    if (t0 > t1) return std::numeric_limits<double>::infinity();
+  }
+  return t0;
+}
+}  // namespace
+
+template <class Allow>
+RayHit AabbTree::query(const Eigen::Vector3d& o, const Eigen::Vector3d& d, uint64_t mask, const Allow& allow,
+                       double tmin, double tmax) const {
+  RayHit best;
+  if (nodes_.empty() || d.squaredNorm() == 0.0) return best;
+  const WatertightRay ray(o, d);
+  const Eigen::Vector3d inv(1.0 / d.x(), 1.0 / d.y(), 1.0 / d.z());
+  // Boxes are grown by a relative epsilon in the slab test so that rays grazing a flat box
+  // (all triangles in one plane) still enter it.
+  int stack[128];
+  int sp = 0;
+  stack[sp++] = 0;
+  double limit = tmax;
+  while (sp > 0) {
+    const Node& node = nodes_[stack[--sp]];
+    if (!(node.labels & mask)) continue;
+    const Eigen::Vector3d pad = 1e-9 * (node.hi - node.lo).cwiseAbs() + Eigen::Vector3d::Constant(1e-12);
+    if (box_entry(node.lo - pad, node.hi + pad, o, inv, tmin, limit) == std::numeric_limits<double>::infinity())
+      continue;
+    if (node.count > 0) {
+      for (int k = node.first; k < node.first + node.count; ++k) {
+        const int f = order_[k];
+        if (!((uint64_t{1} << label_[f]) & mask) || !allow(f)) continue;
+        double t;
+        Eigen::Vector3d b;
+        if (ray_triangle(ray, V_.row(F_(f, 0)).transpose(), V_.row(F_(f, 1)).transpose(),
+                         V_.row(F_(f, 2)).transpose(), tmin, limit, t, b)) {
+          limit = t;
+          best.face = f;
+          best.t = t;
+          best.bary = b;
+        }
+      }
+    } else {
+      // Visit the nearer child first: push it last.
+      const int l = static_cast<int>(&node - nodes_.data()) + 1, r = node.first;
+      const double tl = box_entry(nodes_[l].lo, nodes_[l].hi, o, inv, tmin, limit);
+      const double tr = box_entry(nodes_[r].lo, nodes_[r].hi, o, inv, tmin, limit);
+      if (sp + 2 > 128) throw std::runtime_error("AabbTree: traversal stack overflow (degenerate tree)");
+      if (tl < tr) {
+        stack[sp++] = r;
+        stack[sp++] = l;
+      } else {
+        stack[sp++] = l;
+        stack[sp++] = r;
+      }
+    }
+  }
+  return best;
+}
+
+RayHit AabbTree::closest_hit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, uint64_t label_mask, double tmin,
+                             double tmax) const {
+  return query(o, d, label_mask, [](int) { return true; }, tmin, tmax);
+}
+
+RayHit AabbTree::closest_hit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const std::vector<uint8_t>& allowed,
+                             double tmin, double tmax) const {
+  if (static_cast<Eigen::Index>(allowed.size()) != F_.rows())
+    throw std::invalid_argument("AabbTree::closest_hit: allow list has " + std::to_string(allowed.size()) +
+                                " entries for " + std::to_string(F_.rows()) + " triangles");
+  return query(o, d, kAllLabels, [&](int f) { return allowed[f] != 0; }, tmin, tmax);
+}
+
+RayHit closest_hit_brute_force(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const Eigen::Vector3d& o,
+                               const Eigen::Vector3d& d, const std::vector<uint8_t>& allowed, double tmin,
+                               double tmax) {
+  RayHit best;
+  const WatertightRay ray(o, d);
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    if (!allowed.empty() && !allowed[f]) continue;
+    double t;
+    Eigen::Vector3d b;
+    if (ray_triangle(ray, V.row(F(f, 0)).transpose(), V.row(F(f, 1)).transpose(), V.row(F(f, 2)).transpose(), tmin,
+                     best.t < tmax ? best.t : tmax, t, b)) {
+      best.face = static_cast<int>(f);
+      best.t = t;
+      best.bary = b;
+    }
+  }
+  return best;
+}
+
+}  // namespace geo
