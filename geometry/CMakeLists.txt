@@ -14,6 +14,7 @@ add_library(geometry STATIC
   aabb_tree.cpp
   normals.cpp
   surface_frame.cpp
+  winding_number.cpp
 )
 target_include_directories(geometry PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(geometry PUBLIC Eigen3::Eigen)

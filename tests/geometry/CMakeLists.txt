@@ -7,6 +7,7 @@ add_executable(test_geometry
   test_character.cpp
   test_real_characters.cpp
   test_rays.cpp
+  test_winding_number.cpp
 )
 target_link_libraries(test_geometry PRIVATE test_main geometry)
 target_compile_definitions(test_geometry PRIVATE

@@ -2,6 +2,8 @@
 #include "geometry/character_npz.h"
 #include "geometry/forward_kinematics.h"
 #include "geometry/skinning.h"
+#include "geometry/aabb_tree.h"
+#include "geometry/winding_number.h"
 
 #include "test_util.h"
 
@@ -68,5 +70,50 @@ TEST_CASE("real characters: every npz loads, skeleton inside the mesh box, rest 
     if (!xbot && !mutant) CHECK_MESSAGE(c.warnings.empty(), name, ": ", (c.warnings.empty() ? "" : c.warnings[0]));
     MESSAGE(name << ": V " << c.vertex_count() << ", F " << c.face_count() << ", height " << c.height << ", hips "
                  << c.hip_height << ", warnings " << c.warnings.size());
+  }
+}
+
+TEST_CASE("real characters: joints inside the mesh by winding number; rays from the bones hit their part") {
+  SKIP_WITHOUT_MIXAMO();
+  for (const auto& path : character_files()) {
+    if (path.find("/train/") != std::string::npos) continue;  // the train copies are the same meshes
+    const CharacterLoadResult r = load_character_npz(path);
+    REQUIRE(r.ok());
+    const Character& c = r.character;
+    const WindingNumberTree tree(c.V, c.F);
+    std::string outside;
+    int inside = 0;
+    for (int j = 0; j < kMixamoJoints; ++j) {
+      const double w = tree.query(Eigen::Vector3d(c.rest_joints.row(j).transpose()));
+      if (w > 0.5) ++inside;
+      else outside += std::string(outside.empty() ? "" : ", ") + mixamo_joint_names()[j] + " (" + std::to_string(w) + ")";
+    }
+    MESSAGE(c.name << ": " << inside << " of 22 joints inside the mesh"
+                   << (outside.empty() ? std::string() : "; outside (w): " + outside));
+    // Mutant's toe joints sit just below its sole and its hips in an opening (w = 0.41).
+    if (!c.partial_mesh) CHECK_MESSAGE(inside >= 19, c.name, ": ", outside);
+
+    // Rays from points on the arm bones, restricted to the arm part, agree with brute force.
+    AabbTree rays(c.V, c.F, c.face_part);
+    std::vector<uint8_t> left_arm(c.face_count());
+    for (int f = 0; f < c.face_count(); ++f) left_arm[f] = c.face_part[f] == static_cast<int>(BodyPart::LeftArm);
+    std::mt19937 rng(3);
+    std::normal_distribution<double> n(0, 1);
+    int hits = 0;
+    for (int i = 0; i < 200; ++i) {
+      const double l = (i % 10) / 10.0;
+      const Eigen::Vector3d o = (1 - l) * c.rest_joints.row(LeftArm).transpose() + l * c.rest_joints.row(LeftForeArm).transpose();
+      const Eigen::Vector3d d = Eigen::Vector3d(0, n(rng), n(rng)).normalized();
+      const RayHit a = rays.closest_hit(o, d, uint64_t{1} << static_cast<int>(BodyPart::LeftArm));
+      const RayHit b = closest_hit_brute_force(c.V, c.F, o, d, left_arm);
+      CHECK(a.face == b.face);
+      if (a.hit()) {
+        ++hits;
+        CHECK(c.face_part[a.face] == static_cast<int>(BodyPart::LeftArm));
+        CHECK(a.t == doctest::Approx(b.t));
+      }
+    }
+    // Near the shoulder the rays see torso triangles (the clavicle joins Spine2), so not all hit.
+    if (!c.partial_mesh) CHECK_MESSAGE(hits > 120, c.name, " hits ", hits);
   }
 }
