@@ -1,0 +1,180 @@
+// Benchmark of nn/ (float) at MeshRet's paper sizes, the counterpart of bench_nn_torch.py (same
+// shapes in PyTorch; bench/run_nn_bench.sh runs both and prints the ratio):
+//   - PointNet encoder: 60 points per set, input width 23, width 256, six layers, over
+//     B x 30 frames x 48 sensors point sets (input [B, 30, 48, 60, 23], B = 16 in the paper);
+//   - TransformerEncoder and TransformerDecoder, 8 layers each: d 256, 4 heads, ff 256,
+//     batch 16, sequence 31 (the geometry token and 30 frames), dropout 0; the decoder reads a
+//     memory of the same length under the alignment mask.
+// Each model is timed in inference (eval mode, no gradient recording) and in training
+// (forward + backward from a fixed upstream gradient into the parameters; the inputs take no
+// gradient). Prints ms per call (median of --repeats runs after one warm-up) and GFLOP/s, the
+// flops being those of the matrix products only (2 M N K each; backward counted as twice the
+// forward). Asserts nothing.
+//
+//   bench_nn [--repeats N] [--pointnet-batch B] [--only pointnet|encoder|decoder] [--tsv]
+//
+// Legend: B batch, L sequence length, d model width, H heads, F feed-forward width.
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "nn/mlp.h"
+#include "nn/transformer.h"
+
+using ag::Tensor;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+// Median wall time in seconds of `repeats` runs of f (after one warm-up run).
+double median_seconds(int repeats, const std::function<void()>& f) {
+  f();
+  std::vector<double> t;
+  for (int i = 0; i < repeats; ++i) {
+    auto start = Clock::now();
+    f();
+    t.push_back(std::chrono::duration<double>(Clock::now() - start).count());
+  }
+  std::sort(t.begin(), t.end());
+  return t[t.size() / 2];
+}
+
+std::string cpu_model() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+  return "unknown CPU";
+}
+
+// Forward matmul flops. PointNet: every point goes through I x D, then (depth - 1) D x D.
+double pointnet_flops(double points, double in, double width, int depth) {
+  return 2 * points * (in * width + (depth - 1) * width * width);
+}
+// Multi-head attention with Lq queries and Lk keys: the q, k, v and output projections, the
+// scores Q K^T and the weighted sum of values (over all heads: 2 Lq Lk d each).
+double attention_flops(double B, double Lq, double Lk, double d) {
+  return 2 * B * (Lq * d * d + 2 * Lk * d * d + Lq * d * d) + 2 * (2 * B * Lq * Lk * d);
+}
+double feed_forward_flops(double B, double L, double d, double F) { return 2 * (2 * B * L * d * F); }
+
+struct Row {
+  std::string model, pass;
+  double seconds, flops;
+};
+
+class Table {
+ public:
+  explicit Table(bool tsv) : tsv_(tsv) {
+    if (!tsv_) std::printf("%-40s %-22s %10s %10s\n", "model", "pass", "ms/call", "GFLOP/s");
+  }
+  void add(const Row& r) {
+    if (tsv_)
+      std::printf("%s\t%s\t%.3f\t%.2f\n", r.model.c_str(), r.pass.c_str(), r.seconds * 1e3, r.flops / r.seconds * 1e-9);
+    else
+      std::printf("%-40s %-22s %10.2f %10.1f\n", r.model.c_str(), r.pass.c_str(), r.seconds * 1e3,
+                  r.flops / r.seconds * 1e-9);
+    std::fflush(stdout);
+  }
+
+ private:
+  bool tsv_;
+};
+
+// Times `forward` in inference and forward + backward in training on `module`.
+template <typename M>
+void time_model(Table& table, const std::string& name, M& module, const std::function<Tensor<float>()>& forward,
+                double forward_flops, int repeats) {
+  module.eval();
+  const double t_infer = median_seconds(repeats, [&] {
+    ag::NoGradGuard no_grad;
+    Tensor<float> out = forward();
+  });
+  table.add({name, "forward (inference)", t_infer, forward_flops});
+
+  module.train();  // dropout is 0, so train mode only matters for recording
+  Tensor<float> upstream;
+  {
+    ag::NoGradGuard no_grad;
+    ag::Rng rng(7);
+    upstream = Tensor<float>::randn(forward().shape(), rng);
+  }
+  const double t_train = median_seconds(repeats, [&] {
+    module.zero_grad();
+    Tensor<float> out = forward();
+    out.backward(upstream);
+  });
+  table.add({name, "forward+backward", t_train, 3 * forward_flops});
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int repeats = 5;
+  int64_t pointnet_batch = 16;
+  std::string only;
+  bool tsv = false;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--repeats") && i + 1 < argc)
+      repeats = std::max(1, std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--pointnet-batch") && i + 1 < argc)
+      pointnet_batch = std::max(1, std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--only") && i + 1 < argc)
+      only = argv[++i];
+    else if (!std::strcmp(argv[i], "--tsv"))
+      tsv = true;
+    else {
+      std::printf(
+          "bench_nn [--repeats N] [--pointnet-batch B] [--only pointnet|encoder|decoder] [--tsv]\n"
+          "  times nn/ PointNet ([B, 30, 48, 60, 23], width 256, 6 layers; B = 16 by default) and 8-layer\n"
+          "  TransformerEncoder / TransformerDecoder (d 256, 4 heads, ff 256, batch 16, length 31)\n");
+      return std::strcmp(argv[i], "--help") ? 2 : 0;
+    }
+  }
+  std::printf("%smachine: %s, %d OpenMP threads; medians of %d runs after a warm-up\n", tsv ? "# " : "",
+              cpu_model().c_str(), omp_get_max_threads(), repeats);
+  Table table(tsv);
+  ag::Rng rng(1);
+
+  if (only.empty() || only == "pointnet") {
+    const int64_t frames = 30, sensors = 48, points = 60, in = 23, width = 256;
+    const int depth = 6;
+    nn::PointNet<float> pointnet(in, width, depth, rng);
+    const Tensor<float> x = Tensor<float>::randn({pointnet_batch, frames, sensors, points, in}, rng);
+    const double flops = pointnet_flops(double(x.numel() / in), in, width, depth);
+    char name[96];
+    std::snprintf(name, sizeof name, "PointNet [%lld,30,48,60,23] w256 x6", (long long)pointnet_batch);
+    time_model(table, name, pointnet, [&] { return pointnet.forward(x); }, flops, repeats);
+  }
+
+  const int64_t B = 16, L = 31, layers = 8;
+  nn::TransformerConfig c;
+  c.d = 256, c.heads = 4, c.ff = 256, c.dropout = 0;
+  if (only.empty() || only == "encoder") {
+    nn::TransformerEncoder<float> encoder(c, layers, rng);
+    const Tensor<float> x = Tensor<float>::randn({B, L, c.d}, rng);
+    const double flops = layers * (attention_flops(B, L, L, c.d) + feed_forward_flops(B, L, c.d, c.ff));
+    time_model(table, "TransformerEncoder 8L d256 [16,31]", encoder, [&] { return encoder.forward(x); }, flops,
+               repeats);
+  }
+  if (only.empty() || only == "decoder") {
+    nn::TransformerDecoder<float> decoder(c, layers, rng);
+    const Tensor<float> x = Tensor<float>::randn({B, L, c.d}, rng);
+    const Tensor<float> memory = Tensor<float>::randn({B, L, c.d}, rng);
+    const ag::Mask alignment = nn::alignment_mask(L, 1);
+    nn::AttentionMasks memory_masks;
+    memory_masks.attn_mask = &alignment;
+    const double flops =
+        layers * (2 * attention_flops(B, L, L, c.d) + feed_forward_flops(B, L, c.d, c.ff));
+    time_model(table, "TransformerDecoder 8L d256 [16,31]", decoder,
+               [&] { return decoder.forward(x, memory, {}, memory_masks); }, flops, repeats);
+  }
+  return 0;
+}
