@@ -1,0 +1,144 @@
+#include "meshret/sensors.h"
+
+#include <cmath>
+
+#include "geometry/aabb_tree.h"
+#include "geometry/normals.h"
+#include "geometry/skeleton.h"
+#include "geometry/surface_frame.h"
+
+namespace meshret {
+
+using Eigen::Vector3d;
+
+const std::array<int, kSensorBones>& sensor_bones() {
+  using namespace geo;
+  static const std::array<int, kSensorBones> bones{
+      Hips,     Spine,        Spine1,    Spine2,    Neck,    Head,     LeftArm,    LeftForeArm, LeftHand,
+      RightArm, RightForeArm, RightHand, LeftUpLeg, LeftLeg, LeftFoot, RightUpLeg, RightLeg,    RightFoot};
+  return bones;
+}
+
+int sensor_bone_end(int bone) {
+  using namespace geo;
+  switch (bone) {
+    case Hips:
+      return Spine;
+    case Spine:
+      return Spine1;
+    case Spine1:
+      return Spine2;
+    case Spine2:
+      return Neck;
+    case Neck:
+      return Head;
+    case LeftArm:
+      return LeftForeArm;
+    case LeftForeArm:
+      return LeftHand;
+    case RightArm:
+      return RightForeArm;
+    case RightForeArm:
+      return RightHand;
+    case LeftUpLeg:
+      return LeftLeg;
+    case LeftLeg:
+      return LeftFoot;
+    case LeftFoot:
+      return LeftToeBase;
+    case RightUpLeg:
+      return RightLeg;
+    case RightLeg:
+      return RightFoot;
+    case RightFoot:
+      return RightToeBase;
+    default:
+      return -1;  // Head, LeftHand, RightHand (and non-sensor joints)
+  }
+}
+
+std::vector<SensorCoord> default_sensor_coords() {
+  std::vector<SensorCoord> coords;
+  for (int bone : sensor_bones())
+    for (double l : {0.0, 0.25, 0.5, 0.75})
+      for (double phi : {0.0, 0.5 * M_PI, M_PI, 1.5 * M_PI}) coords.push_back({bone, l, phi});
+  return coords;
+}
+
+int SensorSet::valid_count() const {
+  int n = 0;
+  for (uint8_t v : valid) n += v;
+  return n;
+}
+
+void sensor_bone_axis(const geo::Character& c, int bone, Vector3d& start, Vector3d& end) {
+  start = c.rest_joints.row(bone).transpose();
+  const int child = sensor_bone_end(bone);
+  if (child >= 0) {
+    end = c.rest_joints.row(child).transpose();
+    return;
+  }
+  // A leaf continues the parent-to-joint direction up to the farthest vertex of its segment.
+  const int parent = c.skeleton.parents[bone];
+  const Vector3d dir = (start - c.rest_joints.row(parent).transpose()).normalized();
+  double extent = 0;
+  for (int v = 0; v < c.vertex_count(); ++v)
+    if (c.vertex_segment[v] == bone) extent = std::max(extent, (c.V.row(v).transpose() - start).dot(dir));
+  end = start + extent * dir;
+}
+
+SensorSet derive_sensors(const geo::Character& c, const std::vector<SensorCoord>& coords, const SensorOptions& options,
+                         std::vector<std::string>* warnings) {
+  const int S = int(coords.size()), J = int(c.W.cols());
+  SensorSet s;
+  s.coords = coords;
+  s.valid.assign(S, 0);
+  s.origin.setZero(S, 3);
+  s.direction.setZero(S, 3);
+  s.position.setZero(S, 3);
+  s.frame.assign(S, Eigen::Matrix3d::Identity());
+  s.face.setConstant(S, -1);
+  s.bary.setZero(S, 3);
+  s.weights.setZero(S, J);
+
+  // Rays are cast against the triangles of the bone's body part (labels = face_part).
+  const geo::AabbTree tree(c.V, c.F, c.face_part);
+  const Eigen::MatrixX3d N = geo::vertex_normals(c.V, c.F);
+  double radius_sum = 0;
+  int radius_count = 0;
+  for (int i = 0; i < S; ++i) {
+    const SensorCoord& sc = coords[i];
+    Vector3d start, end;
+    sensor_bone_axis(c, sc.bone, start, end);
+    const Vector3d axis = end - start;
+    if (axis.norm() < 1e-9) continue;  // a degenerate bone has no rays
+    const Vector3d d = axis.normalized();
+    Vector3d f = options.forward;
+    if (std::abs(f.normalized().dot(d)) > options.parallel_threshold) f = options.up;
+    f = (f - f.dot(d) * d).normalized();
+    const Vector3d dir = std::cos(sc.phi) * f + std::sin(sc.phi) * f.cross(d);
+    const Vector3d origin = (1 - sc.l) * start + sc.l * end;
+    s.origin.row(i) = origin.transpose();
+    s.direction.row(i) = dir.transpose();
+    const uint64_t mask = uint64_t(1) << int(geo::body_part_of_joint(sc.bone));
+    const geo::RayHit hit = tree.closest_hit(origin, dir, mask);
+    if (!hit.hit()) continue;
+    s.valid[i] = 1;
+    s.face[i] = hit.face;
+    s.bary.row(i) = hit.bary.transpose();
+    s.position.row(i) = geo::surface_point(c.V, c.F, hit.face, hit.bary).transpose();
+    s.frame[i] = geo::surface_frame(c.V, c.F, N, hit.face, hit.bary, d);
+    for (int k = 0; k < 3; ++k) s.weights.row(i) += hit.bary[k] * c.W.row(c.F(hit.face, k));
+    const geo::BodyPart part = geo::body_part_of_joint(sc.bone);
+    if (part == geo::BodyPart::LeftArm || part == geo::BodyPart::RightArm) {
+      radius_sum += hit.t;
+      ++radius_count;
+    }
+  }
+  s.arm_radius = radius_count ? radius_sum / radius_count : 0;
+  if (!radius_count && warnings)
+    warnings->push_back(c.source + ": no valid arm sensor, so the arm radius (for the contact error) is undefined");
+  return s;
+}
+
+}  // namespace meshret
