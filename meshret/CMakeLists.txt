@@ -1,6 +1,7 @@
 # meshret: sensors, the DMI field, the model, losses and metrics. Depends on autograd, nn, geometry.
 add_library(meshret STATIC
   sensors.cpp
+  posing.cpp
 )
 target_include_directories(meshret PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(meshret PUBLIC autograd nn geometry)

@@ -1,0 +1,128 @@
+#include "meshret/posing.h"
+
+#include <Eigen/Geometry>
+
+#include "geometry/skeleton.h"
+
+namespace meshret {
+
+template <typename T>
+Tensor<T> rot6d_to_matrix(const Tensor<T>& r6) {
+  AG_CHECK(r6.rank() >= 1 && r6.dim(-1) == 6, "rot6d_to_matrix: input of shape ", r6.shape(), ", expected [.., 6]");
+  const Tensor<T> a1 = ag::slice(r6, -1, 0, 3), a2 = ag::slice(r6, -1, 3, 6);
+  const Tensor<T> b1 = ag::normalize(a1, -1);
+  const Tensor<T> b2 = ag::normalize(ag::sub(a2, ag::mul(ag::sum(ag::mul(b1, a2), -1, true), b1)), -1);
+  const Tensor<T> b3 = ag::cross(b1, b2, -1);
+  return ag::stack<T>({b1, b2, b3}, -1);  // out[.., r, c] = b_c[r]
+}
+
+template <typename T>
+Tensor<T> matrix_to_rot6d(const Tensor<T>& R) {
+  AG_CHECK(R.rank() >= 2 && R.dim(-1) == 3 && R.dim(-2) == 3, "matrix_to_rot6d: input of shape ", R.shape(),
+           ", expected [.., 3, 3]");
+  std::vector<int64_t> dims = R.shape().dims();
+  dims.pop_back();
+  dims.back() = 6;
+  return ag::reshape(ag::transpose(ag::slice(R, -1, 0, 2)), dims);  // rows of R^T are the columns of R
+}
+
+template <typename T>
+Tensor<T> quaternions_to_matrices(const Eigen::MatrixX4d& Q, const std::vector<int64_t>& leading_dims) {
+  std::vector<int64_t> dims = leading_dims;
+  dims.push_back(3);
+  dims.push_back(3);
+  Tensor<T> out = Tensor<T>::empty(ag::Shape(dims));
+  AG_CHECK(out.numel() == Q.rows() * 9, "quaternions_to_matrices: ", Q.rows(), " quaternions for shape ", out.shape());
+  for (int64_t i = 0; i < Q.rows(); ++i) {
+    const Eigen::Matrix3d R = Eigen::Quaterniond(Q(i, 0), Q(i, 1), Q(i, 2), Q(i, 3)).normalized().toRotationMatrix();
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) out.data()[i * 9 + r * 3 + c] = T(R(r, c));
+  }
+  return out;
+}
+
+namespace {
+
+template <typename T>
+Tensor<T> tensor_of(const Eigen::MatrixXd& m) {
+  Tensor<T> t = Tensor<T>::empty({m.rows(), m.cols()});
+  for (int64_t r = 0; r < m.rows(); ++r)
+    for (int64_t c = 0; c < m.cols(); ++c) t.data()[r * m.cols() + c] = T(m(r, c));
+  return t;
+}
+
+}  // namespace
+
+template <typename T>
+Rig<T> make_rig(const geo::Character& c, const SensorSet& s) {
+  Rig<T> rig;
+  rig.parents = c.skeleton.parents;
+  rig.offsets = tensor_of<T>(c.skeleton.offsets);
+  rig.rest_joints = tensor_of<T>(c.rest_joints);
+  rig.valid = s.valid;
+  const int64_t S = s.size(), J = c.W.cols();
+  rig.sensor_points = tensor_of<T>(s.position);
+  Eigen::MatrixXd axes(3 * S, 3);
+  for (int64_t i = 0; i < S; ++i)
+    for (int k = 0; k < 3; ++k) axes.row(3 * i + k) = s.frame[i].col(k).transpose();
+  rig.sensor_axes = tensor_of<T>(axes);
+  // Influences: every joint with a nonzero interpolated weight, padded with zero weights.
+  int64_t K = 1;
+  for (int64_t i = 0; i < S; ++i) K = std::max<int64_t>(K, (s.weights.row(i).array() > 0).count());
+  std::vector<int64_t> idx(S * K, 0), idx3(3 * S * K, 0);
+  std::vector<T> w(S * K, T(0)), w3(3 * S * K, T(0));
+  for (int64_t i = 0; i < S; ++i) {
+    int64_t k = 0;
+    for (int64_t j = 0; j < J; ++j)
+      if (s.weights(i, j) > 0) idx[i * K + k] = j, w[i * K + k] = T(s.weights(i, j)), ++k;
+    for (int a = 0; a < 3; ++a)
+      for (int64_t q = 0; q < K; ++q)
+        idx3[(3 * i + a) * K + q] = idx[i * K + q], w3[(3 * i + a) * K + q] = w[i * K + q];
+  }
+  rig.joints = ag::Index(ag::Shape{S, K}, idx);
+  rig.joints3 = ag::Index(ag::Shape{3 * S, K}, idx3);
+  rig.weights = Tensor<T>::from_values({S, K}, w);
+  rig.weights3 = Tensor<T>::from_values({3 * S, K}, w3);
+  return rig;
+}
+
+template <typename T>
+Tensor<T> pose_skeleton(const Rig<T>& rig, const Tensor<T>& local, const Tensor<T>& root) {
+  return ag::forward_kinematics(local, rig.offsets, root, rig.parents);
+}
+
+template <typename T>
+PosedSensors<T> pose_sensors(const Rig<T>& rig, const Tensor<T>& transforms) {
+  PosedSensors<T> out;
+  out.p = ag::skin(transforms, rig.sensor_points, rig.rest_joints, rig.joints, rig.weights, false);
+  const Tensor<T> axes = ag::skin(transforms, rig.sensor_axes, rig.rest_joints, rig.joints3, rig.weights3, true);
+  std::vector<int64_t> dims = axes.shape().dims();  // [.., 3S, 3]
+  dims[dims.size() - 2] /= 3;
+  dims.insert(dims.end() - 1, 3);  // [.., S, 3 (column), 3 (xyz)]
+  out.t = ag::transpose(ag::reshape(axes, dims));
+  return out;
+}
+
+const std::vector<int64_t>& end_effector_joints() {
+  static const std::vector<int64_t> joints{geo::Head, geo::LeftHand, geo::RightHand, geo::LeftToeBase,
+                                           geo::RightToeBase};
+  return joints;
+}
+
+template <typename T>
+Tensor<T> end_effector_rotations(const Tensor<T>& transforms) {
+  return ag::slice(ag::index_select(transforms, -3, ag::Index(end_effector_joints())), -1, 0, 3);
+}
+
+#define MESHRET_INSTANTIATE(T)                                                                         \
+  template Tensor<T> rot6d_to_matrix(const Tensor<T>&);                                                \
+  template Tensor<T> matrix_to_rot6d(const Tensor<T>&);                                                \
+  template Tensor<T> quaternions_to_matrices<T>(const Eigen::MatrixX4d&, const std::vector<int64_t>&); \
+  template Rig<T> make_rig<T>(const geo::Character&, const SensorSet&);                                \
+  template Tensor<T> pose_skeleton(const Rig<T>&, const Tensor<T>&, const Tensor<T>&);                 \
+  template PosedSensors<T> pose_sensors(const Rig<T>&, const Tensor<T>&);                              \
+  template Tensor<T> end_effector_rotations(const Tensor<T>&);
+MESHRET_INSTANTIATE(float)
+MESHRET_INSTANTIATE(double)
+
+}  // namespace meshret
