@@ -2,6 +2,7 @@
 add_library(meshret STATIC
   sensors.cpp
   posing.cpp
+  dmi.cpp
 )
 target_include_directories(meshret PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(meshret PUBLIC autograd nn geometry)

@@ -61,20 +61,32 @@ Rig<T> make_rig(const geo::Character& c, const SensorSet& s) {
   rig.rest_joints = tensor_of<T>(c.rest_joints);
   rig.valid = s.valid;
   const int64_t S = s.size(), J = c.W.cols();
-  rig.sensor_points = tensor_of<T>(s.position);
+  // An invalid sensor is carried rigidly by its bone at its ray origin with an identity frame, so
+  // that it has a well-defined (masked) value on every character and its frame stays invertible.
+  Eigen::MatrixX3d points = s.position;
+  Eigen::MatrixXd weights = s.weights;
+  std::vector<Eigen::Matrix3d> frames = s.frame;
+  for (int64_t i = 0; i < S; ++i)
+    if (!s.valid[i]) {
+      points.row(i) = s.origin.row(i);
+      weights.row(i).setZero();
+      weights(i, s.coords[i].bone) = 1;
+      frames[i].setIdentity();
+    }
+  rig.sensor_points = tensor_of<T>(points);
   Eigen::MatrixXd axes(3 * S, 3);
   for (int64_t i = 0; i < S; ++i)
-    for (int k = 0; k < 3; ++k) axes.row(3 * i + k) = s.frame[i].col(k).transpose();
+    for (int k = 0; k < 3; ++k) axes.row(3 * i + k) = frames[i].col(k).transpose();
   rig.sensor_axes = tensor_of<T>(axes);
   // Influences: every joint with a nonzero interpolated weight, padded with zero weights.
   int64_t K = 1;
-  for (int64_t i = 0; i < S; ++i) K = std::max<int64_t>(K, (s.weights.row(i).array() > 0).count());
+  for (int64_t i = 0; i < S; ++i) K = std::max<int64_t>(K, (weights.row(i).array() > 0).count());
   std::vector<int64_t> idx(S * K, 0), idx3(3 * S * K, 0);
   std::vector<T> w(S * K, T(0)), w3(3 * S * K, T(0));
   for (int64_t i = 0; i < S; ++i) {
     int64_t k = 0;
     for (int64_t j = 0; j < J; ++j)
-      if (s.weights(i, j) > 0) idx[i * K + k] = j, w[i * K + k] = T(s.weights(i, j)), ++k;
+      if (weights(i, j) > 0) idx[i * K + k] = j, w[i * K + k] = T(weights(i, j)), ++k;
     for (int a = 0; a < 3; ++a)
       for (int64_t q = 0; q < K; ++q)
         idx3[(3 * i + a) * K + q] = idx[i * K + q], w3[(3 * i + a) * K + q] = w[i * K + q];

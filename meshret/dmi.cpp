@@ -1,0 +1,119 @@
+#include "meshret/dmi.h"
+
+#include <algorithm>
+#include <numeric>
+
+namespace meshret {
+
+const std::array<InteractionGroup, kGroups>& interaction_groups() {
+  using P = geo::BodyPart;
+  static const std::array<InteractionGroup, kGroups> groups{{
+      {"left_arm", P::LeftArm, {P::RightArm, P::Head, P::Torso}},
+      {"right_arm", P::RightArm, {P::LeftArm, P::Head, P::Torso}},
+      {"left_leg", P::LeftLeg, {P::RightLeg, P::Torso}},
+      {"right_leg", P::RightLeg, {P::LeftLeg, P::Torso}},
+  }};
+  return groups;
+}
+
+DmiLayout make_dmi_layout(const std::vector<SensorCoord>& coords, int L) {
+  AG_CHECK(L >= 2 && L % 2 == 0, "DMI: L must be even and at least 2, got ", L);
+  DmiLayout layout;
+  layout.L = L;
+  for (int g = 0; g < kGroups; ++g) {
+    const InteractionGroup& group = interaction_groups()[g];
+    for (int64_t s = 0; s < int64_t(coords.size()); ++s)
+      if (geo::body_part_of_joint(coords[s].bone) == group.observer) layout.observers[g].push_back(s);
+    for (geo::BodyPart part : group.targets) {
+      std::vector<int64_t> set;
+      for (int64_t s = 0; s < int64_t(coords.size()); ++s)
+        if (geo::body_part_of_joint(coords[s].bone) == part) set.push_back(s);
+      layout.target_sets[g].push_back(set);
+    }
+    AG_CHECK(!layout.observers[g].empty(), "DMI: no sensor observes for group ", group.name);
+  }
+  return layout;
+}
+
+int64_t DmiPairs::valid_count() const {
+  int64_t n = 0;
+  for (const GroupPairs& g : groups) n += std::count(g.valid.begin(), g.valid.end(), uint8_t(1));
+  return n;
+}
+
+DmiPairs select_pairs(const Tensor<float>& p, const std::vector<uint8_t>& valid, const DmiLayout& layout) {
+  AG_CHECK(p.rank() == 3 && p.dim(2) == 3 && p.dim(1) == int64_t(valid.size()), "select_pairs: positions of shape ",
+           p.shape(), " for ", valid.size(), " sensors");
+  const int64_t N = p.dim(0), S = p.dim(1), half = layout.L / 2;
+  DmiPairs out;
+  for (int g = 0; g < kGroups; ++g) {
+    GroupPairs& gp = out.groups[g];
+    gp.N = N, gp.K = int64_t(layout.observers[g].size()), gp.P = layout.pairs_per_observer(g);
+    gp.i.assign(N * gp.K * gp.P, 0);
+    gp.j.assign(N * gp.K * gp.P, 0);
+    gp.valid.assign(N * gp.K * gp.P, 0);
+    for (int64_t n = 0; n < N; ++n)
+      for (int64_t k = 0; k < gp.K; ++k) {
+        const int64_t obs = layout.observers[g][k];
+        const float* pi = p.data() + (n * S + obs) * 3;
+        int64_t at = (n * gp.K + k) * gp.P;
+        for (const std::vector<int64_t>& set : layout.target_sets[g]) {
+          // Valid targets of this part by distance in this frame: the nearest and furthest halves.
+          std::vector<std::pair<float, int64_t>> by_distance;
+          if (valid[obs])
+            for (int64_t s : set)
+              if (valid[s]) {
+                const float* pj = p.data() + (n * S + s) * 3;
+                const float dx = pj[0] - pi[0], dy = pj[1] - pi[1], dz = pj[2] - pi[2];
+                by_distance.push_back({dx * dx + dy * dy + dz * dz, s});
+              }
+          std::sort(by_distance.begin(), by_distance.end());
+          const int64_t count = int64_t(by_distance.size());
+          const int64_t nearest = std::min(half, count), furthest = std::min(half, count - nearest);
+          std::vector<int64_t> chosen;
+          for (int64_t q = 0; q < nearest; ++q) chosen.push_back(by_distance[q].second);
+          for (int64_t q = 0; q < furthest; ++q) chosen.push_back(by_distance[count - 1 - q].second);
+          for (int64_t q = 0; q < layout.L; ++q, ++at) {
+            gp.i[at] = obs;
+            gp.j[at] = q < int64_t(chosen.size()) ? chosen[q] : obs;  // padding: the observer itself
+            gp.valid[at] = q < int64_t(chosen.size());
+          }
+        }
+      }
+  }
+  return out;
+}
+
+DmiPairs restrict_to_target(const DmiPairs& source, const std::vector<uint8_t>& valid_target) {
+  DmiPairs out = source;
+  for (GroupPairs& g : out.groups)
+    for (size_t q = 0; q < g.valid.size(); ++q) {
+      AG_CHECK(g.i[q] < int64_t(valid_target.size()) && g.j[q] < int64_t(valid_target.size()),
+               "restrict_to_target: the target has ", valid_target.size(), " sensors, fewer than the source");
+      g.valid[q] = g.valid[q] && valid_target[g.i[q]] && valid_target[g.j[q]];
+    }
+  return out;
+}
+
+template <typename T>
+Tensor<T> pair_vectors(const PosedSensors<T>& posed, const GroupPairs& pairs) {
+  const int64_t N = posed.p.dim(0), S = posed.p.dim(1);
+  AG_CHECK(N == pairs.N, "pair_vectors: ", N, " posed frames for pairs selected on ", pairs.N);
+  std::vector<int64_t> fi(pairs.i.size()), fj(pairs.j.size());
+  const int64_t per_frame = pairs.K * pairs.P;
+  for (size_t q = 0; q < fi.size(); ++q) {
+    const int64_t n = int64_t(q) / per_frame;
+    fi[q] = n * S + pairs.i[q];
+    fj[q] = n * S + pairs.j[q];
+  }
+  const Tensor<T> p = ag::reshape(posed.p, {N * S, 3}), t = ag::reshape(posed.t, {N * S, 3, 3});
+  const ag::Index index_i(fi), index_j(fj);
+  const Tensor<T> d = ag::solve3(ag::index_select(t, 0, index_i),
+                                 ag::sub(ag::index_select(p, 0, index_j), ag::index_select(p, 0, index_i)));
+  return ag::reshape(d, {N, pairs.K, pairs.P, 3});
+}
+
+template Tensor<float> pair_vectors(const PosedSensors<float>&, const GroupPairs&);
+template Tensor<double> pair_vectors(const PosedSensors<double>&, const GroupPairs&);
+
+}  // namespace meshret

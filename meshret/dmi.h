@@ -1,0 +1,64 @@
+#pragma once
+// The dense mesh interaction (DMI) field (DESIGN.md sections 1 and 5).
+//
+// For observation sensor i and target sensor j in a frame, d = t_i^-1 (p_j - p_i): where j sits
+// in i's tangent frame. The field is kept only between interacting parts (four groups: each arm
+// against the other arm, the head and the torso; each leg against the other leg and the torso),
+// and per observation sensor and target part only for the L/2 nearest and the L/2 furthest
+// valid target sensors in the source frame. The same index pairs are then read on any character.
+//
+// Legend: N frames (batch x time), S sensors, K observation sensors of a group, P pairs per
+// observation sensor (targets x L).
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "meshret/posing.h"
+
+namespace meshret {
+
+inline constexpr int kGroups = 4;
+
+struct InteractionGroup {
+  std::string name;  // left_arm, right_arm, left_leg, right_leg
+  geo::BodyPart observer;
+  std::vector<geo::BodyPart> targets;
+};
+const std::array<InteractionGroup, kGroups>& interaction_groups();
+
+// Which sensors (indices into the coordinate list) observe and are observed in each group; the
+// same for every character with the same coordinates.
+struct DmiLayout {
+  std::array<std::vector<int64_t>, kGroups> observers;                 // K_g sensors
+  std::array<std::vector<std::vector<int64_t>>, kGroups> target_sets;  // per target part, its sensors
+  int L = 20;
+  int64_t pairs_per_observer(int g) const { return int64_t(target_sets[g].size()) * L; }
+};
+DmiLayout make_dmi_layout(const std::vector<SensorCoord>& coords, int L = 20);
+
+// The selected pairs of one group over N frames, row-major [N, K, P].
+struct GroupPairs {
+  int64_t N = 0, K = 0, P = 0;
+  std::vector<int64_t> i, j;   // sensor indices
+  std::vector<uint8_t> valid;  // the mask M: 1 where the pair counts
+};
+struct DmiPairs {
+  std::array<GroupPairs, kGroups> groups;
+  int64_t valid_count() const;
+};
+
+// Selects the pairs on the source: p [N, S, 3] posed source sensors, valid_source S. A pair is
+// valid when both sensors are valid; where a part has fewer than L valid sensors the rest are
+// padding (invalid, pointing at the observer itself).
+DmiPairs select_pairs(const Tensor<float>& p, const std::vector<uint8_t>& valid_source, const DmiLayout& layout);
+
+// M_tgt: the same pairs with those touching a sensor invalid on the target dropped.
+DmiPairs restrict_to_target(const DmiPairs& source, const std::vector<uint8_t>& valid_target);
+
+// d = t_i^-1 (p_j - p_i) for every pair of a group on posed sensors ([N, S, 3] and
+// [N, S, 3, 3]): [N, K, P, 3]. Differentiable in the posed sensors.
+template <typename T>
+Tensor<T> pair_vectors(const PosedSensors<T>& posed, const GroupPairs& pairs);
+
+}  // namespace meshret
