@@ -3,6 +3,9 @@ add_library(meshret STATIC
   sensors.cpp
   posing.cpp
   dmi.cpp
+  model_config.cpp
+  model.cpp
+  losses.cpp
 )
 target_include_directories(meshret PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(meshret PUBLIC autograd nn geometry)

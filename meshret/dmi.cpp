@@ -41,7 +41,8 @@ int64_t DmiPairs::valid_count() const {
   return n;
 }
 
-DmiPairs select_pairs(const Tensor<float>& p, const std::vector<uint8_t>& valid, const DmiLayout& layout) {
+template <typename T>
+DmiPairs select_pairs(const Tensor<T>& p, const std::vector<uint8_t>& valid, const DmiLayout& layout) {
   AG_CHECK(p.rank() == 3 && p.dim(2) == 3 && p.dim(1) == int64_t(valid.size()), "select_pairs: positions of shape ",
            p.shape(), " for ", valid.size(), " sensors");
   const int64_t N = p.dim(0), S = p.dim(1), half = layout.L / 2;
@@ -55,16 +56,16 @@ DmiPairs select_pairs(const Tensor<float>& p, const std::vector<uint8_t>& valid,
     for (int64_t n = 0; n < N; ++n)
       for (int64_t k = 0; k < gp.K; ++k) {
         const int64_t obs = layout.observers[g][k];
-        const float* pi = p.data() + (n * S + obs) * 3;
+        const T* pi = p.data() + (n * S + obs) * 3;
         int64_t at = (n * gp.K + k) * gp.P;
         for (const std::vector<int64_t>& set : layout.target_sets[g]) {
           // Valid targets of this part by distance in this frame: the nearest and furthest halves.
-          std::vector<std::pair<float, int64_t>> by_distance;
+          std::vector<std::pair<T, int64_t>> by_distance;
           if (valid[obs])
             for (int64_t s : set)
               if (valid[s]) {
-                const float* pj = p.data() + (n * S + s) * 3;
-                const float dx = pj[0] - pi[0], dy = pj[1] - pi[1], dz = pj[2] - pi[2];
+                const T* pj = p.data() + (n * S + s) * 3;
+                const T dx = pj[0] - pi[0], dy = pj[1] - pi[1], dz = pj[2] - pi[2];
                 by_distance.push_back({dx * dx + dy * dy + dz * dz, s});
               }
           std::sort(by_distance.begin(), by_distance.end());
@@ -113,6 +114,8 @@ Tensor<T> pair_vectors(const PosedSensors<T>& posed, const GroupPairs& pairs) {
   return ag::reshape(d, {N, pairs.K, pairs.P, 3});
 }
 
+template DmiPairs select_pairs(const Tensor<float>&, const std::vector<uint8_t>&, const DmiLayout&);
+template DmiPairs select_pairs(const Tensor<double>&, const std::vector<uint8_t>&, const DmiLayout&);
 template Tensor<float> pair_vectors(const PosedSensors<float>&, const GroupPairs&);
 template Tensor<double> pair_vectors(const PosedSensors<double>&, const GroupPairs&);
 

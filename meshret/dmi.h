@@ -51,7 +51,8 @@ struct DmiPairs {
 // Selects the pairs on the source: p [N, S, 3] posed source sensors, valid_source S. A pair is
 // valid when both sensors are valid; where a part has fewer than L valid sensors the rest are
 // padding (invalid, pointing at the observer itself).
-DmiPairs select_pairs(const Tensor<float>& p, const std::vector<uint8_t>& valid_source, const DmiLayout& layout);
+template <typename T>
+DmiPairs select_pairs(const Tensor<T>& p, const std::vector<uint8_t>& valid_source, const DmiLayout& layout);
 
 // M_tgt: the same pairs with those touching a sensor invalid on the target dropped.
 DmiPairs restrict_to_target(const DmiPairs& source, const std::vector<uint8_t>& valid_target);

@@ -2,6 +2,7 @@ add_executable(test_meshret
   test_sensors.cpp
   test_posing.cpp
   test_dmi.cpp
+  test_model.cpp
 )
 target_link_libraries(test_meshret PRIVATE meshret gradcheck test_main)
 target_compile_definitions(test_meshret PRIVATE

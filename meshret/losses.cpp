@@ -1,0 +1,133 @@
+#include "meshret/losses.h"
+
+namespace meshret {
+
+template <typename T>
+Tensor<T> loss_rec(const Tensor<T>& q_pred, const Tensor<T>& q_source) {
+  const Tensor<T> diff = ag::sub(q_pred, q_source);
+  return ag::mean(ag::mul(diff, diff));
+}
+
+template <typename T>
+Tensor<T> loss_dmi(const std::array<Tensor<T>, kGroups>& d_source, const std::array<Tensor<T>, kGroups>& d_pred,
+                   const DmiPairs& target_pairs) {
+  Tensor<T> total = Tensor<T>::scalar(0);
+  for (int g = 0; g < kGroups; ++g) {
+    const GroupPairs& pairs = target_pairs.groups[g];
+    AG_CHECK(d_source[g].shape() == d_pred[g].shape() && d_pred[g].numel() == int64_t(pairs.valid.size()) * 3,
+             "loss_dmi: group ", g, " shapes ", d_source[g].shape(), " and ", d_pred[g].shape(), " for ",
+             pairs.valid.size(), " pairs");
+    std::vector<T> mask(pairs.valid.begin(), pairs.valid.end());
+    const Tensor<T> cos = ag::cosine_similarity(d_source[g], d_pred[g], -1);  // [N, K, P]
+    total = ag::sub(total, ag::sum(ag::mul(cos, Tensor<T>::from_values(cos.shape(), mask))));
+  }
+  return total;
+}
+
+template <typename T>
+Tensor<T> loss_ee(const Tensor<T>& ee_pred, const Tensor<T>& ee_source) {
+  const Tensor<T> diff = ag::sub(ee_pred, ee_source);
+  return ag::mean(ag::mul(diff, diff));
+}
+
+template <typename T>
+Tensor<T> softplus(const Tensor<T>& x) {
+  // log(1 + e^x) = max(x, 0) + log(1 + e^-|x|), stable for large |x|.
+  return ag::add(ag::relu(x), ag::log(ag::add_scalar(ag::exp(ag::neg(ag::abs(x))), T(1))));
+}
+
+template <typename T>
+Tensor<T> loss_adv_generator(const Tensor<T>& fake_scores) {
+  return ag::mean(softplus(ag::neg(fake_scores)));
+}
+
+template <typename T>
+Tensor<T> loss_adv_discriminator(const Tensor<T>& real_scores, const Tensor<T>& fake_scores) {
+  return ag::add(ag::mean(softplus(ag::neg(real_scores))), ag::mean(softplus(fake_scores)));
+}
+
+namespace {
+
+// [B, S, 14] and the [B, S] mask from one character's [S, 14] features.
+template <typename T>
+Tensor<T> repeat_batch(const Tensor<T>& features, int64_t B) {
+  std::vector<Tensor<T>> copies(B, features);
+  return ag::stack(copies, 0);
+}
+ag::Mask repeat_mask(const std::vector<uint8_t>& valid, int64_t B) {
+  std::vector<uint8_t> m;
+  for (int64_t b = 0; b < B; ++b) m.insert(m.end(), valid.begin(), valid.end());
+  return ag::Mask(ag::Shape{B, int64_t(valid.size())}, m);
+}
+
+}  // namespace
+
+template <typename T>
+LossTerms<T> generator_loss(MeshRetModel<T>& model, nn::TemporalDiscriminator<T>* discriminator, const Sample<T>& s,
+                            const LossWeights& w) {
+  const int64_t B = s.q_source.dim(0), frames = s.q_source.dim(1), N = B * frames;
+  const Tensor<T> root_a = ag::reshape(s.root_source, {N, 3});
+  // The source side is data: no gradient flows into it.
+  Tensor<T> transforms_a;
+  std::array<Tensor<T>, kGroups> d_source, d_input;
+  DmiPairs pairs;
+  {
+    ag::NoGradGuard no_grad;
+    transforms_a = pose_skeleton(*s.rig_source, rot6d_to_matrix(ag::reshape(s.q_source, {N, 22, 6})), root_a);
+    const PosedSensors<T> posed_a = pose_sensors(*s.rig_source, transforms_a);
+    pairs = select_pairs(posed_a.p, s.rig_source->valid, model.layout());
+    const T scale = T(model.config().dmi_scale / s.source->height);
+    for (int g = 0; g < kGroups; ++g) {
+      d_source[g] = pair_vectors(posed_a, pairs.groups[g]);
+      d_input[g] = ag::mul_scalar(d_source[g], scale);
+    }
+  }
+  ModelInput<T> in;
+  in.q_source = s.q_source;
+  in.d_source = d_input;
+  in.pairs = &pairs;
+  in.geometry_source = repeat_batch(s.geometry_source, B);
+  in.geometry_target = repeat_batch(s.geometry_target, B);
+  in.valid_source = repeat_mask(s.rig_source->valid, B);
+  in.valid_target = repeat_mask(s.rig_target->valid, B);
+
+  LossTerms<T> out;
+  out.q_pred = model.forward(in);
+  // The predicted motion on the target, with the root scaled by the hip heights.
+  const Tensor<T> root_b = ag::mul_scalar(root_a, T(s.target->hip_height / s.source->hip_height));
+  const Tensor<T> transforms_b =
+      pose_skeleton(*s.rig_target, rot6d_to_matrix(ag::reshape(out.q_pred, {N, 22, 6})), root_b);
+  const PosedSensors<T> posed_b = pose_sensors(*s.rig_target, transforms_b);
+  const DmiPairs target_pairs = restrict_to_target(pairs, s.rig_target->valid);
+  std::array<Tensor<T>, kGroups> d_pred;
+  for (int g = 0; g < kGroups; ++g) d_pred[g] = pair_vectors(posed_b, target_pairs.groups[g]);
+  out.dmi_pairs = target_pairs.valid_count();
+
+  out.rec = loss_rec(out.q_pred, s.q_source);
+  out.dmi = ag::mul_scalar(loss_dmi(d_source, d_pred, target_pairs), T(1) / T(std::max<int64_t>(out.dmi_pairs, 1)));
+  out.ee = loss_ee(end_effector_rotations(transforms_b), end_effector_rotations(transforms_a));
+  out.total = ag::add(ag::add(ag::mul_scalar(out.rec, T(w.rec)), ag::mul_scalar(out.dmi, T(w.dmi))),
+                      ag::mul_scalar(out.ee, T(w.ee)));
+  if (discriminator) {
+    out.adv = loss_adv_generator(discriminator->forward(ag::reshape(out.q_pred, {B, frames, 22 * 6})));
+    out.total = ag::add(out.total, ag::mul_scalar(out.adv, T(w.adv)));
+  } else {
+    out.adv = Tensor<T>::scalar(0);
+  }
+  return out;
+}
+
+#define MESHRET_INSTANTIATE(T)                                                                              \
+  template Tensor<T> loss_rec(const Tensor<T>&, const Tensor<T>&);                                          \
+  template Tensor<T> loss_dmi(const std::array<Tensor<T>, kGroups>&, const std::array<Tensor<T>, kGroups>&, \
+                              const DmiPairs&);                                                             \
+  template Tensor<T> loss_ee(const Tensor<T>&, const Tensor<T>&);                                           \
+  template Tensor<T> softplus(const Tensor<T>&);                                                            \
+  template Tensor<T> loss_adv_generator(const Tensor<T>&);                                                  \
+  template Tensor<T> loss_adv_discriminator(const Tensor<T>&, const Tensor<T>&);                            \
+  template LossTerms<T> generator_loss(MeshRetModel<T>&, nn::TemporalDiscriminator<T>*, const Sample<T>&,   \
+                                       const LossWeights&);
+MESHRET_INSTANTIATE(float)
+MESHRET_INSTANTIATE(double)
+
+}  // namespace meshret

@@ -1,0 +1,67 @@
+#pragma once
+// The four training losses (DESIGN.md section 1, item 5) and the generator step that computes
+// them from a source clip window, a source and a target character.
+//
+// Legend: B batch, T frames, J = 22 joints, N = B T, E = 5 end effectors.
+
+#include <array>
+
+#include "meshret/model.h"
+#include "nn/conv1d.h"
+
+namespace meshret {
+
+// ||Q^_B - Q_A||^2 on the 6-D values, the mean over all of them.
+template <typename T>
+Tensor<T> loss_rec(const Tensor<T>& q_pred, const Tensor<T>& q_source);
+
+// The negative cosine similarity of d_A and d^_B summed over the pairs valid on both
+// (target_pairs.valid is M_tgt): identical fields give minus the number of valid pairs.
+template <typename T>
+Tensor<T> loss_dmi(const std::array<Tensor<T>, kGroups>& d_source, const std::array<Tensor<T>, kGroups>& d_pred,
+                   const DmiPairs& target_pairs);
+
+// The mean squared difference of the end effectors' world rotation matrices [.., E, 3, 3].
+template <typename T>
+Tensor<T> loss_ee(const Tensor<T>& ee_pred, const Tensor<T>& ee_source);
+
+// The standard GAN loss on discriminator logits: the generator's mean softplus(-fake), the
+// discriminator's mean softplus(-real) + mean softplus(fake).
+template <typename T>
+Tensor<T> softplus(const Tensor<T>& x);
+template <typename T>
+Tensor<T> loss_adv_generator(const Tensor<T>& fake_scores);
+template <typename T>
+Tensor<T> loss_adv_discriminator(const Tensor<T>& real_scores, const Tensor<T>& fake_scores);
+
+struct LossWeights {
+  double rec = 1, dmi = 5, adv = 1, ee = 1;  // the paper's
+};
+
+// A batch of B windows of one source clip on one source character, retargeted to one target.
+template <typename T>
+struct Sample {
+  const geo::Character* source = nullptr;
+  const geo::Character* target = nullptr;
+  const Rig<T>* rig_source = nullptr;
+  const Rig<T>* rig_target = nullptr;
+  Tensor<T> geometry_source, geometry_target;  // [S, 14] (geometry_features)
+  Tensor<T> q_source;                          // [B, T, J, 6]
+  Tensor<T> root_source;                       // [B, T, 3] absolute root positions
+};
+
+template <typename T>
+struct LossTerms {
+  Tensor<T> total, rec, dmi, adv, ee;  // dmi here per valid pair (loss_dmi / count)
+  Tensor<T> q_pred;                    // [B, T, J, 6]
+  int64_t dmi_pairs = 0;
+};
+
+// Runs the model on the sample and computes the weighted generator loss. The target's root
+// follows the source's scaled by the ratio of the hip heights. With a discriminator, the
+// adversarial term is included (its weight otherwise ignored).
+template <typename T>
+LossTerms<T> generator_loss(MeshRetModel<T>& model, nn::TemporalDiscriminator<T>* discriminator, const Sample<T>& s,
+                            const LossWeights& weights = {});
+
+}  // namespace meshret

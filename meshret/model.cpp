@@ -1,0 +1,176 @@
+#include "meshret/model.h"
+
+#include <cmath>
+
+namespace meshret {
+
+namespace {
+constexpr int kJoints = 22;
+const char* kRegionNames[4] = {"body", "head", "arms", "legs"};
+
+bool in_region(int region, geo::BodyPart part) {
+  using P = geo::BodyPart;
+  switch (region) {
+    case 0:
+      return part == P::Torso;
+    case 1:
+      return part == P::Head;
+    case 2:
+      return part == P::LeftArm || part == P::RightArm;
+    default:
+      return part == P::LeftLeg || part == P::RightLeg;
+  }
+}
+
+nn::TransformerConfig transformer_config(const ModelConfig& c) {
+  return nn::TransformerConfig{.d = c.d_model,
+                               .heads = c.heads,
+                               .ff = c.ff,
+                               .dropout = c.dropout,
+                               .activation = nn::Activation::relu,
+                               .dropout_seed = 17};
+}
+}  // namespace
+
+template <typename T>
+Tensor<T> geometry_features(const geo::Character& c, const SensorSet& s) {
+  Tensor<T> f = Tensor<T>::zeros({s.size(), kGeometryFeatures});
+  const Eigen::Vector3d hips = c.rest_joints.row(0).transpose();
+  for (int i = 0; i < s.size(); ++i) {
+    T* row = f.data() + i * kGeometryFeatures;
+    if (s.valid[i]) {
+      for (int k = 0; k < 3; ++k) row[k] = T((s.position(i, k) - hips[k]) / c.height);
+      for (int r = 0; r < 3; ++r)
+        for (int k = 0; k < 3; ++k) row[3 + r * 3 + k] = T(s.frame[i](r, k));
+    }
+    row[12] = T(s.coords[i].l);
+    row[13] = T(s.coords[i].phi / (2 * M_PI));
+  }
+  return f;
+}
+
+template <typename T>
+MeshRetModel<T>::MeshRetModel(const ModelConfig& c, const std::vector<SensorCoord>& coords, ag::Rng& rng)
+    : config_(c),
+      coords_(coords),
+      layout_(make_dmi_layout(coords, c.pairs_per_part)),
+      bone_embedding_(kJoints, c.bone_embedding, rng),
+      dmi_proj_(kGroups * c.dmi_frame_width, c.d_model, rng),
+      geometry_proj_(4 * c.geometry_width, c.d_model, rng),
+      motion_encoder_({kJoints * 6, c.d_model, c.d_model}, nn::Activation::relu, rng),
+      encoder_(transformer_config(c), c.encoder_layers, rng),
+      decoder_(transformer_config(c), c.decoder_layers, rng),
+      head_(c.d_model, kJoints * 6, rng) {
+  const int pair_features = 3 + 2 * c.bone_embedding + 4;
+  this->register_module("bone_embedding", &bone_embedding_);
+  for (int g = 0; g < kGroups; ++g) {
+    const std::string name = "dmi." + interaction_groups()[g].name;
+    dmi_sensor_.push_back(std::make_unique<nn::PointNet<T>>(pair_features, c.dmi_sensor_width, c.pointnet_depth, rng));
+    dmi_frame_.push_back(
+        std::make_unique<nn::PointNet<T>>(c.dmi_sensor_width, c.dmi_frame_width, c.pointnet_depth, rng));
+    this->register_module(name + ".per_sensor", dmi_sensor_.back().get());
+    this->register_module(name + ".per_frame", dmi_frame_.back().get());
+  }
+  this->register_module("dmi.proj", &dmi_proj_);
+  for (int r = 0; r < 4; ++r) {
+    for (int64_t s = 0; s < int64_t(coords.size()); ++s)
+      if (in_region(r, geo::body_part_of_joint(coords[s].bone))) region_sensors_[r].push_back(s);
+    AG_CHECK(!region_sensors_[r].empty(), "MeshRetModel: no sensor in the ", kRegionNames[r], " region");
+    geometry_.push_back(std::make_unique<nn::PointNet<T>>(kGeometryFeatures + c.bone_embedding, c.geometry_width,
+                                                          c.pointnet_depth, rng));
+    this->register_module(std::string("geometry.") + kRegionNames[r], geometry_.back().get());
+  }
+  this->register_module("geometry.proj", &geometry_proj_);
+  this->register_module("motion_encoder", &motion_encoder_);
+  this->register_module("encoder", &encoder_);
+  this->register_module("decoder", &decoder_);
+  this->register_module("head", &head_);
+  // A small head: the untrained model stays close to the Copy baseline.
+  for (int64_t i = 0; i < head_.weight.numel(); ++i) head_.weight.data()[i] *= T(0.01);
+  std::fill_n(head_.bias.data(), head_.bias.numel(), T(0));
+}
+
+template <typename T>
+Tensor<T> MeshRetModel<T>::encode_dmi(const ModelInput<T>& in, int64_t B, int64_t frames) {
+  std::vector<Tensor<T>> per_group;
+  for (int g = 0; g < kGroups; ++g) {
+    const GroupPairs& pairs = in.pairs->groups[g];
+    const int64_t N = pairs.N, K = pairs.K, P = pairs.P;
+    AG_CHECK(N == B * frames && in.d_source[g].shape() == ag::Shape({N, K, P, 3}), "MeshRetModel: group ",
+             interaction_groups()[g].name, " pair vectors of shape ", in.d_source[g].shape(), " for ", N, " frames of ",
+             K, " x ", P, " pairs");
+    std::vector<int64_t> bone_i(N * K * P), bone_j(N * K * P);
+    std::vector<T> coords4(N * K * P * 4);
+    for (int64_t q = 0; q < N * K * P; ++q) {
+      const SensorCoord &ci = coords_[pairs.i[q]], &cj = coords_[pairs.j[q]];
+      bone_i[q] = ci.bone, bone_j[q] = cj.bone;
+      coords4[q * 4 + 0] = T(ci.l), coords4[q * 4 + 1] = T(cj.l);
+      coords4[q * 4 + 2] = T(ci.phi / (2 * M_PI)), coords4[q * 4 + 3] = T(cj.phi / (2 * M_PI));
+    }
+    const ag::Shape pair_shape{N, K, P};
+    const Tensor<T> features = ag::concat<T>(
+        {in.d_source[g], bone_embedding_.forward(ag::Index(pair_shape, bone_i)),
+         bone_embedding_.forward(ag::Index(pair_shape, bone_j)), Tensor<T>::from_values({N, K, P, 4}, coords4)},
+        -1);
+    const ag::Mask pair_valid(pair_shape, pairs.valid);
+    std::vector<uint8_t> observer_valid(N * K, 0);
+    for (int64_t q = 0; q < N * K * P; ++q) observer_valid[q / P] |= pairs.valid[q];
+    const Tensor<T> per_sensor = dmi_sensor_[g]->forward(features, &pair_valid);  // [N, K, ws]
+    const ag::Mask frame_valid(ag::Shape{N, K}, observer_valid);
+    per_group.push_back(dmi_frame_[g]->forward(per_sensor, &frame_valid));  // [N, wf]
+  }
+  return ag::reshape(dmi_proj_.forward(ag::concat(per_group, -1)), {B, frames, config_.d_model});
+}
+
+template <typename T>
+Tensor<T> MeshRetModel<T>::encode_geometry(const Tensor<T>& features, const ag::Mask& valid) {
+  const int64_t B = features.dim(0), S = features.dim(1);
+  AG_CHECK(S == int64_t(coords_.size()) && valid.shape == ag::Shape({B, S}), "MeshRetModel: geometry features ",
+           features.shape(), " and mask ", valid.shape, " for ", coords_.size(), " sensors");
+  std::vector<Tensor<T>> pooled;
+  for (int r = 0; r < 4; ++r) {
+    const std::vector<int64_t>& idx = region_sensors_[r];
+    const int64_t Sr = int64_t(idx.size());
+    std::vector<int64_t> bones(B * Sr);
+    std::vector<uint8_t> mask(B * Sr);
+    for (int64_t b = 0; b < B; ++b)
+      for (int64_t k = 0; k < Sr; ++k) {
+        bones[b * Sr + k] = coords_[idx[k]].bone;
+        mask[b * Sr + k] = valid.values[b * S + idx[k]];
+      }
+    const Tensor<T> x = ag::concat<T>(
+        {ag::index_select(features, 1, ag::Index(idx)), bone_embedding_.forward(ag::Index(ag::Shape{B, Sr}, bones))},
+        -1);
+    const ag::Mask m(ag::Shape{B, Sr}, mask);
+    pooled.push_back(geometry_[r]->forward(x, &m));
+  }
+  return ag::reshape(geometry_proj_.forward(ag::concat(pooled, -1)), {B, 1, config_.d_model});
+}
+
+template <typename T>
+Tensor<T> MeshRetModel<T>::forward(const ModelInput<T>& in) {
+  AG_CHECK(in.pairs, "MeshRetModel: no DMI pairs given");
+  AG_CHECK(in.q_source.rank() == 4 && in.q_source.dim(2) == kJoints && in.q_source.dim(3) == 6,
+           "MeshRetModel: source rotations of shape ", in.q_source.shape(), ", expected [B, T, 22, 6]");
+  const int64_t B = in.q_source.dim(0), frames = in.q_source.dim(1), d = config_.d_model;
+  const Tensor<T> positions = nn::sinusoidal_encoding<T>(frames + 1, d);
+  // Encoder: the target's geometry token, then the source's interaction field frame by frame.
+  const Tensor<T> enc_in = ag::add(
+      ag::concat<T>({encode_geometry(in.geometry_target, in.valid_target), encode_dmi(in, B, frames)}, 1), positions);
+  // Decoder: the source's geometry token, then its motion frame by frame.
+  const Tensor<T> motion = motion_encoder_.forward(ag::reshape(in.q_source, {B, frames, kJoints * 6}));
+  const Tensor<T> dec_in =
+      ag::add(ag::concat<T>({encode_geometry(in.geometry_source, in.valid_source), motion}, 1), positions);
+  const Tensor<T> memory = encoder_.forward(enc_in);
+  const ag::Mask align = nn::alignment_mask(frames + 1, 1);
+  const Tensor<T> out = decoder_.forward(dec_in, memory, {}, {.attn_mask = &align});
+  const Tensor<T> delta = head_.forward(ag::slice(out, 1, 1, frames + 1));
+  return ag::add(in.q_source, ag::reshape(delta, {B, frames, kJoints, 6}));
+}
+
+template Tensor<float> geometry_features<float>(const geo::Character&, const SensorSet&);
+template Tensor<double> geometry_features<double>(const geo::Character&, const SensorSet&);
+template class MeshRetModel<float>;
+template class MeshRetModel<double>;
+
+}  // namespace meshret

@@ -1,0 +1,166 @@
+// The network and the losses: presets, shapes, losses at their minimum, the adversarial terms
+// by hand, a gradient check of the whole generator loss (tiny preset, double), and one
+// training step of the paper preset.
+#include <doctest/doctest.h>
+
+#include <Eigen/Dense>
+
+#include "meshret/losses.h"
+#include "nn/optim.h"
+#include "tests/autograd/gradcheck.h"
+#include "tests/geometry/synth_character.h"
+
+using namespace meshret;
+
+namespace {
+
+template <typename T>
+struct World {
+  geo::Character source, target;
+  SensorSet sensors_source, sensors_target;
+  Rig<T> rig_source, rig_target;
+  World(double girth_source, double girth_target) {
+    source = geo_test::synth_character(girth_source);
+    target = geo_test::synth_character(girth_target);
+    REQUIRE(geo::finalize_character(source).empty());
+    REQUIRE(geo::finalize_character(target).empty());
+    sensors_source = derive_sensors(source);
+    sensors_target = derive_sensors(target);
+    rig_source = make_rig<T>(source, sensors_source);
+    rig_target = make_rig<T>(target, sensors_target);
+  }
+  // B windows of T frames of random small rotations around the rest pose.
+  Sample<T> sample(ag::Rng& rng, int64_t B, int64_t frames) const {
+    Sample<T> s;
+    s.source = &source, s.target = &target, s.rig_source = &rig_source, s.rig_target = &rig_target;
+    s.geometry_source = geometry_features<T>(source, sensors_source);
+    s.geometry_target = geometry_features<T>(target, sensors_target);
+    s.q_source = Tensor<T>::zeros({B, frames, 22, 6});
+    for (int64_t i = 0; i < B * frames * 22; ++i) {
+      s.q_source.data()[i * 6] = 1, s.q_source.data()[i * 6 + 4] = 1;
+      for (int k = 0; k < 6; ++k) s.q_source.data()[i * 6 + k] += T(0.2 * rng.normal());
+    }
+    s.root_source = Tensor<T>::zeros({B, frames, 3});
+    for (int64_t i = 0; i < B * frames; ++i) s.root_source.data()[i * 3 + 1] = T(source.rest_joints(0, 1));
+    return s;
+  }
+};
+
+}  // namespace
+
+TEST_CASE("model presets") {
+  const ModelConfig paper = ModelConfig::from_preset("paper");
+  CHECK(paper.d_model == 256);
+  CHECK(paper.encoder_layers == 8);
+  CHECK(paper.decoder_layers == 8);
+  CHECK(paper.heads == 4);
+  CHECK(paper.ff == 256);
+  CHECK(paper.pointnet_depth == 6);
+  CHECK(paper.window == 30);
+  CHECK(paper.pairs_per_part == 20);
+  CHECK(paper.describe().find("preset=paper d_model=256") == 0);
+  CHECK_THROWS_WITH_AS(ModelConfig::from_preset("huge"), doctest::Contains("unknown model preset 'huge'"), ag::Error);
+  for (const std::string& name : ModelConfig::preset_names()) {
+    ag::Rng rng(1);
+    MeshRetModel<float> model(ModelConfig::from_preset(name), default_sensor_coords(), rng);
+    MESSAGE(name << ": " << model.parameter_count() << " parameters");
+    CHECK(model.parameter_count() > 0);
+  }
+}
+
+TEST_CASE("the losses are at their minimum where they should be") {
+  World<double> w(1.0, 1.0);
+  ag::Rng rng(2);
+  const Sample<double> s = w.sample(rng, 1, 3);
+  CHECK(loss_rec(s.q_source, s.q_source).item() == 0);
+  // The same motion on the same character: every DMI pair agrees (cosine 1).
+  const int64_t N = 3;
+  const Tensor<double> G = pose_skeleton(w.rig_source, rot6d_to_matrix(ag::reshape(s.q_source, {N, 22, 6})),
+                                         ag::reshape(s.root_source, {N, 3}));
+  const PosedSensors<double> posed = pose_sensors(w.rig_source, G);
+  const DmiPairs pairs = select_pairs(posed.p, w.rig_source.valid, make_dmi_layout(w.sensors_source.coords));
+  std::array<Tensor<double>, kGroups> d;
+  for (int g = 0; g < kGroups; ++g) d[g] = pair_vectors(posed, pairs.groups[g]);
+  CHECK(loss_dmi(d, d, pairs).item() == doctest::Approx(-double(pairs.valid_count())));
+  CHECK(pairs.valid_count() > 1000);
+  CHECK(loss_ee(end_effector_rotations(G), end_effector_rotations(G)).item() == 0);
+  // Opposite pair vectors give plus the pair count.
+  std::array<Tensor<double>, kGroups> flipped;
+  for (int g = 0; g < kGroups; ++g) flipped[g] = ag::neg(d[g]);
+  CHECK(loss_dmi(d, flipped, pairs).item() == doctest::Approx(double(pairs.valid_count())));
+}
+
+TEST_CASE("adversarial losses by hand") {
+  using T = Tensor<double>;
+  CHECK(loss_adv_generator(T::zeros({4})).item() == doctest::Approx(std::log(2.0)));
+  CHECK(loss_adv_discriminator(T::zeros({4}), T::zeros({4})).item() == doctest::Approx(2 * std::log(2.0)));
+  // A confident, correct discriminator: real +20, fake -20.
+  CHECK(loss_adv_discriminator(T::full({2}, 20.0), T::full({2}, -20.0)).item() ==
+        doctest::Approx(2 * std::log1p(std::exp(-20.0))));
+  CHECK(loss_adv_generator(T::full({2}, -800.0)).item() == doctest::Approx(800.0));  // no overflow
+  CHECK(softplus(T::full({1}, 800.0)).item() == doctest::Approx(800.0));
+}
+
+TEST_CASE("an untrained model stays close to Copy; shapes") {
+  World<float> w(1.0, 1.6);
+  ag::Rng rng(3);
+  MeshRetModel<float> model(ModelConfig::from_preset("tiny"), default_sensor_coords(), rng);
+  const Sample<float> s = w.sample(rng, 2, 5);
+  const LossTerms<float> terms = generator_loss<float>(model, nullptr, s);
+  CHECK(terms.q_pred.shape() == ag::Shape{2, 5, 22, 6});
+  CHECK(terms.rec.item() < 1e-3);
+  CHECK(std::isfinite(terms.total.item()));
+  CHECK(terms.dmi.item() < 0);
+  CHECK(terms.dmi_pairs > 0);
+}
+
+TEST_CASE("gradient check of the whole generator loss, tiny preset, double") {
+  World<double> w(1.0, 1.4);
+  ag::Rng rng(4);
+  ModelConfig config = ModelConfig::from_preset("tiny");
+  std::vector<SensorCoord> coords;  // fewer sensors keep the check fast: l = 0.5 and phi in {0, pi}
+  for (const SensorCoord& c : default_sensor_coords())
+    if (c.l == 0.5 && (c.phi == 0 || std::abs(c.phi - M_PI) < 1e-12)) coords.push_back(c);
+  World<double> small_world(1.0, 1.4);
+  small_world.sensors_source = derive_sensors(small_world.source, coords);
+  small_world.sensors_target = derive_sensors(small_world.target, coords);
+  small_world.rig_source = make_rig<double>(small_world.source, small_world.sensors_source);
+  small_world.rig_target = make_rig<double>(small_world.target, small_world.sensors_target);
+  config.pairs_per_part = 2;
+  MeshRetModel<double> model(config, coords, rng);
+  ag::Rng drng(5);
+  nn::TemporalDiscriminator<double> disc(22 * 6, {4}, drng);
+  const Sample<double> s = small_world.sample(rng, 1, 4);
+  // Perturb the head so that the loss depends on every layer at the checked point.
+  for (int64_t i = 0; i < model.parameter("head.weight").numel(); ++i) model.parameter("head.weight").data()[i] *= 30;
+  std::vector<std::pair<std::string, Tensor<double>*>> params = model.named_parameters();
+  for (auto& p : disc.named_parameters()) params.push_back(p);
+  std::vector<Tensor<double>> values;
+  for (auto& [name, p] : params) values.push_back(*p);
+  auto f = [&](const std::vector<Tensor<double>>& x) {
+    for (size_t k = 0; k < params.size(); ++k) *params[k].second = x[k];
+    return generator_loss(model, &disc, s).total;
+  };
+  auto result = ag::testing::gradcheck(f, values, {.step = 1e-6, .tolerance = 1e-5, .max_elements = 3});
+  INFO(result.message, " (input ", params[std::max(0, result.worst_input)].first, ")");
+  CHECK(result.ok);
+}
+
+TEST_CASE("the paper preset runs one training step on a short window") {
+  World<float> w(1.0, 1.5);
+  ag::Rng rng(6);
+  MeshRetModel<float> model(ModelConfig::from_preset("paper"), default_sensor_coords(), rng);
+  nn::TemporalDiscriminator<float> disc(22 * 6, {64, 128}, rng);
+  nn::Adam<float> adam(model.named_parameters(), nn::AdamOptions{.lr = 1e-4});
+  const Sample<float> s = w.sample(rng, 1, 4);
+  const std::vector<float> before = model.parameter("dmi.left_arm.per_sensor.mlp.0.weight").to_vector();
+  LossTerms<float> terms = generator_loss(model, &disc, s);
+  CHECK(std::isfinite(terms.total.item()));
+  terms.total.backward();
+  int with_grad = 0;
+  for (auto& [name, p] : model.named_parameters()) with_grad += p->has_grad();
+  CHECK(with_grad == int(model.named_parameters().size()));
+  adam.step();
+  CHECK(model.parameter("dmi.left_arm.per_sensor.mlp.0.weight").to_vector() != before);
+  MESSAGE("paper preset: " << model.parameter_count() << " parameters, loss " << terms.total.item());
+}
