@@ -1,0 +1,9 @@
+# synth/: the embedded synthetic data (issue 5): seeded characters, contact-rich motions and
+# their contact-preserving ground truth on every other character. Depends on geometry/ only.
+add_library(synth STATIC
+  contour_grid.cpp
+  mesh_checks.cpp
+  character_generator.cpp
+)
+target_include_directories(synth PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(synth PUBLIC geometry)
