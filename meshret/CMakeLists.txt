@@ -6,6 +6,7 @@ add_library(meshret STATIC
   model_config.cpp
   model.cpp
   losses.cpp
+  metrics.cpp
 )
 target_include_directories(meshret PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(meshret PUBLIC autograd nn geometry)

@@ -3,6 +3,7 @@ add_executable(test_meshret
   test_posing.cpp
   test_dmi.cpp
   test_model.cpp
+  test_metrics.cpp
 )
 target_link_libraries(test_meshret PRIVATE meshret gradcheck test_main)
 target_compile_definitions(test_meshret PRIVATE

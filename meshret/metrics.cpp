@@ -1,0 +1,98 @@
+#include "meshret/metrics.h"
+
+#include "geometry/forward_kinematics.h"
+#include "geometry/skinning.h"
+#include "geometry/winding_number.h"
+
+namespace meshret {
+
+namespace {
+void check_same(const Eigen::MatrixX3d& a, const Eigen::MatrixX3d& b, int joints, const char* what) {
+  AG_CHECK(a.rows() == b.rows() && a.rows() % joints == 0 && a.rows() > 0, what, ": ", a.rows(), " and ", b.rows(),
+           " joint positions (expected the same number of frames of ", joints, " joints)");
+}
+}  // namespace
+
+double mse_global(const Eigen::MatrixX3d& P_pred, const Eigen::MatrixX3d& P_true, double height, int joints) {
+  check_same(P_pred, P_true, joints, "mse_global");
+  return (P_pred - P_true).squaredNorm() / double(P_pred.size()) / (height * height);
+}
+
+double mse_local(const Eigen::MatrixX3d& P_pred, const Eigen::MatrixX3d& P_true, double height, int joints) {
+  check_same(P_pred, P_true, joints, "mse_local");
+  double total = 0;
+  for (int64_t t = 0; t < P_pred.rows() / joints; ++t) {
+    const Eigen::RowVector3d rp = P_pred.row(t * joints), rt = P_true.row(t * joints);
+    for (int j = 0; j < joints; ++j)
+      total += ((P_pred.row(t * joints + j) - rp) - (P_true.row(t * joints + j) - rt)).squaredNorm();
+  }
+  return total / double(P_pred.size()) / (height * height);
+}
+
+ContactError contact_error(const std::array<ag::Tensor<double>, kGroups>& d_source,
+                           const std::array<ag::Tensor<double>, kGroups>& d_target, const DmiPairs& pairs,
+                           double arm_radius_source, double norm_source, double norm_target) {
+  ContactError out;
+  double total = 0;
+  for (int g = 0; g < kGroups; ++g) {
+    const geo::BodyPart observer = interaction_groups()[g].observer;
+    if (observer != geo::BodyPart::LeftArm && observer != geo::BodyPart::RightArm) continue;
+    const GroupPairs& gp = pairs.groups[g];
+    AG_CHECK(d_source[g].numel() == int64_t(gp.valid.size()) * 3 && d_target[g].numel() == d_source[g].numel(),
+             "contact_error: group ", interaction_groups()[g].name, " has ", gp.valid.size(),
+             " pairs but pair vectors of ", d_source[g].numel(), " and ", d_target[g].numel(), " values");
+    const double* da = d_source[g].data();
+    const double* db = d_target[g].data();
+    for (size_t q = 0; q < gp.valid.size(); ++q) {
+      if (!gp.valid[q]) continue;
+      const double la = Eigen::Map<const Eigen::Vector3d>(da + 3 * q).norm();
+      if (la >= 2 * arm_radius_source) continue;
+      const double lb = Eigen::Map<const Eigen::Vector3d>(db + 3 * q).norm();
+      const double excess = std::max(0.0, lb / norm_target - la / norm_source);
+      total += excess * excess;
+      ++out.pairs;
+    }
+  }
+  out.value = out.pairs ? total / double(out.pairs) : 0;
+  return out;
+}
+
+double penetration_percent(const geo::Character& c, const Eigen::MatrixX4d& Q, const Eigen::MatrixX3d& root) {
+  const int frames = int(root.rows());
+  AG_CHECK(frames > 0 && Q.rows() == int64_t(frames) * 22, "penetration_percent: ", Q.rows(), " rotations for ", frames,
+           " frames of 22 joints");
+  std::vector<int> torso_faces = c.faces_of_part(geo::BodyPart::Torso);
+  std::vector<int> arm_vertices = c.vertices_of_part(geo::BodyPart::LeftArm);
+  const std::vector<int> right = c.vertices_of_part(geo::BodyPart::RightArm);
+  arm_vertices.insert(arm_vertices.end(), right.begin(), right.end());
+  if (torso_faces.empty() || arm_vertices.empty()) return 0;
+  geo::Matrix3dList R;
+  Eigen::MatrixX3d P;
+  geo::forward_kinematics(c.skeleton, Q, root, R, P);
+  const Eigen::MatrixXd M = geo::lbs_matrix(c.V, c.W);
+  geo::WindingNumberTree tree;
+  double total = 0;
+  for (int t = 0; t < frames; ++t) {
+    const Eigen::MatrixX3d posed = M * geo::lbs_transforms(c.rest_joints, R, P, t);
+    if (t == 0)
+      tree.build(posed, c.F, torso_faces);
+    else
+      tree.refit(posed);
+    Eigen::MatrixX3d arms(arm_vertices.size(), 3);
+    for (size_t k = 0; k < arm_vertices.size(); ++k) arms.row(k) = posed.row(arm_vertices[k]);
+    total += tree.inside_fraction(arms);
+  }
+  return 100.0 * total / frames;
+}
+
+geo::MixamoClip copy_retarget(const geo::MixamoClip& source, const geo::Character& source_character,
+                              const geo::Character& target_character) {
+  geo::MixamoClip out = source;
+  out.skeleton = target_character.skeleton;
+  AG_CHECK(source_character.hip_height > 0, "copy_retarget: the source character ", source_character.name,
+           " has no hip height");
+  out.root = source.root * (target_character.hip_height / source_character.hip_height);
+  return out;
+}
+
+}  // namespace meshret

@@ -1,0 +1,130 @@
+// The metrics on cases whose answers are known by hand, and the Copy baseline.
+#include <doctest/doctest.h>
+
+#include <Eigen/Dense>
+
+#include "geometry/forward_kinematics.h"
+#include "meshret/metrics.h"
+#include "tests/geometry/synth_character.h"
+
+using namespace meshret;
+using Td = ag::Tensor<double>;
+
+TEST_CASE("MSE: a clip against itself, and against a copy shifted by the height") {
+  ag::Rng rng(1);
+  Eigen::MatrixX3d P = Eigen::MatrixX3d::Random(3 * 22, 3) * 50;
+  CHECK(mse_global(P, P, 170) == 0);
+  CHECK(mse_local(P, P, 170) == 0);
+  Eigen::MatrixX3d shifted = P;
+  shifted.col(0).array() += 170;
+  // Every x differs by h: (h^2 + 0 + 0) / 3 / h^2 = 1/3; relative to the root nothing moved.
+  CHECK(mse_global(shifted, P, 170) == doctest::Approx(1.0 / 3.0));
+  CHECK(mse_local(shifted, P, 170) == doctest::Approx(0.0).epsilon(1e-12));
+  // One joint of one frame off by (3, 4, 0) cm relative to the others.
+  Eigen::MatrixX3d moved = P;
+  moved.row(22 + 5) += Eigen::RowVector3d(3, 4, 0);
+  CHECK(mse_local(moved, P, 10) == doctest::Approx(25.0 / (3 * 22 * 3) / 100));
+  CHECK_THROWS_WITH_AS(mse_global(P, P.topRows(22), 170), doctest::Contains("66 and 22 joint positions"), ag::Error);
+}
+
+TEST_CASE("contact error by hand") {
+  // Group left_arm with three pairs in one frame; a leg group with a close pair that must not count.
+  DmiPairs pairs;
+  for (GroupPairs& g : pairs.groups) g.N = 1, g.K = 1, g.P = 0;
+  pairs.groups[0].P = 3;
+  pairs.groups[0].i = {0, 0, 0};
+  pairs.groups[0].j = {1, 2, 3};
+  pairs.groups[0].valid = {1, 1, 1};
+  pairs.groups[2].P = 1;
+  pairs.groups[2].i = {0};
+  pairs.groups[2].j = {1};
+  pairs.groups[2].valid = {1};
+  const double Ra = 2, Rb = 4;
+  std::array<Td, kGroups> da, db;
+  for (int g = 0; g < kGroups; ++g) da[g] = db[g] = Td::zeros({1, 1, pairs.groups[g].P, 3});
+  // |d_A| = 1 (0.5 R_A), |d_B| = 6 (1.5 R_B): excess 1. |d_A| = 1, |d_B| = 0.8: target closer, 0.
+  // |d_A| = 6 (3 R_A): not a contact.
+  da[0] = Td::from_values({1, 1, 3, 3}, {1, 0, 0, 0, 1, 0, 0, 0, 6});
+  db[0] = Td::from_values({1, 1, 3, 3}, {0, 6, 0, 0.8, 0, 0, 0, 0, 20});
+  da[2] = Td::from_values({1, 1, 1, 3}, {0.1, 0, 0});
+  db[2] = Td::from_values({1, 1, 1, 3}, {50, 0, 0});
+  ContactError e = contact_error(da, db, pairs, Ra, Ra, Rb);
+  CHECK(e.pairs == 2);
+  CHECK(e.value == doctest::Approx(0.5));
+  // A field against itself gives zero.
+  CHECK(contact_error(da, da, pairs, Ra, Ra, Ra).value == 0);
+  // Dropping the first pair (invalid on the target) leaves only the zero one.
+  pairs.groups[0].valid[0] = 0;
+  e = contact_error(da, db, pairs, Ra, Ra, Rb);
+  CHECK(e.pairs == 1);
+  CHECK(e.value == 0);
+}
+
+namespace {
+
+// Appends the closed box [lo, hi] (12 outward triangles) skinned fully to `joint`.
+void add_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, int joint, std::vector<Eigen::Vector3d>& V,
+             std::vector<Eigen::Vector3i>& F, std::vector<int>& owner) {
+  const int b = int(V.size());
+  for (int k = 0; k < 8; ++k) {
+    V.emplace_back(k & 1 ? hi.x() : lo.x(), k & 2 ? hi.y() : lo.y(), k & 4 ? hi.z() : lo.z());
+    owner.push_back(joint);
+  }
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& q : quads) {
+    F.emplace_back(b + q[0], b + q[1], b + q[2]);
+    F.emplace_back(b + q[0], b + q[2], b + q[3]);
+  }
+}
+
+// A torso box x in [-10, 10] (Spine1) and a left-arm box x in [arm_start, arm_start + length].
+geo::Character box_character(double arm_start, double length) {
+  geo::Character c;
+  c.name = c.source = "boxes";
+  c.skeleton = geo::make_mixamo_skeleton(geo_test::synth_offsets());
+  std::vector<Eigen::Vector3d> V;
+  std::vector<Eigen::Vector3i> F;
+  std::vector<int> owner;
+  add_box({-10, 90, -10}, {10, 140, 10}, geo::Spine1, V, F, owner);
+  add_box({arm_start, 125, -3}, {arm_start + length, 131, 3}, geo::LeftForeArm, V, F, owner);
+  add_box({-3, 0, -3}, {3, 90, 3}, geo::LeftLeg, V, F, owner);  // something to stand on
+  add_box({-5, 140, -5}, {5, 170, 5}, geo::Head, V, F, owner);  // and a head
+  c.V.resize(V.size(), 3);
+  c.W = Eigen::MatrixXd::Zero(V.size(), 22);
+  for (size_t i = 0; i < V.size(); ++i) c.V.row(i) = V[i].transpose(), c.W(i, owner[i]) = 1;
+  c.F.resize(F.size(), 3);
+  for (size_t i = 0; i < F.size(); ++i) c.F.row(i) = F[i].transpose();
+  geo::finalize_character(c);
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("penetration: an arm pushed a known depth into a box torso") {
+  const Eigen::MatrixX4d Q = geo::identity_rotations(2, 22);
+  struct Case {
+    double start, length, want;
+  };
+  for (const Case& k : {Case{12, 20, 0}, Case{5, 20, 50}, Case{-8, 16, 100}}) {
+    const geo::Character c = box_character(k.start, k.length);
+    const Eigen::MatrixX3d root = c.rest_joints.row(0).replicate(2, 1);
+    INFO("arm box from x = ", k.start, " to ", k.start + k.length);
+    // Of the 8 arm vertices, those with x < 10 are inside the torso: none, the 4 inner ones, all.
+    CHECK(penetration_percent(c, Q, root) == doctest::Approx(k.want));
+  }
+}
+
+TEST_CASE("Copy keeps the rotations and scales the root by the hip heights") {
+  geo::Character a = geo_test::synth_character(1.0), b = geo_test::synth_character(1.5);
+  REQUIRE(geo::finalize_character(a).empty());
+  REQUIRE(geo::finalize_character(b).empty());
+  b.hip_height = 2 * a.hip_height;  // as if B's legs were twice as long
+  geo::MixamoClip clip;
+  clip.skeleton = a.skeleton;
+  clip.Q = geo::identity_rotations(2, 22);
+  clip.root = Eigen::MatrixX3d::Constant(2, 3, 10);
+  const geo::MixamoClip out = copy_retarget(clip, a, b);
+  CHECK(out.Q == clip.Q);
+  CHECK(out.root(1, 1) == doctest::Approx(20));
+  CHECK(out.skeleton.offsets == b.skeleton.offsets);
+}
