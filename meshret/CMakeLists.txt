@@ -7,6 +7,7 @@ add_library(meshret STATIC
   model.cpp
   losses.cpp
   metrics.cpp
+  evaluate.cpp
 )
 target_include_directories(meshret PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(meshret PUBLIC autograd nn geometry)

@@ -84,6 +84,13 @@ void sensor_bone_axis(const geo::Character& c, int bone, Vector3d& start, Vector
   double extent = 0;
   for (int v = 0; v < c.vertex_count(); ++v)
     if (c.vertex_segment[v] == bone) extent = std::max(extent, (c.V.row(v).transpose() - start).dot(dir));
+  if (extent == 0) {
+    // An empty leaf segment (Mutant's hand is weighted to the forearm): the extent of its body
+    // part's vertices beyond the joint instead.
+    const geo::BodyPart part = geo::body_part_of_joint(bone);
+    for (int v = 0; v < c.vertex_count(); ++v)
+      if (c.vertex_part[v] == int(part)) extent = std::max(extent, (c.V.row(v).transpose() - start).dot(dir));
+  }
   end = start + extent * dir;
 }
 

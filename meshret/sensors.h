@@ -66,7 +66,9 @@ struct SensorSet {
 SensorSet derive_sensors(const geo::Character& c, const std::vector<SensorCoord>& coords = default_sensor_coords(),
                          const SensorOptions& options = {}, std::vector<std::string>* warnings = nullptr);
 
-// The axis of a sensor bone on the character: start (the joint) and end.
+// The axis of a sensor bone on the character: start (the joint) and end. A leaf's axis continues
+// the parent-to-joint direction up to the farthest vertex of its segment along it (of its body
+// part where the segment is empty).
 void sensor_bone_axis(const geo::Character& c, int bone, Eigen::Vector3d& start, Eigen::Vector3d& end);
 
 }  // namespace meshret

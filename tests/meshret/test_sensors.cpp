@@ -97,17 +97,35 @@ TEST_CASE("sensors on the real Mixamo characters") {
         CHECK(r.character.partial_mesh);  // its file holds only the joint rings
         continue;
       }
-      if (name == "Mutant") {
-        // No vertex is weighted to LeftHand, so that leaf bone has no extent and no sensor.
-        for (int i = 0; i < s.size(); ++i)
-          if (s.coords[i].bone == geo::LeftHand) CHECK(!s.valid[i]);
-        CHECK(s.valid_count() >= 225);
-        continue;
-      }
-      // DESIGN.md section 5: 241 to 264 of 288 on these characters.
-      CHECK(s.valid_count() >= 235);
+      // DESIGN.md section 5: 241 to 264 of 288 on these characters (Mutant, whose LeftHand has
+      // no weights, through the empty-leaf rule of sensor_bone_axis).
+      CHECK(s.valid_count() >= 240);
       CHECK(s.valid_count() <= 270);
       CHECK(s.arm_radius > 2);
       CHECK(s.arm_radius < 25);
     }
+}
+
+TEST_CASE("sensor locations scale with a uniformly scaled character") {
+  geo::Character a = geo_test::synth_character(1.0);
+  geo::Character b = a;
+  const double k = 1.37;
+  b.V *= k;
+  b.skeleton.offsets *= k;
+  REQUIRE(geo::finalize_character(a).empty());
+  REQUIRE(geo::finalize_character(b).empty());
+  const SensorSet sa = derive_sensors(a), sb = derive_sensors(b);
+  // Rays with l = 0 start exactly on the end cap of the tube meeting at that joint in this test
+  // mesh (a hit at t = 0 either way); the others must agree.
+  double worst = 0;
+  int compared = 0;
+  for (int i = 0; i < sa.size(); ++i) {
+    if (sa.coords[i].l == 0) continue;
+    CHECK(sa.valid[i] == sb.valid[i]);
+    if (sa.valid[i] && sb.valid[i])
+      worst = std::max(worst, (k * sa.position.row(i) - sb.position.row(i)).norm()), ++compared;
+  }
+  CHECK(compared > 200);
+  CHECK(worst < 1e-4 * b.height);
+  CHECK(sb.arm_radius == doctest::Approx(k * sa.arm_radius).epsilon(0.01));
 }

@@ -1,0 +1,100 @@
+#include "meshret/evaluate.h"
+
+#include <cmath>
+
+#include "geometry/bvh_file.h"
+#include "geometry/forward_kinematics.h"
+#include "geometry/rotation.h"
+
+namespace meshret {
+
+geo::MixamoClip load_clip(const std::string& path, std::vector<std::string>* warnings) {
+  const geo::BvhReadResult read = geo::read_bvh(path);
+  AG_CHECK(read.ok(), read.error);
+  const geo::MixamoReductionResult reduced = geo::reduce_to_mixamo(read.bvh, path);
+  AG_CHECK(reduced.ok(), reduced.error);
+  if (warnings) {
+    warnings->insert(warnings->end(), read.warnings.begin(), read.warnings.end());
+    warnings->insert(warnings->end(), reduced.warnings.begin(), reduced.warnings.end());
+  }
+  return reduced.clip;
+}
+
+geo::MixamoClip resample_clip(const geo::MixamoClip& clip, double fps) {
+  const double src_fps = 1.0 / clip.frame_time;
+  const int T = clip.frame_count();
+  const double duration = (T - 1) / src_fps;
+  const int out_frames = std::max(1, int(std::floor(duration * fps + 1e-6)) + 1);
+  geo::MixamoClip out = clip;
+  out.frame_time = 1.0 / fps;
+  out.Q.resize(out_frames * 22, 4);
+  out.root.resize(out_frames, 3);
+  for (int t = 0; t < out_frames; ++t) {
+    const double at = t * src_fps / fps;
+    const int a = std::min(T - 1, int(std::floor(at + 1e-9)));
+    const int b = std::min(T - 1, a + 1);
+    const double u = std::clamp(at - a, 0.0, 1.0);
+    out.root.row(t) = (1 - u) * clip.root.row(a) + u * clip.root.row(b);
+    for (int j = 0; j < 22; ++j) {
+      const Eigen::Quaterniond qa = geo::quat_from_row(clip.Q.row(a * 22 + j).transpose()),
+                               qb = geo::quat_from_row(clip.Q.row(b * 22 + j).transpose());
+      out.Q.row(t * 22 + j) = geo::quat_to_row(u < 1e-9 ? qa : geo::slerp(qa, qb, u)).transpose();
+    }
+  }
+  return out;
+}
+
+namespace {
+
+// Posed sensors of a clip on a character (plain values in tensors, no graph).
+PosedSensors<double> posed_sensors(const Rig<double>& rig, const geo::MixamoClip& clip) {
+  ag::NoGradGuard no_grad;
+  const int64_t T = clip.frame_count();
+  Tensor<double> root = Tensor<double>::empty({T, 3});
+  for (int64_t t = 0; t < T; ++t)
+    for (int k = 0; k < 3; ++k) root.at({t, k}) = clip.root(t, k);
+  return pose_sensors(rig, pose_skeleton(rig, quaternions_to_matrices<double>(clip.Q, {T, 22}), root));
+}
+
+}  // namespace
+
+RetargetMetrics evaluate_retarget(const Subject& a, const Subject& b, const geo::MixamoClip& source,
+                                  const geo::MixamoClip& result, const geo::MixamoClip* ground_truth,
+                                  int pairs_per_part) {
+  AG_CHECK(source.frame_count() == result.frame_count(), "evaluate: the source has ", source.frame_count(),
+           " frames, the result ", result.frame_count());
+  RetargetMetrics m;
+  const geo::Character &ca = *a.character, &cb = *b.character;
+  const Rig<double> rig_a = make_rig<double>(ca, *a.sensors), rig_b = make_rig<double>(cb, *b.sensors);
+  const PosedSensors<double> pa = posed_sensors(rig_a, source), pb = posed_sensors(rig_b, result);
+  const DmiPairs pairs = select_pairs(pa.p, a.sensors->valid, make_dmi_layout(a.sensors->coords, pairs_per_part));
+  const DmiPairs target_pairs = restrict_to_target(pairs, b.sensors->valid);
+  std::array<Tensor<double>, kGroups> da, db;
+  {
+    ag::NoGradGuard no_grad;
+    for (int g = 0; g < kGroups; ++g) {
+      da[g] = pair_vectors(pa, target_pairs.groups[g]);
+      db[g] = pair_vectors(pb, target_pairs.groups[g]);
+    }
+  }
+  const ContactError ce =
+      contact_error(da, db, target_pairs, a.sensors->arm_radius, a.sensors->arm_radius, b.sensors->arm_radius);
+  m.contact = ce.value;
+  m.contact_pairs = ce.pairs;
+  m.contact_height = contact_error(da, db, target_pairs, a.sensors->arm_radius, ca.height, cb.height).value;
+  m.penetration = penetration_percent(cb, result.Q, result.root);
+  m.source_penetration = penetration_percent(ca, source.Q, source.root);
+  if (ground_truth) {
+    AG_CHECK(ground_truth->frame_count() == result.frame_count(), "evaluate: the ground truth has ",
+             ground_truth->frame_count(), " frames, the result ", result.frame_count());
+    geo::Matrix3dList R;
+    Eigen::MatrixX3d P_pred, P_true;
+    geo::forward_kinematics(cb.skeleton, result.Q, result.root, R, P_pred);
+    geo::forward_kinematics(ground_truth->skeleton, ground_truth->Q, ground_truth->root, R, P_true);
+    m.mse = mse_global(P_pred, P_true, cb.height);
+    m.mse_local = mse_local(P_pred, P_true, cb.height);
+  }
+  return m;
+}
+
+}  // namespace meshret

@@ -1,0 +1,40 @@
+#pragma once
+// Evaluation of one retargeted clip: the metrics of DESIGN.md section 5 for a source clip on a
+// source character, its retargeted version on a target character and, when there is one, the
+// ground truth on the target. Also loading and resampling of clips.
+
+#include <optional>
+#include <string>
+
+#include "geometry/mixamo_reduction.h"
+#include "meshret/metrics.h"
+
+namespace meshret {
+
+// Reads a BVH and reduces it to the 22 joints; fails with the file's message.
+geo::MixamoClip load_clip(const std::string& path, std::vector<std::string>* warnings = nullptr);
+// Resamples to `fps` (slerp of rotations, linear root); exact every-k-th-frame where the rates divide.
+geo::MixamoClip resample_clip(const geo::MixamoClip& clip, double fps);
+
+// A character with its sensors.
+struct Subject {
+  const geo::Character* character = nullptr;
+  const SensorSet* sensors = nullptr;
+};
+
+struct RetargetMetrics {
+  double mse = NAN, mse_local = NAN;  // against the ground truth (NaN without one)
+  double contact = 0;                 // contact error, arm-radius normalised (the paper's)
+  double contact_height = 0;          // the same, height-normalised
+  int64_t contact_pairs = 0;
+  double penetration = 0;         // % on the target
+  double source_penetration = 0;  // % of the source clip on the source character
+};
+
+// `source` plays on the source character's skeleton (an input), `result` on the target's;
+// `ground_truth` on its own offsets.
+RetargetMetrics evaluate_retarget(const Subject& source_subject, const Subject& target_subject,
+                                  const geo::MixamoClip& source, const geo::MixamoClip& result,
+                                  const geo::MixamoClip* ground_truth, int pairs_per_part = 20);
+
+}  // namespace meshret
