@@ -40,7 +40,7 @@ if(MESHRET_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-foreach(dir autograd nn geometry synth meshret train bench)
+foreach(dir autograd nn geometry synth meshret train bench tools)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

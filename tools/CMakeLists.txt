@@ -1,0 +1,3 @@
+# Evaluation programs on the real data (not tests: they need ../shared/data and print tables).
+add_executable(copy_baseline_real copy_baseline_real.cpp)
+target_link_libraries(copy_baseline_real PRIVATE meshret)

@@ -1,0 +1,86 @@
+// The Copy baseline on the real Mixamo data (../shared/data/mixamo): for every motion that both
+// Mousey and Ortiz have frame-aligned, Copy from one onto the other, evaluated against Mixamo's
+// own version on the target (ground truth). Prints one row per source/target/motion and the means.
+//
+//   copy_baseline_real [DATA_DIR] [--frames N]     (default ../shared/data/mixamo, all frames)
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <string>
+
+#include "geometry/character_npz.h"
+#include "meshret/evaluate.h"
+
+namespace fs = std::filesystem;
+using namespace meshret;
+
+int main(int argc, char** argv) {
+  std::string dir = "../shared/data/mixamo";
+  int max_frames = 0;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--frames") && i + 1 < argc) max_frames = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--help")) {
+      std::printf("copy_baseline_real [DATA_DIR] [--frames N]: the Copy baseline on the real Mousey/Ortiz pairs\n");
+      return 0;
+    } else dir = argv[i];
+  }
+  try {
+    const std::string names[2] = {"Mousey", "Ortiz"};
+    geo::Character chars[2];
+    SensorSet sensors[2];
+    for (int k = 0; k < 2; ++k) {
+      const geo::CharacterLoadResult r = geo::load_character_npz(dir + "/characters/test/" + names[k] + ".npz");
+      if (!r.ok()) {
+        std::fprintf(stderr, "%s\n", r.error.c_str());
+        return 1;
+      }
+      chars[k] = r.character;
+      sensors[k] = derive_sensors(chars[k]);
+      std::printf("%s: height %.1f cm, hips %.1f cm, %d/288 valid sensors, arm radius %.2f cm\n", names[k].c_str(),
+                  chars[k].height, chars[k].hip_height, sensors[k].valid_count(), sensors[k].arm_radius);
+    }
+    std::printf("\n%-9s %-9s %-22s %7s %10s %10s %10s %10s %9s %9s\n", "source", "target", "motion", "frames", "MSE",
+                "MSE local", "contact", "contact/h", "pen. %", "src pen %");
+    double sums[6] = {0, 0, 0, 0, 0, 0};
+    int rows = 0;
+    for (const auto& entry : fs::directory_iterator(dir + "/motions/Mousey")) {
+      const std::string motion = entry.path().filename().string();
+      const std::string other = dir + "/motions/Ortiz/" + motion;
+      if (!fs::exists(other)) continue;
+      geo::MixamoClip clips[2] = {resample_clip(load_clip(entry.path().string()), 30), resample_clip(load_clip(other), 30)};
+      if (clips[0].frame_count() != clips[1].frame_count()) {
+        std::printf("%-9s %-9s %-22s skipped: not frame-aligned (%d and %d frames)\n", "-", "-",
+                    entry.path().stem().string().c_str(), clips[0].frame_count(), clips[1].frame_count());
+        continue;
+      }
+      if (max_frames > 0)
+        for (geo::MixamoClip& c : clips) {
+          const int n = std::min(max_frames, c.frame_count());
+          c.Q.conservativeResize(n * 22, 4);
+          c.root.conservativeResize(n, 3);
+        }
+      for (int s = 0; s < 2; ++s) {
+        const int t = 1 - s;
+        // The input plays on the source character's skeleton.
+        geo::MixamoClip input = clips[s];
+        input.skeleton = chars[s].skeleton;
+        const geo::MixamoClip copy = copy_retarget(input, chars[s], chars[t]);
+        const RetargetMetrics m =
+            evaluate_retarget({&chars[s], &sensors[s]}, {&chars[t], &sensors[t]}, input, copy, &clips[t]);
+        std::printf("%-9s %-9s %-22s %7d %10.5f %10.5f %10.3f %10.5f %9.2f %9.2f\n", names[s].c_str(), names[t].c_str(),
+                    entry.path().stem().string().c_str(), copy.frame_count(), m.mse, m.mse_local, m.contact,
+                    m.contact_height, m.penetration, m.source_penetration);
+        const double values[6] = {m.mse, m.mse_local, m.contact, m.contact_height, m.penetration, m.source_penetration};
+        for (int k = 0; k < 6; ++k) sums[k] += values[k];
+        ++rows;
+      }
+    }
+    if (rows)
+      std::printf("%-9s %-9s %-22s %7s %10.5f %10.5f %10.3f %10.5f %9.2f %9.2f\n", "mean", "", "", "", sums[0] / rows,
+                  sums[1] / rows, sums[2] / rows, sums[3] / rows, sums[4] / rows, sums[5] / rows);
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "copy_baseline_real: %s\n", e.what());
+    return 1;
+  }
+}
