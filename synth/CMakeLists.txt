@@ -4,6 +4,9 @@ add_library(synth STATIC
   contour_grid.cpp
   mesh_checks.cpp
   character_generator.cpp
+  surface_anchor.cpp
+  two_bone_ik.cpp
+  motion_generator.cpp
 )
 target_include_directories(synth PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(synth PUBLIC geometry)
