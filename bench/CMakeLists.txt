@@ -6,3 +6,7 @@ target_link_libraries(bench_autograd PRIVATE autograd)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/nn.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/nn.cmake)
 endif()
+
+add_executable(bench_meshret bench_meshret.cpp)
+target_link_libraries(bench_meshret PRIVATE meshret)
+target_include_directories(bench_meshret PRIVATE ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,123 @@
+// Benchmark of meshret/ on this machine: sensor derivation per character, DMI field extraction
+// (288 sensors, L = 20), forward and forward+backward of a training step per preset, and the
+// penetration metric. Prints a table of medians; asserts nothing.
+//
+//   bench_meshret [--repeats N] [--presets tiny,small,paper]
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <functional>
+#include <sstream>
+
+#include "geometry/forward_kinematics.h"
+#include "meshret/losses.h"
+#include "meshret/metrics.h"
+#include "tests/geometry/synth_character.h"
+
+using namespace meshret;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+double median_seconds(int repeats, const std::function<void()>& f) {
+  std::vector<double> t;
+  for (int i = 0; i < repeats; ++i) {
+    const auto start = Clock::now();
+    f();
+    t.push_back(std::chrono::duration<double>(Clock::now() - start).count());
+  }
+  std::sort(t.begin(), t.end());
+  return t[t.size() / 2];
+}
+
+geo::Character character(double girth) {
+  geo::Character c = geo_test::synth_character(girth);
+  geo::finalize_character(c);
+  return c;
+}
+
+Tensor<float> random_rotations(ag::Rng& rng, int64_t B, int64_t T) {
+  Tensor<float> q = Tensor<float>::zeros({B, T, 22, 6});
+  for (int64_t i = 0; i < B * T * 22; ++i) {
+    q.data()[i * 6] = 1, q.data()[i * 6 + 4] = 1;
+    for (int k = 0; k < 6; ++k) q.data()[i * 6 + k] += float(0.2 * rng.normal());
+  }
+  return q;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  int repeats = 3;
+  std::string presets = "tiny,small,paper";
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--repeats") && i + 1 < argc) repeats = std::max(1, std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--presets") && i + 1 < argc) presets = argv[++i];
+    else {
+      std::printf("bench_meshret [--repeats N] [--presets tiny,small,paper]\n");
+      return 0;
+    }
+  }
+  std::printf("%d OpenMP threads, medians of %d runs; the synthetic tube character (%s)\n\n", omp_get_max_threads(),
+              repeats, "tests/geometry/synth_character.h");
+  const geo::Character a = character(1.0), b = character(1.6);
+  std::printf("%-52s %12s\n", "what", "time");
+  SensorSet sa, sb;
+  const double t_sensors = median_seconds(repeats, [&] { sa = derive_sensors(a); });
+  sb = derive_sensors(b);
+  std::printf("%-52s %9.2f ms  (%d triangles)\n", "sensor derivation, 288 sensors, one character", t_sensors * 1e3,
+              a.face_count());
+
+  const Rig<float> ra = make_rig<float>(a, sa), rb = make_rig<float>(b, sb);
+  ag::Rng rng(1);
+  const int64_t frames = 120;
+  const Tensor<float> q = random_rotations(rng, 1, frames);
+  Tensor<float> root = Tensor<float>::zeros({frames, 3});
+  const DmiLayout layout = make_dmi_layout(sa.coords, 20);
+  const double t_dmi = median_seconds(repeats, [&] {
+    ag::NoGradGuard no_grad;
+    const PosedSensors<float> p = pose_sensors(ra, pose_skeleton(ra, rot6d_to_matrix(ag::reshape(q, {frames, 22, 6})), root));
+    const DmiPairs pairs = select_pairs(p.p, sa.valid, layout);
+    for (int g = 0; g < kGroups; ++g) pair_vectors(p, pairs.groups[g]);
+  });
+  std::printf("%-52s %9.0f frames/s\n", "DMI field extraction (pose, select, vectors), L = 20", frames / t_dmi);
+
+  Eigen::MatrixX4d Q = geo::identity_rotations(30, 22);
+  Eigen::MatrixX3d R = a.rest_joints.row(0).replicate(30, 1);
+  const double t_pen = median_seconds(repeats, [&] { penetration_percent(a, Q, R); });
+  std::printf("%-52s %9.0f frames/s  (%d vertices)\n", "penetration metric", 30 / t_pen, a.vertex_count());
+
+  std::printf("\n%-8s %6s %6s %12s %14s %18s\n", "preset", "batch", "frames", "parameters", "forward ms", "forward+backward ms");
+  std::stringstream list(presets);
+  std::string name;
+  while (std::getline(list, name, ',')) {
+    const ModelConfig config = ModelConfig::from_preset(name);
+    // The batch that fits this machine's memory: the paper's batch of 16 windows would need about
+    // 16 x 5 GB of PointNet activations at L = 20.
+    const int64_t B = name == "paper" ? 1 : (name == "small" ? 4 : 8), T = config.window;
+    ag::Rng mrng(2);
+    MeshRetModel<float> model(config, sa.coords, mrng);
+    nn::TemporalDiscriminator<float> disc(22 * 6, {64, 128}, mrng);
+    Sample<float> s;
+    s.source = &a, s.target = &b, s.rig_source = &ra, s.rig_target = &rb;
+    s.geometry_source = geometry_features<float>(a, sa);
+    s.geometry_target = geometry_features<float>(b, sb);
+    s.q_source = random_rotations(mrng, B, T);
+    s.root_source = Tensor<float>::zeros({B, T, 3});
+    const int reps = name == "paper" ? 1 : repeats;
+    const double t_fwd = median_seconds(reps, [&] {
+      ag::NoGradGuard no_grad;
+      generator_loss(model, &disc, s);
+    });
+    const double t_fb = median_seconds(reps, [&] {
+      LossTerms<float> terms = generator_loss(model, &disc, s);
+      terms.total.backward();
+      model.zero_grad();
+      disc.zero_grad();
+    });
+    std::printf("%-8s %6lld %6lld %12lld %14.1f %18.1f\n", name.c_str(), (long long)B, (long long)T,
+                (long long)model.parameter_count(), t_fwd * 1e3, t_fb * 1e3);
+  }
+  return 0;
+}
