@@ -7,6 +7,7 @@ add_library(synth STATIC
   surface_anchor.cpp
   two_bone_ik.cpp
   motion_generator.cpp
+  dataset.cpp
 )
 target_include_directories(synth PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(synth PUBLIC geometry)

@@ -92,7 +92,7 @@ struct HandGoal {
   Vector3d position = Vector3d::Zero();   // used when !on_surface
   Vector3d palm_normal = Vector3d::Zero();  // used when !on_surface (chest frame)
   Vector3d finger_hint = Vector3d::UnitZ();  // chest frame
-  Vector3d pole = Vector3d(0, -1, 0);        // chest frame, x mirrored per side
+  Vector3d pole = Vector3d(0, -1, 0);        // chest frame
 };
 
 // The random choices of a program, drawn once per clip (identical on every performer).
@@ -391,6 +391,7 @@ Clip perform_clip(const ClipSpec& spec, const AnchorRig& rig) {
       std::snprintf(buf, sizeof buf, "%s palm on %s (l %.2f, phi %.2f)", hand,
                     geo::mixamo_joint_names()[size_t(open[h].s.bone)].c_str(), open[h].s.l, open[h].s.phi);
     ci.description = buf;
+    ci.moving = p.kind == ClipKind::ScratchHead;
     ci.first = open[h].first;
     ci.last = last;
     clip.contacts.push_back(ci);
@@ -427,7 +428,6 @@ Clip perform_clip(const ClipSpec& spec, const AnchorRig& rig) {
       }
     };
     if (any && clip.targets_found) {
-      Vector3d wrist_shift[2] = {Vector3d::Zero(), Vector3d::Zero()};
       for (int iter = 0; iter < 40; ++iter) {
         evaluate(Qk);
         double worst = 0;
@@ -438,9 +438,8 @@ Clip perform_clip(const ClipSpec& spec, const AnchorRig& rig) {
         for (int h = 0; h < 2; ++h) {
           if (!goal[h].active) continue;
           const int hand = kHand[h], arm = hand - 2, fore = hand - 1, shoulder = hand - 3;
-          const double s = h ? -1.0 : 1.0;
-          auto mirror = [&](Vector3d v) { return Vector3d(chest * Vector3d(v.x(), v.y(), v.z())); };
-          (void)s;
+          // Program directions are given in the chest's frame.
+          auto chest_dir = [&](const Vector3d& v) { return Vector3d(chest * v); };
           // Palm facing the surface (against its normal) or as the program says.
           Vector3d m;
           if (goal[h].on_surface) {
@@ -449,20 +448,19 @@ Clip perform_clip(const ClipSpec& spec, const AnchorRig& rig) {
             posed_anchor(c, a, R, P, q, nq);
             m = -nq;
           } else {
-            m = mirror(goal[h].palm_normal).normalized();
+            m = chest_dir(goal[h].palm_normal).normalized();
           }
-          const Vector3d fingers = mirror(goal[h].finger_hint);
+          const Vector3d fingers = chest_dir(goal[h].finger_hint);
           Vector3d f = fingers - fingers.dot(m) * m;
           if (f.norm() < 1e-6) f = m.unitOrthogonal();
           const Matrix3d Rhand = frame_rotation(Vector3d(0, -1, 0), rest_dir[h], m, f);
           // Palm offset in the hand's frame at the current pose (the palm point also carries a
           // little forearm weight, which the iteration absorbs).
           const Vector3d offset = R[size_t(hand)].transpose() * (palm_pos[h] - P.row(hand).transpose());
-          if (iter > 0) wrist_shift[h] += 0.0 * offset;
           const Vector3d wrist = target[h] - Rhand * offset;
           const Vector3d root_arm = P.row(arm).transpose();
           const Vector3d hinge = rest_dir[h].cross(Vector3d::UnitZ());
-          const TwoBoneIk ik = solve_two_bone_ik(root_arm, upper[h], lower[h], rest_dir[h], hinge, wrist, mirror(goal[h].pole));
+          const TwoBoneIk ik = solve_two_bone_ik(root_arm, upper[h], lower[h], rest_dir[h], hinge, wrist, chest_dir(goal[h].pole));
           if (!ik.reached && iter > 2) clip.reached = false;
           const Matrix3d Rs = R[size_t(shoulder)];
           Qk.row(arm) = geo::quat_to_row(geo::matrix_to_quat(Rs.transpose() * ik.upper));
@@ -491,8 +489,6 @@ Clip perform_clip(const ClipSpec& spec, const AnchorRig& rig) {
         if (open[h].first < 0) {
           open[h].first = t;
           open[h].s = goal[h].on_other_palm ? palm_point(kHand[1 - h]) : goal[h].point;
-        } else if (!goal[h].on_other_palm && (open[h].s.l != goal[h].point.l || open[h].s.phi != goal[h].point.phi)) {
-          // Scratching moves the target: the interval keeps the hold's mean point (l, phi at t0).
         }
       } else {
         close_interval(h, t - 1);

@@ -49,7 +49,8 @@ ClipSpec random_clip_spec(uint64_t seed, ClipKind kind, const std::string& name)
 struct ContactInterval {
   int hand = geo::LeftHand;  // LeftHand or RightHand
   SemanticPoint target;
-  std::string description;   // e.g. "left palm on the torso (Hips, l 0.40, phi 4.90)"
+  std::string description;   // e.g. "left palm on Spine (l 0.20, phi 4.90)"
+  bool moving = false;       // scratching: the target moves around `target` during the hold
   int first = 0, last = 0;
 };
 

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "train/self_check.h"
+#include "train/synth_command.h"
 
 namespace {
 
@@ -22,7 +23,7 @@ commands:
   retarget     retarget a BVH clip from one character to another      (not built yet: issue 7)
   eval         the evaluation table of a model against Copy and peers (not built yet: issue 7)
   inspect      what meshret makes of a character or a motion file    (not built yet: issue 7)
-  synth        write a synthetic dataset of characters and motions   (not built yet: issue 5)
+  synth        write a synthetic dataset: characters, contact-rich clips and their ground truth
 
 example:
   meshret self-check
@@ -44,7 +45,8 @@ int main(int argc, char** argv) {
     }
     return meshret::cli::run_self_check(std::cout);
   }
-  for (const char* planned : {"demo", "train", "retarget", "eval", "inspect", "synth"})
+  if (command == "synth") return meshret::cli::run_synth_command(argc - 1, argv + 1);
+  for (const char* planned : {"demo", "train", "retarget", "eval", "inspect"})
     if (command == planned) {
       std::cerr << "meshret: '" << command << "' is not built yet in this version; see meshret --help\n";
       return 2;
