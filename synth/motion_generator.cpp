@@ -428,7 +428,11 @@ Clip perform_clip(const ClipSpec& spec, const AnchorRig& rig) {
       }
     };
     if (any && clip.targets_found) {
-      for (int iter = 0; iter < 40; ++iter) {
+      // A fixed point: the targets move with the pose (arms crossed: each hand's target is on the
+      // other arm). Past the first steps the wrist targets are damped, which settles the mutual
+      // case where plain iteration can oscillate.
+      Vector3d wrist_prev[2];
+      for (int iter = 0; iter < 100; ++iter) {
         evaluate(Qk);
         double worst = 0;
         for (int h = 0; h < 2; ++h)
@@ -457,7 +461,9 @@ Clip perform_clip(const ClipSpec& spec, const AnchorRig& rig) {
           // Palm offset in the hand's frame at the current pose (the palm point also carries a
           // little forearm weight, which the iteration absorbs).
           const Vector3d offset = R[size_t(hand)].transpose() * (palm_pos[h] - P.row(hand).transpose());
-          const Vector3d wrist = target[h] - Rhand * offset;
+          Vector3d wrist = target[h] - Rhand * offset;
+          if (iter >= 4) wrist = wrist_prev[h] + 0.5 * (wrist - wrist_prev[h]);
+          wrist_prev[h] = wrist;
           const Vector3d root_arm = P.row(arm).transpose();
           const Vector3d hinge = rest_dir[h].cross(Vector3d::UnitZ());
           const TwoBoneIk ik = solve_two_bone_ik(root_arm, upper[h], lower[h], rest_dir[h], hinge, wrist, chest_dir(goal[h].pole));
