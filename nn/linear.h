@@ -45,6 +45,9 @@ class Dropout : public Module<T> {
   Tensor<T> forward(const Tensor<T>& x);
   double p;
 
+ protected:
+  void reseed_self(uint64_t seed) override { rng_ = ag::Rng(seed); }
+
  private:
   ag::Rng rng_;
 };

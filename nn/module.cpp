@@ -54,6 +54,16 @@ void Module<T>::zero_grad() {
 }
 
 template <typename T>
+void Module<T>::reseed(uint64_t seed) {
+  reseed_self(seed);
+  for (auto& [name, child] : children_) {
+    uint64_t h = seed ^ 0x9E3779B97F4A7C15ull;  // mix in the child's name (FNV-1a)
+    for (char ch : name) h = (h ^ uint8_t(ch)) * 0x100000001b3ull;
+    child->reseed(h);
+  }
+}
+
+template <typename T>
 void Module<T>::train(bool on) {
   training_ = on;
   for (auto& [name, child] : children_) child->train(on);

@@ -33,12 +33,19 @@ class Module {
   int64_t parameter_count();
   void zero_grad();
 
+  // Reseeds every random generator of this module and its descendants (dropout) from `seed` and
+  // each one's path, so that a training step's randomness depends only on (seed, step): resuming
+  // from a checkpoint then replays the same masks.
+  void reseed(uint64_t seed);
+
   // Train mode (the default) turns dropout on; eval mode off. Applies to all descendants.
   void train(bool on = true);
   void eval() { train(false); }
   bool is_training() const { return training_; }
 
  protected:
+  // A module with its own generator overrides this (Dropout).
+  virtual void reseed_self(uint64_t) {}
   // Registers a leaf parameter (marked requires_grad) under `name`.
   void register_parameter(const std::string& name, Tensor<T>* p);
   void register_module(const std::string& name, Module* child);

@@ -142,3 +142,17 @@ TEST_CASE("sinusoidal encoding values") {
   CHECK(pe.at({2, 2}) == doctest::Approx(std::sin(2.0 / 100.0)));
   CHECK(pe.at({2, 3}) == doctest::Approx(std::cos(2.0 / 100.0)));
 }
+
+TEST_CASE("reseeding replays the same dropout masks") {
+  ag::Rng rng(7);
+  TransformerConfig c{.d = 8, .heads = 2, .ff = 16, .dropout = 0.5};
+  TransformerEncoderLayer<float> layer(c, rng);
+  Tensor<float> x = Tensor<float>::randn({2, 3, 8}, rng);
+  layer.reseed(42);
+  const std::vector<float> first = layer.forward(x).to_vector();
+  CHECK(layer.forward(x).to_vector() != first);
+  layer.reseed(42);
+  CHECK(layer.forward(x).to_vector() == first);
+  layer.reseed(43);
+  CHECK(layer.forward(x).to_vector() != first);
+}
