@@ -15,6 +15,11 @@ add_library(geometry STATIC
   normals.cpp
   surface_frame.cpp
   winding_number.cpp
+  character_convention.cpp
+  bone_weights.cpp
+  weights_file.cpp
+  character_obj.cpp
+  character_gltf.cpp
 )
 target_include_directories(geometry PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(geometry PUBLIC Eigen3::Eigen)
@@ -24,3 +29,6 @@ target_link_libraries(geometry PRIVATE ZLIB::ZLIB)
 # the exact negative of the same edge's function in its neighbour; fused multiply-adds
 # (-march=native enables FMA contraction) break that symmetry and let rays leak through edges.
 set_source_files_properties(ray_triangle.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+find_package(tinyobjloader REQUIRED)
+find_package(TinyGLTF REQUIRED)
+target_link_libraries(geometry PRIVATE tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF)

@@ -8,8 +8,12 @@ add_executable(test_geometry
   test_real_characters.cpp
   test_rays.cpp
   test_winding_number.cpp
+  test_character_obj.cpp
+  test_character_gltf.cpp
 )
-target_link_libraries(test_geometry PRIVATE test_main geometry)
+find_package(TinyGLTF REQUIRED)
+# tinygltf only to write glTF test assets; the loaders under test live in geometry.
+target_link_libraries(test_geometry PRIVATE test_main geometry TinyGLTF::TinyGLTF)
 target_compile_definitions(test_geometry PRIVATE
   MESHRET_SHARED_DATA="${MESHRET_SHARED_DATA}"
   MESHRET_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")

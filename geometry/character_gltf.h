@@ -1,0 +1,27 @@
+// glTF 2.0 skinned meshes (.gltf or .glb, through Debian's libtinygltf) -> Character.
+//
+// Takes the first skin that a mesh node uses, and every mesh node skinned by it (primitives in
+// TRIANGLES mode; POSITION, JOINTS_n and WEIGHTS_n sets). The skin's joint nodes are matched to
+// the 22 joints by name (after strip_joint_prefix); weights on other joints (fingers, head
+// tops, twist bones) are moved to their nearest ancestor among the 22. The rest pose is the bind
+// pose: joint j sits at the translation of inverse(inverseBindMatrix_j), in the mesh's space,
+// where the unskinned POSITIONs also live (glTF ignores a skinned mesh node's own transform).
+// Without inverse bind matrices the joints' global node transforms are used (with a warning).
+// Then to_rest_convention (metres -> cm, axes) and finalize_character.
+#pragma once
+
+#include "geometry/character.h"
+#include "geometry/character_convention.h"
+
+#include <string>
+
+namespace geo {
+
+struct GltfCharacterOptions {
+  ConventionOptions convention;
+  CharacterCheckOptions check;
+};
+
+CharacterLoadResult load_character_gltf(const std::string& path, const GltfCharacterOptions& options = {});
+
+}  // namespace geo
