@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace geo {
 
@@ -50,6 +51,25 @@ Eigen::MatrixXd lbs_matrix(const Eigen::MatrixX3d& V0, const Eigen::MatrixXd& W)
     M.col(4 * j + 2) = W.col(j).cwiseProduct(V0.col(2));
     M.col(4 * j + 3) = W.col(j);
   }
+  return M;
+}
+
+Eigen::SparseMatrix<double, Eigen::RowMajor> lbs_matrix_sparse(const Eigen::MatrixX3d& V0, const Eigen::MatrixXd& W) {
+  if (W.rows() != V0.rows())
+    throw std::invalid_argument("lbs_matrix_sparse: W has " + std::to_string(W.rows()) + " rows, V0 " +
+                                std::to_string(V0.rows()));
+  const Eigen::Index J = W.cols();
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(static_cast<size_t>(V0.rows()) * 16);
+  for (Eigen::Index v = 0; v < V0.rows(); ++v)
+    for (Eigen::Index j = 0; j < J; ++j) {
+      const double w = W(v, j);
+      if (w == 0.0) continue;
+      for (int k = 0; k < 3; ++k) trip.emplace_back(v, 4 * j + k, w * V0(v, k));
+      trip.emplace_back(v, 4 * j + 3, w);
+    }
+  Eigen::SparseMatrix<double, Eigen::RowMajor> M(V0.rows(), 4 * J);
+  M.setFromTriplets(trip.begin(), trip.end());
   return M;
 }
 

@@ -13,6 +13,7 @@
 #include "geometry/forward_kinematics.h"
 
 #include <Eigen/Core>
+#include <Eigen/SparseCore>
 
 namespace geo {
 
@@ -26,6 +27,9 @@ Eigen::MatrixX3d linear_blend_skinning(const Eigen::MatrixX3d& V0, const Eigen::
 // W(v,j) * [V0_v, 1]_k, built once; per frame, posed = M * A with A (4J x 3) stacking the
 // transposed affine maps [R_j | P_j - R_j P0_j]^T.
 Eigen::MatrixXd lbs_matrix(const Eigen::MatrixX3d& V0, const Eigen::MatrixXd& W);
+// The same matrix stored sparse (row-major, only nonzero weights): skin weights have 2 to 4
+// nonzeros of 22 per vertex, so M_sparse * A is several times faster than the dense product.
+Eigen::SparseMatrix<double, Eigen::RowMajor> lbs_matrix_sparse(const Eigen::MatrixX3d& V0, const Eigen::MatrixXd& W);
 Eigen::MatrixXd lbs_transforms(const Eigen::MatrixX3d& P0, const Matrix3dList& R,
                                const Eigen::MatrixX3d& P, int frame = 0);
 

@@ -119,5 +119,11 @@ TEST_CASE("rest pose skinning returns the rest mesh; random smooth weights; clip
   CHECK((linear_blend_skinning(V0, W, P0, R, P, 0) - V0).norm() < 1e-12);
   const Eigen::MatrixXd M = lbs_matrix(V0, W);
   CHECK((M * lbs_transforms(P0, R, P, 1) - linear_blend_skinning(V0, W, P0, R, P, 1)).norm() < 1e-10);
+  W.col(1).head(20).setZero();  // some zero weights for the sparse form
+  for (int v = 0; v < 20; ++v) W.row(v) /= W.row(v).sum();
+  const Eigen::MatrixXd dense = lbs_matrix(V0, W) * lbs_transforms(P0, R, P, 1);
+  const Eigen::MatrixXd sparse = lbs_matrix_sparse(V0, W) * lbs_transforms(P0, R, P, 1);
+  CHECK((dense - sparse).norm() < 1e-10);
+  CHECK((dense - linear_blend_skinning(V0, W, P0, R, P, 1)).norm() < 1e-10);
   CHECK_THROWS_AS(linear_blend_skinning(V0, W, P0, R, P, 2), std::invalid_argument);
 }

@@ -1,0 +1,233 @@
+// bench_geometry: ray casting, inside tests and FK + skinning throughput on the largest shared
+// character (Ortiz) and one of its real clips, or on a synthetic stand-in when
+// MESHRET_SHARED_DATA is absent. Prints a table; asserts nothing.
+//
+//   bench_geometry [shared_data_dir]
+#include "geometry/aabb_tree.h"
+#include "geometry/bvh_file.h"
+#include "geometry/character_npz.h"
+#include "geometry/forward_kinematics.h"
+#include "geometry/mixamo_reduction.h"
+#include "geometry/skinning.h"
+#include "geometry/winding_number.h"
+
+#include <omp.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <thread>
+
+using namespace geo;
+
+namespace {
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+std::string cpu_name() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+  return "unknown CPU";
+}
+
+// Runs f(threads) for 1 and for all threads, repeating until at least min_seconds elapsed;
+// returns items per second.
+template <class F>
+double rate(F&& f, double items, int threads, double min_seconds = 0.5) {
+  omp_set_num_threads(threads);
+  f();  // warm up
+  int reps = 0;
+  const double t0 = now();
+  double t;
+  do {
+    f();
+    ++reps;
+    t = now() - t0;
+  } while (t < min_seconds);
+  return items * reps / t;
+}
+
+void row(const char* what, const char* unit, double r1, double r2, const std::string& note) {
+  std::printf("| %-44s | %14.4g | %14.4g | %-10s | %s\n", what, r1, r2, unit, note.c_str());
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string data = argc > 1 ? argv[1] : MESHRET_SHARED_DATA;
+  const std::string npz = data + "/mixamo/characters/test/Ortiz.npz";
+  const std::string bvh = data + "/mixamo/motions/Ortiz/Gangnam_Style.bvh";
+  if (!std::filesystem::exists(npz) || !std::filesystem::exists(bvh)) {
+    std::printf("bench_geometry: no shared data at %s (needs mixamo/characters/test/Ortiz.npz and "
+                "mixamo/motions/Ortiz/Gangnam_Style.bvh); nothing to measure\n",
+                data.c_str());
+    return 0;
+  }
+  const int cores = static_cast<int>(std::thread::hardware_concurrency());
+  const int T2 = std::min(2, std::max(1, cores));
+  double t0 = now();
+  const CharacterLoadResult cr = load_character_npz(npz);
+  const double t_load = now() - t0;
+  if (!cr.ok()) {
+    std::printf("bench_geometry: %s\n", cr.error.c_str());
+    return 0;
+  }
+  const Character& c = cr.character;
+  t0 = now();
+  const BvhReadResult br = read_bvh(bvh);
+  const double t_bvh = now() - t0;
+  if (!br.ok()) {
+    std::printf("bench_geometry: %s\n", br.error.c_str());
+    return 0;
+  }
+  t0 = now();
+  const MixamoReductionResult mr = reduce_to_mixamo(br.bvh, bvh);
+  const double t_red = now() - t0;
+  const MixamoClip& clip = mr.clip;
+  const int T = clip.frame_count();
+
+  std::printf("bench_geometry on %s, %d hardware threads (OpenMP over queries / frames)\n", cpu_name().c_str(), cores);
+  std::printf("character %s: %d vertices, %d triangles; clip %s: %d frames, %d joints in the file\n", c.name.c_str(),
+              c.vertex_count(), c.face_count(), std::filesystem::path(bvh).filename().c_str(), T, br.bvh.joint_count());
+  std::printf("load npz %.1f ms, read BVH %.1f ms, reduce to 22 joints %.1f ms\n\n", 1e3 * t_load, 1e3 * t_bvh,
+              1e3 * t_red);
+  std::printf("| %-44s | %14s | %14s | %-10s | %s\n", "measure", "1 thread", (std::to_string(T2) + " threads").c_str(),
+              "unit", "note");
+  std::printf("|%s|%s|%s|%s|\n", std::string(46, '-').c_str(), std::string(16, '-').c_str(), std::string(16, '-').c_str(),
+              std::string(12, '-').c_str());
+
+  // --- Rays: closest hit, random rays from random points on the bones (inside the body).
+  t0 = now();
+  AabbTree tree(c.V, c.F, c.face_part);
+  const double t_build = now() - t0;
+  const int R = 200000;
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::normal_distribution<double> n(0, 1);
+  Eigen::MatrixX3d O(R, 3), D(R, 3);
+  for (int i = 0; i < R; ++i) {
+    int j = 1 + static_cast<int>(u(rng) * (kMixamoJoints - 1));
+    j = std::min(j, kMixamoJoints - 1);
+    const int p = mixamo_parents()[j];
+    const double l = u(rng);
+    O.row(i) = (1 - l) * c.rest_joints.row(p) + l * c.rest_joints.row(j);
+    D.row(i) = Eigen::RowVector3d(n(rng), n(rng), n(rng)).normalized();
+  }
+  long hits = 0;
+  auto cast_all = [&] {
+    long h = 0;
+#pragma omp parallel for schedule(dynamic, 1024) reduction(+ : h)
+    for (int i = 0; i < R; ++i) h += tree.closest_hit(O.row(i).transpose(), D.row(i).transpose()).hit();
+    hits = h;
+  };
+  const double rays1 = rate(cast_all, R, 1), rays2 = rate(cast_all, R, T2);
+  row("rays, closest hit, whole mesh", "rays/s", rays1, rays2,
+      std::to_string(100 * hits / R) + "% hit; tree built in " + std::to_string(static_cast<int>(1e3 * t_build)) + " ms");
+  const uint64_t arms = (uint64_t{1} << static_cast<int>(BodyPart::LeftArm)) | (uint64_t{1} << static_cast<int>(BodyPart::RightArm));
+  auto cast_part = [&] {
+    long h = 0;
+#pragma omp parallel for schedule(dynamic, 1024) reduction(+ : h)
+    for (int i = 0; i < R; ++i) h += tree.closest_hit(O.row(i).transpose(), D.row(i).transpose(), arms).hit();
+    hits = h;
+  };
+  const double part1 = rate(cast_part, R, 1), part2 = rate(cast_part, R, T2);
+  row("rays, closest hit, arm triangles only", "rays/s", part1, part2, "label-masked query");
+  const int RB = 2000;
+  auto cast_brute = [&] {
+#pragma omp parallel for schedule(dynamic, 16)
+    for (int i = 0; i < RB; ++i) closest_hit_brute_force(c.V, c.F, O.row(i).transpose(), D.row(i).transpose());
+  };
+  row("rays, brute force (reference)", "rays/s", rate(cast_brute, RB, 1), rate(cast_brute, RB, T2), "every triangle");
+
+  // --- Inside tests: every arm vertex of a posed frame against the posed torso segments.
+  Matrix3dList Rw;
+  Eigen::MatrixX3d Pw;
+  forward_kinematics(c.skeleton, clip.Q, clip.root, Rw, Pw);
+  const Eigen::MatrixXd M = lbs_matrix(c.V, c.W);
+  const Eigen::SparseMatrix<double, Eigen::RowMajor> Ms = lbs_matrix_sparse(c.V, c.W);
+  const int frame = T / 2;
+  const Eigen::MatrixX3d Vp = M * lbs_transforms(c.rest_joints, Rw, Pw, frame);
+  const std::vector<int> torso = c.faces_of_part(BodyPart::Torso);
+  std::vector<int> arm_v = c.vertices_of_part(BodyPart::LeftArm);
+  const std::vector<int> rarm = c.vertices_of_part(BodyPart::RightArm);
+  arm_v.insert(arm_v.end(), rarm.begin(), rarm.end());
+  Eigen::MatrixX3d A(arm_v.size(), 3);
+  for (size_t i = 0; i < arm_v.size(); ++i) A.row(i) = Vp.row(arm_v[i]);
+  WindingNumberTree wtree(c.V, c.F, torso);
+  Eigen::MatrixX3d A0(arm_v.size(), 3);
+  for (size_t i = 0; i < arm_v.size(); ++i) A0.row(i) = c.V.row(arm_v[i]);
+  const double rest_inside = wtree.inside_fraction(A0);
+  t0 = now();
+  wtree.refit(Vp);
+  const double t_refit = now() - t0;
+  const int NA = static_cast<int>(A.rows());
+  long inside = 0;
+  auto inside_all = [&] {
+    long k = 0;
+#pragma omp parallel for schedule(dynamic, 256) reduction(+ : k)
+    for (int i = 0; i < NA; ++i) k += wtree.query(Eigen::Vector3d(A.row(i).transpose())) > 0.5;
+    inside = k;
+  };
+  const double in1 = rate(inside_all, NA, 1), in2 = rate(inside_all, NA, T2);
+  char note[256];
+  std::snprintf(note, sizeof note, "%d arm vertices vs %zu torso triangles; frame %d: %.2f%% inside (rest pose %.2f%%); refit %.1f ms",
+                NA, torso.size(), frame, 100.0 * inside / NA, 100.0 * rest_inside, 1e3 * t_refit);
+  row("inside queries, winding-number tree", "queries/s", in1, in2, note);
+  Eigen::MatrixX3i Ft(torso.size(), 3);
+  for (size_t i = 0; i < torso.size(); ++i) Ft.row(i) = c.F.row(torso[i]);
+  const int NE = std::min(NA, 400);
+  auto inside_exact = [&] {
+#pragma omp parallel for schedule(dynamic, 8)
+    for (int i = 0; i < NE; ++i) winding_number(Vp, Ft, A.row(i).transpose());
+  };
+  row("inside queries, exact winding number", "queries/s", rate(inside_exact, NE, 1), rate(inside_exact, NE, T2),
+      "sum over every torso triangle (reference)");
+
+  // --- FK + skinning of the whole clip.
+  auto fk_skin = [&] {
+    Matrix3dList Rl;
+    Eigen::MatrixX3d Pl;
+    forward_kinematics(c.skeleton, clip.Q, clip.root, Rl, Pl);
+#pragma omp parallel for schedule(static)
+    for (int t = 0; t < T; ++t) {
+      const Eigen::MatrixXd Vt = M * lbs_transforms(c.rest_joints, Rl, Pl, t);
+      (void)Vt;
+    }
+  };
+  std::snprintf(note, sizeof note, "%d vertices; dense (V x 88)(88 x 3) product per frame", c.vertex_count());
+  row("FK + skinning, dense lbs_matrix", "frames/s", rate(fk_skin, T, 1), rate(fk_skin, T, T2), note);
+  auto fk_skin_sparse = [&] {
+    Matrix3dList Rl;
+    Eigen::MatrixX3d Pl;
+    forward_kinematics(c.skeleton, clip.Q, clip.root, Rl, Pl);
+#pragma omp parallel for schedule(static)
+    for (int t = 0; t < T; ++t) {
+      const Eigen::MatrixXd Vt = Ms * lbs_transforms(c.rest_joints, Rl, Pl, t);
+      (void)Vt;
+    }
+  };
+  std::snprintf(note, sizeof note, "whole clip of %d frames; %ld nonzeros", T, static_cast<long>(Ms.nonZeros()));
+  row("FK + skinning, sparse lbs_matrix", "frames/s", rate(fk_skin_sparse, T, 1), rate(fk_skin_sparse, T, T2), note);
+  auto fk_only = [&] {
+    Matrix3dList Rl;
+    Eigen::MatrixX3d Pl;
+    forward_kinematics(c.skeleton, clip.Q, clip.root, Rl, Pl);
+  };
+  row("FK only, 22 joints", "frames/s", rate(fk_only, T, 1), rate(fk_only, T, 1), "serial (one call per clip)");
+  const int TP = std::min(T, 60);
+  auto skin_plain = [&] {
+#pragma omp parallel for schedule(static)
+    for (int t = 0; t < TP; ++t) {
+      const Eigen::MatrixX3d Vt = linear_blend_skinning(c.V, c.W, c.rest_joints, Rw, Pw, t);
+      (void)Vt;
+    }
+  };
+  row("skinning, plain loop (reference)", "frames/s", rate(skin_plain, TP, 1), rate(skin_plain, TP, T2),
+      "per vertex, per nonzero weight");
+  return 0;
+}
