@@ -20,6 +20,7 @@ add_library(geometry STATIC
   weights_file.cpp
   character_obj.cpp
   character_gltf.cpp
+  resample.cpp
 )
 target_include_directories(geometry PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(geometry PUBLIC Eigen3::Eigen)

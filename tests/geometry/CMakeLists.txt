@@ -10,6 +10,7 @@ add_executable(test_geometry
   test_winding_number.cpp
   test_character_obj.cpp
   test_character_gltf.cpp
+  test_resample.cpp
 )
 find_package(TinyGLTF REQUIRED)
 # tinygltf only to write glTF test assets; the loaders under test live in geometry.

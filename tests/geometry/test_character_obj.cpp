@@ -51,11 +51,9 @@ TEST_CASE("OBJ character with a companion weights file (skeleton inside it)") {
   CHECK(std::abs(c.rest_joints(Hips, 0)) < 1e-9);
 }
 
-TEST_CASE("OBJ character: polygons, weights from bone distances, skeleton from a BVH") {
+TEST_CASE("OBJ character: weights from bone distances, skeleton from a BVH") {
   Character src = geo_test::synth_character();
   REQUIRE(finalize_character(src).empty());
-  // Re-write every pair of tube triangles as one quad where possible: use a quad-only box
-  // stand-in for polygons here, and the synthetic body for the weights.
   const std::string obj = write_obj("auto.obj", src.V, src.F);
   const Eigen::MatrixX4d Q = identity_rotations(1, 22);
   const BvhFile b = make_bvh(src.skeleton, Q, src.skeleton.offsets.topRows(1), 1.0 / 30);
@@ -74,15 +72,29 @@ TEST_CASE("OBJ character: polygons, weights from bone distances, skeleton from a
   for (int v = 0; v < c.vertex_count(); ++v) agree += c.vertex_segment[v] == src.vertex_segment[v] ||
                                                       c.vertex_joint[v] == src.vertex_joint[v];
   CHECK(agree > 0.8 * c.vertex_count());
-  // Quads and a pentagon are fan-triangulated.
-  const std::string poly = write_text("poly.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0.5 1.5 0\nf 1 2 3 4\nf 4 3 5\n");
+}
+
+TEST_CASE("OBJ character: quads and polygons are fan-triangulated") {
+  Character src = geo_test::synth_character();
+  REQUIRE(finalize_character(src).empty());
+  // A box around the whole skeleton, written as quads, plus one pentagon cap on top.
+  std::string text;
+  const double x0 = -80, x1 = 80, y0 = -5, y1 = 185, z0 = -25, z1 = 25;
+  const double xs[2] = {x0, x1}, ys[2] = {y0, y1}, zs[2] = {z0, z1};
+  for (int i = 0; i < 8; ++i)
+    text += "v " + std::to_string(xs[i & 1]) + " " + std::to_string(ys[(i >> 1) & 1]) + " " + std::to_string(zs[i >> 2]) + "\n";
+  text += "v 0 200 0\n";
+  // Faces (1-based): six quads, then a pentagon sharing no topology meaning (just triangulation).
+  text += "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\nf 3 7 9 8 4\n";
+  const std::string obj = write_text("poly.obj", text);
+  ObjCharacterOptions o;
   o.skeleton = src.skeleton;
-  o.skeleton_bvh.clear();
-  const CharacterLoadResult pr = load_character_obj(poly, o);
-  // A 1-unit square is far from the skeleton: it loads only if the bbox check passes, which it
-  // must not; the error says why.
-  CHECK_FALSE(pr.ok());
-  CHECK(pr.error.find("outside the mesh bounding box") != std::string::npos);
+  const CharacterLoadResult r = load_character_obj(obj, o);
+  REQUIRE_MESSAGE(r.ok(), r.error);
+  CHECK(r.character.face_count() == 6 * 2 + 3);
+  CHECK(r.character.vertex_count() == 9);
+  CHECK(r.character.F.row(12) == Eigen::RowVector3i(2, 6, 8));
+  CHECK(r.character.F.row(14) == Eigen::RowVector3i(2, 7, 3));
 }
 
 TEST_CASE("OBJ bad input: out-of-range index, no skeleton, bad weights files") {
