@@ -57,7 +57,7 @@ void cylinder(Eigen::MatrixX3d& V) {
 }
 }  // namespace
 
-TEST_CASE("LBS of a bent cylinder by hand; fast form equals plain form") {
+TEST_CASE("LBS of a bent cylinder by hand - fast form equals plain form") {
   Skeleton s;
   s.names = {"upper", "lower"};
   s.parents = {-1, 0};
@@ -97,7 +97,7 @@ TEST_CASE("LBS of a bent cylinder by hand; fast form equals plain form") {
   CHECK(((M * A) - Vp).norm() < 1e-10);
 }
 
-TEST_CASE("rest pose skinning returns the rest mesh; random smooth weights; clip frames") {
+TEST_CASE("rest pose skinning returns the rest mesh - random smooth weights - clip frames") {
   std::mt19937 rng(7);
   Skeleton s;
   s.names = {"a", "b", "c"};

@@ -122,7 +122,7 @@ TEST_CASE("Mixamo reduction: a rotating in-between joint with an OFFSET is measu
   CHECK(r.warnings.size() == 2);
 }
 
-TEST_CASE("Mixamo reduction: errors for missing joints, wrong hierarchy, duplicates; name maps") {
+TEST_CASE("Mixamo reduction: errors for missing joints, wrong hierarchy, duplicates - name maps") {
   geo_test::SynthOptions o;
   BvhFile full = geo_test::synth_mixamo_bvh(o);
   BvhFile renamed = full;

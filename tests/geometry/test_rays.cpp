@@ -50,7 +50,7 @@ TEST_CASE("watertight: rays through shared edges and vertices of a closed mesh n
   CHECK(leaks == 0);
 }
 
-TEST_CASE("rays on a sphere and a box: distance and barycentrics; tree equals brute force") {
+TEST_CASE("rays on a sphere and a box: distance and barycentrics - tree equals brute force") {
   SUBCASE("box: exact distances and barycentrics") {
     const auto m = geo_test::box(Eigen::Vector3d(-1, -2, -3), Eigen::Vector3d(1, 2, 3), 3);
     const AabbTree tree(m.V, m.F);
@@ -98,7 +98,7 @@ TEST_CASE("rays on a sphere and a box: distance and barycentrics; tree equals br
   }
 }
 
-TEST_CASE("closest hit restricted to a subset of triangles: labels and allow lists; refit") {
+TEST_CASE("closest hit restricted to a subset of triangles: labels and allow lists - refit") {
   const auto m = geo_test::icosphere(3);
   Eigen::VectorXi labels(m.F.rows());
   std::vector<uint8_t> west(m.F.rows());

@@ -73,7 +73,7 @@ TEST_CASE("real characters: every npz loads, skeleton inside the mesh box, rest 
   }
 }
 
-TEST_CASE("real characters: joints inside the mesh by winding number; rays from the bones hit their part") {
+TEST_CASE("real characters: joints inside the mesh by winding number - rays from the bones hit their part") {
   SKIP_WITHOUT_MIXAMO();
   for (const auto& path : character_files()) {
     if (path.find("/train/") != std::string::npos) continue;  // the train copies are the same meshes

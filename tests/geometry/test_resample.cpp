@@ -5,7 +5,7 @@
 
 using namespace geo;
 
-TEST_CASE("resample: 60 -> 30 fps is exactly every second frame; 30 -> 60 interpolates") {
+TEST_CASE("resample: 60 -> 30 fps is exactly every second frame - 30 -> 60 interpolates") {
   std::mt19937 rng(8);
   const int T = 11, J = 3;
   Eigen::MatrixX4d Q(T * J, 4);

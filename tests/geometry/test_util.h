@@ -5,6 +5,7 @@
 
 #include <doctest/doctest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <random>
@@ -18,8 +19,13 @@ inline Eigen::Quaterniond random_quat(std::mt19937& rng) {
   return q.normalized();
 }
 
-inline std::string shared_data() { return MESHRET_SHARED_DATA; }
-inline std::string mixamo_dir() { return std::string(MESHRET_SHARED_DATA) + "/mixamo"; }
+// The compile-time MESHRET_SHARED_DATA, unless the environment variable of the same name is set
+// (so the skip path can be checked without rebuilding: MESHRET_SHARED_DATA=/none test_geometry).
+inline std::string shared_data() {
+  const char* env = std::getenv("MESHRET_SHARED_DATA");
+  return env ? std::string(env) : std::string(MESHRET_SHARED_DATA);
+}
+inline std::string mixamo_dir() { return shared_data() + "/mixamo"; }
 inline bool have_mixamo() { return std::filesystem::exists(mixamo_dir() + "/characters"); }
 inline std::string tmp_path(const std::string& name) { return std::string(MESHRET_TEST_TMP) + "/" + name; }
 
