@@ -2,6 +2,7 @@
 
 #include "geometry/forward_kinematics.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -132,7 +133,9 @@ class Parser {
     return name;
   }
 
-  void joint(BvhFile& bvh, int parent, int keyword_line) {
+  void joint(BvhFile& bvh, int parent, int keyword_line, int depth = 0) {
+    // The hierarchy is parsed recursively; real skeletons are a few dozen deep.
+    if (depth > 1000) fail(keyword_line, "joint hierarchy deeper than 1000 levels");
     BvhJoint jt;
     jt.parent = parent;
     jt.name = rest_of_line(keyword_line);
@@ -176,7 +179,7 @@ class Parser {
         bvh.joints[self].channels = ch;
         have_channels = true;
       } else if (k.text == "JOINT") {
-        joint(bvh, self, k.line);
+        joint(bvh, self, k.line, depth + 1);
       } else if (k.text == "End") {
         expect("Site");
         expect("{");
@@ -236,7 +239,11 @@ class Parser {
     std::vector<std::pair<int, int>> who(C);
     for (size_t j = 0; j < bvh.joints.size(); ++j)
       for (size_t c = 0; c < bvh.joints[j].channels.size(); ++c) who[off[j] + c] = {static_cast<int>(j), static_cast<int>(c)};
-    bvh.motion.resize(frames, C);
+    // Values are collected first and the matrix sized at the end, so that a frame count the
+    // file cannot hold ends in "truncated" instead of a huge allocation.
+    const size_t remaining = t_.size() - pos_;
+    std::vector<double> values;
+    values.reserve(std::min(remaining, static_cast<size_t>(frames) * static_cast<size_t>(std::max(C, 1))));
     for (long t = 0; t < frames; ++t) {
       if (at_end())
         fail(line(), "file ends after " + std::to_string(t) + " of " + std::to_string(frames) + " frames (truncated)");
@@ -253,12 +260,16 @@ class Parser {
                                   bvh_channel_name(bvh.joints[jc.first].channels[jc.second]) + ")";
         if (!parse_double(k.text, v)) fail(ln, where + ": not a number: '" + k.text + "'");
         if (!std::isfinite(v)) fail(ln, where + ": non-finite value '" + k.text + "'");
-        bvh.motion(t, c++) = v;
+        values.push_back(v);
+        ++c;
       }
       if (c != C)
         fail(ln, "frame " + std::to_string(t) + " has " + std::to_string(c) + " values, the hierarchy declares " +
                      std::to_string(C) + " channels");
     }
+    bvh.motion.resize(frames, C);
+    for (long t = 0; t < frames; ++t)
+      for (int c = 0; c < C; ++c) bvh.motion(t, c) = values[static_cast<size_t>(t) * C + c];
     if (!at_end()) {
       int extra = 0;
       const int first = line();

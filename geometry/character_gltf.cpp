@@ -33,18 +33,24 @@ struct AccessorReader {
     const int comps = tinygltf::GetNumComponentsInType(a.type);
     const int csize = tinygltf::GetComponentSizeInBytes(a.componentType);
     if (comps <= 0 || csize <= 0) return fail(where + " has an unsupported component type");
-    out.setZero(a.count, comps);
-    if (a.bufferView < 0) return true;  // all zeros (sparse accessors are not supported)
     if (a.sparse.isSparse) return fail(where + " is sparse (not supported)");
+    if (a.bufferView < 0) {  // all zeros
+      if (a.count > 100000000) return fail(where + ": implausible count " + std::to_string(a.count));
+      out.setZero(a.count, comps);
+      return true;
+    }
     if (a.bufferView >= static_cast<int>(m.bufferViews.size())) return fail(where + " refers to a missing bufferView");
     const tinygltf::BufferView& bv = m.bufferViews[a.bufferView];
     if (bv.buffer < 0 || bv.buffer >= static_cast<int>(m.buffers.size())) return fail(where + " refers to a missing buffer");
     const std::vector<unsigned char>& data = m.buffers[bv.buffer].data;
     const size_t stride = bv.byteStride ? bv.byteStride : static_cast<size_t>(comps * csize);
     const size_t start = bv.byteOffset + a.byteOffset;
+    if (a.count > data.size() || bv.byteOffset > data.size() || a.byteOffset > data.size())
+      return fail(where + ": " + std::to_string(a.count) + " elements run past the end of its buffer (truncated file?)");
     if (a.count > 0 && (start + (a.count - 1) * stride + comps * csize > data.size() ||
                         a.byteOffset + (a.count - 1) * stride + comps * csize > bv.byteLength))
       return fail(where + ": " + std::to_string(a.count) + " elements run past the end of its buffer (truncated file?)");
+    out.setZero(a.count, comps);
     for (size_t i = 0; i < a.count; ++i)
       for (int k = 0; k < comps; ++k) {
         const unsigned char* p = data.data() + start + i * stride + k * csize;

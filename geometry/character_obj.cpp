@@ -91,7 +91,7 @@ CharacterLoadResult load_character_obj(const std::string& path, const ObjCharact
   // Weights file (may carry the skeleton).
   WeightsReadResult wr;
   if (!options.weights_path.empty()) {
-    wr = read_weights_file(options.weights_path);
+    wr = read_weights_file(options.weights_path, nV);
     if (!wr.ok()) return res.error = wr.error, res;
     if (wr.file.W.rows() != nV)
       return res.error = options.weights_path + ": gives weights for " + std::to_string(wr.file.W.rows()) +

@@ -119,6 +119,9 @@ std::string parse_npy(const std::string& b, const std::string& name, NpyArray& o
     long long d;
     while (ss >> d) {
       if (d < 0) return name + ": negative dimension in shape (" + shape + ")";
+      int64_t prod = 1;
+      for (int64_t e : out.shape) prod *= e;
+      if (d > 0 && prod > (int64_t{1} << 40) / d) return name + ": shape (" + shape + ") is implausibly large";
       out.shape.push_back(d);
     }
   }
@@ -282,6 +285,13 @@ NpzReadResult read_npz_bytes(const std::string& b, const std::string& name) {
     const size_t data = loff + 30 + u16(b, loff + 26) + u16(b, loff + 28);
     if (data + csize > b.size()) {
       res.error = where + ": data runs past the end of the file (truncated)";
+      return res;
+    }
+    // Sizes from the directory are checked before anything is allocated: deflate expands at most
+    // about 1032:1.
+    if ((method == 0 && usize != csize) || (method == 8 && usize > 1100 * csize + 1024) || usize > (uint64_t{1} << 34)) {
+      res.error = where + ": implausible sizes in the zip directory (" + std::to_string(csize) + " stored, " +
+                  std::to_string(usize) + " unpacked)";
       return res;
     }
     std::string content;

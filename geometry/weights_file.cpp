@@ -22,7 +22,7 @@ bool to_double(const std::string& s, double& v) {
 }
 }  // namespace
 
-WeightsReadResult read_weights_file(const std::string& path) {
+WeightsReadResult read_weights_file(const std::string& path, long expected_vertices) {
   WeightsReadResult res;
   std::ifstream in(path);
   if (!in) {
@@ -79,6 +79,10 @@ WeightsReadResult read_weights_file(const std::string& path) {
       if (tok.size() != 2 || std::from_chars(tok[1].data(), tok[1].data() + tok[1].size(), nverts).ec != std::errc() ||
           nverts <= 0)
         return fail(ln, "expected 'vertices <count>' with a positive count");
+      if (expected_vertices >= 0 && nverts != expected_vertices)
+        return fail(ln, "gives weights for " + std::to_string(nverts) + " vertices, the mesh has " +
+                            std::to_string(expected_vertices));
+      if (nverts > 50000000) return fail(ln, "implausible vertex count " + std::to_string(nverts));
       res.file.W = Eigen::MatrixXd::Zero(nverts, kMixamoJoints);
       seen.assign(nverts, 0);
     } else if (tok[0] == "w") {
@@ -105,14 +109,14 @@ WeightsReadResult read_weights_file(const std::string& path) {
   }
   if (!header) return fail(ln, "empty file (no 'meshret_weights 1' header)");
   if (nverts < 0) return fail(ln, "no 'vertices' line");
-  for (long v = 0; v < nverts; ++v)
-    if (!seen[v]) return fail(ln, "vertex " + std::to_string(v) + " has no 'w' line");
   if (joints_given > 0 && joints_given != kMixamoJoints) {
     std::string missing;
     for (int k = 0; k < kMixamoJoints; ++k)
       if (!joint_line[k]) missing += (missing.empty() ? "" : ", ") + mixamo_joint_names()[k];
     return fail(ln, "joints missing from the skeleton: " + missing);
   }
+  for (long v = 0; v < nverts; ++v)
+    if (!seen[v]) return fail(ln, "vertex " + std::to_string(v) + " has no 'w' line");
   if (joints_given == kMixamoJoints) {
     res.file.has_skeleton = true;
     res.file.skeleton = make_mixamo_skeleton(offsets);

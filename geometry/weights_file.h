@@ -37,7 +37,8 @@ struct WeightsReadResult {
   bool ok() const { return error.empty(); }
 };
 
-WeightsReadResult read_weights_file(const std::string& path);
+// expected_vertices >= 0: the 'vertices' line must say this (checked before allocating).
+WeightsReadResult read_weights_file(const std::string& path, long expected_vertices = -1);
 // Returns "" or an error. skeleton may be null (no joint lines written).
 std::string write_weights_file(const std::string& path, const Eigen::MatrixXd& W, const Skeleton* skeleton);
 

@@ -210,6 +210,13 @@ TEST_CASE("BVH bad input: each error names the file, the line and the problem") 
   std::string dup = head;
   dup.replace(dup.find("JOINT Spine"), 11, "JOINT Hips");
   check_error(dup + motion, "dup.bvh", {":6:", "duplicate joint name 'Hips'"});
+  // A frame count the file cannot hold is refused before anything is allocated.
+  check_error(head + "MOTION\nFrames: 2000000000000\nFrame Time: 0.1\n" + good_frame, "huge.bvh",
+              {"1 of 2000000000000 frames", "truncated"});
+  // Absurdly deep hierarchies are refused instead of overflowing the stack.
+  std::string deep = "HIERARCHY\nROOT j0\n{\nOFFSET 0 0 0\nCHANNELS 0\n";
+  for (int i = 1; i < 5000; ++i) deep += "JOINT j" + std::to_string(i) + "\n{\nOFFSET 0 1 0\n";
+  check_error(deep, "deep.bvh", {"deeper than 1000"});
   // A missing file.
   const BvhReadResult m = read_bvh("/nonexistent/dir/missing.bvh");
   CHECK_FALSE(m.ok());

@@ -139,5 +139,5 @@ TEST_CASE("OBJ bad input: out-of-range index, no skeleton, bad weights files") {
   wfail("meshret_weights 1\nvertices " + n + "\nw " + n + " Hips 1\n", {":3:", "out of range"});
   wfail("meshret_weights 1\nvertices " + n + "\nw 0 Hips 1\n", {"vertex 1 has no 'w' line"});
   wfail("meshret_weights 1\njoint Hips Spine 0 0 0\n", {":2:", "expected '-'"});
-  wfail("meshret_weights 1\njoint Hips - 0 0 0\nvertices 1\nw 0 Hips 1\n", {"joints missing", "Spine"});
+  wfail("meshret_weights 1\njoint Hips - 0 0 0\nvertices " + n + "\nw 0 Hips 1\n", {"joints missing", "Spine"});
 }
