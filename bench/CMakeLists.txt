@@ -2,6 +2,10 @@
 add_executable(bench_autograd bench_autograd.cpp)
 target_link_libraries(bench_autograd PRIVATE autograd)
 
+add_executable(bench_geometry bench_geometry.cpp)
+target_link_libraries(bench_geometry PRIVATE geometry OpenMP::OpenMP_CXX)
+target_compile_definitions(bench_geometry PRIVATE MESHRET_SHARED_DATA="${MESHRET_SHARED_DATA}")
+
 # nn benchmark against PyTorch (bench/nn.cmake).
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/nn.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/nn.cmake)

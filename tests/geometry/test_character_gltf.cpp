@@ -1,0 +1,90 @@
+#include "geometry/character_gltf.h"
+
+#include "gltf_synth.h"
+#include "synth_character.h"
+#include "test_util.h"
+
+#include <tiny_gltf.h>
+
+#include <cstring>
+#include <fstream>
+
+using namespace geo;
+
+using geo_test::synth_model;
+using geo_test::write_model;
+
+TEST_CASE("glTF character: .gltf and .glb, metres to cm, prefixed names, extra joints folded") {
+  Character src = geo_test::synth_character();
+  REQUIRE(finalize_character(src).empty());
+  for (bool binary : {false, true}) {
+    const std::string p = write_model(synth_model(src), binary ? "synth.glb" : "synth.gltf", binary);
+    const CharacterLoadResult r = load_character_gltf(p);
+    REQUIRE_MESSAGE(r.ok(), r.error);
+    const Character& c = r.character;
+    CHECK(c.vertex_count() == src.vertex_count());
+    CHECK(c.F == src.F);
+    const Eigen::RowVector3d shift(-src.skeleton.offsets(0, 0), -src.V.col(1).minCoeff(), -src.skeleton.offsets(0, 2));
+    CHECK((c.V - (src.V.rowwise() + shift)).cwiseAbs().maxCoeff() < 1e-3);
+    CHECK((c.skeleton.offsets.bottomRows(21) - src.skeleton.offsets.bottomRows(21)).cwiseAbs().maxCoeff() < 1e-4);
+    // The finger's half of the hand weight is back on LeftHand (top-3 weights were kept).
+    for (int v : src.joint_vertices[LeftHand]) CHECK(c.W(v, LeftHand) == doctest::Approx(src.W(v, LeftHand)).epsilon(1e-5));
+    bool metres = false, folded = false;
+    for (const auto& w : r.warnings) {
+      metres |= w.find("taken as metres") != std::string::npos;
+      folded |= w.find("extra skin joint") != std::string::npos;
+    }
+    CHECK(metres);
+    CHECK(folded);
+  }
+}
+
+TEST_CASE("glTF bad input: no skin, missing joint, out-of-range joint index, truncated, not glTF") {
+  Character src = geo_test::synth_character();
+  REQUIRE(finalize_character(src).empty());
+  CharacterLoadResult r = load_character_gltf(write_model(synth_model(src, false), "noskin.gltf", false));
+  CHECK_FALSE(r.ok());
+  CHECK(r.error.find("noskin.gltf") != std::string::npos);
+  CHECK(r.error.find("no skinned mesh") != std::string::npos);
+
+  tinygltf::Model m = synth_model(src);
+  m.nodes[LeftForeArm].name = "mixamorig:LeftElbow";
+  r = load_character_gltf(write_model(m, "nojoint.glb", true));
+  CHECK_FALSE(r.ok());
+  CHECK(r.error.find("nojoint.glb") != std::string::npos);
+  CHECK(r.error.find("lacks joint(s) LeftForeArm") != std::string::npos);
+
+  m = synth_model(src);
+  {
+    // Point vertex 5's first joint at skin joint 40 (the skin has 23).
+    const tinygltf::Accessor& a = m.accessors[m.meshes[0].primitives[0].attributes["JOINTS_0"]];
+    const tinygltf::BufferView& bv = m.bufferViews[a.bufferView];
+    uint16_t bad = 40;
+    std::memcpy(m.buffers[0].data.data() + bv.byteOffset + 5 * 8, &bad, 2);
+  }
+  r = load_character_gltf(write_model(m, "badjoint.gltf", false));
+  CHECK_FALSE(r.ok());
+  CHECK(r.error.find("vertex 5") != std::string::npos);
+  CHECK(r.error.find("skin joint 40") != std::string::npos);
+
+  // Truncated binary file.
+  const std::string glb = write_model(synth_model(src), "full.glb", true);
+  std::string bytes;
+  {
+    std::ifstream in(glb, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const std::string cut = geo_test::tmp_path("cut.glb");
+  std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  r = load_character_gltf(cut);
+  CHECK_FALSE(r.ok());
+  CHECK(r.error.find("cut.glb") != std::string::npos);
+  MESSAGE("truncated glb: " << r.error);
+
+  const std::string junk = geo_test::tmp_path("junk.gltf");
+  std::ofstream(junk) << "{ this is not json";
+  r = load_character_gltf(junk);
+  CHECK_FALSE(r.ok());
+  CHECK(r.error.find("junk.gltf") != std::string::npos);
+  CHECK(load_character_gltf(geo_test::tmp_path("none.glb")).error.find("cannot open") != std::string::npos);
+}
