@@ -20,6 +20,32 @@ BodyType dataset_body_type(int i) {
   return order[i % 5];
 }
 
+geo::BvhFile make_clip_bvh(const geo::Skeleton& s, const Eigen::MatrixX4d& Q, const Eigen::MatrixX3d& root,
+                           double frame_time) {
+  const int J = s.joint_count(), T = int(root.rows());
+  const auto children = geo::joint_children(s.parents);
+  std::vector<int> order, stack = {0};
+  while (!stack.empty()) {
+    const int j = stack.back();
+    stack.pop_back();
+    order.push_back(j);
+    for (auto it = children[size_t(j)].rbegin(); it != children[size_t(j)].rend(); ++it) stack.push_back(*it);
+  }
+  std::vector<int> position(static_cast<size_t>(J));
+  for (int k = 0; k < J; ++k) position[size_t(order[size_t(k)])] = k;
+  geo::Skeleton d;
+  d.offsets.resize(J, 3);
+  Eigen::MatrixX4d Qd(Q.rows(), 4);
+  for (int k = 0; k < J; ++k) {
+    const int j = order[size_t(k)];
+    d.names.push_back(s.names[size_t(j)]);
+    d.parents.push_back(s.parents[size_t(j)] < 0 ? -1 : position[size_t(s.parents[size_t(j)])]);
+    d.offsets.row(k) = s.offsets.row(j);
+    for (int t = 0; t < T; ++t) Qd.row(Eigen::Index(t) * J + k) = Q.row(Eigen::Index(t) * J + j);
+  }
+  return geo::make_bvh(d, Qd, root, frame_time);
+}
+
 namespace {
 
 std::string num(double x) {
@@ -106,7 +132,7 @@ DatasetReport write_dataset(const DatasetOptions& opt, const Progress& progress)
     const geo::Character& ca = chars[size_t(a)].character;
     const std::string rel = "motions/" + names[size_t(a)] + "/" + stem + ".bvh";
     fs::create_directories(root / "motions" / names[size_t(a)], ec);
-    if (std::string e = geo::write_bvh((root / rel).string(), geo::make_bvh(ca.skeleton, clip.Q, clip.root, 1.0 / spec.fps));
+    if (std::string e = geo::write_bvh((root / rel).string(), make_clip_bvh(ca.skeleton, clip.Q, clip.root, 1.0 / spec.fps));
         !e.empty())
       return rep.error = e, rep;
     ++rep.clips;
@@ -128,7 +154,7 @@ DatasetReport write_dataset(const DatasetOptions& opt, const Progress& progress)
         rep.max_ground_truth_contact_error = std::max(rep.max_ground_truth_contact_error, gt.max_contact_error);
         fs::create_directories((root / e.file).parent_path(), ec);
         if (std::string w = geo::write_bvh((root / e.file).string(),
-                                           geo::make_bvh(chars[size_t(b)].character.skeleton, gt.Q, gt.root, 1.0 / spec.fps));
+                                           make_clip_bvh(chars[size_t(b)].character.skeleton, gt.Q, gt.root, 1.0 / spec.fps));
             !w.empty())
           return rep.error = w, rep;
         ++rep.ground_truth_files;

@@ -2,6 +2,7 @@
 // of every clip on every other character, with a manifest (layout in synth/README.md).
 #pragma once
 
+#include "geometry/bvh_file.h"
 #include "synth/character_generator.h"
 
 #include <cstdint>
@@ -35,6 +36,14 @@ struct DatasetReport {
 using Progress = std::function<void(int, int, const std::string&)>;
 
 DatasetReport write_dataset(const DatasetOptions& options, const Progress& progress = {});
+
+// A BVH of a clip on a 22-joint skeleton with its joints listed in hierarchy (depth-first)
+// order, so that the file's motion columns follow the order in which the HIERARCHY lists the
+// joints. (geo::make_bvh keeps the skeleton's own order, and geo::write_bvh_text writes the
+// hierarchy depth-first but the motion columns in array order: for the 22-joint order, whose
+// legs come before the arms in the array but after them depth-first, the two disagree.)
+geo::BvhFile make_clip_bvh(const geo::Skeleton& skeleton, const Eigen::MatrixX4d& Q, const Eigen::MatrixX3d& root,
+                           double frame_time);
 
 // The body type of character i of a dataset (cycles thin, obese, average, heavy, random...).
 BodyType dataset_body_type(int i);

@@ -47,7 +47,9 @@ double max_arm_down_angle(const geo::Character& c) {
   double torso_x = 0, radius = 0;
   int n = 0;
   for (int v = 0; v < c.vertex_count(); ++v) {
-    if (c.vertex_part[v] == int(geo::BodyPart::Torso) && c.V(v, 1) < shoulder_y - 0.05 * c.height)
+    // The torso proper (not the shoulder caps, which join the Spine2 segment), below the armpits.
+    const int j = c.vertex_joint[v];
+    if ((j == geo::Hips || j == geo::Spine || j == geo::Spine1 || j == geo::Spine2) && c.V(v, 1) < shoulder_y - 0.08 * c.height)
       torso_x = std::max(torso_x, std::abs(c.V(v, 0)));
     if (c.vertex_segment[v] == geo::LeftForeArm) {
       radius += Eigen::Vector2d(c.V(v, 1) - c.rest_joints(geo::LeftForeArm, 1), c.V(v, 2) - c.rest_joints(geo::LeftForeArm, 2)).norm();
@@ -266,7 +268,8 @@ void hand_goals(const Program& p, double t, HandGoal g[2]) {
         g[h].point = {h ? geo::LeftArm : geo::RightArm, 0.5 + 0.35 * p.l[h], 0.4 * p.phi[h]};
         g[h].on_surface = true;
         g[h].finger_hint = Vector3d(-s, 0, 0);
-        g[h].pole = Vector3d(0.7 * s, -1, 0);
+        // Elbows forward and down, so that the forearms cross in front of the chest.
+        g[h].pole = Vector3d(0.4 * s, -0.7, 1.0);
       }
       break;
     case ClipKind::TouchForearm: {
