@@ -99,7 +99,8 @@ int run_synth_command(int argc, char** argv) {
     last_width = filled;
     std::string bar(size_t(filled), '#');
     bar.resize(width, '.');
-    std::string label = what.size() > 48 ? "..." + what.substr(what.size() - 45) : what;
+    std::string label = what;
+    if (label.size() > 48) label.replace(0, label.size() - 45, "...");
     std::fprintf(stderr, "\rsynth [%s] %4d/%d  %-48s", bar.c_str(), done, total, label.c_str());
     if (done == total) std::fprintf(stderr, "\n");
     std::fflush(stderr);
