@@ -368,10 +368,22 @@ std::string write_bvh_text(const BvhFile& bvh, const BvhWriteOptions& options) {
   out += "MOTION\nFrames: " + std::to_string(bvh.frame_count()) + "\nFrame Time: ";
   put_number(out, bvh.frame_time, std::max(6, options.decimals));
   out += "\n";
+  // The hierarchy is written depth-first, and a reader assigns the motion columns in that order:
+  // the columns go out in the same order, whatever the order of bvh.joints.
+  std::vector<int> columns;
+  const std::vector<int> first = bvh.channel_offsets();
+  std::vector<int> stack;
+  if (!bvh.joints.empty()) stack.push_back(0);
+  while (!stack.empty()) {
+    const int j = stack.back();
+    stack.pop_back();
+    for (size_t c = 0; c < bvh.joints[j].channels.size(); ++c) columns.push_back(first[j] + int(c));
+    for (auto it = children[j].rbegin(); it != children[j].rend(); ++it) stack.push_back(*it);
+  }
   for (int t = 0; t < bvh.frame_count(); ++t) {
     for (int c = 0; c < C; ++c) {
       if (c) out += ' ';
-      put_number(out, bvh.motion(t, c), options.decimals);
+      put_number(out, bvh.motion(t, columns[c]), options.decimals);
     }
     out += "\n";
   }

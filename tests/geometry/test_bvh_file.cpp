@@ -158,6 +158,33 @@ TEST_CASE("make_bvh writes a standard file that reads back to the same pose") {
   }
 }
 
+TEST_CASE("a skeleton whose array order is not depth-first writes its motion columns in file order") {
+  // Regression: the hierarchy is written depth-first (Hips, Spine, Head, Leg) while the array is
+  // Hips, Spine, Leg, Head; the columns must follow the hierarchy. (The 22-joint Mixamo order
+  // lists the legs before the arms, so every 22-joint make_bvh file hit this.)
+  std::mt19937 rng(6);
+  Skeleton s;
+  s.names = {"Hips", "Spine", "Leg", "Head"};
+  s.parents = {-1, 0, 0, 1};
+  s.offsets.resize(4, 3);
+  s.offsets << 0, 90, 0, 0, 10, 0, 10, -40, 0, 0, 30, 0;
+  const int T = 3;
+  Eigen::MatrixX4d Q(T * 4, 4);
+  for (int i = 0; i < T * 4; ++i) Q.row(i) = quat_to_row(geo_test::random_quat(rng)).transpose();
+  Eigen::MatrixX3d root = Eigen::MatrixX3d::Random(T, 3) * 50;
+  const BvhReadResult r = read_bvh_text(write_bvh_text(make_bvh(s, Q, root, 1.0 / 30.0), {9}), "order.bvh");
+  REQUIRE_MESSAGE(r.ok(), r.error);
+  std::vector<Eigen::Matrix3d> R1, R2;
+  Eigen::MatrixX3d P1, P2;
+  forward_kinematics(s, Q, root, R1, P1);
+  bvh_forward_kinematics(r.bvh, R2, P2);
+  for (int j = 0; j < 4; ++j) {
+    int k = 0;
+    while (r.bvh.joints[k].name != s.names[j]) ++k;
+    for (int t = 0; t < T; ++t) CHECK((P1.row(t * 4 + j) - P2.row(t * 4 + k)).cwiseAbs().maxCoeff() < 1e-6);
+  }
+}
+
 namespace {
 void check_error(const std::string& text, const std::string& file, const std::vector<std::string>& words) {
   const BvhReadResult r = read_bvh_text(text, file);
