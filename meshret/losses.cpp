@@ -60,37 +60,63 @@ ag::Mask repeat_mask(const std::vector<uint8_t>& valid, int64_t B) {
   return ag::Mask(ag::Shape{B, int64_t(valid.size())}, m);
 }
 
+// The model input of a sample: the source side posed, its DMI pairs selected and read (data,
+// no gradient).
+template <typename T>
+struct Prepared {
+  Tensor<T> transforms_a;
+  std::array<Tensor<T>, kGroups> d_source;
+  DmiPairs pairs;
+  ModelInput<T> in;
+};
+
+template <typename T>
+Prepared<T> prepare(MeshRetModel<T>& model, const Sample<T>& s) {
+  const int64_t B = s.q_source.dim(0), frames = s.q_source.dim(1), N = B * frames;
+  Prepared<T> p;
+  std::array<Tensor<T>, kGroups> d_input;
+  {
+    ag::NoGradGuard no_grad;
+    p.transforms_a = pose_skeleton(*s.rig_source, rot6d_to_matrix(ag::reshape(s.q_source, {N, 22, 6})),
+                                   ag::reshape(s.root_source, {N, 3}));
+    const PosedSensors<T> posed_a = pose_sensors(*s.rig_source, p.transforms_a);
+    p.pairs = select_pairs(posed_a.p, s.rig_source->valid, model.layout());
+    const T scale = T(model.config().dmi_scale / s.source->height);
+    for (int g = 0; g < kGroups; ++g) {
+      p.d_source[g] = pair_vectors(posed_a, p.pairs.groups[g]);
+      d_input[g] = ag::mul_scalar(p.d_source[g], scale);
+    }
+  }
+  p.in.q_source = s.q_source;
+  p.in.d_source = d_input;
+  p.in.pairs = &p.pairs;
+  p.in.geometry_source = repeat_batch(s.geometry_source, B);
+  p.in.geometry_target = repeat_batch(s.geometry_target, B);
+  p.in.valid_source = repeat_mask(s.rig_source->valid, B);
+  p.in.valid_target = repeat_mask(s.rig_target->valid, B);
+  return p;
+}
+
 }  // namespace
+
+template <typename T>
+Tensor<T> predict(MeshRetModel<T>& model, const Sample<T>& s) {
+  Prepared<T> p = prepare(model, s);
+  p.in.pairs = &p.pairs;
+  return model.forward(p.in);
+}
 
 template <typename T>
 LossTerms<T> generator_loss(MeshRetModel<T>& model, nn::TemporalDiscriminator<T>* discriminator, const Sample<T>& s,
                             const LossWeights& w) {
   const int64_t B = s.q_source.dim(0), frames = s.q_source.dim(1), N = B * frames;
   const Tensor<T> root_a = ag::reshape(s.root_source, {N, 3});
-  // The source side is data: no gradient flows into it.
-  Tensor<T> transforms_a;
-  std::array<Tensor<T>, kGroups> d_source, d_input;
-  DmiPairs pairs;
-  {
-    ag::NoGradGuard no_grad;
-    transforms_a = pose_skeleton(*s.rig_source, rot6d_to_matrix(ag::reshape(s.q_source, {N, 22, 6})), root_a);
-    const PosedSensors<T> posed_a = pose_sensors(*s.rig_source, transforms_a);
-    pairs = select_pairs(posed_a.p, s.rig_source->valid, model.layout());
-    const T scale = T(model.config().dmi_scale / s.source->height);
-    for (int g = 0; g < kGroups; ++g) {
-      d_source[g] = pair_vectors(posed_a, pairs.groups[g]);
-      d_input[g] = ag::mul_scalar(d_source[g], scale);
-    }
-  }
-  ModelInput<T> in;
-  in.q_source = s.q_source;
-  in.d_source = d_input;
-  in.pairs = &pairs;
-  in.geometry_source = repeat_batch(s.geometry_source, B);
-  in.geometry_target = repeat_batch(s.geometry_target, B);
-  in.valid_source = repeat_mask(s.rig_source->valid, B);
-  in.valid_target = repeat_mask(s.rig_target->valid, B);
-
+  Prepared<T> prep = prepare(model, s);
+  prep.in.pairs = &prep.pairs;
+  const Tensor<T>& transforms_a = prep.transforms_a;
+  const std::array<Tensor<T>, kGroups>& d_source = prep.d_source;
+  const DmiPairs& pairs = prep.pairs;
+  const ModelInput<T>& in = prep.in;
   LossTerms<T> out;
   out.q_pred = model.forward(in);
   // The predicted motion on the target, with the root scaled by the hip heights.
@@ -125,6 +151,7 @@ LossTerms<T> generator_loss(MeshRetModel<T>& model, nn::TemporalDiscriminator<T>
   template Tensor<T> softplus(const Tensor<T>&);                                                            \
   template Tensor<T> loss_adv_generator(const Tensor<T>&);                                                  \
   template Tensor<T> loss_adv_discriminator(const Tensor<T>&, const Tensor<T>&);                            \
+  template Tensor<T> predict(MeshRetModel<T>&, const Sample<T>&);                                           \
   template LossTerms<T> generator_loss(MeshRetModel<T>&, nn::TemporalDiscriminator<T>*, const Sample<T>&,   \
                                        const LossWeights&);
 MESHRET_INSTANTIATE(float)

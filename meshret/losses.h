@@ -57,6 +57,10 @@ struct LossTerms {
   int64_t dmi_pairs = 0;
 };
 
+// The model's prediction Q^_B [B, T, J, 6] for the sample (no loss).
+template <typename T>
+Tensor<T> predict(MeshRetModel<T>& model, const Sample<T>& s);
+
 // Runs the model on the sample and computes the weighted generator loss. The target's root
 // follows the source's scaled by the ratio of the hip heights. With a discriminator, the
 // adversarial term is included (its weight otherwise ignored).

@@ -1,6 +1,21 @@
-# train: the meshret command-line program (target meshret_cli, since the meshret/ library owns
-# the name meshret; the program itself is build/bin/meshret).
-add_executable(meshret_cli main.cpp self_check.cpp synth_command.cpp)
-target_link_libraries(meshret_cli PRIVATE autograd synth)
-target_include_directories(meshret_cli PRIVATE ${PROJECT_SOURCE_DIR})
+# train: the data pipeline, the training loop, retargeting and evaluation (library `train`), and
+# the meshret command-line program (target meshret_cli, since the meshret/ library owns the name
+# meshret; the program itself is build/bin/meshret).
+find_package(nlohmann_json REQUIRED)
+add_library(train STATIC
+  args.cpp
+  progress.cpp
+  dataset.cpp
+  trainer.cpp
+  retarget.cpp
+  evaluation.cpp
+  commands.cpp
+  self_check.cpp
+  synth_command.cpp
+)
+target_include_directories(train PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(train PUBLIC meshret synth nlohmann_json::nlohmann_json)
+
+add_executable(meshret_cli main.cpp)
+target_link_libraries(meshret_cli PRIVATE train)
 set_target_properties(meshret_cli PROPERTIES OUTPUT_NAME meshret RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -3,6 +3,7 @@
 #include <iostream>
 #include <string>
 
+#include "train/commands.h"
 #include "train/self_check.h"
 #include "train/synth_command.h"
 
@@ -18,15 +19,19 @@ usage: meshret <command> [options]        meshret <command> --help for a command
 commands:
   self-check   checks this build: known gradients, and a small network trained until its loss
                falls (deterministic); exits non-zero on failure
-  demo         the main job on the embedded synthetic characters      (not built yet: issue 7)
-  train        train a model on a dataset folder                      (not built yet: issue 7)
-  retarget     retarget a BVH clip from one character to another      (not built yet: issue 7)
-  eval         the evaluation table of a model against Copy and peers (not built yet: issue 7)
-  inspect      what meshret makes of a character or a motion file    (not built yet: issue 7)
+  demo         the main job on the embedded synthetic characters: data, training, the table
+  train        train a model on a dataset folder
+  retarget     retarget a BVH clip from one character to another (a model, or --method copy)
+  eval         the evaluation table of a model against Copy
+  inspect      what meshret makes of a character or a motion file
   synth        write a synthetic dataset: characters, contact-rich clips and their ground truth
 
-example:
-  meshret self-check
+examples:
+  meshret demo
+  meshret inspect character.npz
+  meshret train --data DIR --preset small --steps 2000 --out runs/mine
+  meshret retarget --model runs/mine/checkpoint.ckpt --source a.npz --target b.npz \
+      --motion in.bvh --out out.bvh
 )";
 
 }  // namespace
@@ -46,11 +51,11 @@ int main(int argc, char** argv) {
     return meshret::cli::run_self_check(std::cout);
   }
   if (command == "synth") return meshret::cli::run_synth_command(argc - 1, argv + 1);
-  for (const char* planned : {"demo", "train", "retarget", "eval", "inspect"})
-    if (command == planned) {
-      std::cerr << "meshret: '" << command << "' is not built yet in this version; see meshret --help\n";
-      return 2;
-    }
+  if (command == "train") return meshret::cli::run_train_command(argc - 1, argv + 1);
+  if (command == "retarget") return meshret::cli::run_retarget_command(argc - 1, argv + 1);
+  if (command == "inspect") return meshret::cli::run_inspect_command(argc - 1, argv + 1);
+  if (command == "eval") return meshret::cli::run_eval_command(argc - 1, argv + 1);
+  if (command == "demo") return meshret::cli::run_demo_command(argc - 1, argv + 1);
   std::cerr << "meshret: unknown command '" << command << "'; meshret --help lists the commands\n";
   return 2;
 }

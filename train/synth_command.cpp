@@ -1,18 +1,19 @@
 #include "train/synth_command.h"
 
-#include "synth/dataset.h"
-
 #include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <iostream>
 #include <string>
 
+#include "synth/dataset.h"
+
 namespace meshret::cli {
 
 namespace {
 
-const char* kSynthUsage = R"(usage: meshret synth --out DIR [--characters N] [--clips N] [--seed S] [--triangles N] [--no-ground-truth]
+const char* kSynthUsage =
+    R"(usage: meshret synth --out DIR [--characters N] [--clips N] [--seed S] [--triangles N] [--no-ground-truth]
 
 Writes a synthetic dataset: N seeded characters on the 22-joint Mixamo skeleton (closed meshes
 with smooth skinning weights, thin to obese), clips with real contacts solved on each clip's own
@@ -71,9 +72,11 @@ int run_synth_command(int argc, char** argv) {
       const char* s = value("a number");
       if (!s) return 2;
       const long long lo = a == "--characters" ? 1 : (a == "--triangles" ? 3000 : 0);
-      const long long hi = a == "--characters" ? 99 : (a == "--triangles" ? 15000 : (a == "--clips" ? 100000 : (1ll << 62)));
+      const long long hi =
+          a == "--characters" ? 99 : (a == "--triangles" ? 15000 : (a == "--clips" ? 100000 : (1ll << 62)));
       if (!parse_int(s, lo, hi, v)) {
-        std::cerr << "meshret synth: " << a << " takes a whole number in " << lo << ".." << hi << ", not '" << s << "'\n";
+        std::cerr << "meshret synth: " << a << " takes a whole number in " << lo << ".." << hi << ", not '" << s
+                  << "'\n";
         return 2;
       }
       if (a == "--characters") opt.characters = int(v);
@@ -112,11 +115,12 @@ int run_synth_command(int argc, char** argv) {
     return 1;
   }
   for (const std::string& w : r.warnings) std::cerr << "meshret synth: warning: " << w << "\n";
-  std::printf("wrote %s: %d characters, %d clips (%d with contacts), %d ground-truth clips in %.1f s\n", opt.out.c_str(),
-              r.characters, r.clips, r.contact_clips, r.ground_truth_files, seconds);
-  std::printf("worst contact error: %.3f cm on the source characters, %.3f cm on the ground truth (%d ground-truth "
-              "clips with a target out of reach)\n",
-              r.max_source_contact_error, r.max_ground_truth_contact_error, r.ground_truth_unreached);
+  std::printf("wrote %s: %d characters, %d clips (%d with contacts), %d ground-truth clips in %.1f s\n",
+              opt.out.c_str(), r.characters, r.clips, r.contact_clips, r.ground_truth_files, seconds);
+  std::printf(
+      "worst contact error: %.3f cm on the source characters, %.3f cm on the ground truth (%d ground-truth "
+      "clips with a target out of reach)\n",
+      r.max_source_contact_error, r.max_ground_truth_contact_error, r.ground_truth_unreached);
   return 0;
 }
 

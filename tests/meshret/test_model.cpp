@@ -164,3 +164,13 @@ TEST_CASE("the paper preset runs one training step on a short window") {
   CHECK(model.parameter("dmi.left_arm.per_sensor.mlp.0.weight").to_vector() != before);
   MESSAGE("paper preset: " << model.parameter_count() << " parameters, loss " << terms.total.item());
 }
+
+TEST_CASE("a model configuration reads back from its description") {
+  for (const std::string& name : ModelConfig::preset_names()) {
+    const ModelConfig c = ModelConfig::from_preset(name);
+    CHECK(ModelConfig::from_description(c.describe()).describe() == c.describe());
+  }
+  CHECK_THROWS_WITH_AS(ModelConfig::from_description("d_model=abc"), doctest::Contains("bad value 'abc' for d_model"),
+                       ag::Error);
+  CHECK_THROWS_WITH_AS(ModelConfig::from_description("colour=red"), doctest::Contains("unknown key 'colour'"), ag::Error);
+}

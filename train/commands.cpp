@@ -1,0 +1,271 @@
+#include "train/commands.h"
+
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+
+#include "geometry/bvh_file.h"
+#include "synth/dataset.h"
+#include "train/args.h"
+#include "train/evaluation.h"
+#include "train/retarget.h"
+#include "train/trainer.h"
+
+namespace meshret::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Runs a command body, turning errors into a message and exit code 1.
+template <typename F>
+int guarded(const char* command, F body) {
+  try {
+    return body();
+  } catch (const std::exception& e) {
+    std::cerr << "meshret " << command << ": " << e.what() << "\n";
+    return 1;
+  }
+}
+
+const char* kTrainHelp = R"(usage: meshret train --data DIR [options]
+
+Trains MeshRet on a dataset folder: characters (R2ET .npz, glTF .glb/.gltf, or OBJ with a
+NAME.weights file beside it) under DIR/characters/, BVH clips under DIR/motions/CHARACTER/, and
+an optional DIR/manifest.json whose "split" names the training characters and clips (without
+one, everything trains). Random 30-frame windows at 30 fps, the target character equal to the
+source half of the time, the four losses with the paper's weights, Adam, one discriminator step
+per generator step. Shows a progress bar; writes RUNDIR/log.csv (every loss of every step) and
+RUNDIR/checkpoint.ckpt (atomically, every --checkpoint-every steps, at the end and on Ctrl-C).
+
+options:
+  --data DIR              the dataset folder (required)
+  --preset NAME           tiny, small (default) or paper
+  --steps N               total steps (default 2000); with --resume, the total to reach
+  --batch B               windows per step (default 4)
+  --lr X                  Adam learning rate (default 1e-4)
+  --seed S                seed of initialisation, sampling and dropout (default 1)
+  --out RUNDIR            where the checkpoint and log go (default runs/meshret)
+  --checkpoint-every N    steps between checkpoints (default 250)
+  --resume                continue RUNDIR's checkpoint bit-exactly
+  --no-adversarial        train without the discriminator
+
+example:
+  meshret synth --out data/synth && meshret train --data data/synth --preset tiny --steps 300
+)";
+
+const char* kRetargetHelp =
+    R"(usage: meshret retarget --source CHAR --target CHAR --motion IN.bvh --out OUT.bvh [options]
+
+Retargets a whole clip of any length from the source character to the target character and
+writes a BVH on the target's skeleton with the input's frame time. The model runs on 30 fps
+windows with half-window overlap, blended (no seams). Reports frames per second.
+
+options:
+  --model CKPT            a training checkpoint (required for --method model)
+  --method model|copy     model (default) or the Copy baseline (rotations copied, root scaled
+                          by the hip heights)
+  --source, --target      character files (.npz, .glb/.gltf, .obj)
+  --motion IN.bvh         the source clip, any BVH with the Mixamo joints
+  --out OUT.bvh           the result (written atomically)
+
+example:
+  meshret retarget --model runs/meshret/checkpoint.ckpt --source a.npz --target b.npz \
+      --motion clap.bvh --out clap_on_b.bvh
+)";
+
+const char* kInspectHelp = R"(usage: meshret inspect FILE [--json]
+
+Says what meshret makes of a character (.npz, .glb/.gltf, .obj) or a motion (.bvh): joints,
+frames and frame time, height and hip height, vertex and triangle counts, valid sensors out of
+288 and the arm radius, and every warning, so that you see at once whether a file is usable.
+)";
+
+const char* kEvalHelp = R"(usage: meshret eval --data DIR [--model CKPT] [options]
+
+The evaluation table: every source/target/clip of DIR with a ground truth (DIR/ground_truth/
+A__B/CLIP.bvh, or DIR/motions/B/CLIP.bvh with the same frames), Copy and the model side by side,
+per split (seen/unseen target character x seen/unseen motion) and overall: MSE and root-relative
+MSE (squared distances over the target's height squared), contact error (arm-radius normalised,
+the paper's; and height-normalised), penetration % of the target and of the source clip.
+
+options:
+  --model CKPT            a training checkpoint (without one, Copy only)
+  --split test|train|all  which triples (default test: unseen character or motion)
+  --frames N              evaluate the first N frames of each clip (default: all)
+  --csv FILE              also write every row as CSV
+  --out DIR               also write the retargeted BVH files
+)";
+
+const char* kDemoHelp = R"(usage: meshret demo [--out DIR] [--steps N] [--minutes M]
+
+The main job on the embedded default: generates a small synthetic dataset (characters of varied
+proportions and girth, contact-rich clips, their contact-preserving ground truth), trains the
+tiny preset on its training characters, retargets the held-out clips onto the held-out
+characters, and prints Copy against the trained model. Writes everything under DIR.
+
+options:
+  --out DIR     where everything goes (default runs/demo)
+  --steps N     training steps (default 300)
+  --seed S      (default 1)
+)";
+
+}  // namespace
+
+int run_train_command(int argc, char** argv) {
+  return guarded("train", [&] {
+    Args args(argc, argv, 1, {"data", "preset", "steps", "batch", "lr", "seed", "out", "checkpoint-every"},
+              {"resume", "no-adversarial"});
+    if (args.help()) return std::cout << kTrainHelp, 0;
+    TrainOptions o;
+    o.preset = args.get("preset", o.preset);
+    o.steps = args.integer("steps", o.steps);
+    o.batch = int(args.integer("batch", o.batch));
+    o.lr = args.number("lr", o.lr);
+    o.seed = uint64_t(args.integer("seed", int64_t(o.seed)));
+    o.out = args.get("out", o.out);
+    o.checkpoint_every = args.integer("checkpoint-every", o.checkpoint_every);
+    o.resume = args.has("resume");
+    o.adversarial = !args.has("no-adversarial");
+    AG_CHECK(o.steps > 0 && o.batch > 0 && o.lr > 0, "--steps, --batch and --lr must be positive");
+    const data::Dataset d = data::load_dataset(args.required("data"), {}, &std::cout);
+    const TrainResult r = train(d, o, std::cout);
+    std::cout << "generator loss " << r.first_loss << " (first step) -> " << r.last_loss << " (mean of the last 10)\n";
+    return r.interrupted ? 130 : 0;
+  });
+}
+
+int run_retarget_command(int argc, char** argv) {
+  return guarded("retarget", [&] {
+    Args args(argc, argv, 1, {"model", "source", "target", "motion", "out", "method"}, {});
+    if (args.help()) return std::cout << kRetargetHelp, 0;
+    const std::string method = args.get("method", "model");
+    AG_CHECK(method == "model" || method == "copy", "--method must be model or copy, got '", method, "'");
+    const data::CharacterData a = data::load_character(args.required("source"));
+    const data::CharacterData b = data::load_character(args.required("target"));
+    geo::MixamoClip input = load_clip(args.required("motion"));
+    input.skeleton = a.character.skeleton;
+    const auto start = std::chrono::steady_clock::now();
+    geo::MixamoClip result;
+    if (method == "copy") {
+      result = copy_retarget(input, a.character, b.character);
+    } else {
+      LoadedModel m = load_model(args.required("model"));
+      result = retarget_with_model(*m.model, a, b, input);
+    }
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const std::string out = args.required("out");
+    const std::string error =
+        geo::write_bvh(out, geo::make_bvh(b.character.skeleton, result.Q, result.root, input.frame_time));
+    AG_CHECK(error.empty(), error);
+    std::cout << "wrote " << out << ": " << result.frame_count() << " frames on " << b.name << "'s skeleton (" << method
+              << ", " << result.frame_count() / std::max(seconds, 1e-9) << " frames/s)\n";
+    return 0;
+  });
+}
+
+int run_inspect_command(int argc, char** argv) {
+  return guarded("inspect", [&] {
+    if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h"))
+      return std::cout << kInspectHelp, argc < 2 ? 2 : 0;
+    const std::string path = argv[1];
+    const bool json = argc > 2 && !std::strcmp(argv[2], "--json");
+    if (fs::path(path).extension() == ".bvh") {
+      const geo::BvhReadResult read = geo::read_bvh(path);
+      AG_CHECK(read.ok(), read.error);
+      const geo::MixamoReductionResult reduced = geo::reduce_to_mixamo(read.bvh, path);
+      std::vector<std::string> warnings = read.warnings;
+      warnings.insert(warnings.end(), reduced.warnings.begin(), reduced.warnings.end());
+      if (json) {
+        std::cout << "{\"file\": \"" << path << "\", \"kind\": \"motion\", \"joints\": " << read.bvh.joint_count()
+                  << ", \"frames\": " << read.bvh.frame_count() << ", \"frame_time\": " << read.bvh.frame_time
+                  << ", \"mixamo22\": " << (reduced.ok() ? "true" : "false") << ", \"warnings\": " << warnings.size()
+                  << "}\n";
+      } else {
+        std::cout << path << ": motion, " << read.bvh.joint_count() << " joints, " << read.bvh.frame_count()
+                  << " frames at " << read.bvh.frame_time << " s (" << 1 / read.bvh.frame_time << " fps)\n"
+                  << "  22-joint Mixamo reduction: " << (reduced.ok() ? "ok" : reduced.error) << "\n";
+        for (const std::string& w : warnings) std::cout << "  warning: " << w << "\n";
+      }
+      return reduced.ok() ? 0 : 1;
+    }
+    const data::CharacterData c = data::load_character(path);
+    const geo::Character& ch = c.character;
+    if (json) {
+      std::cout << "{\"file\": \"" << path << "\", \"kind\": \"character\", \"joints\": " << ch.skeleton.joint_count()
+                << ", \"vertices\": " << ch.vertex_count() << ", \"triangles\": " << ch.face_count()
+                << ", \"height\": " << ch.height << ", \"hip_height\": " << ch.hip_height
+                << ", \"valid_sensors\": " << c.sensors.valid_count() << ", \"arm_radius\": " << c.sensors.arm_radius
+                << ", \"warnings\": " << ch.warnings.size() << "}\n";
+    } else {
+      std::cout << path << ": character, " << ch.skeleton.joint_count() << " joints, " << ch.vertex_count()
+                << " vertices, " << ch.face_count() << " triangles\n"
+                << "  height " << ch.height << " cm, hip height " << ch.hip_height << " cm\n"
+                << "  sensors: " << c.sensors.valid_count() << " of 288 valid, arm radius " << c.sensors.arm_radius
+                << " cm\n";
+      for (const std::string& w : ch.warnings) std::cout << "  warning: " << w << "\n";
+    }
+    return 0;
+  });
+}
+
+int run_eval_command(int argc, char** argv) {
+  return guarded("eval", [&] {
+    Args args(argc, argv, 1, {"model", "data", "split", "frames", "csv", "out"}, {});
+    if (args.help()) return std::cout << kEvalHelp, 0;
+    EvalOptions o;
+    o.split = args.get("split", "test");
+    AG_CHECK(o.split == "test" || o.split == "train" || o.split == "all", "--split must be test, train or all");
+    o.max_frames = int(args.integer("frames", 0));
+    o.out_dir = args.get("out");
+    const data::Dataset d = data::load_dataset(args.required("data"), {}, &std::cout);
+    LoadedModel m;
+    if (args.has("model")) m = load_model(args.get("model"));
+    const std::vector<EvalRow> rows = evaluate_dataset(d, m.model.get(), o, std::cout);
+    print_table(rows, std::cout);
+    if (args.has("csv")) write_csv(rows, args.get("csv"));
+    return rows.empty() ? 1 : 0;
+  });
+}
+
+int run_demo_command(int argc, char** argv) {
+  return guarded("demo", [&] {
+    Args args(argc, argv, 1, {"out", "steps", "seed"}, {});
+    if (args.help()) return std::cout << kDemoHelp, 0;
+    const std::string out = args.get("out", "runs/demo");
+    const uint64_t seed = uint64_t(args.integer("seed", 1));
+    const auto start = std::chrono::steady_clock::now();
+    synth::DatasetOptions so;
+    so.out = (fs::path(out) / "data").string();
+    so.characters = 6;
+    so.clips = 24;
+    so.seed = seed;
+    std::cout << "1/3 writing a synthetic dataset to " << so.out << "\n";
+    const synth::DatasetReport report = synth::write_dataset(so);
+    AG_CHECK(report.ok(), report.error);
+    const data::Dataset d = data::load_dataset(so.out, {}, &std::cout);
+    std::cout << "2/3 training the tiny preset\n";
+    TrainOptions o;
+    o.out = (fs::path(out) / "run").string();
+    o.preset = "tiny";
+    o.steps = args.integer("steps", 300);
+    o.batch = 4;
+    o.lr = 1e-3;
+    o.seed = seed;
+    const TrainResult r = train(d, o, std::cout);
+    std::cout << "3/3 retargeting the held-out clips onto the held-out characters\n";
+    LoadedModel m = load_model(r.checkpoint);
+    EvalOptions eo;
+    eo.out_dir = (fs::path(out) / "retargeted").string();
+    const std::vector<EvalRow> rows = evaluate_dataset(d, m.model.get(), eo, std::cout);
+    print_table(rows, std::cout);
+    write_csv(rows, (fs::path(out) / "eval.csv").string());
+    const double minutes = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / 60;
+    std::cout << "demo finished in " << minutes << " min: dataset " << so.out << ", checkpoint " << r.checkpoint
+              << ", retargeted BVH files " << eo.out_dir << ", table " << (fs::path(out) / "eval.csv").string() << "\n";
+    return 0;
+  });
+}
+
+}  // namespace meshret::cli

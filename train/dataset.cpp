@@ -1,0 +1,150 @@
+#include "train/dataset.h"
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <ostream>
+
+#include "geometry/character_gltf.h"
+#include "geometry/character_npz.h"
+#include "geometry/character_obj.h"
+#include "meshret/evaluate.h"
+#include "meshret/model.h"
+
+namespace meshret::data {
+
+namespace fs = std::filesystem;
+
+int Dataset::find_character(const std::string& name) const {
+  for (size_t i = 0; i < characters.size(); ++i)
+    if (characters[i].name == name) return int(i);
+  return -1;
+}
+
+CharacterData load_character(const std::string& path) {
+  const std::string ext = fs::path(path).extension().string();
+  geo::CharacterLoadResult r;
+  if (ext == ".npz") {
+    r = geo::load_character_npz(path);
+  } else if (ext == ".glb" || ext == ".gltf") {
+    r = geo::load_character_gltf(path);
+  } else if (ext == ".obj") {
+    geo::ObjCharacterOptions o;
+    const fs::path weights = fs::path(path).replace_extension(".weights");
+    if (fs::exists(weights)) o.weights_path = weights.string();
+    r = geo::load_character_obj(path, o);
+  } else {
+    ag::fail(path, ": not a character file (expected .npz, .glb, .gltf or .obj)");
+  }
+  AG_CHECK(r.ok(), r.error);
+  AG_CHECK(!r.character.partial_mesh, path,
+           ": the mesh does not cover the body (a partial mesh), so its sensors and "
+           "penetration would be meaningless");
+  CharacterData c;
+  c.file = path;
+  c.name = fs::path(path).stem().string();
+  c.character = r.character;
+  c.sensors = derive_sensors(c.character);
+  AG_CHECK(c.sensors.arm_radius > 0, path, ": no valid arm sensor");
+  c.rig = make_rig<float>(c.character, c.sensors);
+  c.geometry = geometry_features<float>(c.character, c.sensors);
+  return c;
+}
+
+Tensor<float> clip_rot6d(const geo::MixamoClip& clip) {
+  const int64_t T = clip.frame_count();
+  const Tensor<float> R = quaternions_to_matrices<float>(clip.Q, {T, 22});
+  ag::NoGradGuard no_grad;
+  return matrix_to_rot6d(R);
+}
+
+namespace {
+
+std::vector<std::string> strings(const nlohmann::json& j, const char* key) {
+  std::vector<std::string> out;
+  if (j.contains(key))
+    for (const auto& v : j[key]) out.push_back(v.get<std::string>());
+  return out;
+}
+
+}  // namespace
+
+Dataset load_dataset(const std::string& dir, const LoadOptions& options, std::ostream* log) {
+  AG_CHECK(fs::is_directory(dir), dir, ": not a folder");
+  AG_CHECK(fs::is_directory(fs::path(dir) / "characters"), dir,
+           ": has no characters/ folder (see meshret train --help)");
+  Dataset d;
+  d.dir = dir;
+  std::vector<fs::path> files;
+  for (const auto& e : fs::recursive_directory_iterator(fs::path(dir) / "characters")) {
+    const std::string ext = e.path().extension().string();
+    if (e.is_regular_file() && (ext == ".npz" || ext == ".glb" || ext == ".gltf" || ext == ".obj"))
+      files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  for (const fs::path& f : files) {
+    const std::string name = f.stem().string();
+    if (d.find_character(name) >= 0) continue;  // the same character in two split folders
+    try {
+      d.characters.push_back(load_character(f.string()));
+      if (log) *log << "  character " << name << ": " << d.characters.back().sensors.valid_count() << "/288 sensors\n";
+    } catch (const std::exception& e) {
+      d.skipped.push_back(e.what());
+    }
+  }
+  AG_CHECK(!d.characters.empty(), dir, ": no usable character (", d.skipped.size(), " skipped",
+           d.skipped.empty() ? "" : ": " + d.skipped[0], ")");
+  const fs::path motions = fs::path(dir) / "motions";
+  if (fs::is_directory(motions))
+    for (const auto& performer : fs::directory_iterator(motions)) {
+      if (!performer.is_directory()) continue;
+      const std::string who = performer.path().filename().string();
+      const int index = d.find_character(who);
+      std::vector<fs::path> bvhs;
+      for (const auto& e : fs::directory_iterator(performer.path()))
+        if (e.path().extension() == ".bvh") bvhs.push_back(e.path());
+      std::sort(bvhs.begin(), bvhs.end());
+      for (const fs::path& f : bvhs) {
+        if (index < 0) {
+          d.skipped.push_back(f.string() + ": no character named " + who);
+          continue;
+        }
+        try {
+          ClipData c;
+          c.file = f.string();
+          c.name = f.stem().string();
+          c.character = index;
+          c.clip = resample_clip(load_clip(c.file), options.fps);
+          AG_CHECK(c.clip.frame_count() >= options.min_frames, c.file, ": ", c.clip.frame_count(),
+                   " frames at 30 fps, fewer than ", options.min_frames);
+          c.q6 = clip_rot6d(c.clip);
+          d.clips.push_back(std::move(c));
+        } catch (const std::exception& e) {
+          d.skipped.push_back(e.what());
+        }
+      }
+    }
+  const fs::path manifest = fs::path(dir) / "manifest.json";
+  if (fs::exists(manifest)) {
+    try {
+      std::ifstream in(manifest);
+      const nlohmann::json j = nlohmann::json::parse(in);
+      if (j.contains("split")) {
+        const nlohmann::json& s = j["split"];
+        d.split = {strings(s, "train_characters"), strings(s, "test_characters"), strings(s, "train_clips"),
+                   strings(s, "test_clips")};
+      }
+    } catch (const std::exception& e) {
+      d.skipped.push_back(manifest.string() + ": unreadable (" + e.what() + "); no split used");
+    }
+  }
+  if (log) {
+    *log << "dataset " << dir << ": " << d.characters.size() << " characters, " << d.clips.size() << " clips";
+    if (!d.skipped.empty()) *log << ", " << d.skipped.size() << " skipped:";
+    *log << "\n";
+    for (const std::string& s : d.skipped) *log << "  skipped " << s << "\n";
+  }
+  return d;
+}
+
+}  // namespace meshret::data

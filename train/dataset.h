@@ -1,0 +1,65 @@
+#pragma once
+// The data pipeline: a dataset folder loaded once, with everything the trainer, retargeting and
+// evaluation need per character (sensors, rig, geometry features) and per clip (22 joints,
+// 30 fps, 6-D rotations).
+//
+// Layout (the synthetic datasets of `meshret synth` and ../shared/data/mixamo both fit):
+//   DIR/characters/[any/sub/folders/]NAME.{npz,glb,gltf,obj}   (OBJ: NAME.weights beside it)
+//   DIR/motions/CHARACTER/CLIP.bvh                              the clips, by performer
+//   DIR/ground_truth/SOURCE__TARGET/CLIP.bvh                    optional: CLIP retargeted to TARGET
+//   DIR/manifest.json                                           optional: "split" of characters/clips
+// A character or clip that cannot be used is skipped with the reason in `skipped`.
+
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "geometry/mixamo_reduction.h"
+#include "meshret/posing.h"
+
+namespace meshret::data {
+
+struct CharacterData {
+  std::string name, file;
+  geo::Character character;
+  SensorSet sensors;
+  Rig<float> rig;
+  Tensor<float> geometry;  // [S, 14] geometry-encoder input
+};
+
+struct ClipData {
+  std::string name, file;
+  int character = -1;    // the performer, an index into Dataset::characters
+  geo::MixamoClip clip;  // 22 joints at 30 fps, on the file's own offsets
+  Tensor<float> q6;      // [T, 22, 6] local rotations
+};
+
+struct Split {
+  std::vector<std::string> train_characters, test_characters, train_clips, test_clips;
+  bool empty() const { return train_characters.empty() && test_characters.empty(); }
+};
+
+struct Dataset {
+  std::string dir;
+  std::vector<CharacterData> characters;
+  std::vector<ClipData> clips;
+  std::vector<std::string> skipped;  // "file: reason"
+  Split split;                       // from manifest.json when present
+  int find_character(const std::string& name) const;
+};
+
+struct LoadOptions {
+  int min_frames = 8;  // shorter clips are skipped
+  double fps = 30;
+};
+
+// Loads and checks every character and clip; fails only when nothing usable is left.
+Dataset load_dataset(const std::string& dir, const LoadOptions& options = {}, std::ostream* log = nullptr);
+
+// One character file by its extension (npz, glb/gltf, obj), with its sensors and rig.
+CharacterData load_character(const std::string& path);
+
+// 6-D rotations [T, 22, 6] of a clip.
+Tensor<float> clip_rot6d(const geo::MixamoClip& clip);
+
+}  // namespace meshret::data

@@ -1,0 +1,216 @@
+#include "train/trainer.h"
+
+#include <algorithm>
+#include <atomic>
+#include <csignal>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <ostream>
+#include <sstream>
+
+#include "nn/checkpoint.h"
+#include "nn/optim.h"
+#include "train/progress.h"
+
+namespace meshret::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_interrupt(int) { g_interrupted = true; }
+
+template <typename V>
+bool contains(const std::vector<V>& v, const V& x) {
+  return std::find(v.begin(), v.end(), x) != v.end();
+}
+
+// The characters and clips a run trains on.
+struct TrainingSet {
+  std::vector<int> characters, clips;
+};
+TrainingSet training_set(const data::Dataset& d, int window) {
+  TrainingSet t;
+  for (size_t i = 0; i < d.characters.size(); ++i)
+    if (d.split.train_characters.empty() || contains(d.split.train_characters, d.characters[i].name))
+      t.characters.push_back(int(i));
+  for (size_t i = 0; i < d.clips.size(); ++i) {
+    const data::ClipData& c = d.clips[i];
+    const bool performer_ok = contains(t.characters, c.character);
+    const bool clip_ok = d.split.train_clips.empty() || contains(d.split.train_clips, c.name);
+    if (performer_ok && clip_ok && c.clip.frame_count() >= window) t.clips.push_back(int(i));
+  }
+  AG_CHECK(!t.characters.empty() && !t.clips.empty(), "train: ", d.dir, " has no training clip of at least ", window,
+           " frames on a training character");
+  return t;
+}
+
+// B windows of `frames` frames of one clip, from random starts.
+void draw_windows(const data::ClipData& clip, int64_t B, int64_t frames, ag::Rng& rng, Tensor<float>& q,
+                  Tensor<float>& root) {
+  q = Tensor<float>::empty({B, frames, 22, 6});
+  root = Tensor<float>::empty({B, frames, 3});
+  const int64_t span = clip.clip.frame_count() - frames;
+  for (int64_t b = 0; b < B; ++b) {
+    const int64_t start = int64_t(rng.below(uint64_t(span + 1)));
+    std::copy_n(clip.q6.data() + start * 22 * 6, frames * 22 * 6, q.data() + b * frames * 22 * 6);
+    for (int64_t t = 0; t < frames; ++t)
+      for (int k = 0; k < 3; ++k) root.data()[(b * frames + t) * 3 + k] = float(clip.clip.root(start + t, k));
+  }
+}
+
+void save_rng(nn::Checkpoint& c, const ag::Rng& rng) {
+  const ag::Rng::State s = rng.state();
+  int64_t spare;
+  std::memcpy(&spare, &s.spare, 8);
+  c.put_int64("train.rng", {int64_t(s.s[0]), int64_t(s.s[1]), int64_t(s.s[2]), int64_t(s.s[3]), spare, s.has_spare});
+}
+void load_rng(const nn::Checkpoint& c, ag::Rng& rng) {
+  const std::vector<int64_t> v = c.int64_values("train.rng");
+  AG_CHECK(v.size() == 6, "checkpoint ", c.source, ": 'train.rng' should hold 6 values");
+  ag::Rng::State s;
+  for (int i = 0; i < 4; ++i) s.s[i] = uint64_t(v[i]);
+  std::memcpy(&s.spare, &v[4], 8);
+  s.has_spare = v[5] != 0;
+  rng.set_state(s);
+}
+
+}  // namespace
+
+std::string checkpoint_path(const std::string& out) { return (fs::path(out) / "checkpoint.ckpt").string(); }
+
+LoadedModel load_model(const std::string& path) {
+  const nn::Checkpoint ckpt = nn::load_checkpoint(path);
+  AG_CHECK(ckpt.metadata.count("config"), "checkpoint ", path,
+           ": no model configuration (not a meshret training checkpoint)");
+  LoadedModel m;
+  m.config = ModelConfig::from_description(ckpt.metadata.at("config"));
+  ag::Rng rng(0);
+  m.model = std::make_unique<MeshRetModel<float>>(m.config, default_sensor_coords(), rng);
+  nn::load_module(ckpt, *m.model, "model.");
+  m.model->eval();
+  if (ckpt.metadata.count("step")) m.step = std::stoll(ckpt.metadata.at("step"));
+  return m;
+}
+
+TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& log) {
+  const ModelConfig config = ModelConfig::from_preset(o.preset);
+  const TrainingSet set = training_set(d, config.window);
+  fs::create_directories(o.out);
+  ag::Rng init(o.seed);
+  MeshRetModel<float> model(config, default_sensor_coords(), init);
+  nn::TemporalDiscriminator<float> disc(22 * 6, config.discriminator_channels, init);
+  nn::Adam<float> adam_g(model.named_parameters(), nn::AdamOptions{.lr = o.lr});
+  nn::Adam<float> adam_d(disc.named_parameters(), nn::AdamOptions{.lr = o.lr});
+  ag::Rng rng(o.seed * 7919 + 1);
+  int64_t step = 0;
+  const std::string ckpt_path = checkpoint_path(o.out), csv_path = (fs::path(o.out) / "log.csv").string();
+  if (o.resume) {
+    const nn::Checkpoint c = nn::load_checkpoint(ckpt_path);
+    AG_CHECK(c.metadata.count("config") && c.metadata.at("config") == config.describe(), "train --resume: ", ckpt_path,
+             " was trained with another configuration (", c.metadata.count("config") ? c.metadata.at("config") : "none",
+             ")");
+    nn::load_module(c, model, "model.");
+    nn::load_module(c, disc, "disc.");
+    adam_g.load_state(c, "adam_g.");
+    adam_d.load_state(c, "adam_d.");
+    load_rng(c, rng);
+    step = std::stoll(c.metadata.at("step"));
+    log << "resuming " << ckpt_path << " at step " << step << "\n";
+  }
+  log << "model " << config.describe() << "\n"
+      << "parameters: " << model.parameter_count() << " (discriminator " << disc.parameter_count() << ")\n"
+      << "training on " << set.characters.size() << " characters and " << set.clips.size() << " clips; batch "
+      << o.batch << " windows of " << config.window << " frames\n";
+
+  auto save = [&]() {
+    nn::Checkpoint c;
+    c.metadata["kind"] = "meshret-train";
+    c.metadata["config"] = config.describe();
+    c.metadata["preset"] = config.preset;
+    c.metadata["parameters"] = std::to_string(model.parameter_count());
+    c.metadata["step"] = std::to_string(step);
+    c.metadata["seed"] = std::to_string(o.seed);
+    c.metadata["data"] = d.dir;
+    nn::save_module(c, model, "model.");
+    nn::save_module(c, disc, "disc.");
+    adam_g.save_state(c, "adam_g.");
+    adam_d.save_state(c, "adam_d.");
+    save_rng(c, rng);
+    nn::save_checkpoint(ckpt_path, c);
+  };
+
+  std::ofstream csv(csv_path, o.resume ? std::ios::app : std::ios::trunc);
+  AG_CHECK(csv, "train: cannot write ", csv_path);
+  if (!o.resume) csv << "step,total,rec,dmi,adv,ee,discriminator,dmi_pairs\n";
+  csv << std::setprecision(9);
+  g_interrupted = false;
+  auto previous_handler = std::signal(SIGINT, on_interrupt);
+  ProgressBar bar(o.steps, "steps");
+  TrainResult result;
+  std::vector<double> recent;
+  const uint64_t reseed_base = o.seed * 1000003ull;
+  while (step < o.steps && !g_interrupted) {
+    const data::ClipData& clip = d.clips[set.clips[rng.below(set.clips.size())]];
+    int target = clip.character;
+    if (rng.uniform() >= 0.5 && set.characters.size() > 1) {
+      do target = set.characters[rng.below(set.characters.size())];
+      while (target == clip.character);
+    }
+    const data::CharacterData &a = d.characters[clip.character], &b = d.characters[target];
+    Sample<float> s;
+    s.source = &a.character, s.target = &b.character, s.rig_source = &a.rig, s.rig_target = &b.rig;
+    s.geometry_source = a.geometry, s.geometry_target = b.geometry;
+    draw_windows(clip, o.batch, config.window, rng, s.q_source, s.root_source);
+
+    model.reseed(reseed_base + uint64_t(step));
+    LossTerms<float> terms = generator_loss(model, o.adversarial ? &disc : nullptr, s, o.weights);
+    terms.total.backward();
+    adam_g.step();
+    adam_g.zero_grad();
+    double d_loss = 0;
+    if (o.adversarial) {
+      disc.zero_grad();  // the generator's adversarial term reached the discriminator too
+      const int64_t B = o.batch, T = config.window;
+      const Tensor<float> real = ag::reshape(s.q_source, {B, T, 22 * 6});
+      const Tensor<float> fake = ag::reshape(terms.q_pred.detach(), {B, T, 22 * 6});
+      Tensor<float> loss = loss_adv_discriminator(disc.forward(real), disc.forward(fake));
+      loss.backward();
+      adam_d.step();
+      adam_d.zero_grad();
+      d_loss = loss.item();
+    }
+    ++step;
+    const double total = terms.total.item();
+    if (result.steps_done == 0) result.first_loss = total;
+    recent.push_back(total);
+    if (recent.size() > 10) recent.erase(recent.begin());
+    ++result.steps_done;
+    csv << step << ',' << total << ',' << terms.rec.item() << ',' << terms.dmi.item() << ',' << terms.adv.item() << ','
+        << terms.ee.item() << ',' << d_loss << ',' << terms.dmi_pairs << '\n';
+    if (o.progress) {
+      std::ostringstream text;
+      text << std::setprecision(4) << "loss " << total << " rec " << terms.rec.item() << " dmi " << terms.dmi.item()
+           << " ee " << terms.ee.item() << " adv " << terms.adv.item();
+      bar.update(step, text.str());
+    }
+    if (o.checkpoint_every > 0 && step % o.checkpoint_every == 0) save();
+  }
+  std::signal(SIGINT, previous_handler);
+  csv.flush();
+  save();
+  if (o.progress) bar.finish();
+  result.interrupted = g_interrupted;
+  result.checkpoint = ckpt_path;
+  double sum = 0;
+  for (double v : recent) sum += v;
+  result.last_loss = recent.empty() ? 0 : sum / double(recent.size());
+  log << (result.interrupted ? "interrupted at step " : "finished at step ") << step << "; checkpoint " << ckpt_path
+      << ", losses " << csv_path << "\n";
+  return result;
+}
+
+}  // namespace meshret::cli

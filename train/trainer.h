@@ -1,0 +1,55 @@
+#pragma once
+// `meshret train`: the training loop (DESIGN.md section 1, item 5; issue 7).
+//
+// Each step draws a training clip, B random windows of T frames from it, and a target character
+// (the source itself half of the time); runs the generator loss (reconstruction, DMI consistency,
+// adversarial, end-effector; the paper's weights) and one Adam step; then one discriminator step
+// on the source windows (real) against the predictions (fake). Every loss is logged to
+// OUT/log.csv; OUT/checkpoint.ckpt is written atomically every checkpoint_every steps, at the
+// end and on Ctrl-C. With resume the run continues from it bit-exactly: the sampling generator,
+// both optimisers and the step are in the checkpoint, and dropout is reseeded from (seed, step).
+
+#include <iosfwd>
+#include <string>
+
+#include "meshret/losses.h"
+#include "train/dataset.h"
+
+namespace meshret::cli {
+
+struct TrainOptions {
+  std::string out = "runs/meshret";
+  std::string preset = "small";
+  int64_t steps = 2000;
+  int batch = 4;
+  double lr = 1e-4;
+  uint64_t seed = 1;
+  int64_t checkpoint_every = 250;
+  bool resume = false;
+  bool adversarial = true;
+  LossWeights weights;
+  bool progress = true;
+};
+
+struct TrainResult {
+  int64_t steps_done = 0;
+  double first_loss = 0, last_loss = 0;  // generator loss of the first step and mean of the last 10
+  std::string checkpoint;
+  bool interrupted = false;
+};
+
+// Trains on the dataset's training characters and clips (its split, or all of them).
+TrainResult train(const data::Dataset& dataset, const TrainOptions& options, std::ostream& log);
+
+// The path of a run's checkpoint.
+std::string checkpoint_path(const std::string& out);
+
+// A model rebuilt from a training checkpoint (configuration and weights).
+struct LoadedModel {
+  ModelConfig config;
+  std::unique_ptr<MeshRetModel<float>> model;
+  int64_t step = 0;
+};
+LoadedModel load_model(const std::string& checkpoint);
+
+}  // namespace meshret::cli
