@@ -60,7 +60,7 @@ PosedSensors<double> posed_sensors(const Rig<double>& rig, const geo::MixamoClip
 
 RetargetMetrics evaluate_retarget(const Subject& a, const Subject& b, const geo::MixamoClip& source,
                                   const geo::MixamoClip& result, const geo::MixamoClip* ground_truth,
-                                  int pairs_per_part) {
+                                  int pairs_per_part, std::optional<double> source_penetration) {
   AG_CHECK(source.frame_count() == result.frame_count(), "evaluate: the source has ", source.frame_count(),
            " frames, the result ", result.frame_count());
   RetargetMetrics m;
@@ -83,7 +83,7 @@ RetargetMetrics evaluate_retarget(const Subject& a, const Subject& b, const geo:
   m.contact_pairs = ce.pairs;
   m.contact_height = contact_error(da, db, target_pairs, a.sensors->arm_radius, ca.height, cb.height).value;
   m.penetration = penetration_percent(cb, result.Q, result.root);
-  m.source_penetration = penetration_percent(ca, source.Q, source.root);
+  m.source_penetration = source_penetration ? *source_penetration : penetration_percent(ca, source.Q, source.root);
   if (ground_truth) {
     AG_CHECK(ground_truth->frame_count() == result.frame_count(), "evaluate: the ground truth has ",
              ground_truth->frame_count(), " frames, the result ", result.frame_count());

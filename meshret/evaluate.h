@@ -33,8 +33,10 @@ struct RetargetMetrics {
 
 // `source` plays on the source character's skeleton (an input), `result` on the target's;
 // `ground_truth` on its own offsets.
+// The source's own penetration depends only on the source: pass it when it is known already.
 RetargetMetrics evaluate_retarget(const Subject& source_subject, const Subject& target_subject,
                                   const geo::MixamoClip& source, const geo::MixamoClip& result,
-                                  const geo::MixamoClip* ground_truth, int pairs_per_part = 20);
+                                  const geo::MixamoClip* ground_truth, int pairs_per_part = 20,
+                                  std::optional<double> source_penetration = std::nullopt);
 
 }  // namespace meshret

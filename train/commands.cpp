@@ -100,10 +100,11 @@ options:
 
 const char* kDemoHelp = R"(usage: meshret demo [--out DIR] [--steps N] [--minutes M]
 
-The main job on the embedded default: generates a small synthetic dataset (characters of varied
-proportions and girth, contact-rich clips, their contact-preserving ground truth), trains the
-tiny preset on its training characters, retargets the held-out clips onto the held-out
-characters, and prints Copy against the trained model. Writes everything under DIR.
+The main job on the embedded default: generates a small synthetic dataset (6 characters of
+varied proportions and girth, 24 contact-rich clips, their contact-preserving ground truth),
+trains the tiny preset on its training characters and clips, retargets the held-out clips and
+characters (the first 3 s of each), and prints Copy against the trained model. Writes
+everything under DIR.
 
 options:
   --out DIR     where everything goes (default runs/demo)
@@ -258,6 +259,7 @@ int run_demo_command(int argc, char** argv) {
     LoadedModel m = load_model(r.checkpoint);
     EvalOptions eo;
     eo.out_dir = (fs::path(out) / "retargeted").string();
+    eo.max_frames = 90;  // the first 3 s of each held-out clip keep the demo short
     const std::vector<EvalRow> rows = evaluate_dataset(d, m.model.get(), eo, std::cout);
     print_table(rows, std::cout);
     write_csv(rows, (fs::path(out) / "eval.csv").string());

@@ -78,9 +78,12 @@ std::vector<EvalRow> evaluate_dataset(const data::Dataset& d, MeshRetModel<float
     std::vector<std::pair<std::string, geo::MixamoClip>> results{
         {"Copy", copy_retarget(input, a.character, b.character)}};
     if (model) results.push_back({"MeshRet", retarget_with_model(*model, a, b, input)});
+    std::optional<double> source_penetration;
     for (auto& [method, result] : results) {
       EvalRow row{method, a.name, b.name, clip.name, split, {}};
-      row.metrics = evaluate_retarget({&a.character, &a.sensors}, {&b.character, &b.sensors}, input, result, &truth);
+      row.metrics = evaluate_retarget({&a.character, &a.sensors}, {&b.character, &b.sensors}, input, result, &truth, 20,
+                                      source_penetration);
+      source_penetration = row.metrics.source_penetration;
       rows.push_back(row);
       if (!o.out_dir.empty()) {
         const fs::path dir = fs::path(o.out_dir) / method / (a.name + "__" + b.name);

@@ -1,7 +1,18 @@
-# End-to-end runs of the meshret program.
+# End-to-end runs of the meshret program and of the training pipeline.
 add_test(NAME meshret_help COMMAND meshret_cli --help)
 set_tests_properties(meshret_help PROPERTIES PASS_REGULAR_EXPRESSION "usage: meshret <command>")
 add_test(NAME meshret_unknown_command COMMAND meshret_cli frobnicate)
 set_tests_properties(meshret_unknown_command PROPERTIES WILL_FAIL TRUE)
 add_test(NAME meshret_self_check COMMAND meshret_cli self-check)
 set_tests_properties(meshret_self_check PROPERTIES PASS_REGULAR_EXPRESSION "self-check passed")
+add_test(NAME meshret_train_help COMMAND meshret_cli train --help)
+set_tests_properties(meshret_train_help PROPERTIES PASS_REGULAR_EXPRESSION "--resume")
+add_test(NAME meshret_train_bad_flag COMMAND meshret_cli train --data /nonexistent --frobnicate 1)
+set_tests_properties(meshret_train_bad_flag PROPERTIES PASS_REGULAR_EXPRESSION "unknown flag --frobnicate")
+add_test(NAME meshret_train_missing_data COMMAND meshret_cli train --data /nonexistent)
+set_tests_properties(meshret_train_missing_data PROPERTIES PASS_REGULAR_EXPRESSION "/nonexistent: not a folder")
+
+add_executable(test_train test_end_to_end.cpp)
+target_link_libraries(test_train PRIVATE train test_main)
+target_compile_definitions(test_train PRIVATE MESHRET_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")
+doctest_discover_tests(test_train)

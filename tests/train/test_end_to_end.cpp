@@ -1,0 +1,107 @@
+// End to end on a tiny synthetic dataset: train a few steps, save, resume bit-exactly,
+// retarget (model and Copy) to BVH files that read back, and evaluate.
+#include <doctest/doctest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+
+#include "geometry/bvh_file.h"
+#include "synth/dataset.h"
+#include "train/evaluation.h"
+#include "train/retarget.h"
+#include "train/trainer.h"
+
+using namespace meshret;
+using namespace meshret::cli;
+namespace fs = std::filesystem;
+
+namespace {
+std::string tmp(const std::string& name) { return (fs::path(MESHRET_TEST_TMP) / name).string(); }
+std::vector<char> bytes(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+const data::Dataset& dataset() {
+  static const data::Dataset d = [] {
+    synth::DatasetOptions o;
+    o.out = tmp("e2e_data");
+    o.characters = 3;
+    o.clips = 4;
+    o.seed = 3;
+    const synth::DatasetReport r = synth::write_dataset(o);
+    REQUIRE_MESSAGE(r.ok(), r.error);
+    return data::load_dataset(o.out);
+  }();
+  return d;
+}
+TrainOptions options(const std::string& out, int64_t steps) {
+  TrainOptions o;
+  o.out = tmp(out);
+  o.preset = "tiny";
+  o.steps = steps;
+  o.batch = 2;
+  o.lr = 3e-3;
+  o.checkpoint_every = 0;
+  o.progress = false;
+  return o;
+}
+}  // namespace
+
+TEST_CASE("train, resume bit-exactly, retarget and evaluate") {
+  const data::Dataset& d = dataset();
+  REQUIRE(d.characters.size() == 3);
+  REQUIRE(d.clips.size() == 4);
+  std::ostringstream log;
+  fs::remove_all(tmp("e2e_straight"));
+  fs::remove_all(tmp("e2e_resumed"));
+  const TrainResult straight = train(d, options("e2e_straight", 12), log);
+  CHECK(straight.steps_done == 12);
+  CHECK(std::isfinite(straight.last_loss));
+  // The reconstruction and DMI terms are already near their optimum for an untrained
+  // (Copy-like) model; the generator loss must not get worse over the run.
+  CHECK(straight.last_loss <= straight.first_loss + 0.05);
+
+  train(d, options("e2e_resumed", 6), log);
+  TrainOptions rest = options("e2e_resumed", 12);
+  rest.resume = true;
+  const TrainResult resumed = train(d, rest, log);
+  CHECK(resumed.steps_done == 6);
+  CHECK(bytes(checkpoint_path(tmp("e2e_straight"))) == bytes(checkpoint_path(tmp("e2e_resumed"))));
+
+  // Retarget a clip with the trained model and with Copy; both read back as BVH on the target.
+  LoadedModel m = load_model(straight.checkpoint);
+  CHECK(m.step == 12);
+  const data::ClipData& clip = d.clips[0];
+  const data::CharacterData& a = d.characters[clip.character];
+  const data::CharacterData& b = d.characters[(clip.character + 1) % 3];
+  geo::MixamoClip input = clip.clip;
+  input.skeleton = a.character.skeleton;
+  const geo::MixamoClip out = retarget_with_model(*m.model, a, b, input);
+  CHECK(out.frame_count() == input.frame_count());
+  const std::string path = tmp("e2e_retargeted.bvh");
+  REQUIRE(geo::write_bvh(path, geo::make_bvh(b.character.skeleton, out.Q, out.root, input.frame_time)).empty());
+  const geo::BvhReadResult back = geo::read_bvh(path);
+  REQUIRE_MESSAGE(back.ok(), back.error);
+  CHECK(back.bvh.frame_count() == input.frame_count());
+  CHECK(back.bvh.joint_count() == 22);
+  const geo::MixamoReductionResult reduced = geo::reduce_to_mixamo(back.bvh, path);
+  REQUIRE(reduced.ok());
+  CHECK((reduced.clip.skeleton.offsets.bottomRows(21) - b.character.skeleton.offsets.bottomRows(21)).cwiseAbs().maxCoeff() <
+        1e-4);
+
+  EvalOptions eo;
+  eo.split = "all";
+  eo.max_frames = 20;
+  const std::vector<EvalRow> rows = evaluate_dataset(d, m.model.get(), eo, log);
+  CHECK(rows.size() >= 4);
+  for (const EvalRow& r : rows) {
+    CHECK(std::isfinite(r.metrics.mse));
+    CHECK(r.metrics.penetration >= 0);
+  }
+  std::ostringstream table;
+  print_table(rows, table);
+  CHECK(table.str().find("MeshRet") != std::string::npos);
+  CHECK(table.str().find("Copy") != std::string::npos);
+}
