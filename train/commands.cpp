@@ -48,6 +48,8 @@ options:
   --seed S                seed of initialisation, sampling and dropout (default 1)
   --out RUNDIR            where the checkpoint and log go (default runs/meshret)
   --checkpoint-every N    steps between checkpoints (default 250)
+  --split FILE            a JSON file whose "split" names train_characters and train_clips
+                          (default DIR/manifest.json; tools/mixamo_split.json for the real data)
   --resume                continue RUNDIR's checkpoint bit-exactly
   --no-adversarial        train without the discriminator
 
@@ -93,6 +95,7 @@ the paper's; and height-normalised), penetration % of the target and of the sour
 options:
   --model CKPT            a training checkpoint (without one, Copy only)
   --split test|train|all  which triples (default test: unseen character or motion)
+  --split-file FILE       the split (default DIR/manifest.json)
   --frames N              evaluate the first N frames of each clip (default: all)
   --csv FILE              also write every row as CSV
   --out DIR               also write the retargeted BVH files
@@ -116,7 +119,7 @@ options:
 
 int run_train_command(int argc, char** argv) {
   return guarded("train", [&] {
-    Args args(argc, argv, 1, {"data", "preset", "steps", "batch", "lr", "seed", "out", "checkpoint-every"},
+    Args args(argc, argv, 1, {"data", "preset", "steps", "batch", "lr", "seed", "out", "checkpoint-every", "split"},
               {"resume", "no-adversarial"});
     if (args.help()) return std::cout << kTrainHelp, 0;
     TrainOptions o;
@@ -130,7 +133,7 @@ int run_train_command(int argc, char** argv) {
     o.resume = args.has("resume");
     o.adversarial = !args.has("no-adversarial");
     AG_CHECK(o.steps > 0 && o.batch > 0 && o.lr > 0, "--steps, --batch and --lr must be positive");
-    const data::Dataset d = data::load_dataset(args.required("data"), {}, &std::cout);
+    const data::Dataset d = data::load_dataset(args.required("data"), {.split_file = args.get("split")}, &std::cout);
     const TrainResult r = train(d, o, std::cout);
     std::cout << "generator loss " << r.first_loss << " (first step) -> " << r.last_loss << " (mean of the last 10)\n";
     return r.interrupted ? 130 : 0;
@@ -213,14 +216,14 @@ int run_inspect_command(int argc, char** argv) {
 
 int run_eval_command(int argc, char** argv) {
   return guarded("eval", [&] {
-    Args args(argc, argv, 1, {"model", "data", "split", "frames", "csv", "out"}, {});
+    Args args(argc, argv, 1, {"model", "data", "split", "split-file", "frames", "csv", "out"}, {});
     if (args.help()) return std::cout << kEvalHelp, 0;
     EvalOptions o;
     o.split = args.get("split", "test");
     AG_CHECK(o.split == "test" || o.split == "train" || o.split == "all", "--split must be test, train or all");
     o.max_frames = int(args.integer("frames", 0));
     o.out_dir = args.get("out");
-    const data::Dataset d = data::load_dataset(args.required("data"), {}, &std::cout);
+    const data::Dataset d = data::load_dataset(args.required("data"), {.split_file = args.get("split-file")}, &std::cout);
     LoadedModel m;
     if (args.has("model")) m = load_model(args.get("model"));
     const std::vector<EvalRow> rows = evaluate_dataset(d, m.model.get(), o, std::cout);

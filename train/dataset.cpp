@@ -124,7 +124,8 @@ Dataset load_dataset(const std::string& dir, const LoadOptions& options, std::os
         }
       }
     }
-  const fs::path manifest = fs::path(dir) / "manifest.json";
+  const fs::path manifest = options.split_file.empty() ? fs::path(dir) / "manifest.json" : fs::path(options.split_file);
+  AG_CHECK(options.split_file.empty() || fs::exists(manifest), options.split_file, ": no such split file");
   if (fs::exists(manifest)) {
     try {
       std::ifstream in(manifest);

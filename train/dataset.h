@@ -51,6 +51,7 @@ struct Dataset {
 struct LoadOptions {
   int min_frames = 8;  // shorter clips are skipped
   double fps = 30;
+  std::string split_file;  // a JSON file with a "split" object (as in manifest.json); overrides it
 };
 
 // Loads and checks every character and clip; fails only when nothing usable is left.
