@@ -18,6 +18,7 @@ add_library(geometry STATIC
   character_convention.cpp
   bone_weights.cpp
   weights_file.cpp
+  image.cpp
   character_obj.cpp
   character_gltf.cpp
   resample.cpp

@@ -4,6 +4,7 @@
 
 #include "geometry/bvh_file.h"
 #include "geometry/forward_kinematics.h"
+#include "geometry/resample.h"
 #include "geometry/rotation.h"
 
 namespace meshret {
@@ -21,26 +22,9 @@ geo::MixamoClip load_clip(const std::string& path, std::vector<std::string>* war
 }
 
 geo::MixamoClip resample_clip(const geo::MixamoClip& clip, double fps) {
-  const double src_fps = 1.0 / clip.frame_time;
-  const int T = clip.frame_count();
-  const double duration = (T - 1) / src_fps;
-  const int out_frames = std::max(1, int(std::floor(duration * fps + 1e-6)) + 1);
   geo::MixamoClip out = clip;
   out.frame_time = 1.0 / fps;
-  out.Q.resize(out_frames * 22, 4);
-  out.root.resize(out_frames, 3);
-  for (int t = 0; t < out_frames; ++t) {
-    const double at = t * src_fps / fps;
-    const int a = std::min(T - 1, int(std::floor(at + 1e-9)));
-    const int b = std::min(T - 1, a + 1);
-    const double u = std::clamp(at - a, 0.0, 1.0);
-    out.root.row(t) = (1 - u) * clip.root.row(a) + u * clip.root.row(b);
-    for (int j = 0; j < 22; ++j) {
-      const Eigen::Quaterniond qa = geo::quat_from_row(clip.Q.row(a * 22 + j).transpose()),
-                               qb = geo::quat_from_row(clip.Q.row(b * 22 + j).transpose());
-      out.Q.row(t * 22 + j) = geo::quat_to_row(u < 1e-9 ? qa : geo::slerp(qa, qb, u)).transpose();
-    }
-  }
+  geo::resample_clip(clip.Q, clip.root, 22, clip.frame_time, out.frame_time, out.Q, out.root);
   return out;
 }
 

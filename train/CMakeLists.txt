@@ -10,6 +10,7 @@ add_library(train STATIC
   retarget.cpp
   evaluation.cpp
   commands.cpp
+  pictures.cpp
   self_check.cpp
   synth_command.cpp
 )

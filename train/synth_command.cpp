@@ -1,5 +1,7 @@
 #include "train/synth_command.h"
 
+#include "train/pictures.h"
+
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -121,6 +123,12 @@ int run_synth_command(int argc, char** argv) {
       "worst contact error: %.3f cm on the source characters, %.3f cm on the ground truth (%d ground-truth "
       "clips with a target out of reach)\n",
       r.max_source_contact_error, r.max_ground_truth_contact_error, r.ground_truth_unreached);
+  try {
+    for (const std::string& picture : meshret::cli::write_dataset_pictures(opt.out))
+      std::printf("picture: %s\n", picture.c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "meshret synth: no pictures: %s\n", e.what());
+  }
   return 0;
 }
 
