@@ -9,7 +9,8 @@
 // (forward + backward from a fixed upstream gradient into the parameters; the inputs take no
 // gradient). Prints ms per call (median of --repeats runs after one warm-up) and GFLOP/s, the
 // flops being those of the matrix products only (2 M N K each; backward counted as twice the
-// forward). Asserts nothing.
+// forward), and how many buffers one more call had to take from the system instead of autograd's
+// pool. Asserts nothing.
 //
 //   bench_nn [--repeats N] [--pointnet-batch B] [--only pointnet|encoder|decoder] [--tsv]
 //
@@ -68,19 +69,21 @@ double feed_forward_flops(double B, double L, double d, double F) { return 2 * (
 struct Row {
   std::string model, pass;
   double seconds, flops;
+  size_t system_allocations;  // buffers one more call had to take from the system, not the pool
 };
 
 class Table {
  public:
   explicit Table(bool tsv) : tsv_(tsv) {
-    if (!tsv_) std::printf("%-40s %-22s %10s %10s\n", "model", "pass", "ms/call", "GFLOP/s");
+    if (!tsv_) std::printf("%-40s %-22s %10s %10s %14s\n", "model", "pass", "ms/call", "GFLOP/s", "new buffers");
   }
   void add(const Row& r) {
     if (tsv_)
-      std::printf("%s\t%s\t%.3f\t%.2f\n", r.model.c_str(), r.pass.c_str(), r.seconds * 1e3, r.flops / r.seconds * 1e-9);
+      std::printf("%s\t%s\t%.3f\t%.2f\t%zu\n", r.model.c_str(), r.pass.c_str(), r.seconds * 1e3,
+                  r.flops / r.seconds * 1e-9, r.system_allocations);
     else
-      std::printf("%-40s %-22s %10.2f %10.1f\n", r.model.c_str(), r.pass.c_str(), r.seconds * 1e3,
-                  r.flops / r.seconds * 1e-9);
+      std::printf("%-40s %-22s %10.2f %10.1f %14zu\n", r.model.c_str(), r.pass.c_str(), r.seconds * 1e3,
+                  r.flops / r.seconds * 1e-9, r.system_allocations);
     std::fflush(stdout);
   }
 
@@ -88,16 +91,25 @@ class Table {
   bool tsv_;
 };
 
+// Buffers that one call of f takes from the system rather than from autograd's pool (after the
+// timed runs, so the pool is as warm as it gets): nonzero means page faults every call.
+size_t system_allocations_per_call(const std::function<void()>& f) {
+  const size_t before = ag::pool::stats().system_allocations;
+  f();
+  return ag::pool::stats().system_allocations - before;
+}
+
 // Times `forward` in inference and forward + backward in training on `module`.
 template <typename M>
 void time_model(Table& table, const std::string& name, M& module, const std::function<Tensor<float>()>& forward,
                 double forward_flops, int repeats) {
   module.eval();
-  const double t_infer = median_seconds(repeats, [&] {
+  auto infer = [&] {
     ag::NoGradGuard no_grad;
     Tensor<float> out = forward();
-  });
-  table.add({name, "forward (inference)", t_infer, forward_flops});
+  };
+  const double t_infer = median_seconds(repeats, infer);
+  table.add({name, "forward (inference)", t_infer, forward_flops, system_allocations_per_call(infer)});
 
   module.train();  // dropout is 0, so train mode only matters for recording
   Tensor<float> upstream;
@@ -106,12 +118,13 @@ void time_model(Table& table, const std::string& name, M& module, const std::fun
     ag::Rng rng(7);
     upstream = Tensor<float>::randn(forward().shape(), rng);
   }
-  const double t_train = median_seconds(repeats, [&] {
+  auto train = [&] {
     module.zero_grad();
     Tensor<float> out = forward();
     out.backward(upstream);
-  });
-  table.add({name, "forward+backward", t_train, 3 * forward_flops});
+  };
+  const double t_train = median_seconds(repeats, train);
+  table.add({name, "forward+backward", t_train, 3 * forward_flops, system_allocations_per_call(train)});
 }
 
 }  // namespace

@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """PyTorch twin of bench/bench_nn.cpp: the same models, shapes, passes and flop counts in float32
-on the CPU with 2 threads, so that bench/run_nn_bench.sh can put the two side by side.
+on the CPU with 2 threads (--threads), so that bench/run_nn_bench.sh can put the two side by side.
 
-    /usr/bin/python3 bench/bench_nn_torch.py [--repeats N] [--pointnet-batch B] [--only M] [--tsv]
+    /usr/bin/python3 bench/bench_nn_torch.py [--repeats N] [--pointnet-batch B] [--only M] [--threads N] [--tsv]
 
 (Debian's /usr/bin/python3 has python3-torch.) Prints which BLAS and allocator PyTorch runs on
 (torch.__config__.show() and the libraries mapped into this process), then one row per model and
@@ -100,10 +100,11 @@ def main():
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--pointnet-batch", type=int, default=16)
     parser.add_argument("--only", choices=["pointnet", "encoder", "decoder"])
+    parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--tsv", action="store_true")
     args = parser.parse_args()
 
-    torch.set_num_threads(2)
+    torch.set_num_threads(args.threads)
     torch.manual_seed(1)
     # The BLAS is bound at the first product; do one so /proc/self/maps shows it.
     torch.ones(64, 64) @ torch.ones(64, 64)
