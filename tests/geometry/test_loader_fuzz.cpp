@@ -13,11 +13,17 @@
 #include "synth_character.h"
 #include "test_util.h"
 
+#include <cstdlib>
 #include <fstream>
 
 using namespace geo;
 
 namespace {
+// MESHRET_FUZZ=<n> multiplies the number of damaged files and changes the seeds.
+int fuzz_scale() {
+  const char* e = std::getenv("MESHRET_FUZZ");
+  return e ? std::max(1, std::atoi(e)) : 1;
+}
 std::string mutate(const std::string& s, std::mt19937& rng, int changes) {
   std::string m = s;
   std::uniform_int_distribution<size_t> pos(0, s.size() - 1);
@@ -38,7 +44,7 @@ TEST_CASE("fuzz: BVH reader on truncated and mutated files") {
   geo_test::SynthOptions o;
   o.frames = 4;
   const std::string text = write_bvh_text(geo_test::synth_mixamo_bvh(o));
-  std::mt19937 rng(91);
+  std::mt19937 rng(91 + fuzz_scale());
   int ok = 0, failed = 0;
   for (size_t cut = 0; cut < text.size(); cut += 97) {
     const BvhReadResult r = read_bvh_text(text.substr(0, cut), "cut.bvh");
@@ -50,7 +56,7 @@ TEST_CASE("fuzz: BVH reader on truncated and mutated files") {
       CHECK(r.error.find("cut.bvh") != std::string::npos);
     }
   }
-  for (int i = 0; i < 300; ++i) {
+  for (int i = 0; i < 300 * fuzz_scale(); ++i) {
     const BvhReadResult r = read_bvh_text(mutate(text, rng, 1 + i % 5), "mut.bvh");
     if (r.ok()) {
       ++ok;
@@ -77,7 +83,7 @@ TEST_CASE("fuzz: npz reader and character loader on truncated and mutated files"
   m["skinning_weights"] = npy_from_matrix(src.W);
   m["skeleton"] = npy_from_matrix(src.skeleton.offsets);
   m["joint_names"] = npy_from_strings(std::vector<std::string>(mixamo_joint_names().begin(), mixamo_joint_names().end()));
-  std::mt19937 rng(92);
+  std::mt19937 rng(92 + fuzz_scale());
   int ok = 0, failed = 0;
   for (bool deflate : {false, true}) {
     const std::string bytes = npz_bytes(m, deflate);
@@ -87,7 +93,7 @@ TEST_CASE("fuzz: npz reader and character loader on truncated and mutated files"
       CHECK(r.error.find("cut.npz") != std::string::npos);
     }
     const std::string path = geo_test::tmp_path("mut.npz");
-    for (int i = 0; i < 60; ++i) {
+    for (int i = 0; i < 60 * fuzz_scale(); ++i) {
       put(path, mutate(bytes, rng, 1 + i % 4));
       const CharacterLoadResult r = load_character_npz(path);
       if (r.ok()) ++ok;
@@ -103,7 +109,7 @@ TEST_CASE("fuzz: npz reader and character loader on truncated and mutated files"
 TEST_CASE("fuzz: OBJ and glTF loaders on truncated and mutated files") {
   Character src = geo_test::synth_character();
   REQUIRE(finalize_character(src).empty());
-  std::mt19937 rng(93);
+  std::mt19937 rng(93 + fuzz_scale());
   // OBJ.
   std::string obj;
   for (Eigen::Index v = 0; v < src.V.rows(); ++v)
@@ -115,7 +121,7 @@ TEST_CASE("fuzz: OBJ and glTF loaders on truncated and mutated files") {
   oo.skeleton = src.skeleton;
   const std::string op = geo_test::tmp_path("mut.obj");
   int ok = 0, failed = 0;
-  for (int i = 0; i < 60; ++i) {
+  for (int i = 0; i < 60 * fuzz_scale(); ++i) {
     const std::string bytes = i < 20 ? obj.substr(0, obj.size() * i / 20) : mutate(obj, rng, 1 + i % 5);
     put(op, bytes);
     const CharacterLoadResult r = load_character_obj(op, oo);
@@ -130,7 +136,7 @@ TEST_CASE("fuzz: OBJ and glTF loaders on truncated and mutated files") {
   const std::string glb = get(geo_test::write_model(geo_test::synth_model(src), "fuzz_src.glb", true));
   const std::string gp = geo_test::tmp_path("mut.glb");
   ok = failed = 0;
-  for (int i = 0; i < 80; ++i) {
+  for (int i = 0; i < 80 * fuzz_scale(); ++i) {
     const std::string bytes = i < 20 ? glb.substr(0, glb.size() * i / 20) : mutate(glb, rng, 1 + i % 4);
     put(gp, bytes);
     const CharacterLoadResult r = load_character_gltf(gp);
