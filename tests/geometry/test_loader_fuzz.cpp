@@ -103,7 +103,7 @@ TEST_CASE("fuzz: npz reader and character loader on truncated and mutated files"
       }
     }
   }
-  MESSAGE("npz: " << ok << " damaged files still loaded (the zip CRC catches every change), " << failed << " refused");
+  MESSAGE("npz: " << ok << " damaged files still loaded (changes outside the CRC-checked data), " << failed << " refused");
 }
 
 TEST_CASE("fuzz: OBJ and glTF loaders on truncated and mutated files") {
