@@ -45,7 +45,12 @@ inline int add_accessor(tinygltf::Model& m, const std::vector<T>& data, int comp
 
 // The synthetic character as a glTF model in metres, joints named "mixamorig:<name>", plus one
 // finger node under LeftHand that takes half of the hand's weight.
-inline tinygltf::Model synth_model(const Character& c, bool with_skin = true) {
+// R rotates the whole character (e.g. into Blender's Z-up frame) before it is written.
+inline tinygltf::Model synth_model(const Character& c0, bool with_skin = true,
+                                   const Eigen::Matrix3d& R = Eigen::Matrix3d::Identity()) {
+  Character c = c0;
+  c.V = (c0.V * R.transpose()).eval();
+  c.skeleton.offsets = (c0.skeleton.offsets * R.transpose()).eval();
   tinygltf::Model m;
   m.asset.version = "2.0";
   m.buffers.resize(1);
@@ -61,7 +66,8 @@ inline tinygltf::Model synth_model(const Character& c, bool with_skin = true) {
   for (int j = 1; j < kMixamoJoints; ++j) m.nodes[mixamo_parents()[j]].children.push_back(j);
   tinygltf::Node finger;
   finger.name = "mixamorig:LeftHandIndex1";
-  finger.translation = {0.08, 0, 0};
+  const Eigen::Vector3d fo = R * Eigen::Vector3d(0.08, 0, 0);
+  finger.translation = {fo.x(), fo.y(), fo.z()};
   m.nodes.push_back(finger);
   m.nodes[LeftHand].children.push_back(22);
   std::vector<float> pos;
@@ -94,7 +100,7 @@ inline tinygltf::Model synth_model(const Character& c, bool with_skin = true) {
   std::vector<float> ibm;
   for (int j = 0; j <= kMixamoJoints; ++j) {
     Eigen::Vector3d p = j < kMixamoJoints ? Eigen::Vector3d(P.row(j).transpose())
-                                          : Eigen::Vector3d(P.row(LeftHand).transpose() + Eigen::Vector3d(0.08, 0, 0));
+                                          : Eigen::Vector3d(P.row(LeftHand).transpose() + fo);
     Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
     M.block<3, 1>(0, 3) = -p;
     for (int col = 0; col < 4; ++col)

@@ -39,6 +39,20 @@ TEST_CASE("glTF character: .gltf and .glb, metres to cm, prefixed names, extra j
   }
 }
 
+TEST_CASE("glTF character in a Z-up frame facing -Y is rotated into Y up, facing +Z") {
+  Character src = geo_test::synth_character();
+  REQUIRE(finalize_character(src).empty());
+  // Y up -> Z up: Rx(+90 degrees) maps +Y to +Z and +Z (facing) to -Y.
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const CharacterLoadResult r = load_character_gltf(write_model(synth_model(src, true, R), "zup.glb", true));
+  REQUIRE_MESSAGE(r.ok(), r.error);
+  const Eigen::RowVector3d shift(-src.skeleton.offsets(0, 0), -src.V.col(1).minCoeff(), -src.skeleton.offsets(0, 2));
+  CHECK((r.character.V - (src.V.rowwise() + shift)).cwiseAbs().maxCoeff() < 1e-3);
+  bool rotated = false;
+  for (const auto& w : r.warnings) rotated |= w.find("rotated by 90") != std::string::npos;
+  CHECK(rotated);
+}
+
 TEST_CASE("glTF bad input: no skin, missing joint, out-of-range joint index, truncated, not glTF") {
   Character src = geo_test::synth_character();
   REQUIRE(finalize_character(src).empty());
