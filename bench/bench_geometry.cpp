@@ -13,6 +13,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -36,25 +37,33 @@ std::string cpu_name() {
   return "unknown CPU";
 }
 
-// Runs f(threads) for 1 and for all threads, repeating until at least min_seconds elapsed;
-// returns items per second.
+// Runs f with `threads` OpenMP threads, repeating until min_seconds elapsed, three times;
+// returns the best items per second of the three (the machine is shared, so the best trial is
+// the least disturbed one).
 template <class F>
-double rate(F&& f, double items, int threads, double min_seconds = 0.5) {
+double rate(F&& f, double items, int threads, double min_seconds = 0.3) {
   omp_set_num_threads(threads);
   f();  // warm up
-  int reps = 0;
-  const double t0 = now();
-  double t;
-  do {
-    f();
-    ++reps;
-    t = now() - t0;
-  } while (t < min_seconds);
-  return items * reps / t;
+  double best = 0;
+  for (int trial = 0; trial < 3; ++trial) {
+    int reps = 0;
+    const double t0 = now();
+    double t;
+    do {
+      f();
+      ++reps;
+      t = now() - t0;
+    } while (t < min_seconds);
+    best = std::max(best, items * reps / t);
+  }
+  return best;
 }
 
 void row(const char* what, const char* unit, double r1, double r2, const std::string& note) {
-  std::printf("| %-44s | %14.4g | %14.4g | %-10s | %s\n", what, r1, r2, unit, note.c_str());
+  char b2[32];
+  if (r2 > 0) std::snprintf(b2, sizeof b2, "%14.4g", r2);
+  else std::snprintf(b2, sizeof b2, "%14s", "-");
+  std::printf("| %-44s | %14.4g | %s | %-10s | %s\n", what, r1, b2, unit, note.c_str());
 }
 }  // namespace
 
@@ -218,7 +227,7 @@ int main(int argc, char** argv) {
     Eigen::MatrixX3d Pl;
     forward_kinematics(c.skeleton, clip.Q, clip.root, Rl, Pl);
   };
-  row("FK only, 22 joints", "frames/s", rate(fk_only, T, 1), rate(fk_only, T, 1), "serial (one call per clip)");
+  row("FK only, 22 joints", "frames/s", rate(fk_only, T, 1), 0, "serial (one call per clip)");
   const int TP = std::min(T, 60);
   auto skin_plain = [&] {
 #pragma omp parallel for schedule(static)
