@@ -21,6 +21,7 @@ add_library(geometry STATIC
   character_obj.cpp
   character_gltf.cpp
   resample.cpp
+  segment_axes.cpp
 )
 target_include_directories(geometry PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(geometry PUBLIC Eigen3::Eigen)

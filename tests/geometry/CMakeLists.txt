@@ -12,6 +12,7 @@ add_executable(test_geometry
   test_character_gltf.cpp
   test_resample.cpp
   test_loader_fuzz.cpp
+  test_segment_axes.cpp
 )
 find_package(TinyGLTF REQUIRED)
 # tinygltf only to write glTF test assets; the loaders under test live in geometry.

@@ -1,6 +1,7 @@
 // Real Mixamo characters (R2ET shape files) from MESHRET_SHARED_DATA; skipped when absent.
 #include "geometry/character_npz.h"
 #include "geometry/forward_kinematics.h"
+#include "geometry/segment_axes.h"
 #include "geometry/skinning.h"
 #include "geometry/aabb_tree.h"
 #include "geometry/winding_number.h"
@@ -67,6 +68,15 @@ TEST_CASE("real characters: every npz loads, skeleton inside the mesh box, rest 
       CHECK(has_warning(c, "no skinning weight at all on LeftHand"));
       CHECK(c.warnings.size() == 1);
     }
+    // Leaf extents: positive where the leaf has vertices (Mutant's LeftHand and XBot's Head have none).
+    // (Mousey's cartoon head reaches 61 cm above its head joint, 46 % of its height.)
+    const Eigen::VectorXd e = leaf_extents(c);
+    for (int j : {Head, LeftHand, RightHand}) {
+      const bool empty = (xbot && j == Head) || (mutant && j == LeftHand);
+      if (empty) CHECK(e[j] == 0.0);
+      else CHECK_MESSAGE((e[j] > 0.02 * c.height && e[j] < 0.5 * c.height), name, " ", mixamo_joint_names()[j], " ", e[j]);
+    }
+    CHECK((facing_direction(c.rest_joints) - Eigen::Vector3d::UnitZ()).norm() < 0.1);
     if (!xbot && !mutant) CHECK_MESSAGE(c.warnings.empty(), name, ": ", (c.warnings.empty() ? "" : c.warnings[0]));
     MESSAGE(name << ": V " << c.vertex_count() << ", F " << c.face_count() << ", height " << c.height << ", hips "
                  << c.hip_height << ", warnings " << c.warnings.size());
