@@ -33,7 +33,7 @@ void AabbTree::build(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const
   nodes_.clear();
   nodes_.reserve(2 * static_cast<size_t>(nF / 4 + 1));
   if (nF > 0) build_node(0, static_cast<int>(nF), centroids);
-  if (nF > 0) refit_node(0);
+  if (nF > 0) refit_all();
 }
 
 int AabbTree::build_node(int begin, int end, std::vector<Eigen::Vector3d>& c) {
@@ -61,10 +61,9 @@ int AabbTree::build_node(int begin, int end, std::vector<Eigen::Vector3d>& c) {
   return self;
 }
 
-void AabbTree::refit_node(int n) {
+void AabbTree::refit_all() {
   // Children come after their parent in nodes_, so a reverse sweep is a bottom-up order; that
   // avoids recursion entirely.
-  (void)n;
   for (int i = static_cast<int>(nodes_.size()) - 1; i >= 0; --i) {
     Node& node = nodes_[i];
     if (node.count > 0) {
@@ -94,7 +93,7 @@ void AabbTree::refit(const Eigen::MatrixX3d& V) {
     throw std::invalid_argument("AabbTree::refit: " + std::to_string(V.rows()) + " vertices, the tree was built on " +
                                 std::to_string(V_.rows()));
   V_ = V;
-  if (!nodes_.empty()) refit_node(0);
+  if (!nodes_.empty()) refit_all();
 }
 
 namespace {

@@ -47,18 +47,15 @@ struct Token {
 };
 
 // Splits into whitespace-separated tokens with their 1-based line numbers; '\r' counts as
-// whitespace, so CRLF and LF read alike. Also keeps each line's raw text for joint names.
-void tokenize(const std::string& text, std::vector<Token>& tokens, std::vector<std::string>& lines) {
+// whitespace, so CRLF and LF read alike.
+void tokenize(const std::string& text, std::vector<Token>& tokens) {
   int line = 1;
   size_t i = 0, n = text.size();
-  size_t line_start = 0;
   while (i < n) {
     const char c = text[i];
     if (c == '\n') {
-      lines.push_back(text.substr(line_start, i - line_start));
       ++line;
       ++i;
-      line_start = i;
       continue;
     }
     if (c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v') {
@@ -72,7 +69,6 @@ void tokenize(const std::string& text, std::vector<Token>& tokens, std::vector<s
     tokens.push_back({text.substr(i, j - i), line});
     i = j;
   }
-  lines.push_back(text.substr(line_start));
 }
 
 bool parse_double(const std::string& s, double& out) {
@@ -94,8 +90,7 @@ struct ParseError : std::runtime_error {
 
 class Parser {
  public:
-  Parser(const std::vector<Token>& t, const std::vector<std::string>& lines, const std::string& name)
-      : t_(t), lines_(lines), name_(name) {}
+  Parser(const std::vector<Token>& t, const std::string& name) : t_(t), name_(name) {}
 
   [[noreturn]] void fail(int line, const std::string& what) const {
     throw ParseError(name_ + ":" + std::to_string(line) + ": " + what);
@@ -283,7 +278,6 @@ class Parser {
 
  private:
   const std::vector<Token>& t_;
-  const std::vector<std::string>& lines_;
   const std::string& name_;
   size_t pos_ = 0;
 };
@@ -293,9 +287,8 @@ class Parser {
 BvhReadResult read_bvh_text(const std::string& text, const std::string& name, const BvhReadOptions& options) {
   BvhReadResult res;
   std::vector<Token> tokens;
-  std::vector<std::string> lines;
-  tokenize(text, tokens, lines);
-  Parser p(tokens, lines, name);
+  tokenize(text, tokens);
+  Parser p(tokens, name);
   try {
     p.parse(res.bvh, options, res.warnings);
   } catch (const ParseError& e) {

@@ -3,7 +3,9 @@
 
 #include "test_util.h"
 
+#include <filesystem>
 #include <fstream>
+#include <sstream>
 
 using namespace geo;
 
@@ -225,4 +227,38 @@ TEST_CASE("BVH bad input: each error names the file, the line and the problem") 
   const BvhReadResult w = read_bvh_text(head + motion + good_frame + good_frame + good_frame, "extra.bvh");
   CHECK(w.ok());
   CHECK(w.warnings.size() == 1);
+}
+
+TEST_CASE("real BVHs: writing reproduces the Blender-exported files, read-write-read within 1e-6") {
+  SKIP_WITHOUT_MIXAMO();
+  namespace fs = std::filesystem;
+  int files = 0, identical = 0;
+  for (const std::string sub : {"motions/Mousey", "motions/Ortiz", "peers/r2et"}) {
+    for (const auto& e : fs::directory_iterator(geo_test::mixamo_dir() + "/" + sub)) {
+      if (e.path().extension() != ".bvh") continue;
+      std::ifstream in(e.path(), std::ios::binary);
+      std::string original((std::istreambuf_iterator<char>(in)), {});
+      const BvhReadResult a = read_bvh_text(original, e.path().string());
+      REQUIRE_MESSAGE(a.ok(), a.error);
+      const std::string written = write_bvh_text(a.bvh);
+      const BvhReadResult b = read_bvh_text(written, "rewritten");
+      REQUIRE(b.ok());
+      CHECK((a.bvh.motion - b.bvh.motion).cwiseAbs().maxCoeff() <= 1e-6);
+      // Blender writes a trailing space on frame lines and "-0.000000"; otherwise the same text.
+      std::string norm;
+      norm.reserve(original.size());
+      std::istringstream ss(original);
+      for (std::string line; std::getline(ss, line);) {
+        while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
+        for (size_t p; (p = line.find("-0.000000")) != std::string::npos &&
+                       (p + 9 == line.size() || line[p + 9] == ' ');)
+          line.erase(p, 1);
+        norm += line + "\n";
+      }
+      identical += norm == written;
+      ++files;
+    }
+  }
+  MESSAGE(identical << " of " << files << " real BVH files are reproduced byte for byte (after trailing spaces and -0)");
+  CHECK(identical == files);
 }
