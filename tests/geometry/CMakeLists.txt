@@ -19,5 +19,6 @@ find_package(TinyGLTF REQUIRED)
 target_link_libraries(test_geometry PRIVATE test_main geometry TinyGLTF::TinyGLTF)
 target_compile_definitions(test_geometry PRIVATE
   MESHRET_SHARED_DATA="${MESHRET_SHARED_DATA}"
-  MESHRET_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")
+  MESHRET_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}"
+  MESHRET_TEST_ASSETS="${CMAKE_CURRENT_SOURCE_DIR}/data")
 doctest_discover_tests(test_geometry)

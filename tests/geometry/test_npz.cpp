@@ -121,3 +121,19 @@ TEST_CASE("npz bad input: not a zip, truncated, corrupt entry, missing file, emp
   CHECK(err(npz_bytes({}, false)).find("no .npy arrays") != std::string::npos);
   CHECK(read_npz("/nonexistent/x.npz").error.find("cannot open") != std::string::npos);
 }
+
+TEST_CASE("npz as numpy writes it: deflated entries with zip64 local headers (tiny asset)") {
+  // tests/geometry/data/numpy_style.npz: written with Python's zipfile exactly as
+  // numpy.savez_compressed does (ZIP_DEFLATED, force_zip64=True: sizes 0xffffffff in the local
+  // headers, the real ones in a zip64 extra field and in the central directory).
+  const NpzReadResult r = read_npz(std::string(MESHRET_TEST_ASSETS) + "/numpy_style.npz");
+  REQUIRE_MESSAGE(r.ok(), r.error);
+  REQUIRE(r.arrays.size() == 3);
+  Eigen::MatrixXd A(2, 3);
+  A << 1.5, -2, 3, 4, 5, 6.25;
+  CHECK((r.arrays.at("a").matrix() - A).norm() == 0.0);
+  CHECK(r.arrays.at("a").dtype == "<f4");
+  CHECK(r.arrays.at("names").strings == std::vector<std::string>{"Hips", "Spine"});
+  CHECK(r.arrays.at("k").shape.empty());
+  CHECK(r.arrays.at("k").numbers == std::vector<double>{-7});
+}
