@@ -12,11 +12,13 @@ add_executable(test_geometry
   test_character_gltf.cpp
   test_resample.cpp
   test_loader_fuzz.cpp
+  test_segment_axes.cpp
 )
 find_package(TinyGLTF REQUIRED)
 # tinygltf only to write glTF test assets; the loaders under test live in geometry.
 target_link_libraries(test_geometry PRIVATE test_main geometry TinyGLTF::TinyGLTF)
 target_compile_definitions(test_geometry PRIVATE
   MESHRET_SHARED_DATA="${MESHRET_SHARED_DATA}"
-  MESHRET_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")
+  MESHRET_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}"
+  MESHRET_TEST_ASSETS="${CMAKE_CURRENT_SOURCE_DIR}/data")
 doctest_discover_tests(test_geometry)
