@@ -10,7 +10,7 @@
 #   --build DIR         the build folder holding bench/bench_nn (default: build)
 #   --repeats N         timed runs per row, the median is reported (default 5)
 #   --pointnet-batch B  the PointNet input is [B, 30, 48, 60, 23]; the paper's B = 16 needs about
-#                       30 GB for forward+backward (project) and 17 GB (PyTorch), so pass a
+#                       33 GB for forward+backward (project) and 17 GB (PyTorch), so pass a
 #                       smaller B on smaller machines (GFLOP/s do not depend on B at these sizes)
 #   --only M            pointnet, encoder or decoder
 #   --threads N         threads for both (default 2: OMP_NUM_THREADS for the project,
