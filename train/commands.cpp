@@ -9,6 +9,7 @@
 #include "synth/dataset.h"
 #include "train/args.h"
 #include "train/evaluation.h"
+#include "train/pictures.h"
 #include "train/retarget.h"
 #include "train/trainer.h"
 
@@ -223,7 +224,8 @@ int run_eval_command(int argc, char** argv) {
     AG_CHECK(o.split == "test" || o.split == "train" || o.split == "all", "--split must be test, train or all");
     o.max_frames = int(args.integer("frames", 0));
     o.out_dir = args.get("out");
-    const data::Dataset d = data::load_dataset(args.required("data"), {.split_file = args.get("split-file")}, &std::cout);
+    const data::Dataset d =
+        data::load_dataset(args.required("data"), {.split_file = args.get("split-file")}, &std::cout);
     LoadedModel m;
     if (args.has("model")) m = load_model(args.get("model"));
     const std::vector<EvalRow> rows = evaluate_dataset(d, m.model.get(), o, std::cout);
@@ -266,6 +268,30 @@ int run_demo_command(int argc, char** argv) {
     const std::vector<EvalRow> rows = evaluate_dataset(d, m.model.get(), eo, std::cout);
     print_table(rows, std::cout);
     write_csv(rows, (fs::path(out) / "eval.csv").string());
+    // A picture of the triple where Copy loses the most contact: source, Copy, model.
+    std::string picture;
+    const EvalRow* worst = nullptr;
+    for (const EvalRow& row : rows)
+      if (row.method == "Copy" && (!worst || row.metrics.contact > worst->metrics.contact)) worst = &row;
+    for (const data::ClipData& clip : d.clips)
+      if (worst && clip.name == worst->clip && d.characters[clip.character].name == worst->source) {
+        const data::CharacterData& a = d.characters[clip.character];
+        const data::CharacterData& b = d.characters[d.find_character(worst->target)];
+        geo::MixamoClip input = clip.clip;
+        input.skeleton = a.character.skeleton;
+        const geo::MixamoClip copy = copy_retarget(input, a.character, b.character);
+        const geo::MixamoClip ours = retarget_with_model(*m.model, a, b, input);
+        const int frame = std::min(input.frame_count(), eo.max_frames) / 2;
+        picture = (fs::path(out) / "frame.png").string();
+        const std::string error = render_panels(
+            picture, {{&a.character, &input, frame}, {&b.character, &copy, frame}, {&b.character, &ours, frame}});
+        if (!error.empty())
+          std::cerr << "meshret demo: no picture: " << error << "\n", picture.clear();
+        else
+          std::cout << "picture " << picture << ": " << worst->clip << " frame " << frame << ", " << a.name
+                    << " (source) | " << b.name << " by Copy | " << b.name << " by the model\n";
+        break;
+      }
     const double minutes = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / 60;
     std::cout << "demo finished in " << minutes << " min: dataset " << so.out << ", checkpoint " << r.checkpoint
               << ", retargeted BVH files " << eo.out_dir << ", table " << (fs::path(out) / "eval.csv").string() << "\n";
