@@ -1,5 +1,7 @@
 #include "autograd/storage.h"
 
+#include <malloc.h>
+
 #include <cstdlib>
 #include <mutex>
 #include <new>
@@ -24,7 +26,14 @@ struct Pool {
 };
 
 Pool& the_pool() {
-  static Pool* pool = new Pool;  // never destroyed: tensors may outlive static destruction order
+  static Pool* pool = [] {
+    // glibc serves blocks above 128 KiB by mmap and trims freed memory back to the kernel, so
+    // the buffers that Eigen's GEMM mallocs and frees for packing on every product are faulted
+    // in anew each time (about 12 us per 4 KiB here). Keep them in the heap instead.
+    mallopt(M_MMAP_THRESHOLD, 512 << 20);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
+    return new Pool;  // never destroyed: tensors may outlive static destruction order
+  }();
   return *pool;
 }
 

@@ -181,14 +181,13 @@ void run_backward(Node<T>& root, const T* upstream) {
     AG_CHECK(bool(n.backward), "backward: op '", op_name(n.op), "' has no backward");
     n.grad_data();  // an output that received no gradient contributes zeros
     n.backward(n);
-  }
-  // Release the graph: closures, saved buffers and intermediate gradients. Leaves keep theirs.
-  for (Node<T>* n : order) {
-    if (n->op == OpKind::leaf) continue;
-    n->backward = nullptr;
-    n->saved.clear();
-    n->grad.reset();
-    n->consumed = true;
+    // Release this node's closure, saved buffers and gradient at once, so that peak memory is the
+    // activations plus the gradients still in flight, not plus all of them. Its inputs stay until
+    // the end: they keep the nodes of `order` alive.
+    n.backward = nullptr;
+    n.saved.clear();
+    n.grad.reset();
+    n.consumed = true;
   }
   for (Node<T>* n : order) n->inputs.clear();
 }
