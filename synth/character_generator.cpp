@@ -1,12 +1,15 @@
 #include "synth/character_generator.h"
 
 #include "geometry/npz.h"
+#include "geometry/weights_file.h"
 #include "geometry/skeleton.h"
 #include "synth/contour_grid.h"
 #include "synth/mesh_checks.h"
 #include "synth/random.h"
 
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
 #include <cmath>
 #include <map>
 
@@ -281,6 +284,23 @@ GeneratedCharacter generate_character(const CharacterParams& params, const Chara
   }
   out.error = "synth: character '" + params.name + "': no grid spacing gave one closed surface in range (last: " + last + ")";
   return out;
+}
+
+std::string write_character_obj(const std::string& obj_path, const geo::Character& c) {
+  const std::string tmp = obj_path + ".tmp";
+  {
+    std::ofstream f(tmp);
+    if (!f) return obj_path + ": cannot create " + tmp;
+    f << "# " << c.name << ", written by meshret synth (cm, Y up, facing +Z, T-pose)\n";
+    f.precision(9);
+    for (int v = 0; v < c.vertex_count(); ++v) f << "v " << c.V(v, 0) << ' ' << c.V(v, 1) << ' ' << c.V(v, 2) << '\n';
+    for (int t = 0; t < c.face_count(); ++t) f << "f " << c.F(t, 0) + 1 << ' ' << c.F(t, 1) + 1 << ' ' << c.F(t, 2) + 1 << '\n';
+    if (!f) return obj_path + ": writing failed";
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, obj_path, ec);
+  if (ec) return obj_path + ": cannot rename " + tmp + ": " + ec.message();
+  return geo::write_weights_file(std::filesystem::path(obj_path).replace_extension(".weights").string(), c.W, &c.skeleton);
 }
 
 std::string write_character_npz(const std::string& path, const geo::Character& c) {

@@ -89,4 +89,9 @@ Eigen::MatrixXd skin_weights(const Eigen::MatrixX3d& V, const BodyLayout& layout
 // Returns "" or an error naming the file.
 std::string write_character_npz(const std::string& path, const geo::Character& c);
 
+// The same character as an OBJ mesh and its companion weights file beside it (NAME.weights,
+// with the skeleton's joint lines; format in geometry/weights_file.h), which
+// geometry/character_obj.h reads back. Returns "" or an error naming the file.
+std::string write_character_obj(const std::string& obj_path, const geo::Character& c);
+
 }  // namespace synth

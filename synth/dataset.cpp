@@ -104,6 +104,12 @@ DatasetReport write_dataset(const DatasetOptions& opt, const Progress& progress)
     if (!chars[size_t(i)].ok()) return rep.error = chars[size_t(i)].error, rep;
     const std::string path = (root / "characters" / (name + ".npz")).string();
     if (std::string e = write_character_npz(path, chars[size_t(i)].character); !e.empty()) return rep.error = e, rep;
+    // The same character as OBJ + weights, for other tools (outside characters/, so that a
+    // dataset does not hold every character twice).
+    std::error_code export_error;
+    fs::create_directories(root / "export", export_error);
+    const std::string obj = (root / "export" / (name + ".obj")).string();
+    if (std::string e = write_character_obj(obj, chars[size_t(i)].character); !e.empty()) return rep.error = e, rep;
     rigs.push_back(std::make_unique<AnchorRig>(chars[size_t(i)].character));
     names.push_back(name);
     tick("character " + name);

@@ -4,6 +4,7 @@
 #include <doctest/doctest.h>
 
 #include "geometry/character_npz.h"
+#include "geometry/character_obj.h"
 #include "geometry/forward_kinematics.h"
 #include "geometry/skinning.h"
 #include "geometry/winding_number.h"
@@ -196,4 +197,24 @@ TEST_CASE("a generated character written as an R2ET shape file reads back throug
   CHECK((r.character.rest_joints - c.rest_joints).cwiseAbs().maxCoeff() < 1e-9);
   CHECK(r.character.height == doctest::Approx(c.height));
   std::filesystem::remove(path);
+}
+
+TEST_CASE("a generated character written as OBJ + weights reads back through load_character_obj") {
+  const geo::Character& c = cached(1).character;
+  const std::string path = std::string(MESHRET_TEST_TMP) + "/synth_roundtrip.obj";
+  REQUIRE(write_character_obj(path, c) == "");
+  geo::ObjCharacterOptions o;
+  o.weights_path = std::string(MESHRET_TEST_TMP) + "/synth_roundtrip.weights";
+  const geo::CharacterLoadResult r = geo::load_character_obj(path, o);
+  REQUIRE_MESSAGE(r.ok(), r.error);
+  // The OBJ loader puts the floor at y = 0 and the hips at x = z = 0: the same body up to that shift.
+  const Eigen::RowVector3d shift = r.character.rest_joints.row(0) - c.rest_joints.row(0);
+  CHECK(std::abs(shift.x()) < 1e-6);
+  CHECK(std::abs(shift.z()) < 1e-6);
+  // tinyobjloader reads single-precision floats: 1e-4 cm.
+  CHECK((r.character.V.rowwise() - shift - c.V).cwiseAbs().maxCoeff() < 1e-4);
+  CHECK((r.character.F - c.F).cwiseAbs().maxCoeff() == 0);
+  CHECK((r.character.W - c.W).cwiseAbs().maxCoeff() < 1e-6);
+  CHECK((r.character.skeleton.offsets.bottomRows(21) - c.skeleton.offsets.bottomRows(21)).cwiseAbs().maxCoeff() < 1e-6);
+  CHECK(r.character.height == doctest::Approx(c.height).epsilon(1e-6));
 }
