@@ -16,32 +16,15 @@
 #include <vector>
 
 #include "autograd/ops.h"
+#include "bench/timing.h"
 
 using namespace ag;
 using Clock = std::chrono::steady_clock;
 
 namespace {
 
-// Median wall time in seconds of `repeats` runs of f (after one warm-up run).
-double median_seconds(int repeats, const std::function<void()>& f) {
-  f();
-  std::vector<double> t;
-  for (int i = 0; i < repeats; ++i) {
-    auto start = Clock::now();
-    f();
-    t.push_back(std::chrono::duration<double>(Clock::now() - start).count());
-  }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
-}
-
-std::string cpu_model() {
-  std::ifstream in("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  return "unknown CPU";
-}
+using bench::cpu_model;
+using bench::median_seconds;
 
 }  // namespace
 

@@ -12,6 +12,7 @@
 #include <functional>
 #include <sstream>
 
+#include "bench/timing.h"
 #include "geometry/forward_kinematics.h"
 #include "meshret/losses.h"
 #include "meshret/metrics.h"
@@ -20,18 +21,9 @@
 using namespace meshret;
 using Clock = std::chrono::steady_clock;
 
-namespace {
-double median_seconds(int repeats, const std::function<void()>& f) {
-  std::vector<double> t;
-  for (int i = 0; i < repeats; ++i) {
-    const auto start = Clock::now();
-    f();
-    t.push_back(std::chrono::duration<double>(Clock::now() - start).count());
-  }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
-}
+using bench::median_seconds;
 
+namespace {
 geo::Character character(double girth) {
   geo::Character c = geo_test::synth_character(girth);
   geo::finalize_character(c);
@@ -106,16 +98,23 @@ int main(int argc, char** argv) {
     s.q_source = random_rotations(mrng, B, T);
     s.root_source = Tensor<float>::zeros({B, T, 3});
     const int reps = name == "paper" ? 1 : repeats;
-    const double t_fwd = median_seconds(reps, [&] {
-      ag::NoGradGuard no_grad;
-      generator_loss(model, &disc, s);
-    });
-    const double t_fb = median_seconds(reps, [&] {
-      LossTerms<float> terms = generator_loss(model, &disc, s);
-      terms.total.backward();
-      model.zero_grad();
-      disc.zero_grad();
-    });
+    const int warmups = name == "paper" ? 0 : 1;  // a paper step takes minutes
+    const double t_fwd = median_seconds(
+        reps,
+        [&] {
+          ag::NoGradGuard no_grad;
+          generator_loss(model, &disc, s);
+        },
+        warmups);
+    const double t_fb = median_seconds(
+        reps,
+        [&] {
+          LossTerms<float> terms = generator_loss(model, &disc, s);
+          terms.total.backward();
+          model.zero_grad();
+          disc.zero_grad();
+        },
+        warmups);
     std::printf("%-8s %6lld %6lld %12lld %14.1f %18.1f\n", name.c_str(), (long long)B, (long long)T,
                 (long long)model.parameter_count(), t_fwd * 1e3, t_fb * 1e3);
   }

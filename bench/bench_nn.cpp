@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/timing.h"
 #include "nn/mlp.h"
 #include "nn/transformer.h"
 
@@ -34,26 +35,8 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-// Median wall time in seconds of `repeats` runs of f (after one warm-up run).
-double median_seconds(int repeats, const std::function<void()>& f) {
-  f();
-  std::vector<double> t;
-  for (int i = 0; i < repeats; ++i) {
-    auto start = Clock::now();
-    f();
-    t.push_back(std::chrono::duration<double>(Clock::now() - start).count());
-  }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
-}
-
-std::string cpu_model() {
-  std::ifstream in("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  return "unknown CPU";
-}
+using bench::cpu_model;
+using bench::median_seconds;
 
 // Forward matmul flops. PointNet: every point goes through I x D, then (depth - 1) D x D.
 double pointnet_flops(double points, double in, double width, int depth) {
