@@ -193,6 +193,10 @@ Eigen::MatrixXd skin_weights(const Eigen::MatrixX3d& V, const BodyLayout& L, dou
     int best = 0;
     for (int j = 0; j < J; ++j) {
       d[j] = L.skin_bones[size_t(j)].distance(p);
+      // Above the hip joints the surface is the pelvis, not the thigh (the thigh capsule's cap
+      // reaches up there): as on Mixamo skins, Hips dominates the sides of the pelvis.
+      if ((j == geo::LeftUpLeg || j == geo::RightUpLeg) && p.y() > L.skin_bones[size_t(j)].a.y())
+        d[j] += 2.0 * (p.y() - L.skin_bones[size_t(j)].a.y());
       if (d[j] < d[best]) best = j;
     }
     // The dominant joint and its neighbours in the skeleton.

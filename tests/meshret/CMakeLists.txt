@@ -5,7 +5,7 @@ add_executable(test_meshret
   test_model.cpp
   test_metrics.cpp
 )
-target_link_libraries(test_meshret PRIVATE meshret gradcheck test_main)
+target_link_libraries(test_meshret PRIVATE meshret synth gradcheck test_main)
 target_compile_definitions(test_meshret PRIVATE
   MESHRET_SHARED_DATA="${MESHRET_SHARED_DATA}"
   MESHRET_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")

@@ -7,6 +7,7 @@
 
 #include "geometry/character_npz.h"
 #include "meshret/sensors.h"
+#include "synth/character_generator.h"
 #include "tests/geometry/synth_character.h"
 
 using namespace meshret;
@@ -128,4 +129,20 @@ TEST_CASE("sensor locations scale with a uniformly scaled character") {
   CHECK(compared > 200);
   CHECK(worst < 1e-4 * b.height);
   CHECK(sb.arm_radius == doctest::Approx(k * sa.arm_radius).epsilon(0.01));
+}
+
+TEST_CASE("at least 90 % of the sensors are valid on the synthetic characters") {
+  int index = 0;
+  for (synth::BodyType type : {synth::BodyType::Thin, synth::BodyType::Average, synth::BodyType::Heavy,
+                               synth::BodyType::Obese, synth::BodyType::Random}) {
+    for (uint64_t seed : {1, 2}) {
+      const synth::GeneratedCharacter g =
+          synth::generate_character(synth::random_character_params(seed * 100 + uint64_t(index), type, "Synth"));
+      REQUIRE_MESSAGE(g.ok(), g.error);
+      const SensorSet s = derive_sensors(g.character);
+      INFO(synth::body_type_name(type), " seed ", seed, ": ", s.valid_count(), " valid");
+      CHECK(s.valid_count() >= 260);  // 90 % of 288
+    }
+    ++index;
+  }
 }
