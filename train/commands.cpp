@@ -112,7 +112,7 @@ everything under DIR.
 
 options:
   --out DIR     where everything goes (default runs/demo)
-  --steps N     training steps (default 300)
+  --steps N     training steps (default 1000)
   --seed S      (default 1)
 )";
 
@@ -255,7 +255,7 @@ int run_demo_command(int argc, char** argv) {
     TrainOptions o;
     o.out = (fs::path(out) / "run").string();
     o.preset = "tiny";
-    o.steps = args.integer("steps", 300);
+    o.steps = args.integer("steps", 1000);
     o.batch = 4;
     o.lr = 1e-3;
     o.seed = seed;
