@@ -195,23 +195,36 @@ int run_inspect_command(int argc, char** argv) {
       }
       return reduced.ok() ? 0 : 1;
     }
-    const data::CharacterData c = data::load_character(path);
-    const geo::Character& ch = c.character;
+    const geo::CharacterLoadResult r = data::read_character_file(path);
+    AG_CHECK(r.ok(), r.error);
+    const geo::Character& ch = r.character;
+    const SensorSet sensors = derive_sensors(ch);
+    std::vector<std::string> warnings = ch.warnings;
+    if (ch.partial_mesh) warnings.push_back("not usable for training or evaluation: the mesh does not cover the body");
+    if (sensors.arm_radius <= 0) warnings.push_back("no valid arm sensor: the contact error is undefined");
     if (json) {
       std::cout << "{\"file\": \"" << path << "\", \"kind\": \"character\", \"joints\": " << ch.skeleton.joint_count()
                 << ", \"vertices\": " << ch.vertex_count() << ", \"triangles\": " << ch.face_count()
                 << ", \"height\": " << ch.height << ", \"hip_height\": " << ch.hip_height
-                << ", \"valid_sensors\": " << c.sensors.valid_count() << ", \"arm_radius\": " << c.sensors.arm_radius
-                << ", \"warnings\": " << ch.warnings.size() << "}\n";
+                << ", \"valid_sensors\": " << sensors.valid_count() << ", \"arm_radius\": " << sensors.arm_radius
+                << ", \"usable\": " << (ch.partial_mesh || sensors.arm_radius <= 0 ? "false" : "true")
+                << ", \"warnings\": [";
+      for (size_t i = 0; i < warnings.size(); ++i) {
+        std::string w = warnings[i];
+        for (size_t k = 0; k < w.size(); ++k)
+          if (w[k] == '"' || w[k] == '\\') w.insert(k++, 1, '\\');
+        std::cout << (i ? ", " : "") << '"' << w << '"';
+      }
+      std::cout << "]}\n";
     } else {
       std::cout << path << ": character, " << ch.skeleton.joint_count() << " joints, " << ch.vertex_count()
                 << " vertices, " << ch.face_count() << " triangles\n"
                 << "  height " << ch.height << " cm, hip height " << ch.hip_height << " cm\n"
-                << "  sensors: " << c.sensors.valid_count() << " of 288 valid, arm radius " << c.sensors.arm_radius
+                << "  sensors: " << sensors.valid_count() << " of 288 valid, arm radius " << sensors.arm_radius
                 << " cm\n";
-      for (const std::string& w : ch.warnings) std::cout << "  warning: " << w << "\n";
+      for (const std::string& w : warnings) std::cout << "  warning: " << w << "\n";
     }
-    return 0;
+    return ch.partial_mesh ? 1 : 0;
   });
 }
 

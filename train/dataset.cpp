@@ -21,7 +21,7 @@ int Dataset::find_character(const std::string& name) const {
   return -1;
 }
 
-CharacterData load_character(const std::string& path) {
+geo::CharacterLoadResult read_character_file(const std::string& path) {
   const std::string ext = fs::path(path).extension().string();
   geo::CharacterLoadResult r;
   if (ext == ".npz") {
@@ -36,6 +36,11 @@ CharacterData load_character(const std::string& path) {
   } else {
     ag::fail(path, ": not a character file (expected .npz, .glb, .gltf or .obj)");
   }
+  return r;
+}
+
+CharacterData load_character(const std::string& path) {
+  const geo::CharacterLoadResult r = read_character_file(path);
   AG_CHECK(r.ok(), r.error);
   AG_CHECK(!r.character.partial_mesh, path,
            ": the mesh does not cover the body (a partial mesh), so its sensors and "

@@ -57,7 +57,10 @@ struct LoadOptions {
 // Loads and checks every character and clip; fails only when nothing usable is left.
 Dataset load_dataset(const std::string& dir, const LoadOptions& options = {}, std::ostream* log = nullptr);
 
-// One character file by its extension (npz, glb/gltf, obj), with its sensors and rig.
+// A character file read by its extension (npz, glb/gltf, obj), with the loader's warnings; fails
+// on an unknown extension.
+geo::CharacterLoadResult read_character_file(const std::string& path);
+// The same, checked for use (no partial mesh, a valid arm sensor), with its sensors and rig.
 CharacterData load_character(const std::string& path);
 
 // 6-D rotations [T, 22, 6] of a clip.
