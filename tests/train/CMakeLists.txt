@@ -20,3 +20,6 @@ add_test(NAME meshret_inspect_missing_file COMMAND meshret_cli inspect /nonexist
 set_tests_properties(meshret_inspect_missing_file PROPERTIES PASS_REGULAR_EXPRESSION "/nonexistent/character.npz")
 add_test(NAME meshret_retarget_help COMMAND meshret_cli retarget --help)
 set_tests_properties(meshret_retarget_help PROPERTIES PASS_REGULAR_EXPRESSION "--method model\\|copy")
+add_test(NAME meshret_train_ctrl_c COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ctrl_c.sh $<TARGET_FILE:meshret_cli>
+                                           ${CMAKE_CURRENT_BINARY_DIR}/ctrl_c)
+set_tests_properties(meshret_train_ctrl_c PROPERTIES PASS_REGULAR_EXPRESSION "resume continued from it")
