@@ -66,13 +66,15 @@ std::vector<EvalRow> evaluate_dataset(const data::Dataset& d, MeshRetModel<float
     const data::CharacterData &a = d.characters[clip.character], &b = d.characters[job.target];
     geo::MixamoClip truth;
     try {
-      truth = truncated(resample_clip(load_clip(job.gt_file), 30), o.max_frames);
+      truth = resample_clip(load_clip(job.gt_file), 30);
     } catch (const std::exception& e) {
       log << "  skipped " << job.gt_file << ": " << e.what() << "\n";
       continue;
     }
+    // Not the same motion frame for frame (compared before --frames cuts both).
+    if (truth.frame_count() != clip.clip.frame_count()) continue;
+    truth = truncated(truth, o.max_frames);
     geo::MixamoClip input = truncated(clip.clip, o.max_frames);
-    if (truth.frame_count() != input.frame_count()) continue;  // not the same motion frame for frame
     input.skeleton = a.character.skeleton;                     // the input plays on its character
     const std::string split = split_of(d, b.name, clip.name);
     std::vector<std::pair<std::string, geo::MixamoClip>> results{
