@@ -70,6 +70,18 @@ Tensor<T> extreme_impl(OpKind kind, const Tensor<T>& x, AxisView v, Shape out_sh
   return out;
 }
 
+// Sum of squares of the vector at (outer, ., inner) = oi along the axis of view v.
+template <typename T>
+T squared_length(const T* px, const AxisView& v, int64_t oi) {
+  const int64_t o = oi / v.inner, i = oi % v.inner;
+  T acc = 0;
+  for (int64_t k = 0; k < v.n; ++k) {
+    const T value = px[(o * v.n + k) * v.inner + i];
+    acc += value * value;
+  }
+  return acc;
+}
+
 }  // namespace
 
 template <typename T>
@@ -129,13 +141,7 @@ Tensor<T> norm(const Tensor<T>& x, int axis, bool keepdim) {
   const T* px = x.data();
   T* y = out.data();
   detail::parallel_for(v.outer * v.inner, x.numel() >= kParallelThreshold, [&](int64_t oi) {
-    const int64_t o = oi / v.inner, i = oi % v.inner;
-    T acc = 0;
-    for (int64_t k = 0; k < v.n; ++k) {
-      T value = px[(o * v.n + k) * v.inner + i];
-      acc += value * value;
-    }
-    y[oi] = std::sqrt(acc);
+    y[oi] = std::sqrt(squared_length(px, v, oi));
   });
   // d|x|/dx = x / |x|.
   record<T>(out, OpKind::norm, {&x}, [v](Node<T>& o) {
@@ -166,12 +172,7 @@ Tensor<T> normalize(const Tensor<T>& x, int axis, ScalarOf<T> eps) {
   T* pd = denom.data();
   detail::parallel_for(v.outer * v.inner, x.numel() >= kParallelThreshold, [&](int64_t oi) {
     const int64_t o = oi / v.inner, i = oi % v.inner;
-    T acc = 0;
-    for (int64_t k = 0; k < v.n; ++k) {
-      T value = px[(o * v.n + k) * v.inner + i];
-      acc += value * value;
-    }
-    pd[oi] = std::max(std::sqrt(acc), T(eps));
+    pd[oi] = std::max(std::sqrt(squared_length(px, v, oi)), T(eps));
     for (int64_t k = 0; k < v.n; ++k) {
       const int64_t at = (o * v.n + k) * v.inner + i;
       y[at] = px[at] / pd[oi];

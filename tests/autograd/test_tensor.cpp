@@ -50,11 +50,11 @@ TEST_CASE("seeded random init is reproducible and has the right moments") {
   T x = T::randn({1000}, a), y = T::randn({1000}, b), z = T::randn({1000}, c);
   CHECK(x.to_vector() == y.to_vector());
   CHECK(x.to_vector() != z.to_vector());
-  // The stream is fixed across platforms: the first draws of seed 42 are pinned.
+  // The stream is fixed across platforms and compilers: the first draws of seed 42 are pinned.
   Rng pinned(42);
-  const uint64_t first = pinned.next_u64();
-  Rng again(42);
-  CHECK(again.next_u64() == first);
+  CHECK(pinned.next_u64() == 1546998764402558742ull);
+  Rng normal(42);
+  CHECK(normal.normal() == doctest::Approx(-0.30326306467873798).epsilon(1e-15));
   double mean = 0, var = 0;
   for (float v : x.to_vector()) mean += v;
   mean /= 1000;
