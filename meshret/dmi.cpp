@@ -7,11 +7,14 @@ namespace meshret {
 
 const std::array<InteractionGroup, kGroups>& interaction_groups() {
   using P = geo::BodyPart;
+  using J = geo::MixamoJoint;
   static const std::array<InteractionGroup, kGroups> groups{{
-      {"left_arm", P::LeftArm, {P::RightArm, P::Head, P::Torso}},
-      {"right_arm", P::RightArm, {P::LeftArm, P::Head, P::Torso}},
-      {"left_leg", P::LeftLeg, {P::RightLeg, P::Torso}},
-      {"right_leg", P::RightLeg, {P::LeftLeg, P::Torso}},
+      {"left_arm_head", {J::LeftArm, J::LeftForeArm, J::LeftHand}, {P::Head}, P::LeftArm},
+      {"right_arm_head", {J::RightArm, J::RightForeArm, J::RightHand}, {P::Head}, P::RightArm},
+      {"left_forearm", {J::LeftForeArm, J::LeftHand}, {P::RightArm, P::Torso}, P::LeftArm},
+      {"right_forearm", {J::RightForeArm, J::RightHand}, {P::LeftArm, P::Torso}, P::RightArm},
+      {"left_shin", {J::LeftLeg}, {P::RightLeg, P::Torso}, P::LeftLeg},
+      {"right_shin", {J::RightLeg}, {P::LeftLeg, P::Torso}, P::RightLeg},
   }};
   return groups;
 }
@@ -23,7 +26,8 @@ DmiLayout make_dmi_layout(const std::vector<SensorCoord>& coords, int L) {
   for (int g = 0; g < kGroups; ++g) {
     const InteractionGroup& group = interaction_groups()[g];
     for (int64_t s = 0; s < int64_t(coords.size()); ++s)
-      if (geo::body_part_of_joint(coords[s].bone) == group.observer) layout.observers[g].push_back(s);
+      if (std::find(group.observers.begin(), group.observers.end(), coords[s].bone) != group.observers.end())
+        layout.observers[g].push_back(s);
     for (geo::BodyPart part : group.targets) {
       std::vector<int64_t> set;
       for (int64_t s = 0; s < int64_t(coords.size()); ++s)

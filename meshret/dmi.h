@@ -2,10 +2,14 @@
 // The dense mesh interaction (DMI) field (DESIGN.md sections 1 and 5).
 //
 // For observation sensor i and target sensor j in a frame, d = t_i^-1 (p_j - p_i): where j sits
-// in i's tangent frame. The field is kept only between interacting parts (four groups: each arm
-// against the other arm, the head and the torso; each leg against the other leg and the torso),
-// and per observation sensor and target part only for the L/2 nearest and the L/2 furthest
-// valid target sensors in the source frame. The same index pairs are then read on any character.
+// in i's tangent frame. The field is kept only between interacting parts, in the six groups of
+// the authors' released code (DESIGN.md section 6): each whole arm observing the head; each
+// forearm + hand observing the other arm and the torso; each shin observing the other leg and
+// the torso. The upper arms and thighs do not observe the torso: their pairs with it sit at the
+// armpit and groin, where directions come from body shape rather than pose, and they dominated
+// the field. Per observation sensor and target part only the L/2 nearest and the L/2 furthest
+// valid target sensors in the source frame are kept. The same index pairs are then read on any
+// character.
 //
 // Legend: N frames (batch x time), S sensors, K observation sensors of a group, P pairs per
 // observation sensor (targets x L).
@@ -18,14 +22,17 @@
 
 namespace meshret {
 
-inline constexpr int kGroups = 4;
+inline constexpr int kGroups = 6;
 
 struct InteractionGroup {
-  std::string name;  // left_arm, right_arm, left_leg, right_leg
-  geo::BodyPart observer;
+  std::string name;            // left_arm_head, right_arm_head, left_forearm, right_forearm, left_shin, right_shin
+  std::vector<int> observers;  // the sensor bones (joints) whose sensors observe
   std::vector<geo::BodyPart> targets;
+  geo::BodyPart side;  // the limb the observers belong to (its limb diameter normalises contact)
 };
 const std::array<InteractionGroup, kGroups>& interaction_groups();
+// The groups the paper's contact metric reads: each forearm + hand against the other arm and the torso.
+inline constexpr std::array<int, 2> kForearmGroups{2, 3};
 
 // Which sensors (indices into the coordinate list) observe and are observed in each group; the
 // same for every character with the same coordinates.

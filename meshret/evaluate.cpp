@@ -61,11 +61,14 @@ RetargetMetrics evaluate_retarget(const Subject& a, const Subject& b, const geo:
       db[g] = pair_vectors(pb, target_pairs.groups[g]);
     }
   }
+  const PaperContactError paper = paper_contact_error(da, db, target_pairs, *a.sensors, *b.sensors, ca.height, cb.height);
+  m.contact = paper.value;
+  m.contact_pairs = paper.pairs;
   const ContactError ce =
       contact_error(da, db, target_pairs, a.sensors->arm_radius, a.sensors->arm_radius, b.sensors->arm_radius);
-  m.contact = ce.value;
-  m.contact_pairs = ce.pairs;
-  m.contact_height = contact_error(da, db, target_pairs, a.sensors->arm_radius, ca.height, cb.height).value;
+  m.contact_2r = ce.value;
+  m.contact_2r_pairs = ce.pairs;
+  m.contact_2r_height = contact_error(da, db, target_pairs, a.sensors->arm_radius, ca.height, cb.height).value;
   m.penetration = penetration_percent(cb, result.Q, result.root);
   m.source_penetration = source_penetration ? *source_penetration : penetration_percent(ca, source.Q, source.root);
   if (ground_truth) {

@@ -24,9 +24,11 @@ struct Subject {
 
 struct RetargetMetrics {
   double mse = NAN, mse_local = NAN;  // against the ground truth (NaN without one)
-  double contact = 0;                 // contact error, arm-radius normalised (the paper's)
-  double contact_height = 0;          // the same, height-normalised
-  int64_t contact_pairs = 0;
+  double contact = 0;                 // the paper's contact metric (paper_contact_error)
+  int64_t contact_pairs = 0;          // its close pairs
+  double contact_2r = 0;              // "contact 2R" (contact_error with the arm radii)
+  double contact_2r_height = 0;       // the same, height-normalised
+  int64_t contact_2r_pairs = 0;
   double penetration = 0;         // % on the target
   double source_penetration = 0;  // % of the source clip on the source character
 };

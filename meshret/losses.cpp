@@ -1,5 +1,7 @@
 #include "meshret/losses.h"
 
+#include <algorithm>
+
 namespace meshret {
 
 template <typename T>
@@ -10,16 +12,26 @@ Tensor<T> loss_rec(const Tensor<T>& q_pred, const Tensor<T>& q_source) {
 
 template <typename T>
 Tensor<T> loss_dmi(const std::array<Tensor<T>, kGroups>& d_source, const std::array<Tensor<T>, kGroups>& d_pred,
-                   const DmiPairs& target_pairs) {
+                   const DmiPairs& target_pairs, int64_t batch) {
   Tensor<T> total = Tensor<T>::scalar(0);
   for (int g = 0; g < kGroups; ++g) {
     const GroupPairs& pairs = target_pairs.groups[g];
-    AG_CHECK(d_source[g].shape() == d_pred[g].shape() && d_pred[g].numel() == int64_t(pairs.valid.size()) * 3,
-             "loss_dmi: group ", g, " shapes ", d_source[g].shape(), " and ", d_pred[g].shape(), " for ",
-             pairs.valid.size(), " pairs");
-    std::vector<T> mask(pairs.valid.begin(), pairs.valid.end());
+    const int64_t n = int64_t(pairs.valid.size());
+    AG_CHECK(d_source[g].shape() == d_pred[g].shape() && d_pred[g].numel() == n * 3, "loss_dmi: group ", g,
+             " shapes ", d_source[g].shape(), " and ", d_pred[g].shape(), " for ", n, " pairs");
+    AG_CHECK(batch > 0 && n % batch == 0, "loss_dmi: ", n, " pairs of group ", g, " do not split into ", batch,
+             " samples");
+    // Each valid pair weighs 1 / (its sample's valid pairs x batch): the per-sample mean, then the batch mean.
+    const int64_t per_sample = n / batch;
+    std::vector<T> weight(n, T(0));
+    for (int64_t b = 0; b < batch; ++b) {
+      const auto first = pairs.valid.begin() + b * per_sample;
+      const int64_t count = std::count(first, first + per_sample, uint8_t(1));
+      for (int64_t q = b * per_sample; q < (b + 1) * per_sample; ++q)
+        if (pairs.valid[q]) weight[q] = T(1) / T(count * batch);
+    }
     const Tensor<T> cos = ag::cosine_similarity(d_source[g], d_pred[g], -1);  // [N, K, P]
-    total = ag::sub(total, ag::sum(ag::mul(cos, Tensor<T>::from_values(cos.shape(), mask))));
+    total = ag::add(total, ag::sum(ag::mul(ag::add_scalar(ag::neg(cos), T(1)), Tensor<T>::from_values(cos.shape(), weight))));
   }
   return total;
 }
@@ -110,7 +122,7 @@ LossTerms<T> prediction_loss(const Tensor<T>& q_pred, const PreparedSample<T>& p
   out.dmi_pairs = target_pairs.valid_count();
 
   out.rec = loss_rec(q_pred, s.q_source);
-  out.dmi = ag::mul_scalar(loss_dmi(p.d_source, d_pred, target_pairs), T(1) / T(std::max<int64_t>(out.dmi_pairs, 1)));
+  out.dmi = loss_dmi(p.d_source, d_pred, target_pairs, B);
   out.ee = loss_ee(end_effector_rotations(transforms_b), end_effector_rotations(p.transforms_a));
   out.total = ag::add(ag::add(ag::mul_scalar(out.rec, T(w.rec)), ag::mul_scalar(out.dmi, T(w.dmi))),
                       ag::mul_scalar(out.ee, T(w.ee)));
@@ -134,7 +146,7 @@ LossTerms<T> generator_loss(MeshRetModel<T>& model, nn::TemporalDiscriminator<T>
 #define MESHRET_INSTANTIATE(T)                                                                              \
   template Tensor<T> loss_rec(const Tensor<T>&, const Tensor<T>&);                                          \
   template Tensor<T> loss_dmi(const std::array<Tensor<T>, kGroups>&, const std::array<Tensor<T>, kGroups>&, \
-                              const DmiPairs&);                                                             \
+                              const DmiPairs&, int64_t);                                                    \
   template Tensor<T> loss_ee(const Tensor<T>&, const Tensor<T>&);                                           \
   template Tensor<T> softplus(const Tensor<T>&);                                                            \
   template Tensor<T> loss_adv_generator(const Tensor<T>&);                                                  \

@@ -15,11 +15,14 @@ namespace meshret {
 template <typename T>
 Tensor<T> loss_rec(const Tensor<T>& q_pred, const Tensor<T>& q_source);
 
-// The negative cosine similarity of d_A and d^_B summed over the pairs valid on both
-// (target_pairs.valid is M_tgt): identical fields give minus the number of valid pairs.
+// The DMI loss as the authors' released code computes it (DESIGN.md section 6): per sample (of
+// `batch` samples, the N frames being batch x T) and per group, the mean of 1 - cos(d_A, d^_B)
+// over the pairs valid on both (target_pairs.valid is M_tgt); the mean over samples, summed over
+// the groups. Identical fields give 0, opposite ones 2 per group with valid pairs. A sample or
+// group without valid pairs adds 0.
 template <typename T>
 Tensor<T> loss_dmi(const std::array<Tensor<T>, kGroups>& d_source, const std::array<Tensor<T>, kGroups>& d_pred,
-                   const DmiPairs& target_pairs);
+                   const DmiPairs& target_pairs, int64_t batch);
 
 // The mean squared difference of the end effectors' world rotation matrices [.., E, 3, 3].
 template <typename T>
@@ -52,7 +55,7 @@ struct Sample {
 
 template <typename T>
 struct LossTerms {
-  Tensor<T> total, rec, dmi, adv, ee;  // dmi here per valid pair (loss_dmi / count)
+  Tensor<T> total, rec, dmi, adv, ee;  // unweighted terms
   Tensor<T> q_pred;                    // [B, T, J, 6]
   int64_t dmi_pairs = 0;
 };

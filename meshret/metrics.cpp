@@ -11,6 +11,12 @@ void check_same(const Eigen::MatrixX3d& a, const Eigen::MatrixX3d& b, int joints
   AG_CHECK(a.rows() == b.rows() && a.rows() % joints == 0 && a.rows() > 0, what, ": ", a.rows(), " and ", b.rows(),
            " joint positions (expected the same number of frames of ", joints, " joints)");
 }
+void check_group_sizes(const ag::Tensor<double>& da, const ag::Tensor<double>& db, const GroupPairs& gp, int g,
+                       const char* what) {
+  AG_CHECK(da.numel() == int64_t(gp.valid.size()) * 3 && db.numel() == da.numel(), what, ": group ",
+           interaction_groups()[g].name, " has ", gp.valid.size(), " pairs but pair vectors of ", da.numel(), " and ",
+           db.numel(), " values");
+}
 }  // namespace
 
 double mse_global(const Eigen::MatrixX3d& P_pred, const Eigen::MatrixX3d& P_true, double height, int joints) {
@@ -35,12 +41,10 @@ ContactError contact_error(const std::array<ag::Tensor<double>, kGroups>& d_sour
   ContactError out;
   double total = 0;
   for (int g = 0; g < kGroups; ++g) {
-    const geo::BodyPart observer = interaction_groups()[g].observer;
-    if (observer != geo::BodyPart::LeftArm && observer != geo::BodyPart::RightArm) continue;
+    const geo::BodyPart side = interaction_groups()[g].side;
+    if (side != geo::BodyPart::LeftArm && side != geo::BodyPart::RightArm) continue;
     const GroupPairs& gp = pairs.groups[g];
-    AG_CHECK(d_source[g].numel() == int64_t(gp.valid.size()) * 3 && d_target[g].numel() == d_source[g].numel(),
-             "contact_error: group ", interaction_groups()[g].name, " has ", gp.valid.size(),
-             " pairs but pair vectors of ", d_source[g].numel(), " and ", d_target[g].numel(), " values");
+    check_group_sizes(d_source[g], d_target[g], gp, g, "contact_error");
     const double* da = d_source[g].data();
     const double* db = d_target[g].data();
     for (size_t q = 0; q < gp.valid.size(); ++q) {
@@ -54,6 +58,39 @@ ContactError contact_error(const std::array<ag::Tensor<double>, kGroups>& d_sour
     }
   }
   out.value = out.pairs ? total / double(out.pairs) : 0;
+  return out;
+}
+
+PaperContactError paper_contact_error(const std::array<ag::Tensor<double>, kGroups>& d_source,
+                                      const std::array<ag::Tensor<double>, kGroups>& d_target, const DmiPairs& pairs,
+                                      const SensorSet& sa, const SensorSet& sb, double height_a, double height_b) {
+  PaperContactError out;
+  for (size_t k = 0; k < kForearmGroups.size(); ++k) {
+    const int g = kForearmGroups[k];
+    const GroupPairs& gp = pairs.groups[g];
+    check_group_sizes(d_source[g], d_target[g], gp, g, "paper_contact_error");
+    const int side = int(interaction_groups()[g].side);
+    const double diameter_a = sa.limb_diameter[side], diameter_b = sb.limb_diameter[side];
+    AG_CHECK(diameter_a > 0 && diameter_b > 0, "paper_contact_error: no limb diameter for the ",
+             geo::body_part_name(geo::BodyPart(side)), " (", diameter_a, " on the source, ", diameter_b,
+             " on the target)");
+    const double* da = d_source[g].data();
+    const double* db = d_target[g].data();
+    double total = 0;
+    int64_t close = 0;
+    for (size_t q = 0; q < gp.valid.size(); ++q) {
+      if (!gp.valid[q]) continue;
+      const double la = Eigen::Map<const Eigen::Vector3d>(da + 3 * q).norm();
+      if (la >= 0.1 * diameter_a) continue;
+      const double lb = Eigen::Map<const Eigen::Vector3d>(db + 3 * q).norm();
+      const double excess = std::max(0.0, lb - la * height_b / height_a) / diameter_b;
+      total += excess * excess;
+      ++close;
+    }
+    out.per_group[k] = close ? total / double(close) : 0;
+    out.pairs += close;
+  }
+  out.value = 0.5 * (out.per_group[0] + out.per_group[1]);
   return out;
 }
 

@@ -19,12 +19,12 @@ double mse_global(const Eigen::MatrixX3d& P_pred, const Eigen::MatrixX3d& P_true
 // The same with every frame's joints taken relative to its root joint (joint 0).
 double mse_local(const Eigen::MatrixX3d& P_pred, const Eigen::MatrixX3d& P_true, double height, int joints = 22);
 
-// Contact error over the arm groups' selected pairs (groups left_arm and right_arm: an arm
-// sensor against the torso, the head or the other arm) that are valid on both characters and
-// whose source distance |d_A| is below 2 R_A: the mean of max(0, |d_B| / norm_B - |d_A| / norm_A)^2
-// (zero where the target is at least as close as the source). With norm = the arm radii R this
-// is the paper's number; with norm = the heights, the height-normalised variant eval also prints.
-// d_source, d_target: per group [N, K, P, 3] pair vectors; pairs: M_tgt.
+// "contact 2R", the project's first contact error (DESIGN.md section 5): over the arm groups'
+// selected pairs (an arm sensor against the head; a forearm or hand sensor against the other arm
+// or the torso) that are valid on both characters and whose source distance |d_A| is below
+// 2 R_A: the mean of max(0, |d_B| / norm_B - |d_A| / norm_A)^2 (zero where the target is at least
+// as close as the source). norm = the arm radii R, or the heights for the height-normalised
+// variant. d_source, d_target: per group [N, K, P, 3] pair vectors; pairs: M_tgt.
 struct ContactError {
   double value = 0;
   int64_t pairs = 0;  // how many pairs were in contact range
@@ -32,6 +32,24 @@ struct ContactError {
 ContactError contact_error(const std::array<ag::Tensor<double>, kGroups>& d_source,
                            const std::array<ag::Tensor<double>, kGroups>& d_target, const DmiPairs& pairs,
                            double arm_radius_source, double norm_source, double norm_target);
+
+// The paper's contact metric as the authors' released evaluation computes it (DESIGN.md
+// section 6, RetNet.contact_precision). In each forearm group (forearm + hand against the other
+// arm and the torso), over the pairs valid on both characters whose source distance is below
+// 0.1 D_A (D the limb diameter of the observer's side, SensorSet::limb_diameter): the mean of
+// (max(0, |d_B| - |d_A| h_B / h_A) / D_B)^2, i.e. both distances height-normalised and then
+// divided by the target's diameter; a group without close pairs counts 0. The value is the mean
+// of the two groups. Close pairs are rare (a few to a few hundred per clip), so call it on whole
+// clips, not per window.
+struct PaperContactError {
+  double value = 0;
+  std::array<double, 2> per_group{};  // left_forearm, right_forearm
+  int64_t pairs = 0;                  // close pairs, both groups
+};
+PaperContactError paper_contact_error(const std::array<ag::Tensor<double>, kGroups>& d_source,
+                                      const std::array<ag::Tensor<double>, kGroups>& d_target, const DmiPairs& pairs,
+                                      const SensorSet& sensors_source, const SensorSet& sensors_target,
+                                      double height_source, double height_target);
 
 // Penetration: per frame, the share of arm vertices (dominant segment in the arms) whose
 // generalised winding number with respect to the posed torso segment meshes exceeds 0.5; the

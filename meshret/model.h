@@ -25,6 +25,10 @@
 
 namespace meshret {
 
+// The training recipe a checkpoint was made with; a checkpoint of another recipe cannot be
+// loaded. 1: four interaction groups, the pooled DMI loss. 2: the released code's six groups and
+// per-sample, per-group DMI loss (DESIGN.md section 6).
+inline constexpr int kRecipe = 2;
 inline constexpr int kGeometryFeatures = 14;  // (p - hips) / h (3), t row-major (9), l, phi / 2 pi
 
 // A character's rest sensors as geometry-encoder input: [S, 14].

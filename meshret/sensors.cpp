@@ -1,6 +1,8 @@
 #include "meshret/sensors.h"
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "geometry/aabb_tree.h"
 #include "geometry/normals.h"
@@ -145,7 +147,36 @@ SensorSet derive_sensors(const geo::Character& c, const std::vector<SensorCoord>
   s.arm_radius = radius_count ? radius_sum / radius_count : 0;
   if (!radius_count && warnings)
     warnings->push_back(c.source + ": no valid arm sensor, so the arm radius (for the contact error) is undefined");
+  for (int bone : {geo::LeftForeArm, geo::RightForeArm, geo::LeftLeg, geo::RightLeg}) {
+    const geo::BodyPart part = geo::body_part_of_joint(bone);
+    s.limb_diameter[int(part)] = limb_diameter_of(s, bone);
+    if (s.limb_diameter[int(part)] <= 0 && warnings)
+      warnings->push_back(c.source + ": no complete sensor ring on " + geo::mixamo_joint_names()[bone] +
+                          ", so the paper's contact metric is undefined for the " + geo::body_part_name(part));
+  }
   return s;
+}
+
+double limb_diameter_of(const SensorSet& s, int bone) {
+  // Rings: the sensors of the bone with the same l. A ring counts only when all its sensors are
+  // valid; each sensor is paired with the one at phi + pi (each pair once).
+  std::map<double, std::vector<int>> rings;
+  for (int i = 0; i < s.size(); ++i)
+    if (s.coords[i].bone == bone) rings[s.coords[i].l].push_back(i);
+  double sum = 0;
+  int count = 0;
+  for (const auto& [l, ring] : rings) {
+    if (!std::all_of(ring.begin(), ring.end(), [&](int i) { return s.valid[i] != 0; })) continue;
+    for (int i : ring)
+      for (int j : ring) {
+        const double gap = std::remainder(s.coords[j].phi - s.coords[i].phi - M_PI, 2 * M_PI);
+        if (s.coords[i].phi < s.coords[j].phi && std::abs(gap) < 1e-9) {
+          sum += (s.position.row(i) - s.position.row(j)).norm();
+          ++count;
+        }
+      }
+  }
+  return count ? sum / count : 0;
 }
 
 }  // namespace meshret

@@ -56,6 +56,11 @@ struct SensorSet {
   Eigen::MatrixX3d bary;               // S x 3 barycentric coordinates of the hit
   Eigen::MatrixXd weights;             // S x J skinning weights interpolated over the hit triangle
   double arm_radius = 0;               // mean ray length over the valid arm sensors (DESIGN.md 5)
+  // Per body part (indexed by geo::BodyPart), the limb "radius" of the released evaluation,
+  // which is a diameter: the mean distance between opposite sensors (phi and phi + pi) over the
+  // complete rings of the forearm (arms) or shin (legs); 0 for the torso and head, and where a
+  // limb has no complete ring (see limb_diameter_of).
+  std::array<double, geo::kBodyParts> limb_diameter{};
 
   int size() const { return int(coords.size()); }
   int valid_count() const;
@@ -65,6 +70,10 @@ struct SensorSet {
 // arm_radius 0 and a warning in `warnings` (if given).
 SensorSet derive_sensors(const geo::Character& c, const std::vector<SensorCoord>& coords = default_sensor_coords(),
                          const SensorOptions& options = {}, std::vector<std::string>* warnings = nullptr);
+
+// The limb diameter of the bone's sensors (see SensorSet::limb_diameter): 0 when the bone has no
+// complete ring (every phi of one l valid) with opposite sensors.
+double limb_diameter_of(const SensorSet& s, int bone);
 
 // The axis of a sensor bone on the character: start (the joint) and end. A leaf's axis continues
 // the parent-to-joint direction up to the farthest vertex of its segment along it (of its body

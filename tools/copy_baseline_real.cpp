@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
                   chars[k].height, chars[k].hip_height, sensors[k].valid_count(), sensors[k].arm_radius);
     }
     std::printf("\n%-9s %-9s %-22s %7s %10s %10s %10s %10s %9s %9s\n", "source", "target", "motion", "frames", "MSE",
-                "MSE local", "contact", "contact/h", "pen. %", "src pen %");
+                "MSE local", "contact", "contact 2R", "pen. %", "src pen %");
     double sums[6] = {0, 0, 0, 0, 0, 0};
     int rows = 0;
     for (const auto& entry : fs::directory_iterator(dir + "/motions/Mousey")) {
@@ -68,8 +68,8 @@ int main(int argc, char** argv) {
             evaluate_retarget({&chars[s], &sensors[s]}, {&chars[t], &sensors[t]}, input, copy, &clips[t]);
         std::printf("%-9s %-9s %-22s %7d %10.5f %10.5f %10.3f %10.5f %9.2f %9.2f\n", names[s].c_str(), names[t].c_str(),
                     entry.path().stem().string().c_str(), copy.frame_count(), m.mse, m.mse_local, m.contact,
-                    m.contact_height, m.penetration, m.source_penetration);
-        const double values[6] = {m.mse, m.mse_local, m.contact, m.contact_height, m.penetration, m.source_penetration};
+                    m.contact_2r, m.penetration, m.source_penetration);
+        const double values[6] = {m.mse, m.mse_local, m.contact, m.contact_2r, m.penetration, m.source_penetration};
         for (int k = 0; k < 6; ++k) sums[k] += values[k];
         ++rows;
       }

@@ -98,8 +98,10 @@ const char* kEvalHelp = R"(usage: meshret eval --data DIR [--model CKPT] [option
 The evaluation table: every source/target/clip of DIR with a ground truth (DIR/ground_truth/
 A__B/CLIP.bvh, or DIR/motions/B/CLIP.bvh with the same frames), Copy and the model side by side,
 per split (seen/unseen target character x seen/unseen motion) and overall: MSE and root-relative
-MSE (squared distances over the target's height squared), contact error (arm-radius normalised,
-the paper's; and height-normalised), penetration % of the target and of the source clip.
+MSE (squared distances over the target's height squared), the paper's contact error (as the
+authors' released evaluation computes it: forearm and hand pairs closer than a tenth of the limb
+diameter in the source; "close" is how many), "contact 2R" (the project's first definition: arm
+pairs within the arm's diameter), penetration % of the target and of the source clip.
 
 Peer outputs: every DIR/peers/METHOD/SOURCE_to_TARGET_CLIP.bvh (another method's result, such as
 peers/r2et/Robot_to_Mousey_Gangnam_Style.bvh) is a row of method METHOD ("r2et" -> "R2ET"),

@@ -51,10 +51,11 @@ void write_file_atomically(const std::string& path, const std::string& text) {
   }
 }
 
-// The six averaged metrics, in table order.
-constexpr int kMeans = 6;
+// The averaged metrics (the pair counts are summed instead).
+constexpr int kMeans = 7;
 std::array<double*, kMeans> averaged(RetargetMetrics& m) {
-  return {&m.mse, &m.mse_local, &m.contact, &m.contact_height, &m.penetration, &m.source_penetration};
+  return {&m.mse,        &m.mse_local,         &m.contact, &m.contact_2r, &m.contact_2r_height, &m.penetration,
+          &m.source_penetration};
 }
 
 // "R2ET*" for a method with rows measured against the ground truth (see the footnote).
@@ -68,16 +69,16 @@ void print_means(const std::vector<EvalRow>& rows, std::ostream& out) {
   size_t width = 10;
   for (const EvalRow& r : rows) width = std::max(width, r.method.size() + 3);
   out << std::left << std::setw(30) << "split" << std::setw(int(width)) << "method" << std::right << std::setw(7)
-      << "clips" << std::setw(11) << "MSE" << std::setw(11) << "MSE local" << std::setw(9) << "contact" << std::setw(11)
-      << "contact/h" << std::setw(8) << "pen %" << std::setw(10) << "source %"
+      << "clips" << std::setw(11) << "MSE" << std::setw(11) << "MSE local" << std::setw(9) << "contact" << std::setw(7)
+      << "close" << std::setw(12) << "contact 2R" << std::setw(8) << "pen %" << std::setw(10) << "source %"
       << "\n";
   out << std::fixed;
   for (const MethodMean& mean : method_means(rows)) {
     const RetargetMetrics& m = mean.metrics;
     out << std::left << std::setw(30) << mean.split << std::setw(int(width)) << method_label(rows, mean.method)
         << std::right << std::setw(7) << mean.rows << std::setprecision(5) << std::setw(11) << m.mse << std::setw(11)
-        << m.mse_local << std::setprecision(3) << std::setw(9) << m.contact << std::setprecision(5) << std::setw(11)
-        << m.contact_height << std::setprecision(2) << std::setw(8) << m.penetration << std::setw(10)
+        << m.mse_local << std::setprecision(3) << std::setw(9) << m.contact << std::setw(7) << m.contact_pairs
+        << std::setw(12) << m.contact_2r << std::setprecision(2) << std::setw(8) << m.penetration << std::setw(10)
         << m.source_penetration << "\n";
   }
   out.unsetf(std::ios::fixed);
@@ -87,8 +88,10 @@ nlohmann::json metrics_json(const RetargetMetrics& m) {
   return {{"mse", m.mse},
           {"mse_local", m.mse_local},
           {"contact", m.contact},
-          {"contact_height", m.contact_height},
           {"contact_pairs", m.contact_pairs},
+          {"contact_2r", m.contact_2r},
+          {"contact_2r_height", m.contact_2r_height},
+          {"contact_2r_pairs", m.contact_2r_pairs},
           {"penetration", m.penetration},
           {"source_penetration", m.source_penetration}};
 }
@@ -222,6 +225,7 @@ std::vector<MethodMean> method_means(const std::vector<EvalRow>& rows) {
       const auto to = averaged(s.metrics);
       for (int k = 0; k < kMeans; ++k) *to[k] += *from[k];
       s.metrics.contact_pairs += m.contact_pairs;
+      s.metrics.contact_2r_pairs += m.contact_2r_pairs;
       ++s.rows;
     }
   std::vector<MethodMean> out;
@@ -276,12 +280,13 @@ void print_table(const std::vector<EvalRow>& rows, std::ostream& out) {
 
 void write_csv(const std::vector<EvalRow>& rows, const std::string& path) {
   std::ostringstream f;
-  f << "method,source,target,clip,split,mse,mse_local,contact,contact_height,contact_pairs,penetration,source_"
-       "penetration,frames,source_in_dataset,reference\n";
+  f << "method,source,target,clip,split,mse,mse_local,contact,contact_pairs,contact_2r,contact_2r_height,contact_2r_"
+       "pairs,penetration,source_penetration,frames,source_in_dataset,reference\n";
   for (const EvalRow& r : rows) {
     const RetargetMetrics& m = r.metrics;
     f << r.method << ',' << r.source << ',' << r.target << ',' << r.clip << ',' << r.split << ',' << m.mse << ','
-      << m.mse_local << ',' << m.contact << ',' << m.contact_height << ',' << m.contact_pairs << ',' << m.penetration
+      << m.mse_local << ',' << m.contact << ',' << m.contact_pairs << ',' << m.contact_2r << ',' << m.contact_2r_height
+      << ',' << m.contact_2r_pairs << ',' << m.penetration
       << ',' << m.source_penetration << ',' << r.frames << ',' << (r.source_in_dataset ? 1 : 0) << ',' << r.reference
       << '\n';
   }
@@ -289,7 +294,7 @@ void write_csv(const std::vector<EvalRow>& rows, const std::string& path) {
 }
 
 void write_json(const std::vector<EvalRow>& rows, const std::string& path) {
-  nlohmann::json j = {{"format", "meshret-eval"}, {"version", 1}};
+  nlohmann::json j = {{"format", "meshret-eval"}, {"version", 2}};
   nlohmann::json& out_rows = j["rows"] = nlohmann::json::array();
   for (const EvalRow& r : rows) {
     nlohmann::json row = {{"method", r.method}, {"source", r.source},      {"source_in_dataset", r.source_in_dataset},

@@ -95,10 +95,18 @@ void load_rng(const nn::Checkpoint& c, ag::Rng& rng) {
 
 std::string checkpoint_path(const std::string& out) { return (fs::path(out) / "checkpoint.ckpt").string(); }
 
+static void check_recipe(const nn::Checkpoint& c, const std::string& path) {
+  const std::string recipe = c.metadata.count("recipe") ? c.metadata.at("recipe") : "1";
+  AG_CHECK(recipe == std::to_string(kRecipe), "checkpoint ", path, " was made with an older recipe (", recipe,
+           "; this version trains recipe ", kRecipe,
+           ": six interaction groups and the per-group DMI loss); train a new model");
+}
+
 LoadedModel load_model(const std::string& path) {
   const nn::Checkpoint ckpt = nn::load_checkpoint(path);
   AG_CHECK(ckpt.metadata.count("config"), "checkpoint ", path,
            ": no model configuration (not a meshret training checkpoint)");
+  check_recipe(ckpt, path);
   LoadedModel m;
   m.config = ModelConfig::from_description(ckpt.metadata.at("config"));
   ag::Rng rng(0);
@@ -129,6 +137,7 @@ TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& l
   const std::string ckpt_path = checkpoint_path(o.out), csv_path = (fs::path(o.out) / "log.csv").string();
   if (o.resume) {
     const nn::Checkpoint c = nn::load_checkpoint(ckpt_path);
+    check_recipe(c, ckpt_path);
     AG_CHECK(c.metadata.count("config") && c.metadata.at("config") == config.describe(), "train --resume: ", ckpt_path,
              " was trained with another configuration (", c.metadata.count("config") ? c.metadata.at("config") : "none",
              ")");
@@ -152,6 +161,7 @@ TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& l
   auto save = [&]() {
     nn::Checkpoint c;
     c.metadata["kind"] = "meshret-train";
+    c.metadata["recipe"] = std::to_string(kRecipe);
     c.metadata["config"] = config.describe();
     c.metadata["preset"] = config.preset;
     c.metadata["parameters"] = std::to_string(model.parameter_count());

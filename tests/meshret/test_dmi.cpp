@@ -51,15 +51,22 @@ PosedSensors<T> random_pose(const Rig<T>& rig, ag::Rng& rng, int frames,
 
 }  // namespace
 
-TEST_CASE("DMI layout: arm groups see 3 parts, leg groups 2") {
+TEST_CASE("DMI layout: the six groups of the released code") {
   const DmiLayout layout = make_dmi_layout(default_sensor_coords());
+  // Whole arms (3 bones x 16 sensors) observe the head (Neck and Head, 32 sensors).
   CHECK(layout.observers[0].size() == 48);
-  CHECK(layout.pairs_per_observer(0) == 60);
-  CHECK(layout.pairs_per_observer(1) == 60);
+  CHECK(layout.pairs_per_observer(0) == 20);
+  CHECK(layout.target_sets[1][0].size() == 32);
+  // Forearm + hand observe the other arm and the torso (Hips to Spine2).
+  CHECK(layout.observers[2].size() == 32);
   CHECK(layout.pairs_per_observer(2) == 40);
-  CHECK(layout.target_sets[0][1].size() == 32);  // head: Neck and Head
-  CHECK(layout.target_sets[0][2].size() == 64);  // torso: Hips to Spine2
-  CHECK(interaction_groups()[3].name == "right_leg");
+  CHECK(layout.target_sets[3][0].size() == 48);
+  CHECK(layout.target_sets[3][1].size() == 64);
+  // Shins observe the other leg and the torso; thighs and feet do not observe.
+  CHECK(layout.observers[4].size() == 16);
+  CHECK(layout.pairs_per_observer(5) == 40);
+  CHECK(interaction_groups()[5].name == "right_shin");
+  for (int64_t s : layout.observers[2]) CHECK(default_sensor_coords()[s].bone != geo::LeftArm);
 }
 
 TEST_CASE("pair selection takes the nearest and furthest valid sensors of each part") {
@@ -68,9 +75,10 @@ TEST_CASE("pair selection takes the nearest and furthest valid sensors of each p
   const PosedSensors<float> posed = random_pose(f.rig, rng, 2);
   const DmiLayout layout = make_dmi_layout(f.s.coords);
   const DmiPairs pairs = select_pairs(posed.p, f.s.valid, layout);
-  const GroupPairs& g = pairs.groups[0];
-  CHECK(g.K == 48);
-  CHECK(g.P == 60);
+  const int group = 2;  // left forearm + hand against the right arm and the torso
+  const GroupPairs& g = pairs.groups[group];
+  CHECK(g.K == 32);
+  CHECK(g.P == 40);
   auto dist = [&](int n, int64_t a, int64_t b) {
     double s = 0;
     for (int k = 0; k < 3; ++k) s += std::pow(posed.p.at({n, a, k}) - posed.p.at({n, b, k}), 2);
@@ -78,11 +86,11 @@ TEST_CASE("pair selection takes the nearest and furthest valid sensors of each p
   };
   for (int n = 0; n < 2; ++n)
     for (int64_t k = 0; k < g.K; ++k) {
-      const int64_t obs = layout.observers[0][k];
+      const int64_t obs = layout.observers[group][k];
       if (!f.s.valid[obs]) continue;
-      for (int part = 0; part < 3; ++part) {
+      for (int part = 0; part < 2; ++part) {
         std::vector<double> all;
-        for (int64_t s : layout.target_sets[0][part])
+        for (int64_t s : layout.target_sets[group][part])
           if (f.s.valid[s]) all.push_back(dist(n, obs, s));
         std::sort(all.begin(), all.end());
         const int64_t base = (n * g.K + k) * g.P + part * 20;
@@ -98,7 +106,7 @@ TEST_CASE("pair selection takes the nearest and furthest valid sensors of each p
   target_valid[dropped] = 0;
   const DmiPairs tgt = restrict_to_target(pairs, target_valid);
   for (size_t q = 0; q < g.j.size(); ++q)
-    CHECK(tgt.groups[0].valid[q] == (g.valid[q] && g.j[q] != dropped && g.i[q] != dropped));
+    CHECK(tgt.groups[group].valid[q] == (g.valid[q] && g.j[q] != dropped && g.i[q] != dropped));
   CHECK(tgt.valid_count() < pairs.valid_count());
 }
 
@@ -114,7 +122,7 @@ TEST_CASE("pair vectors are t_i^-1 (p_j - p_i) and do not change under a rigid m
   const DmiPairs pairs = select_pairs(pf.p, f.s.valid, layout);
   const Td d = pair_vectors(posed, pairs.groups[1]);
   const Td d_moved = pair_vectors(moved, pairs.groups[1]);
-  CHECK(d.shape() == ag::Shape{1, 48, 60, 3});
+  CHECK(d.shape() == ag::Shape{1, 48, 20, 3});
   const GroupPairs& g = pairs.groups[1];
   double worst = 0, worst_moved = 0;
   for (int64_t q = 0; q < int64_t(g.i.size()); ++q) {

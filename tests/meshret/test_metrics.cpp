@@ -28,17 +28,17 @@ TEST_CASE("MSE: a clip against itself, and against a copy shifted by the height"
 }
 
 TEST_CASE("contact error by hand") {
-  // Group left_arm with three pairs in one frame; a leg group with a close pair that must not count.
+  // Group left_arm_head with three pairs in one frame; a leg group with a close pair that must not count.
   DmiPairs pairs;
   for (GroupPairs& g : pairs.groups) g.N = 1, g.K = 1, g.P = 0;
   pairs.groups[0].P = 3;
   pairs.groups[0].i = {0, 0, 0};
   pairs.groups[0].j = {1, 2, 3};
   pairs.groups[0].valid = {1, 1, 1};
-  pairs.groups[2].P = 1;
-  pairs.groups[2].i = {0};
-  pairs.groups[2].j = {1};
-  pairs.groups[2].valid = {1};
+  pairs.groups[4].P = 1;
+  pairs.groups[4].i = {0};
+  pairs.groups[4].j = {1};
+  pairs.groups[4].valid = {1};
   const double Ra = 2, Rb = 4;
   std::array<Td, kGroups> da, db;
   for (int g = 0; g < kGroups; ++g) da[g] = db[g] = Td::zeros({1, 1, pairs.groups[g].P, 3});
@@ -46,8 +46,8 @@ TEST_CASE("contact error by hand") {
   // |d_A| = 6 (3 R_A): not a contact.
   da[0] = Td::from_values({1, 1, 3, 3}, {1, 0, 0, 0, 1, 0, 0, 0, 6});
   db[0] = Td::from_values({1, 1, 3, 3}, {0, 6, 0, 0.8, 0, 0, 0, 0, 20});
-  da[2] = Td::from_values({1, 1, 1, 3}, {0.1, 0, 0});
-  db[2] = Td::from_values({1, 1, 1, 3}, {50, 0, 0});
+  da[4] = Td::from_values({1, 1, 1, 3}, {0.1, 0, 0});
+  db[4] = Td::from_values({1, 1, 1, 3}, {50, 0, 0});
   ContactError e = contact_error(da, db, pairs, Ra, Ra, Rb);
   CHECK(e.pairs == 2);
   CHECK(e.value == doctest::Approx(0.5));
@@ -58,6 +58,53 @@ TEST_CASE("contact error by hand") {
   e = contact_error(da, db, pairs, Ra, Ra, Rb);
   CHECK(e.pairs == 1);
   CHECK(e.value == 0);
+}
+
+TEST_CASE("the paper's contact metric by hand") {
+  // Group left_forearm (2): three pairs in one frame; right_forearm (3): one pair; the arm-head
+  // group (0) has a close pair that must not count.
+  DmiPairs pairs;
+  for (GroupPairs& g : pairs.groups) g.N = 1, g.K = 1, g.P = 0;
+  auto set_group = [&](int g, int P) {
+    pairs.groups[g].P = P;
+    pairs.groups[g].i.assign(P, 0);
+    pairs.groups[g].j.assign(P, 1);
+    pairs.groups[g].valid.assign(P, 1);
+  };
+  set_group(0, 1);
+  set_group(2, 3);
+  set_group(3, 1);
+  SensorSet sa, sb;
+  sa.limb_diameter[int(geo::BodyPart::LeftArm)] = sa.limb_diameter[int(geo::BodyPart::RightArm)] = 10;
+  sb.limb_diameter[int(geo::BodyPart::LeftArm)] = sb.limb_diameter[int(geo::BodyPart::RightArm)] = 5;
+  const double ha = 100, hb = 200;  // the target is twice as tall: source distances count double
+  std::array<Td, kGroups> da, db;
+  for (int g = 0; g < kGroups; ++g) da[g] = db[g] = Td::zeros({1, 1, pairs.groups[g].P, 3});
+  // Close means |d_A| < 0.1 D_A = 1. Pair 1: |d_A| = 0.5 (1 on the target's scale), |d_B| = 3:
+  // (3 - 1) / 5 = 0.4, squared 0.16. Pair 2: |d_A| = 0.5, |d_B| = 0.2: the target is closer, 0.
+  // Pair 3: |d_A| = 2, not close.
+  da[2] = Td::from_values({1, 1, 3, 3}, {0.5, 0, 0, 0, 0.5, 0, 0, 0, 2});
+  db[2] = Td::from_values({1, 1, 3, 3}, {0, 3, 0, 0.2, 0, 0, 0, 0, 40});
+  // right_forearm: |d_A| = 0.25 (0.5 scaled), |d_B| = 5.5: (5.5 - 0.5) / 5 = 1, squared 1.
+  da[3] = Td::from_values({1, 1, 1, 3}, {0, 0, 0.25});
+  db[3] = Td::from_values({1, 1, 1, 3}, {0, 0, 5.5});
+  da[0] = Td::from_values({1, 1, 1, 3}, {0.1, 0, 0});
+  db[0] = Td::from_values({1, 1, 1, 3}, {50, 0, 0});
+  PaperContactError e = paper_contact_error(da, db, pairs, sa, sb, ha, hb);
+  CHECK(e.pairs == 3);
+  CHECK(e.per_group[0] == doctest::Approx(0.08));  // (0.16 + 0) / 2
+  CHECK(e.per_group[1] == doctest::Approx(1.0));
+  CHECK(e.value == doctest::Approx(0.54));
+  // The same field on the same character gives 0; a group without close pairs counts 0.
+  CHECK(paper_contact_error(da, da, pairs, sa, sa, ha, ha).value == 0);
+  pairs.groups[3].valid[0] = 0;
+  e = paper_contact_error(da, db, pairs, sa, sb, ha, hb);
+  CHECK(e.pairs == 2);
+  CHECK(e.value == doctest::Approx(0.04));
+  // Without a limb diameter the metric is undefined, and says so.
+  SensorSet none;
+  CHECK_THROWS_WITH_AS(paper_contact_error(da, db, pairs, none, sb, ha, hb), doctest::Contains("no limb diameter"),
+                       ag::Error);
 }
 
 namespace {

@@ -81,13 +81,25 @@ TEST_CASE("the losses are at their minimum where they should be") {
   const DmiPairs pairs = select_pairs(posed.p, w.rig_source.valid, make_dmi_layout(w.sensors_source.coords));
   std::array<Tensor<double>, kGroups> d;
   for (int g = 0; g < kGroups; ++g) d[g] = pair_vectors(posed, pairs.groups[g]);
-  CHECK(loss_dmi(d, d, pairs).item() == doctest::Approx(-double(pairs.valid_count())));
+  CHECK(loss_dmi(d, d, pairs, 1).item() == doctest::Approx(0.0).epsilon(1e-12));
+  CHECK(loss_dmi(d, d, pairs, 3).item() == doctest::Approx(0.0).epsilon(1e-12));
   CHECK(pairs.valid_count() > 1000);
   CHECK(loss_ee(end_effector_rotations(G), end_effector_rotations(G)).item() == 0);
-  // Opposite pair vectors give plus the pair count.
+  // Opposite pair vectors give 2 per group (1 - cos = 2 on every pair), whatever the pair counts.
   std::array<Tensor<double>, kGroups> flipped;
   for (int g = 0; g < kGroups; ++g) flipped[g] = ag::neg(d[g]);
-  CHECK(loss_dmi(d, flipped, pairs).item() == doctest::Approx(double(pairs.valid_count())));
+  CHECK(loss_dmi(d, flipped, pairs, 1).item() == doctest::Approx(2.0 * kGroups));
+  CHECK(loss_dmi(d, flipped, pairs, 3).item() == doctest::Approx(2.0 * kGroups));
+  // Per sample, then per batch: flipping only the first of 3 frames (samples of one frame) gives
+  // 2/3 per group; the pooled mean of the old loss would weigh frames by their pair counts.
+  std::array<Tensor<double>, kGroups> first_flipped;
+  for (int g = 0; g < kGroups; ++g) {
+    const int64_t per_frame = d[g].numel() / N;
+    std::vector<double> v(d[g].data(), d[g].data() + d[g].numel());
+    for (int64_t k = 0; k < per_frame; ++k) v[k] = -v[k];
+    first_flipped[g] = Tensor<double>::from_values(d[g].shape(), v);
+  }
+  CHECK(loss_dmi(d, first_flipped, pairs, 3).item() == doctest::Approx(2.0 * kGroups / 3));
 }
 
 TEST_CASE("adversarial losses by hand") {
@@ -110,7 +122,8 @@ TEST_CASE("an untrained model stays close to Copy; shapes") {
   CHECK(terms.q_pred.shape() == ag::Shape{2, 5, 22, 6});
   CHECK(terms.rec.item() < 1e-3);
   CHECK(std::isfinite(terms.total.item()));
-  CHECK(terms.dmi.item() < 0);
+  CHECK(terms.dmi.item() > 0);
+  CHECK(terms.dmi.item() < 2.0 * kGroups);
   CHECK(terms.dmi_pairs > 0);
 }
 
@@ -153,7 +166,7 @@ TEST_CASE("the paper preset runs one training step on a short window") {
   nn::TemporalDiscriminator<float> disc(22 * 6, {64, 128}, rng);
   nn::Adam<float> adam(model.named_parameters(), nn::AdamOptions{.lr = 1e-4});
   const Sample<float> s = w.sample(rng, 1, 4);
-  const std::vector<float> before = model.parameter("dmi.left_arm.per_sensor.mlp.0.weight").to_vector();
+  const std::vector<float> before = model.parameter("dmi.left_forearm.per_sensor.mlp.0.weight").to_vector();
   LossTerms<float> terms = generator_loss(model, &disc, s);
   CHECK(std::isfinite(terms.total.item()));
   terms.total.backward();
@@ -161,7 +174,7 @@ TEST_CASE("the paper preset runs one training step on a short window") {
   for (auto& [name, p] : model.named_parameters()) with_grad += p->has_grad();
   CHECK(with_grad == int(model.named_parameters().size()));
   adam.step();
-  CHECK(model.parameter("dmi.left_arm.per_sensor.mlp.0.weight").to_vector() != before);
+  CHECK(model.parameter("dmi.left_forearm.per_sensor.mlp.0.weight").to_vector() != before);
   MESSAGE("paper preset: " << model.parameter_count() << " parameters, loss " << terms.total.item());
 }
 

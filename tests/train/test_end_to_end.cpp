@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "geometry/bvh_file.h"
+#include "nn/checkpoint.h"
 #include "synth/dataset.h"
 #include "train/evaluation.h"
 #include "train/retarget.h"
@@ -59,11 +60,11 @@ TEST_CASE("train, resume bit-exactly, retarget and evaluate") {
   const TrainResult straight = train(d, options("e2e_straight", 12), log);
   CHECK(straight.steps_done == 12);
   CHECK(std::isfinite(straight.last_loss));
-  // The reconstruction and DMI terms are already near their optimum for an untrained
-  // (Copy-like) model and each step draws another clip and target, so over 12 steps the loss
-  // only must not get worse; that Adam steps really lower it on a fixed window is checked in
+  // Each step draws another clip and target (self-retargeting steps have almost no DMI loss,
+  // cross-character ones a lot), so the first and last step's losses of so short a run are not
+  // comparable; that Adam steps lower the loss on a fixed window is checked in
   // tests/meshret/test_model.cpp ("Adam steps on one window ...").
-  CHECK(straight.last_loss <= straight.first_loss + 0.05);
+  CHECK(std::isfinite(straight.first_loss));
 
   train(d, options("e2e_resumed", 6), log);
   TrainOptions rest = options("e2e_resumed", 12);
@@ -80,6 +81,12 @@ TEST_CASE("train, resume bit-exactly, retarget and evaluate") {
   // Retarget a clip with the trained model and with Copy; both read back as BVH on the target.
   LoadedModel m = load_model(straight.checkpoint);
   CHECK(m.step == 12);
+  // A checkpoint of the first recipe (four groups; no "recipe" entry) is refused, saying why.
+  nn::Checkpoint old = nn::load_checkpoint(straight.checkpoint);
+  old.metadata.erase("recipe");
+  const std::string old_path = tmp("e2e_old_recipe.ckpt");
+  nn::save_checkpoint(old_path, old);
+  CHECK_THROWS_WITH(load_model(old_path), doctest::Contains("was made with an older recipe (1"));
   const data::ClipData& clip = d.clips[0];
   const data::CharacterData& a = d.characters[clip.character];
   const data::CharacterData& b = d.characters[(clip.character + 1) % 3];

@@ -64,6 +64,7 @@ TEST_CASE("meshret retarget on a real Mixamo clip writes a BVH on the target's s
   MeshRetModel<float> model(config, default_sensor_coords(), rng);
   nn::Checkpoint ckpt;
   ckpt.metadata["config"] = config.describe();
+  ckpt.metadata["recipe"] = std::to_string(kRecipe);
   nn::save_module(ckpt, model, "model.");
   const std::string ckpt_path = (fs::path(MESHRET_TEST_TMP) / "retarget_real.ckpt").string();
   nn::save_checkpoint(ckpt_path, ckpt);
