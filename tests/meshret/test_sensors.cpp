@@ -59,6 +59,18 @@ TEST_CASE("sensors on a tube character sit on the tube around their bone") {
   // Arm tubes have radius 3.5 with 12 sides: ray lengths between 3.5 cos(15 deg) and 3.5.
   CHECK(s.arm_radius > 3.5 * std::cos(M_PI / 12) - 1e-6);
   CHECK(s.arm_radius < 3.5 + 1e-6);
+  // The limb diameter of the released evaluation: opposite forearm sensors are two ray lengths
+  // apart (the tube's diameter, 7, less a 12-gon's flats); the torso has none.
+  for (geo::BodyPart arm : {geo::BodyPart::LeftArm, geo::BodyPart::RightArm}) {
+    CHECK(s.limb_diameter[int(arm)] > 7 * std::cos(M_PI / 12) - 1e-6);
+    CHECK(s.limb_diameter[int(arm)] < 7 + 1e-6);
+  }
+  CHECK(s.limb_diameter[int(geo::BodyPart::Torso)] == 0);
+  // A ring with an invalid sensor does not count; without a complete ring there is no diameter.
+  SensorSet broken = s;
+  for (int i = 0; i < broken.size(); ++i)
+    if (broken.coords[i].bone == geo::LeftForeArm && broken.coords[i].phi == 0) broken.valid[i] = 0;
+  CHECK(limb_diameter_of(broken, geo::LeftForeArm) == 0);
 }
 
 TEST_CASE("the same coordinate names the same place on a thicker character") {
