@@ -20,6 +20,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// Refinement steps per window of `meshret retarget` unless --refine says otherwise (measured:
+// README "Refinement").
+constexpr int kDefaultRefine = 40;
+
 // Runs a command body, turning errors into a message and exit code 1.
 template <typename F>
 int guarded(const char* command, F body) {
@@ -66,6 +70,18 @@ example:
   meshret synth --out data/synth && meshret train --data data/synth --preset tiny --steps 300
 )";
 
+// The refinement's flags, shared by retarget and eval.
+#define REFINE_HELP \
+  R"(refinement (meshret/refine.h): per 30-frame window, Adam on per-frame axis-angle residuals of the
+21 non-root joints, keeping the source's contacts (pairs within a tenth of a limb diameter, pulled
+in only where the start is within --contact-gate limb diameters) and pushing the arms out of the
+torso and head; interaction targets that ask for penetration are replaced by surface contacts.
+  --refine N              Adam steps per window (0: no refinement)
+  --refine-lr X           step size in radians (default 0.02)
+  --refine-weights W      dmi,contact,penetration,ee,spine,size,smooth (default 1,20,20,1,20,0.1,20)
+  --contact-gate X        in target limb diameters (default 1)
+)"
+
 const char* kRetargetHelp =
     R"(usage: meshret retarget --source CHAR --target CHAR --motion IN.bvh --out OUT.bvh [options]
 
@@ -80,7 +96,7 @@ options:
   --source, --target      character files (.npz, .glb/.gltf, .obj)
   --motion IN.bvh         the source clip, any BVH with the Mixamo joints
   --out OUT.bvh           the result (written atomically)
-
+)" REFINE_HELP R"(
 example:
   meshret retarget --model runs/meshret/checkpoint.ckpt --source a.npz --target b.npz \
       --motion clap.bvh --out clap_on_b.bvh
@@ -120,7 +136,9 @@ options:
   --csv FILE              also write every row as CSV
   --json FILE             also write every row and the means per split and method as JSON
   --out DIR               also write the retargeted BVH files (Copy and the model)
-)";
+
+With --refine N, every triple also gets the rows Copy+refine (and MeshRet+refine with a model).
+)" REFINE_HELP;
 
 const char* kDemoHelp = R"(usage: meshret demo [--out DIR] [--steps N] [--minutes M]
 
@@ -177,10 +195,43 @@ int run_train_command(int argc, char** argv) {
   });
 }
 
+const std::set<std::string> kRefineFlags{"refine", "refine-lr", "refine-weights", "contact-gate"};
+
+std::set<std::string> with_refine_flags(std::set<std::string> flags) {
+  flags.insert(kRefineFlags.begin(), kRefineFlags.end());
+  return flags;
+}
+
+// The refinement's settings from the flags (iterations from --refine, `fallback` without it).
+RetargetOptions retarget_options(const Args& args, int fallback) {
+  RetargetOptions o;
+  o.refine = int(args.integer("refine", fallback));
+  AG_CHECK(o.refine >= 0, "--refine wants a number of steps, 0 or more, not ", o.refine);
+  RefineOptions& r = o.refine_options;
+  r.lr = args.number("refine-lr", r.lr);
+  AG_CHECK(r.lr > 0, "--refine-lr must be positive, got ", r.lr);
+  r.contact_gate = args.number("contact-gate", r.contact_gate);
+  AG_CHECK(r.contact_gate >= 0, "--contact-gate must be 0 or more, got ", r.contact_gate);
+  if (args.has("refine-weights")) {
+    RefineWeights& w = r.weights;
+    char end = 0;
+    const std::string text = args.get("refine-weights");
+    AG_CHECK(std::sscanf(text.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf%c", &w.dmi, &w.contact, &w.penetration, &w.ee,
+                         &w.spine, &w.size, &w.smooth, &end) == 7 &&
+                 w.dmi >= 0 && w.contact >= 0 && w.penetration >= 0 && w.ee >= 0 && w.spine >= 0 && w.size >= 0 &&
+                 w.smooth >= 0,
+             "--refine-weights wants seven weights of 0 or more, dmi,contact,penetration,ee,spine,size,smooth, not '",
+             text, "'");
+  }
+  return o;
+}
+
 int run_retarget_command(int argc, char** argv) {
   return guarded("retarget", [&] {
-    Args args(argc, argv, 1, {"model", "source", "target", "motion", "out", "method"}, {});
+    Args args(argc, argv, 1, with_refine_flags({"model", "source", "target", "motion", "out", "method"}), {});
     if (args.help()) return std::cout << kRetargetHelp, 0;
+    RetargetOptions ro = retarget_options(args, kDefaultRefine);
+    ro.progress = true;
     const std::string method = args.get("method", "model");
     AG_CHECK(method == "model" || method == "copy", "--method must be model or copy, got '", method, "'");
     const data::CharacterData a = data::load_character(args.required("source"));
@@ -189,18 +240,22 @@ int run_retarget_command(int argc, char** argv) {
     input.skeleton = a.character.skeleton;
     const auto start = std::chrono::steady_clock::now();
     geo::MixamoClip result;
-    if (method == "copy") {
-      result = copy_retarget(input, a.character, b.character);
-    } else {
-      LoadedModel m = load_model(args.required("model"));
-      result = retarget_with_model(*m.model, a, b, input);
+    LoadedModel m;
+    if (method == "model") {
+      m = load_model(args.required("model"));
+      ro.model = m.model.get();
     }
+    if (method == "copy" && ro.refine == 0)
+      result = copy_retarget(input, a.character, b.character);
+    else
+      result = retarget_clip(a, b, input, ro);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const std::string out = args.required("out");
     const std::string error =
         geo::write_bvh(out, geo::make_bvh(b.character.skeleton, result.Q, result.root, input.frame_time));
     AG_CHECK(error.empty(), error);
     std::cout << "wrote " << out << ": " << result.frame_count() << " frames on " << b.name << "'s skeleton (" << method
+              << (ro.refine ? " + " + std::to_string(ro.refine) + " refinement steps" : std::string())
               << ", " << result.frame_count() / std::max(seconds, 1e-9) << " frames/s)\n";
     return 0;
   });
@@ -266,9 +321,11 @@ int run_inspect_command(int argc, char** argv) {
 
 int run_eval_command(int argc, char** argv) {
   return guarded("eval", [&] {
-    Args args(argc, argv, 1, {"model", "data", "split", "split-file", "frames", "csv", "json", "out"}, {});
+    Args args(argc, argv, 1, with_refine_flags({"model", "data", "split", "split-file", "frames", "csv", "json", "out"}),
+              {});
     if (args.help()) return std::cout << kEvalHelp, 0;
     EvalOptions o;
+    o.refine = retarget_options(args, 0);
     o.split = args.get("split", "test");
     AG_CHECK(o.split == "test" || o.split == "train" || o.split == "all", "--split must be test, train or all");
     o.max_frames = int(args.integer("frames", 0));

@@ -168,6 +168,12 @@ std::vector<EvalRow> evaluate_dataset(const data::Dataset& d, MeshRetModel<float
     std::vector<std::pair<std::string, geo::MixamoClip>> results{
         {"Copy", copy_retarget(input, a.character, b.character)}};
     if (model) results.push_back({"MeshRet", retarget_with_model(*model, a, b, input)});
+    if (o.refine.refine > 0) {
+      RetargetOptions ro = o.refine;
+      results.push_back({"Copy+refine", retarget_clip(a, b, input, ro)});
+      ro.model = model;
+      if (model) results.push_back({"MeshRet+refine", retarget_clip(a, b, input, ro)});
+    }
     std::optional<double> source_penetration;
     for (auto& [method, result] : results) {
       EvalRow row{method, a.name, b.name, clip.name, split, {}};

@@ -18,6 +18,7 @@
 #include "meshret/evaluate.h"
 #include "meshret/model.h"
 #include "train/dataset.h"
+#include "train/retarget.h"
 
 namespace meshret::cli {
 
@@ -36,6 +37,7 @@ struct EvalOptions {
   int max_frames = 0;          // 0: whole clips
   std::string out_dir;         // when set, the retargeted BVH files are written there
   bool peers = true;           // also the rows of DIR/peers/METHOD/*.bvh
+  RetargetOptions refine;      // refine.refine > 0: also the rows Copy+refine (and MeshRet+refine)
 };
 
 // Model may be null (Copy only).

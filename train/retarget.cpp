@@ -1,53 +1,79 @@
 #include "train/retarget.h"
 
 #include <Eigen/Geometry>
+#include <functional>
 
 #include "geometry/rotation.h"
 #include "meshret/evaluate.h"
 #include "meshret/losses.h"
+#include "train/progress.h"
 
 namespace meshret::cli {
 
-geo::MixamoClip retarget_with_model(MeshRetModel<float>& model, const data::CharacterData& source,
-                                    const data::CharacterData& target, const geo::MixamoClip& input) {
-  ag::NoGradGuard no_grad;
-  const geo::MixamoClip clip = resample_clip(input, 30);
-  const int64_t T = clip.frame_count(), W = model.config().window;
-  const Tensor<float> q6 = data::clip_rot6d(clip);
-  // Window starts: every W/2 frames, the last one aligned with the end (clips shorter than a
-  // window are padded by holding their last frame).
+namespace {
+
+constexpr int64_t kValues = 22 * 6;  // 6-D rotations of one frame
+
+// Window starts: every W/2 frames, the last one aligned with the end (clips shorter than a
+// window are padded by holding their last frame).
+std::vector<int64_t> window_starts(int64_t T, int64_t W) {
   std::vector<int64_t> starts;
   const int64_t hop = std::max<int64_t>(1, W / 2), last = std::max<int64_t>(0, T - W);
   for (int64_t s = 0; s < last; s += hop) starts.push_back(s);
   starts.push_back(last);
-  std::vector<double> blended(T * 22 * 6, 0.0), weight(T, 0.0);
-  Sample<float> s;
-  s.source = &source.character, s.target = &target.character, s.rig_source = &source.rig, s.rig_target = &target.rig;
-  s.geometry_source = source.geometry, s.geometry_target = target.geometry;
+  return starts;
+}
+
+// Frames [start, start + W) of q6 [T, 22, 6] as [1, W, 22, 6], the last frame held past the end.
+Tensor<float> window_of(const Tensor<float>& q6, int64_t start, int64_t W) {
+  const int64_t T = q6.dim(0);
+  Tensor<float> out = Tensor<float>::empty({1, W, 22, 6});
+  for (int64_t t = 0; t < W; ++t)
+    std::copy_n(q6.data() + std::min(T - 1, start + t) * kValues, kValues, out.data() + t * kValues);
+  return out;
+}
+Tensor<float> root_window(const geo::MixamoClip& clip, int64_t start, int64_t W) {
+  const int64_t T = clip.frame_count();
+  Tensor<float> out = Tensor<float>::empty({1, W, 3});
+  for (int64_t t = 0; t < W; ++t)
+    for (int k = 0; k < 3; ++k) out.data()[t * 3 + k] = float(clip.root(std::min(T - 1, start + t), k));
+  return out;
+}
+
+// Runs `window_result(start, W)` -> [1, W, 22, 6] over the windows of a T-frame clip and blends
+// the results into [T, 22, 6].
+Tensor<float> blend_windows(int64_t T, int64_t W, const std::function<Tensor<float>(int64_t, int64_t)>& window_result,
+                            ProgressBar* bar) {
+  std::vector<double> blended(T * kValues, 0.0), weight(T, 0.0);
+  const std::vector<int64_t> starts = window_starts(T, W);
+  int64_t done = 0;
   for (int64_t start : starts) {
-    s.q_source = Tensor<float>::empty({1, W, 22, 6});
-    s.root_source = Tensor<float>::empty({1, W, 3});
-    for (int64_t t = 0; t < W; ++t) {
-      const int64_t f = std::min(T - 1, start + t);
-      std::copy_n(q6.data() + f * 132, 132, s.q_source.data() + t * 132);
-      for (int k = 0; k < 3; ++k) s.root_source.data()[t * 3 + k] = float(clip.root(f, k));
-    }
-    const Tensor<float> pred = predict(model, s);
+    const Tensor<float> pred = window_result(start, W);
     for (int64_t t = 0; t < W && start + t < T; ++t) {
       const double w = double(std::min(t + 1, W - t));  // triangular: the window's middle counts most
-      for (int k = 0; k < 132; ++k) blended[(start + t) * 132 + k] += w * pred.data()[t * 132 + k];
+      for (int k = 0; k < kValues; ++k) blended[(start + t) * kValues + k] += w * pred.data()[t * kValues + k];
       weight[start + t] += w;
     }
+    if (bar) bar->update(std::min(T, start + W), std::to_string(++done) + "/" + std::to_string(starts.size()) +
+                                                     " windows");
   }
-  geo::MixamoClip out = clip;
-  out.skeleton = target.character.skeleton;
-  out.root = clip.root * (target.character.hip_height / source.character.hip_height);
+  Tensor<float> out = Tensor<float>::empty({T, 22, 6});
   for (int64_t t = 0; t < T; ++t)
-    for (int j = 0; j < 22; ++j) {
-      Eigen::Matrix<double, 6, 1> r;
-      for (int k = 0; k < 6; ++k) r[k] = blended[(t * 22 + j) * 6 + k] / weight[t];
-      out.Q.row(t * 22 + j) = geo::quat_to_row(geo::matrix_to_quat(geo::rot6d_to_matrix(r))).transpose();
-    }
+    for (int k = 0; k < kValues; ++k) out.data()[t * kValues + k] = float(blended[t * kValues + k] / weight[t]);
+  return out;
+}
+
+// The 30 fps result [T, 22, 6] as a clip on the target, at the input's frame time and count.
+geo::MixamoClip finish_clip(const Tensor<float>& q6, const geo::MixamoClip& clip30, const data::CharacterData& source,
+                            const data::CharacterData& target, const geo::MixamoClip& input) {
+  geo::MixamoClip out = clip30;
+  out.skeleton = target.character.skeleton;
+  out.root = clip30.root * (target.character.hip_height / source.character.hip_height);
+  for (int64_t i = 0; i < clip30.frame_count() * 22; ++i) {
+    Eigen::Matrix<double, 6, 1> r;
+    for (int k = 0; k < 6; ++k) r[k] = q6.data()[i * 6 + k];
+    out.Q.row(i) = geo::quat_to_row(geo::matrix_to_quat(geo::rot6d_to_matrix(r))).transpose();
+  }
   if (std::abs(input.frame_time - out.frame_time) < 1e-9) return out;
   // Back to the input's frame time, with exactly its frame count (the last frame held).
   geo::MixamoClip back = resample_clip(out, 1.0 / input.frame_time);
@@ -59,6 +85,67 @@ geo::MixamoClip retarget_with_model(MeshRetModel<float>& model, const data::Char
     back.root.row(t) = back.root.row(have - 1);
   }
   return back;
+}
+
+Sample<float> sample_of(const data::CharacterData& source, const data::CharacterData& target) {
+  Sample<float> s;
+  s.source = &source.character, s.target = &target.character, s.rig_source = &source.rig, s.rig_target = &target.rig;
+  s.geometry_source = source.geometry, s.geometry_target = target.geometry;
+  return s;
+}
+
+}  // namespace
+
+geo::MixamoClip retarget_clip(const data::CharacterData& source, const data::CharacterData& target,
+                              const geo::MixamoClip& input, const RetargetOptions& o) {
+  const geo::MixamoClip clip = resample_clip(input, 30);
+  const int64_t T = clip.frame_count();
+  const Tensor<float> q_source = data::clip_rot6d(clip);
+  Tensor<float> q = q_source;  // Copy
+  if (o.model) {
+    ag::NoGradGuard no_grad;
+    q = blend_windows(
+        T, o.model->config().window,
+        [&](int64_t start, int64_t W) {
+          Sample<float> s = sample_of(source, target);
+          s.q_source = window_of(q_source, start, W);
+          s.root_source = root_window(clip, start, W);
+          return predict(*o.model, s);
+        },
+        nullptr);
+  }
+  if (o.refine > 0) {
+    const PenetrationQueries<float> queries = make_penetration_queries<float>(target.character);
+    const PenetrationObstacle obstacle = make_penetration_obstacle(target.character);
+    const DmiLayout layout = make_dmi_layout(source.sensors.coords);
+    RefineOptions ro = o.refine_options;
+    ro.iterations = o.refine;
+    std::unique_ptr<ProgressBar> bar;
+    if (o.progress) bar = std::make_unique<ProgressBar>(T, "frames");
+    const Tensor<float> start = q;
+    q = blend_windows(
+        T, o.window,
+        [&](int64_t first, int64_t W) {
+          Sample<float> s = sample_of(source, target);
+          s.q_source = window_of(q_source, first, W);
+          s.root_source = root_window(clip, first, W);
+          PreparedSample<float> prepared;
+          prepare_sample(s, layout, 1.0, prepared);
+          RefineProblem<float> problem{&s, &prepared, &source.sensors, &target.sensors, &queries, &obstacle,
+                                       window_of(start, first, W)};
+          return refine_window(problem, ro).q;
+        },
+        bar.get());
+    if (bar) bar->finish();
+  }
+  return finish_clip(q, clip, source, target, input);
+}
+
+geo::MixamoClip retarget_with_model(MeshRetModel<float>& model, const data::CharacterData& source,
+                                    const data::CharacterData& target, const geo::MixamoClip& input) {
+  RetargetOptions o;
+  o.model = &model;
+  return retarget_clip(source, target, input, o);
 }
 
 }  // namespace meshret::cli

@@ -12,11 +12,15 @@ set_tests_properties(meshret_train_bad_flag PROPERTIES PASS_REGULAR_EXPRESSION "
 add_test(NAME meshret_train_missing_data COMMAND meshret_cli train --data /nonexistent)
 set_tests_properties(meshret_train_missing_data PROPERTIES PASS_REGULAR_EXPRESSION "/nonexistent: not a folder")
 
-add_executable(test_train test_end_to_end.cpp test_retarget_real.cpp test_eval_peers.cpp)
+add_executable(test_train test_end_to_end.cpp test_retarget_real.cpp test_eval_peers.cpp test_refine_clip.cpp)
 target_link_libraries(test_train PRIVATE train test_main)
 target_compile_definitions(test_train PRIVATE MESHRET_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}"
                                               MESHRET_SHARED_DATA="${MESHRET_SHARED_DATA}")
 doctest_discover_tests(test_train)
+add_test(NAME meshret_retarget_bad_refine COMMAND meshret_cli retarget --method copy --refine -3)
+set_tests_properties(meshret_retarget_bad_refine PROPERTIES PASS_REGULAR_EXPRESSION "--refine wants a number of steps")
+add_test(NAME meshret_retarget_bad_refine_weights COMMAND meshret_cli retarget --method copy --refine-weights 1,2)
+set_tests_properties(meshret_retarget_bad_refine_weights PROPERTIES PASS_REGULAR_EXPRESSION "--refine-weights wants seven weights")
 add_test(NAME meshret_inspect_missing_file COMMAND meshret_cli inspect /nonexistent/character.npz)
 set_tests_properties(meshret_inspect_missing_file PROPERTIES PASS_REGULAR_EXPRESSION "/nonexistent/character.npz")
 add_test(NAME meshret_retarget_help COMMAND meshret_cli retarget --help)

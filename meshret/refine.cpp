@@ -1,0 +1,176 @@
+#include "meshret/refine.h"
+
+#include "nn/optim.h"
+
+namespace meshret {
+
+namespace {
+
+constexpr int kJoints = 22;
+
+// The paper's metric's "in touch": a source pair closer than a tenth of the limb diameter.
+constexpr double kTouch = 0.1;
+
+template <typename T>
+Tensor<T> mean_square(const Tensor<T>& x) {
+  return ag::mean(ag::mul(x, x));
+}
+
+}  // namespace
+
+template <typename T>
+std::array<Tensor<T>, kGroups> surface_contact_targets(const std::array<Tensor<T>, kGroups>& d_source,
+                                                       const SensorSet& sa, double inside_band,
+                                                       double surface_offset) {
+  std::array<Tensor<T>, kGroups> out;
+  const T offset = T(surface_offset * sa.arm_radius);
+  for (int g = 0; g < kGroups; ++g) {
+    const T band = T(inside_band * sa.limb_diameter[int(interaction_groups()[g].side)]);
+    std::vector<T> v = d_source[g].detach().to_vector();
+    for (size_t q = 0; q + 2 < v.size(); q += 3) {
+      const T x = v[q], y = v[q + 1], z = v[q + 2];
+      if (z < 0 && x * x + y * y + z * z < band * band) v[q + 2] = offset;
+    }
+    out[g] = Tensor<T>::from_values(d_source[g].shape(), v);
+  }
+  return out;
+}
+
+template <typename T>
+Tensor<T> refined_rotations(const Tensor<T>& start_local, const Tensor<T>& residual) {
+  const int64_t frames = start_local.dim(0);
+  AG_CHECK(start_local.shape() == ag::Shape({frames, kJoints, 3, 3}) &&
+               residual.shape() == ag::Shape({frames, kJoints - 1, 3}),
+           "refined_rotations: start ", start_local.shape(), " and residual ", residual.shape(), " (expected [T, ",
+           kJoints, ", 3, 3] and [T, ", kJoints - 1, ", 3])");
+  const Tensor<T> root = ag::slice(start_local, 1, 0, 1);
+  const Tensor<T> rest = ag::matmul(ag::slice(start_local, 1, 1, kJoints), ag::axis_angle_to_matrix(residual));
+  return ag::concat<T>({root, rest}, 1);
+}
+
+template <typename T>
+RefineTargets<T> refine_targets(const RefineProblem<T>& pr, const RefineOptions& o) {
+  ag::NoGradGuard no_grad;
+  const Sample<T>& s = *pr.sample;
+  const int64_t frames = pr.q_start.dim(1);
+  AG_CHECK(pr.q_start.shape() == ag::Shape({1, frames, kJoints, 6}) && s.q_source.shape() == pr.q_start.shape(),
+           "refine: the start ", pr.q_start.shape(), " and the source ", s.q_source.shape(),
+           " must both be one window [1, T, 22, 6]");
+  RefineTargets<T> t;
+  t.d_clean = surface_contact_targets(pr.prepared->d_source, *pr.sensors_source, o.inside_band, o.surface_offset);
+  t.target_pairs = restrict_to_target(pr.prepared->pairs, s.rig_target->valid);
+  t.start_local = rot6d_to_matrix(ag::reshape(pr.q_start, {frames, kJoints, 6}));
+  t.root_target =
+      ag::mul_scalar(ag::reshape(s.root_source, {frames, 3}), T(s.target->hip_height / s.source->hip_height));
+  const Tensor<T> transforms = pose_skeleton(*s.rig_target, t.start_local, t.root_target);
+  const PosedSensors<T> posed = pose_sensors(*s.rig_target, transforms);
+  const double scale = s.target->height / s.source->height;
+  for (int g = 0; g < kGroups; ++g) {
+    const int side = int(interaction_groups()[g].side);
+    const double diameter_a = pr.sensors_source->limb_diameter[side];
+    const double diameter_b = pr.sensors_target->limb_diameter[side];
+    const GroupPairs& gp = t.target_pairs.groups[g];
+    const Tensor<T> d_start = pair_vectors(posed, gp);
+    const T* da = pr.prepared->d_source[g].data();
+    const T* dc = t.d_clean[g].data();
+    const T* db = d_start.data();
+    std::vector<int64_t> index;
+    std::vector<T> target;
+    auto length = [](const T* v) { return std::sqrt(double(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])); };
+    for (size_t q = 0; q < gp.valid.size(); ++q) {
+      if (!gp.valid[q] || length(da + 3 * q) >= kTouch * diameter_a) continue;
+      if (length(db + 3 * q) >= o.contact_gate * diameter_b) continue;  // too far to be pulled in
+      index.push_back(int64_t(q));
+      target.push_back(T(length(dc + 3 * q) * scale));
+    }
+    t.contact_index[g] = ag::Index(index);
+    t.contact_target[g] = Tensor<T>::from_values({int64_t(target.size())}, target);
+  }
+  t.obstacles = nearest_obstacles(*pr.obstacle, *pr.queries, transforms);
+  return t;
+}
+
+template <typename T>
+RefineTerms<T> refine_objective(const RefineProblem<T>& pr, const RefineTargets<T>& t, const Tensor<T>& residual,
+                                const RefineOptions& o) {
+  const Sample<T>& s = *pr.sample;
+  const RefineWeights& w = o.weights;
+  const int64_t frames = residual.dim(0);
+  RefineTerms<T> out;
+  const Tensor<T> transforms = pose_skeleton(*s.rig_target, refined_rotations(t.start_local, residual), t.root_target);
+  const PosedSensors<T> posed = pose_sensors(*s.rig_target, transforms);
+  std::array<Tensor<T>, kGroups> d_pred;
+  for (int g = 0; g < kGroups; ++g) d_pred[g] = pair_vectors(posed, t.target_pairs.groups[g]);
+  out.dmi = loss_dmi(t.d_clean, d_pred, t.target_pairs, 1);
+
+  // The contact term is the paper's metric on the pairs allowed to be pulled in.
+  out.contact = Tensor<T>::scalar(0);
+  for (int g = 0; g < kGroups; ++g) {
+    const int64_t n = int64_t(t.contact_index[g].values.size());
+    if (n == 0) continue;
+    const double diameter_b = pr.sensors_target->limb_diameter[int(interaction_groups()[g].side)];
+    const Tensor<T> d = ag::index_select(ag::reshape(d_pred[g], {-1, 3}), 0, t.contact_index[g]);
+    const Tensor<T> excess = ag::mul_scalar(ag::relu(ag::sub(ag::norm(d, -1), t.contact_target[g])), T(1 / diameter_b));
+    out.contact = ag::add(out.contact, ag::sum(ag::mul(excess, excess)));
+    out.contact_pairs += n;
+  }
+  if (out.contact_pairs) out.contact = ag::mul_scalar(out.contact, T(1) / T(out.contact_pairs));
+
+  out.penetration = penetration_penalty(*pr.queries, t.obstacles, transforms, pr.sensors_target->arm_radius, o.margin);
+  out.ee = loss_ee(end_effector_rotations(transforms), end_effector_rotations(pr.prepared->transforms_a));
+  out.spine = mean_square(ag::slice(residual, 1, 0, 3));  // joints 1-3: Spine, Spine1, Spine2
+  out.size = mean_square(residual);
+  out.smooth = frames >= 3 ? mean_square(ag::add(ag::sub(ag::slice(residual, 0, 2, frames),
+                                                         ag::mul_scalar(ag::slice(residual, 0, 1, frames - 1), T(2))),
+                                                 ag::slice(residual, 0, 0, frames - 2)))
+                           : Tensor<T>::scalar(0);
+  const std::pair<const Tensor<T>*, double> weighted[] = {
+      {&out.dmi, w.dmi},     {&out.contact, w.contact}, {&out.penetration, w.penetration}, {&out.ee, w.ee},
+      {&out.spine, w.spine}, {&out.size, w.size},       {&out.smooth, w.smooth}};
+  out.total = Tensor<T>::scalar(0);
+  for (const auto& [term, weight] : weighted)
+    if (weight != 0) out.total = ag::add(out.total, ag::mul_scalar(*term, T(weight)));
+  return out;
+}
+
+template <typename T>
+RefineResult<T> refine_window(const RefineProblem<T>& pr, const RefineOptions& o) {
+  const int64_t frames = pr.q_start.dim(1);
+  RefineTargets<T> targets = refine_targets(pr, o);
+  Tensor<T> residual = Tensor<T>::zeros({frames, kJoints - 1, 3});
+  residual.set_requires_grad(true);
+  nn::Adam<T> adam({{"residual", &residual}}, nn::AdamOptions{.lr = o.lr});
+  RefineResult<T> result;
+  for (int k = 0; k <= o.iterations; ++k) {
+    if (k > 0 && o.refresh_every > 0 && k % o.refresh_every == 0) {
+      ag::NoGradGuard no_grad;
+      const Tensor<T> transforms = pose_skeleton(*pr.sample->rig_target,
+                                                 refined_rotations(targets.start_local, residual), targets.root_target);
+      targets.obstacles = nearest_obstacles(*pr.obstacle, *pr.queries, transforms);
+    }
+    RefineTerms<T> terms = refine_objective(pr, targets, residual, o);
+    if (k == 0) result.objective_start = double(terms.total.item());
+    result.objective_end = double(terms.total.item());
+    if (k == o.iterations) break;
+    terms.total.backward();
+    adam.step();
+    adam.zero_grad();
+  }
+  ag::NoGradGuard no_grad;
+  result.q = ag::reshape(matrix_to_rot6d(refined_rotations(targets.start_local, residual.detach())),
+                         {1, frames, kJoints, 6});
+  return result;
+}
+
+#define MESHRET_INSTANTIATE(T)                                                                                       \
+  template std::array<Tensor<T>, kGroups> surface_contact_targets(const std::array<Tensor<T>, kGroups>&,            \
+                                                                  const SensorSet&, double, double);                \
+  template Tensor<T> refined_rotations(const Tensor<T>&, const Tensor<T>&);                                          \
+  template RefineTargets<T> refine_targets(const RefineProblem<T>&, const RefineOptions&);                          \
+  template RefineTerms<T> refine_objective(const RefineProblem<T>&, const RefineTargets<T>&, const Tensor<T>&,      \
+                                           const RefineOptions&);                                                   \
+  template RefineResult<T> refine_window(const RefineProblem<T>&, const RefineOptions&);
+MESHRET_INSTANTIATE(float)
+MESHRET_INSTANTIATE(double)
+
+}  // namespace meshret

@@ -1,0 +1,105 @@
+#pragma once
+// Geometry-aware refinement at retarget time: the target rotations of one window, starting from
+// Copy or from the network's output, optimised directly (Adam on per-frame axis-angle residuals
+// of the 21 non-root joints) under an objective that keeps the source's contacts and forbids
+// penetration. The network alone cannot reach the losses' own optimum in a CPU training budget,
+// and Mixamo's source clips interpenetrate, so a loss that copies their interactions copies
+// their penetration; refinement does both corrections where the user needs them.
+//
+// The objective, every term a weight of RefineWeights:
+//   dmi          per group the mean of 1 - cos(d_A', d_B) over the pairs valid on both, summed
+//                over the groups (loss_dmi), against cleaned targets d_A' (surface_contact_targets):
+//                a source pair that is inside the body asks for a surface contact instead;
+//   contact      over the pairs in touch in the source (|d_A| < 0.1 D_A, the paper's metric's
+//                threshold) whose starting distance on the target is within contact_gate D_B:
+//                the mean of (max(0, |d_B| - |d_A'| h_B / h_A) / D_B)^2, the metric itself;
+//   penetration  the arms against the torso and head (meshret/penetration.h), R the target's
+//                arm radius;
+//   ee           the end effectors' world rotations against the source's (loss_ee);
+//   spine        the mean squared residual of Spine, Spine1, Spine2;
+//   size         the mean squared residual;
+//   smooth       the mean squared second difference of the residual in time (no jitter).
+//
+// Legend: T frames of the window, J = 22 joints, R6 the 6-D rotation [.., 6].
+
+#include "meshret/losses.h"
+#include "meshret/penetration.h"
+
+namespace meshret {
+
+struct RefineWeights {
+  double dmi = 1, contact = 20, penetration = 20, ee = 1, spine = 20, size = 0.1, smooth = 20;
+};
+
+struct RefineOptions {
+  int iterations = 40;       // Adam steps per window; 0 leaves the start unchanged
+  double lr = 0.02;          // radians
+  int refresh_every = 5;     // nearest obstacle points found anew every this many steps
+  double contact_gate = 1;   // x D_B: contacts are pulled only where the start is this close
+  double inside_band = 0.5;  // x D_A: an inside source pair closer than this is cleaned
+  double surface_offset = 0.05;  // x R_A: where a cleaned pair sits in front of the surface
+  double margin = 0.05;          // of the penetration term, x R_B
+  RefineWeights weights;
+};
+
+// The cleaned DMI targets: d_A where the pair is outside; where the observed point lies behind
+// the observer's surface (normal component d.z < 0) within inside_band x the observer limb's
+// diameter, the surface contact (d.x, d.y, surface_offset x R_A) instead of the inside offset.
+// d_source: per group [N, K, P, 3] pair vectors in the observers' frames (unit: cm).
+template <typename T>
+std::array<Tensor<T>, kGroups> surface_contact_targets(const std::array<Tensor<T>, kGroups>& d_source,
+                                                       const SensorSet& sensors_source, double inside_band,
+                                                       double surface_offset);
+
+// One window to refine: the prepared sample (source side, M_src), both characters' sensors, the
+// target's penetration queries and obstacle, and the starting rotations [1, T, J, 6].
+template <typename T>
+struct RefineProblem {
+  const Sample<T>* sample = nullptr;
+  const PreparedSample<T>* prepared = nullptr;
+  const SensorSet* sensors_source = nullptr;
+  const SensorSet* sensors_target = nullptr;
+  const PenetrationQueries<T>* queries = nullptr;
+  const PenetrationObstacle* obstacle = nullptr;
+  Tensor<T> q_start;  // [1, T, J, 6]
+};
+
+// The objective's terms at residuals r [T, 21, 3] (weighted total and each unweighted term).
+template <typename T>
+struct RefineTerms {
+  Tensor<T> total, dmi, contact, penetration, ee, spine, size, smooth;
+  int64_t contact_pairs = 0;
+};
+
+// What the objective needs besides the residuals, computed once per window (data, no gradient).
+template <typename T>
+struct RefineTargets {
+  std::array<Tensor<T>, kGroups> d_clean;  // surface_contact_targets of the source's pair vectors
+  DmiPairs target_pairs;                   // M_tgt
+  std::array<ag::Index, kGroups> contact_index;  // flat pair indices pulled to contact
+  std::array<Tensor<T>, kGroups> contact_target;  // their target distances on B, cm
+  Tensor<T> start_local;                          // [T, J, 3, 3]
+  Tensor<T> root_target;                          // [T, 3]
+  ObstacleTargets<T> obstacles;                   // refreshed during the optimisation
+};
+template <typename T>
+RefineTargets<T> refine_targets(const RefineProblem<T>& problem, const RefineOptions& options);
+
+// Local rotations [T, J, 3, 3]: the start's, each non-root joint's followed by exp of its residual.
+template <typename T>
+Tensor<T> refined_rotations(const Tensor<T>& start_local, const Tensor<T>& residual);
+
+template <typename T>
+RefineTerms<T> refine_objective(const RefineProblem<T>& problem, const RefineTargets<T>& targets,
+                                const Tensor<T>& residual, const RefineOptions& options);
+
+// Runs the optimisation; returns the refined rotations [1, T, J, 6] (the root's is the start's).
+template <typename T>
+struct RefineResult {
+  Tensor<T> q;
+  double objective_start = 0, objective_end = 0;
+};
+template <typename T>
+RefineResult<T> refine_window(const RefineProblem<T>& problem, const RefineOptions& options);
+
+}  // namespace meshret

@@ -1,0 +1,62 @@
+// Retarget-time refinement on a case whose answer is known: a thin performer's hands resting on
+// its belly, copied onto an obese body, sink into that belly; refined, they must rest on it.
+#include <doctest/doctest.h>
+
+#include <filesystem>
+
+#include "meshret/evaluate.h"
+#include "synth/character_generator.h"
+#include "synth/motion_generator.h"
+#include "synth/surface_anchor.h"
+#include "train/retarget.h"
+
+using namespace meshret;
+namespace fs = std::filesystem;
+
+namespace {
+
+data::CharacterData generated(synth::BodyType type, uint64_t seed, const std::string& name) {
+  synth::CharacterBuildOptions o;
+  o.target_triangles = 6000;
+  const synth::GeneratedCharacter g = synth::generate_character(synth::random_character_params(seed, type, name), o);
+  REQUIRE_MESSAGE(g.ok(), g.error);
+  const std::string path = (fs::path(MESHRET_TEST_TMP) / (name + ".npz")).string();
+  REQUIRE(synth::write_character_npz(path, g.character).empty());
+  return data::load_character(path);
+}
+
+}  // namespace
+
+TEST_CASE("refinement takes Copy's hands out of an obese belly and keeps them on it") {
+  const data::CharacterData thin = generated(synth::BodyType::Thin, 11, "RefineThin");
+  const data::CharacterData obese = generated(synth::BodyType::Obese, 12, "RefineObese");
+  synth::ClipSpec spec;
+  spec.name = "hands_on_belly";
+  spec.kind = synth::ClipKind::HandsOnBelly;
+  spec.seed = 3;
+  spec.duration = 2;
+  const synth::AnchorRig rig(thin.character);
+  const synth::Clip performed = synth::perform_clip(spec, rig);
+  REQUIRE(performed.reached);
+  geo::MixamoClip input;
+  input.skeleton = thin.character.skeleton;
+  input.Q = performed.Q;
+  input.root = performed.root;
+
+  const geo::MixamoClip copy = copy_retarget(input, thin.character, obese.character);
+  cli::RetargetOptions o;
+  o.refine = 40;
+  const geo::MixamoClip refined = cli::retarget_clip(thin, obese, input, o);
+  REQUIRE(refined.frame_count() == input.frame_count());
+  const Subject a{&thin.character, &thin.sensors}, b{&obese.character, &obese.sensors};
+  const RetargetMetrics mc = evaluate_retarget(a, b, input, copy, nullptr);
+  const RetargetMetrics mr = evaluate_retarget(a, b, input, refined, nullptr, 20, mc.source_penetration);
+  MESSAGE("Copy: penetration " << mc.penetration << " %, contact " << mc.contact << " (" << mc.contact_pairs
+                               << " close pairs), contact 2R " << mc.contact_2r << "; refined: " << mr.penetration
+                               << " %, contact " << mr.contact << ", contact 2R " << mr.contact_2r
+                               << "; the source itself " << mc.source_penetration << " %");
+  CHECK(mc.penetration > 2);  // the case is what it claims to be
+  CHECK(mr.penetration < 0.1 * mc.penetration);
+  CHECK(mr.contact <= mc.contact + 0.01);  // the contact is kept
+  CHECK(mr.contact_2r <= mc.contact_2r + 0.05);
+}
