@@ -1,7 +1,9 @@
-// Forward kinematics, skinning and 3x3 solves as single ops with hand-written backwards.
+// Forward kinematics, skinning, 3x3 solves and axis-angle rotations as single ops with
+// hand-written backwards.
 #include "autograd/kinematics.h"
 
 #include <Eigen/Dense>
+#include <cmath>
 
 #include "autograd/parallel.h"
 
@@ -30,6 +32,46 @@ int64_t leading(const Shape& shape, const std::vector<int64_t>& want, const char
   int64_t n = 1;
   for (int i = 0; i < r - t; ++i) n *= shape[i];
   return n;
+}
+
+// The cross-product matrix [v]x, with [v]x u = v x u.
+template <typename T>
+M3<T> skew(const V3<T>& v) {
+  M3<T> m;
+  m << T(0), -v.z(), v.y(), v.z(), T(0), -v.x(), -v.y(), v.x(), T(0);
+  return m;
+}
+
+// The scalar factors of Rodrigues' formula and of its derivative, as functions of theta^2:
+// a = sin(theta) / theta, b = (1 - cos(theta)) / theta^2 and a'(theta) / theta, b'(theta) / theta.
+// Below theta = 1 the closed forms lose digits to cancellation (b'/theta is a difference of
+// O(1) terms that is O(theta^4) times smaller), so there the even power series are summed:
+//   a = sum_n (-theta^2)^n / (2n+1)!,           b = sum_n (-theta^2)^n / (2n+2)!,
+//   a'/theta = -sum_{n>=1} 2n (-theta^2)^(n-1) / (2n+1)!,   b'/theta = the same over (2n+2)!.
+// Eleven terms leave a truncation error below 1/23! at theta = 1. Always in double, so that
+// float inputs get correctly rounded factors.
+struct RodriguesFactors {
+  double a, b, da_over_theta, db_over_theta;
+};
+RodriguesFactors rodrigues_factors(double theta2) {
+  if (theta2 >= 1) {
+    const double t = std::sqrt(theta2), s = std::sin(t), c = std::cos(t);
+    return {s / t, (1 - c) / theta2, (t * c - s) / (theta2 * t), (t * s - 2 * (1 - c)) / (theta2 * theta2)};
+  }
+  RodriguesFactors f{0, 0, 0, 0};
+  double power = 1, previous = 0;      // (-theta^2)^n and (-theta^2)^(n-1)
+  double inv_odd = 1, inv_even = 0.5;  // 1 / (2n+1)! and 1 / (2n+2)!
+  for (int n = 0; n <= 10; ++n) {
+    f.a += power * inv_odd;
+    f.b += power * inv_even;
+    f.da_over_theta -= 2 * n * previous * inv_odd;
+    f.db_over_theta -= 2 * n * previous * inv_even;
+    previous = power;
+    power *= -theta2;
+    inv_odd /= double((2 * n + 2) * (2 * n + 3));
+    inv_even /= double((2 * n + 3) * (2 * n + 4));
+  }
+  return f;
 }
 
 }  // namespace
@@ -231,11 +273,49 @@ Tensor<T> solve3(const Tensor<T>& A, const Tensor<T>& b) {
   return out;
 }
 
+template <typename T>
+Tensor<T> axis_angle_to_matrix(const Tensor<T>& w) {
+  const int64_t N = leading(w.shape(), {3}, "axis_angle_to_matrix", "w");
+  std::vector<int64_t> dims = w.shape().dims();
+  dims.push_back(3);
+  Tensor<T> out = Tensor<T>::empty(Shape(dims));
+  const T* pw = w.data();
+  T* py = out.data();
+  detail::parallel_for(N, N * 9 >= kParallelThreshold, [&](int64_t n) {
+    const V3<T> v = Eigen::Map<const V3<T>>(pw + n * 3);
+    const RodriguesFactors f = rodrigues_factors(v.template cast<double>().squaredNorm());
+    const M3<T> W = skew(v);
+    Eigen::Map<M3<T>>(py + n * 9) = M3<T>::Identity() + T(f.a) * W + T(f.b) * (W * W);
+  });
+  // With E_k = [e_k]x and a', b' taken with respect to theta (d theta / d w_k = w_k / theta):
+  //   dR/dw_k = (a'/theta) w_k W + a E_k + (b'/theta) w_k W^2 + b (E_k W + W E_k),
+  //   dw_k += sum_ij g_ij (dR/dw_k)_ij.
+  record<T>(out, OpKind::axis_angle_to_matrix, {&w}, [N](Node<T>& o) {
+    Node<T>& nw = *o.inputs[0];
+    const T *pw = nw.value.data(), *g = o.grad.data();
+    T* gw = nw.grad_data();
+    detail::parallel_for(N, N * 9 >= kParallelThreshold, [&](int64_t n) {
+      const V3<T> v = Eigen::Map<const V3<T>>(pw + n * 3);
+      const RodriguesFactors f = rodrigues_factors(v.template cast<double>().squaredNorm());
+      const M3<T> W = skew(v), W2 = W * W;
+      Eigen::Map<const M3<T>> G(g + n * 9);
+      for (int k = 0; k < 3; ++k) {
+        const M3<T> E = skew<T>(V3<T>::Unit(k));
+        const M3<T> dR =
+            T(f.da_over_theta) * v[k] * W + T(f.a) * E + T(f.db_over_theta) * v[k] * W2 + T(f.b) * (E * W + W * E);
+        gw[n * 3 + k] += G.cwiseProduct(dR).sum();
+      }
+    });
+  });
+  return out;
+}
+
 #define AG_INSTANTIATE(T)                                                                                              \
   template Tensor<T> forward_kinematics(const Tensor<T>&, const Tensor<T>&, const Tensor<T>&,                          \
                                         const std::vector<int>&);                                                      \
   template Tensor<T> skin(const Tensor<T>&, const Tensor<T>&, const Tensor<T>&, const Index&, const Tensor<T>&, bool); \
-  template Tensor<T> solve3(const Tensor<T>&, const Tensor<T>&);
+  template Tensor<T> solve3(const Tensor<T>&, const Tensor<T>&);                                                       \
+  template Tensor<T> axis_angle_to_matrix(const Tensor<T>&);
 AG_INSTANTIATE(float)
 AG_INSTANTIATE(double)
 

@@ -31,6 +31,14 @@ template <typename T>
 Tensor<T> skin(const Tensor<T>& transforms, const Tensor<T>& rest_points, const Tensor<T>& rest_joints,
                const Index& joints, const Tensor<T>& weights, bool directions);
 
+// Rotation matrices [.., 3, 3] from axis-angle vectors w [.., 3] (Rodrigues):
+//   R = I + a W + b W^2,  W = [w]x,  theta = |w|,  a = sin(theta) / theta,  b = (1 - cos(theta)) / theta^2.
+// a, b and the backward's a'/theta, b'/theta are even power series in theta, summed as series
+// below theta = 1, so the op and its gradient are exact and finite at w = 0 (a refinement that
+// starts from the identity starts there). Input rank >= 1.
+template <typename T>
+Tensor<T> axis_angle_to_matrix(const Tensor<T>& w);
+
 // Solves A x = b for batches of 3x3 systems: A [.., 3, 3], b [.., 3] -> x [.., 3] (the same
 // leading axes). Fails naming the batch when a matrix is singular.
 template <typename T>

@@ -1,6 +1,9 @@
 // Gradient checks and hand-computed values of the kinematics ops.
 #include <doctest/doctest.h>
 
+#include <Eigen/Geometry>
+#include <cmath>
+
 #include "autograd/kinematics.h"
 #include "tests/autograd/gradcheck.h"
 
@@ -42,6 +45,66 @@ GRADCHECK_OP(solve3) {
   CHECK_GRADIENTS([](const Ts& x) { return solve3(x[0], x[1]); }, {A, random_tensor({4, 3}, rng)});
   CHECK_GRADIENTS([](const Ts& x) { return solve3(x[0], x[1]); },
                   {reshape(A, {2, 2, 3, 3}), random_tensor({2, 2, 3}, rng)});
+}
+
+GRADCHECK_OP(axis_angle_to_matrix) {
+  Rng rng(65);
+  auto rodrigues = [](const Ts& x) { return axis_angle_to_matrix(x[0]); };
+  // Angles up to about 3.4 rad, on both sides of theta = 1 where the factors switch from the
+  // series to the closed forms.
+  CHECK_GRADIENTS(rodrigues, {random_tensor({6, 3}, rng, -2, 2)});
+  CHECK_GRADIENTS(rodrigues, {random_tensor({2, 3, 2, 3}, rng, -2, 2)});
+  CHECK_GRADIENTS(rodrigues, {random_tensor({3}, rng)});
+  // Exactly zero (where the refinement starts) and tiny, in rank-1 and rank-3 leading axes.
+  CHECK_GRADIENTS(rodrigues, {T::zeros({4, 3})});
+  CHECK_GRADIENTS(rodrigues, {T::zeros({2, 1, 2, 3})});
+  CHECK_GRADIENTS(rodrigues, {mul_scalar(random_tensor({4, 3}, rng), 1e-7)});
+  CHECK_GRADIENTS(rodrigues, {mul_scalar(random_tensor({1, 2, 2, 3}, rng), 1e-7)});
+  // Just below and above theta = 1.
+  CHECK_GRADIENTS(rodrigues, {T::from_values({2, 3}, {0.6, 0.0, 0.79999, 0.6, 0.0, 0.80001})});
+}
+
+TEST_CASE("axis_angle_to_matrix by hand, against Eigen::AngleAxisd, and at zero") {
+  // 90 degrees about z takes x to y and y to -x.
+  const T R = axis_angle_to_matrix(T::from_values({3}, {0, 0, M_PI / 2}));
+  const std::vector<double> rz{0, -1, 0, 1, 0, 0, 0, 0, 1};
+  REQUIRE(R.shape() == Shape{3, 3});
+  for (int k = 0; k < 9; ++k) CHECK(R.data()[k] == doctest::Approx(rz[k]).epsilon(1e-15));
+  // Random vectors of all sizes, including both sides of the series/closed-form switch.
+  Rng rng(66);
+  T w = random_tensor({40, 3}, rng, -2, 2);
+  const double scales[] = {1e-9, 1e-4, 0.1, 0.5, 0.999999, 1.000001, 2};
+  for (int n = 0; n < 7; ++n) {
+    const double len =
+        std::sqrt(w.at({n, 0}) * w.at({n, 0}) + w.at({n, 1}) * w.at({n, 1}) + w.at({n, 2}) * w.at({n, 2}));
+    for (int i = 0; i < 3; ++i) w.at({n, i}) *= scales[n] / len;
+  }
+  const T Rs = axis_angle_to_matrix(w);
+  REQUIRE(Rs.shape() == Shape{40, 3, 3});
+  for (int n = 0; n < 40; ++n) {
+    INFO("vector ", n);
+    const Eigen::Vector3d v(w.at({n, 0}), w.at({n, 1}), w.at({n, 2}));
+    const Eigen::Matrix3d want =
+        v.norm() > 0 ? Eigen::AngleAxisd(v.norm(), v.normalized()).toRotationMatrix() : Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d got = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(Rs.data() + n * 9);
+    CHECK((got - want).cwiseAbs().maxCoeff() < 1e-15 * 8);
+    CHECK((got.transpose() * got - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-14);
+    CHECK(got.determinant() == doctest::Approx(1).epsilon(1e-14));
+  }
+  // At w = 0 the matrix is exactly I and its derivative along w_k is exactly [e_k]x.
+  T zero = T::zeros({3});
+  zero.set_requires_grad();
+  T I = axis_angle_to_matrix(zero);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) CHECK(I.at({r, c}) == (r == c ? 1.0 : 0.0));
+  // The upstream gradient [e_z]x picks out dR/dw . [e_z]x = (0, 0, 2).
+  I.backward(T::from_values({3, 3}, {0, -1, 0, 1, 0, 0, 0, 0, 0}));
+  CHECK(zero.grad().to_vector() == std::vector<double>{0, 0, 2});
+  // float gives the same rotations to float precision; a wrong trailing axis names the op.
+  const Tensor<float> Rf = axis_angle_to_matrix(Tensor<float>::from_values({3}, {0, 0, float(M_PI / 2)}));
+  for (int k = 0; k < 9; ++k) CHECK(Rf.data()[k] == doctest::Approx(rz[k]).epsilon(1e-6));
+  CHECK_THROWS_WITH_AS(axis_angle_to_matrix(T::zeros({2, 4})),
+                       doctest::Contains("axis_angle_to_matrix: w has shape [2, 4], expected [.., 3]"), Error);
 }
 
 TEST_CASE("forward kinematics of a two-joint chain by hand") {
