@@ -24,6 +24,7 @@ add_library(geometry STATIC
   resample.cpp
   segment_axes.cpp
   mirror.cpp
+  closest_point.cpp
 )
 target_include_directories(geometry PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(geometry PUBLIC Eigen3::Eigen)

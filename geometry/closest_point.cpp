@@ -1,0 +1,200 @@
+#include "geometry/closest_point.h"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+namespace geo {
+
+Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                          const Eigen::Vector3d& c, Eigen::Vector3d& bary) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) {  // vertex region a
+    bary << 1, 0, 0;
+    return a;
+  }
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) {  // vertex region b
+    bary << 0, 1, 0;
+    return b;
+  }
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0 && d1 - d3 > 0) {  // edge region ab
+    const double v = d1 / (d1 - d3);
+    bary << 1 - v, v, 0;
+    return a + v * ab;
+  }
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) {  // vertex region c
+    bary << 0, 0, 1;
+    return c;
+  }
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0 && d2 - d6 > 0) {  // edge region ac
+    const double w = d2 / (d2 - d6);
+    bary << 1 - w, 0, w;
+    return a + w * ac;
+  }
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0 && (d4 - d3) + (d5 - d6) > 0) {  // edge region bc
+    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    bary << 0, 1 - w, w;
+    return b + w * (c - b);
+  }
+  const double sum = va + vb + vc;
+  if (!(sum > 0)) {
+    // A degenerate (zero-area) triangle that no region test claimed (the guards above keep
+    // zero-length edges out of the divisions): the nearest point of its three edges.
+    const Eigen::Vector3d* corner[3] = {&a, &b, &c};
+    Eigen::Vector3d best = a;
+    double best_d2 = (p - a).squaredNorm();
+    bary << 1, 0, 0;
+    for (int e = 0; e < 3; ++e) {
+      const Eigen::Vector3d &u = *corner[e], &w = *corner[(e + 1) % 3];
+      const double len2 = (w - u).squaredNorm();
+      const double t = len2 > 0 ? std::clamp((p - u).dot(w - u) / len2, 0.0, 1.0) : 0.0;
+      const Eigen::Vector3d q = u + t * (w - u);
+      if ((p - q).squaredNorm() < best_d2) {
+        best_d2 = (p - q).squaredNorm();
+        best = q;
+        bary.setZero();
+        bary[e] = 1 - t;
+        bary[(e + 1) % 3] = t;
+      }
+    }
+    return best;
+  }
+  const double v = vb / sum, w = vc / sum;  // face region
+  bary << 1 - v - w, v, w;
+  return a + v * ab + w * ac;
+}
+
+void ClosestPointTree::build(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const std::vector<int>& faces) {
+  for (int f : faces) {
+    if (f < 0 || f >= F.rows())
+      throw std::invalid_argument("ClosestPointTree: face " + std::to_string(f) + " of " + std::to_string(F.rows()));
+    for (int k = 0; k < 3; ++k)
+      if (F(f, k) < 0 || F(f, k) >= V.rows())
+        throw std::invalid_argument("ClosestPointTree: triangle " + std::to_string(f) + " refers to vertex " +
+                                    std::to_string(F(f, k)) + " of " + std::to_string(V.rows()));
+  }
+  V_ = V;
+  F_ = F;
+  order_ = faces;
+  std::vector<Eigen::Vector3d> centroids(F.rows(), Eigen::Vector3d::Zero());
+  for (int f : faces) centroids[f] = (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))).transpose() / 3.0;
+  nodes_.clear();
+  nodes_.reserve(2 * (faces.size() / 4 + 1));
+  if (!faces.empty()) {
+    build_node(0, static_cast<int>(faces.size()), centroids);
+    refit_all();
+  }
+}
+
+int ClosestPointTree::build_node(int begin, int end, const std::vector<Eigen::Vector3d>& c) {
+  const int self = static_cast<int>(nodes_.size());
+  nodes_.push_back(Node{});
+  if (end - begin <= 4) {
+    nodes_[self].first = begin;
+    nodes_[self].count = end - begin;
+    return self;
+  }
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (int i = begin; i < end; ++i) {
+    lo = lo.cwiseMin(c[order_[i]]);
+    hi = hi.cwiseMax(c[order_[i]]);
+  }
+  int axis;
+  (hi - lo).maxCoeff(&axis);
+  const int mid = (begin + end) / 2;
+  std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
+                   [&](int a, int b) { return c[a][axis] < c[b][axis]; });
+  build_node(begin, mid, c);
+  const int right = build_node(mid, end, c);
+  nodes_[self].first = right;
+  nodes_[self].count = 0;
+  return self;
+}
+
+void ClosestPointTree::refit_all() {
+  // Children come after their parent, so a reverse sweep is bottom-up.
+  for (int i = static_cast<int>(nodes_.size()) - 1; i >= 0; --i) {
+    Node& node = nodes_[i];
+    if (node.count > 0) {
+      node.lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+      node.hi = -node.lo;
+      for (int k = node.first; k < node.first + node.count; ++k)
+        for (int q = 0; q < 3; ++q) {
+          node.lo = node.lo.cwiseMin(V_.row(F_(order_[k], q)).transpose());
+          node.hi = node.hi.cwiseMax(V_.row(F_(order_[k], q)).transpose());
+        }
+    } else {
+      node.lo = nodes_[i + 1].lo.cwiseMin(nodes_[node.first].lo);
+      node.hi = nodes_[i + 1].hi.cwiseMax(nodes_[node.first].hi);
+    }
+  }
+}
+
+void ClosestPointTree::refit(const Eigen::MatrixX3d& V) {
+  if (V.rows() != V_.rows())
+    throw std::invalid_argument("ClosestPointTree::refit: " + std::to_string(V.rows()) +
+                                " vertices, the tree was built on " + std::to_string(V_.rows()));
+  V_ = V;
+  refit_all();
+}
+
+namespace {
+double box_squared_distance(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Eigen::Vector3d& q) {
+  return (lo - q).cwiseMax(q - hi).cwiseMax(0.0).squaredNorm();
+}
+}  // namespace
+
+ClosestPoint ClosestPointTree::nearest(const Eigen::Vector3d& q) const {
+  ClosestPoint best;
+  if (nodes_.empty()) return best;
+  int stack[128];
+  int sp = 0;
+  stack[sp++] = 0;
+  while (sp > 0) {
+    const int index = stack[--sp];
+    const Node& node = nodes_[index];
+    if (box_squared_distance(node.lo, node.hi, q) >= best.squared_distance) continue;
+    if (node.count > 0) {
+      for (int k = node.first; k < node.first + node.count; ++k) {
+        const int f = order_[k];
+        Eigen::Vector3d bary;
+        const Eigen::Vector3d p = closest_point_on_triangle(
+            q, V_.row(F_(f, 0)).transpose(), V_.row(F_(f, 1)).transpose(), V_.row(F_(f, 2)).transpose(), bary);
+        const double d2 = (p - q).squaredNorm();
+        if (d2 < best.squared_distance) best = {f, p, bary, d2};
+      }
+      continue;
+    }
+    // Descend the nearer child first: push it last.
+    const int l = index + 1, r = node.first;
+    const double dl = box_squared_distance(nodes_[l].lo, nodes_[l].hi, q);
+    const double dr = box_squared_distance(nodes_[r].lo, nodes_[r].hi, q);
+    if (sp + 2 > 128) throw std::runtime_error("ClosestPointTree: traversal stack overflow (degenerate tree)");
+    stack[sp++] = dl < dr ? r : l;
+    stack[sp++] = dl < dr ? l : r;
+  }
+  return best;
+}
+
+ClosestPoint closest_point_brute_force(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F,
+                                       const std::vector<int>& faces, const Eigen::Vector3d& q) {
+  ClosestPoint best;
+  for (int f : faces) {
+    Eigen::Vector3d bary;
+    const Eigen::Vector3d p = closest_point_on_triangle(q, V.row(F(f, 0)).transpose(), V.row(F(f, 1)).transpose(),
+                                                        V.row(F(f, 2)).transpose(), bary);
+    const double d2 = (p - q).squaredNorm();
+    if (d2 < best.squared_distance) best = {f, p, bary, d2};
+  }
+  return best;
+}
+
+}  // namespace geo
