@@ -8,6 +8,7 @@ add_library(meshret STATIC
   losses.cpp
   metrics.cpp
   evaluate.cpp
+  penetration.cpp
 )
 target_include_directories(meshret PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(meshret PUBLIC autograd nn geometry)

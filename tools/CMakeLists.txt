@@ -4,3 +4,6 @@ target_link_libraries(copy_baseline_real PRIVATE meshret)
 # What the training losses reward: Copy against the losses' own optimum on single windows.
 add_executable(loss_optimum loss_optimum.cpp)
 target_link_libraries(loss_optimum PRIVATE train)
+# The penetration term's sign against the penetration metric's inside test, on real clips.
+add_executable(penetration_agreement penetration_agreement.cpp)
+target_link_libraries(penetration_agreement PRIVATE meshret)

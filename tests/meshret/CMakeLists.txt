@@ -4,6 +4,7 @@ add_executable(test_meshret
   test_dmi.cpp
   test_model.cpp
   test_metrics.cpp
+  test_penetration.cpp
 )
 target_link_libraries(test_meshret PRIVATE meshret synth gradcheck test_main)
 target_compile_definitions(test_meshret PRIVATE

@@ -1,0 +1,120 @@
+#pragma once
+// A differentiable penetration term: how far the arms sink into the torso and head. A
+// retarget-time refinement optimises joint rotations against it, so that arms stop passing
+// through the body where the target's body is larger than the source's.
+//
+// Query points are a deterministic sample of each arm's vertices, skinned differentiably from the
+// world transforms (ag::skin). Per frame and query v, the nearest point u of the posed torso and
+// head surface and the outward normal n there are found without gradient (plain Eigen, a
+// closest-point tree); the signed depth s = (u - v) . n is positive when v is behind the surface,
+// and the penalty is
+//   mean over frames and queries of relu(s / R + margin)^2,
+// R a length (the target's arm radius), so the term starts a margin before contact and grows
+// with depth. u and n are data: refresh them (nearest_obstacles) every few steps as the pose
+// moves. The winding-number inside test of the penetration metric (metrics.h) is the reference
+// the sign of s is measured against (tools/penetration_agreement.cpp).
+//
+// Legend: [..] leading axes N (frames, batch x frames), J = 22 joints, Q query points,
+// K influences per query point.
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <array>
+#include <vector>
+
+#include "autograd/kinematics.h"
+#include "geometry/character.h"
+
+namespace meshret {
+
+using ag::Tensor;
+
+struct PenetrationOptions {
+  // At most this many query points per arm, by farthest-point sampling of the arm's rest
+  // vertices (even in space, where Mixamo meshes crowd vertices into the fingers).
+  int points_per_arm = 256;
+  // The shoulder/armpit junction is left out: its vertices touch or cross the torso in the rest
+  // pose already, from the body's shape, whatever the pose. A vertex is left out when its rest
+  // distance to the shoulder joint (LeftArm / RightArm) is below this fraction of the upper arm's
+  // length (shoulder to elbow joint). Measured on 11 real characters
+  // (tools/penetration_agreement --junction): from 0.8 on, no arm vertex is inside the torso in
+  // the rest pose and at most 1.4 % per 0.1 band are within the margin, against 2.5 to 16 % in the
+  // bands below. The skinning weight on Spine2 and the clavicles does not separate the junction:
+  // Castle_Guard and Warrok have vertices inside the torso at rest with weights of 0 to 0.06, and
+  // Ortiz's upper arm carries weights of 0.2 to 0.33 well clear of it.
+  double min_shoulder_distance = 0.8;
+};
+
+// The query points of a character: rest positions and skinning influences, as tensors.
+template <typename T>
+struct PenetrationQueries {
+  std::vector<int> vertices;  // Q: rows of the character's V, the left arm's first
+  int left_count = 0;         // how many of them belong to the left arm
+  Tensor<T> rest_points;      // [Q, 3]
+  Tensor<T> rest_joints;      // [J, 3] rest world joint positions
+  ag::Index joints;           // [Q, K] influence joints (every nonzero weight, padded)
+  Tensor<T> weights;          // [Q, K] influence weights (zero where padded)
+  int size() const { return int(vertices.size()); }
+};
+template <typename T>
+PenetrationQueries<T> make_penetration_queries(const geo::Character& c, const PenetrationOptions& options = {});
+
+// The obstacle surface, ready to be posed: the torso and head triangles over their own vertices.
+struct PenetrationObstacle {
+  Eigen::MatrixX3i F;            // obstacle triangles, rows of the obstacle's vertices
+  std::vector<int> faces;        // per obstacle triangle: its row in the character's F
+  std::vector<uint8_t> on_head;  // per obstacle triangle: 1 for Head, 0 for Torso
+  // The open rim (where the arms, legs or clothing hems were cut off): per obstacle triangle,
+  // whether its edge k (corners k, k+1) belongs to no other obstacle triangle, and per obstacle
+  // vertex whether it lies on such an edge.
+  std::vector<std::array<uint8_t, 3>> rim_edge;
+  std::vector<uint8_t> rim_vertex;
+  Eigen::SparseMatrix<double, Eigen::RowMajor> lbs;  // obstacle vertices x 4J (geo::lbs_matrix_sparse)
+  Eigen::MatrixX3d rest_joints;                      // J x 3
+};
+// The character's Torso and Head faces (face_part).
+PenetrationObstacle make_penetration_obstacle(const geo::Character& c);
+// Any triangles of a skinned mesh V (V x 3), F, W (V x J) with rest joints (J x 3); on_head
+// marks triangles (rows of faces' order) that belong to the head.
+PenetrationObstacle make_penetration_obstacle(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F,
+                                              const Eigen::MatrixXd& W, const Eigen::MatrixX3d& rest_joints,
+                                              const std::vector<int>& faces, const std::vector<uint8_t>& on_head);
+
+// The outward normal at a nearest point: interpolated from the posed vertex normals (angle
+// weighted, of the obstacle's own triangles) with the nearest point's barycentric coordinates,
+// or the nearest triangle's own normal.
+enum class ObstacleNormal { Interpolated, Face };
+
+// Per frame and query point, the nearest obstacle point and its normal, found on the mesh posed
+// by transforms [.., J, 3, 4] (as pose_skeleton returns them), without gradient.
+//
+// Queries whose nearest point is on the obstacle's open rim are left out (counted = 0): there
+// the query lies beyond the edge where an arm, leg or hem was cut off, and the normal says
+// nothing about inside or outside. On the real clips 28 % of the queries are such, and the
+// normal's sign calls 10 % of all queries inside there that the winding number calls outside,
+// against 0.7 % that are inside (tools/penetration_agreement.cpp, README).
+template <typename T>
+struct ObstacleTargets {
+  Tensor<T> u, n;                // [.., Q, 3] nearest points and outward unit normals (leaves, no grad)
+  Tensor<T> counted;             // [.., Q] 1 where the query counts in the penalty, 0 on the rim
+  std::vector<int> face;         // N*Q: the nearest triangle, a row of the obstacle's F
+  std::vector<uint8_t> on_head;  // N*Q: the nearest triangle is on the head
+  std::vector<uint8_t> on_rim;   // N*Q: the nearest point is on the obstacle's open rim (an edge or vertex)
+};
+template <typename T>
+ObstacleTargets<T> nearest_obstacles(const PenetrationObstacle& obstacle, const PenetrationQueries<T>& queries,
+                                     const Tensor<T>& transforms, ObstacleNormal normal = ObstacleNormal::Interpolated);
+
+// Signed depths s = (u - v) . n [.., Q] of the query points v skinned by transforms
+// [.., J, 3, 4]; differentiable in the transforms, u and n held fixed.
+template <typename T>
+Tensor<T> penetration_depths(const PenetrationQueries<T>& queries, const ObstacleTargets<T>& targets,
+                             const Tensor<T>& transforms);
+
+// mean over [..] and Q of counted * relu(s / R + margin)^2: a scalar, differentiable in the
+// transforms (left-out queries count as zero, so the scale does not depend on how many there are).
+template <typename T>
+Tensor<T> penetration_penalty(const PenetrationQueries<T>& queries, const ObstacleTargets<T>& targets,
+                              const Tensor<T>& transforms, double R, double margin = 0.05);
+
+}  // namespace meshret
