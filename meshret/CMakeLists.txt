@@ -9,6 +9,7 @@ add_library(meshret STATIC
   metrics.cpp
   evaluate.cpp
   penetration.cpp
+  refine.cpp
 )
 target_include_directories(meshret PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(meshret PUBLIC autograd nn geometry)

@@ -71,8 +71,7 @@ example:
 )";
 
 // The refinement's flags, shared by retarget and eval.
-#define REFINE_HELP \
-  R"(refinement (meshret/refine.h): per 30-frame window, Adam on per-frame axis-angle residuals of the
+const char* kRefineHelp = R"(refinement (meshret/refine.h): per 30-frame window, Adam on per-frame axis-angle residuals of the
 21 non-root joints, keeping the source's contacts (pairs within a tenth of a limb diameter, pulled
 in only where the start is within --contact-gate limb diameters) and pushing the arms out of the
 torso and head; interaction targets that ask for penetration are replaced by surface contacts.
@@ -80,9 +79,9 @@ torso and head; interaction targets that ask for penetration are replaced by sur
   --refine-lr X           step size in radians (default 0.02)
   --refine-weights W      dmi,contact,penetration,ee,spine,size,smooth (default 1,20,20,1,20,0.1,20)
   --contact-gate X        in target limb diameters (default 1)
-)"
+)";
 
-const char* kRetargetHelp =
+const std::string kRetargetHelp = std::string(
     R"(usage: meshret retarget --source CHAR --target CHAR --motion IN.bvh --out OUT.bvh [options]
 
 Retargets a whole clip of any length from the source character to the target character and
@@ -96,7 +95,7 @@ options:
   --source, --target      character files (.npz, .glb/.gltf, .obj)
   --motion IN.bvh         the source clip, any BVH with the Mixamo joints
   --out OUT.bvh           the result (written atomically)
-)" REFINE_HELP R"(
+)") + kRefineHelp + R"(
 example:
   meshret retarget --model runs/meshret/checkpoint.ckpt --source a.npz --target b.npz \
       --motion clap.bvh --out clap_on_b.bvh
@@ -109,7 +108,7 @@ frames and frame time, height and hip height, vertex and triangle counts, valid 
 288 and the arm radius, and every warning, so that you see at once whether a file is usable.
 )";
 
-const char* kEvalHelp = R"(usage: meshret eval --data DIR [--model CKPT] [options]
+const std::string kEvalHelp = std::string(R"(usage: meshret eval --data DIR [--model CKPT] [options]
 
 The evaluation table: every source/target/clip of DIR with a ground truth (DIR/ground_truth/
 A__B/CLIP.bvh, or DIR/motions/B/CLIP.bvh with the same frames), Copy and the model side by side,
@@ -138,7 +137,7 @@ options:
   --out DIR               also write the retargeted BVH files (Copy and the model)
 
 With --refine N, every triple also gets the rows Copy+refine (and MeshRet+refine with a model).
-)" REFINE_HELP;
+)") + kRefineHelp;
 
 const char* kDemoHelp = R"(usage: meshret demo [--out DIR] [--steps N] [--minutes M]
 

@@ -76,16 +76,28 @@ TEST_CASE("gradient check of the whole refinement objective, double") {
   const PenetrationObstacle obstacle = make_penetration_obstacle(b);
   RefineProblem<double> problem{&s, &prepared, &sa, &sb, &queries, &obstacle, s.q_source};
   RefineOptions o;
-  o.contact_gate = 100;  // pull every touching pair, so that the contact term is in the check
-  o.margin = 2;          // and let every query point count in the penetration term
-  const RefineTargets<double> targets = refine_targets(problem, o);
-  int64_t pulled = 0;
-  for (const ag::Index& index : targets.contact_index) pulled += int64_t(index.values.size());
-  MESSAGE("pairs pulled to contact: " << pulled);
+  o.margin = 10;  // query points within 10 R of the body count in the penetration term
+  RefineTargets<double> targets = refine_targets(problem, o);
+  // Random poses have no touching pairs: pull a few valid pairs of the left forearm group to
+  // distances they do not have, so that the contact term is in the check.
+  std::vector<int64_t> pulled;
+  for (size_t q = 0; q < targets.target_pairs.groups[2].valid.size() && pulled.size() < 5; q += 7)
+    if (targets.target_pairs.groups[2].valid[q]) pulled.push_back(int64_t(q));
+  REQUIRE(pulled.size() == 5);
+  targets.contact_index[2] = ag::Index(pulled);
+  targets.contact_target[2] = Td::from_values({5}, {0.5, 1, 2, 0.1, 0.3});
   const RefineTerms<double> at_zero = refine_objective(problem, targets, Td::zeros({T, 21, 3}), o);
   CHECK(at_zero.size.item() == 0);
   CHECK(at_zero.smooth.item() == 0);
   CHECK(at_zero.penetration.item() > 0);
   const Td r = ag::testing::random_tensor({T, 21, 3}, rng, -0.2, 0.2);
+  for (int term = 0; term < 7; ++term) {
+    RefineOptions one = o;
+    double* w[] = {&one.weights.dmi, &one.weights.contact, &one.weights.penetration, &one.weights.ee,
+                   &one.weights.spine, &one.weights.size, &one.weights.smooth};
+    for (int k = 0; k < 7; ++k) *w[k] = k == term ? 1 : 0;
+    INFO("term ", term);
+    CHECK_GRADIENTS([&](const std::vector<Td>& x) { return refine_objective(problem, targets, x[0], one).total; }, {r});
+  }
   CHECK_GRADIENTS([&](const std::vector<Td>& x) { return refine_objective(problem, targets, x[0], o).total; }, {r});
 }

@@ -17,7 +17,7 @@ namespace {
 
 data::CharacterData generated(synth::BodyType type, uint64_t seed, const std::string& name) {
   synth::CharacterBuildOptions o;
-  o.target_triangles = 6000;
+  o.target_triangles = 5000;  // small meshes keep the test fast (seeds as tests/synth use)
   const synth::GeneratedCharacter g = synth::generate_character(synth::random_character_params(seed, type, name), o);
   REQUIRE_MESSAGE(g.ok(), g.error);
   const std::string path = (fs::path(MESHRET_TEST_TMP) / (name + ".npz")).string();
@@ -28,8 +28,8 @@ data::CharacterData generated(synth::BodyType type, uint64_t seed, const std::st
 }  // namespace
 
 TEST_CASE("refinement takes Copy's hands out of an obese belly and keeps them on it") {
-  const data::CharacterData thin = generated(synth::BodyType::Thin, 11, "RefineThin");
-  const data::CharacterData obese = generated(synth::BodyType::Obese, 12, "RefineObese");
+  const data::CharacterData thin = generated(synth::BodyType::Thin, 100, "RefineThin");
+  const data::CharacterData obese = generated(synth::BodyType::Obese, 101, "RefineObese");
   synth::ClipSpec spec;
   spec.name = "hands_on_belly";
   spec.kind = synth::ClipKind::HandsOnBelly;
