@@ -24,6 +24,7 @@ constexpr ArmJoints kArms[2] = {{geo::BodyPart::LeftArm, geo::LeftArm, geo::Left
 // Farthest-point sampling of `count` of the candidate vertices: start at the one farthest from
 // `seed` (the fingertips, for the shoulder), then repeatedly take the candidate farthest from
 // everything taken so far. Ties go to the earlier candidate, so the sample is deterministic.
+// Stops early when only duplicates of taken positions are left (UV seams double vertices).
 // Returns vertex indices in ascending order.
 std::vector<int> farthest_point_sample(const Eigen::MatrixX3d& V, const std::vector<int>& candidates, int count,
                                        const Eigen::Vector3d& seed) {
@@ -40,6 +41,7 @@ std::vector<int> farthest_point_sample(const Eigen::MatrixX3d& V, const std::vec
     for (size_t i = 0; i < candidates.size(); ++i)
       nearest[i] = std::min(nearest[i], (V.row(candidates[i]) - p).squaredNorm());
     next = std::max_element(nearest.begin(), nearest.end()) - nearest.begin();
+    if (nearest[next] == 0) break;
   }
   std::sort(taken.begin(), taken.end());
   return taken;
@@ -87,13 +89,18 @@ bool on_rim(const PenetrationObstacle& o, const geo::ClosestPoint& cp) {
 template <typename T>
 PenetrationQueries<T> make_penetration_queries(const geo::Character& c, const PenetrationOptions& o) {
   AG_CHECK(o.points_per_arm > 0, "make_penetration_queries: points_per_arm is ", o.points_per_arm);
+  // Arm vertices that are corners of torso or head triangles lie on the obstacle in every pose.
+  std::vector<uint8_t> on_obstacle(c.V.rows(), 0);
+  for (int f = 0; f < c.face_count(); ++f)
+    if (c.face_part[f] == int(geo::BodyPart::Torso) || c.face_part[f] == int(geo::BodyPart::Head))
+      for (int k = 0; k < 3; ++k) on_obstacle[c.F(f, k)] = 1;
   PenetrationQueries<T> q;
   for (const ArmJoints& arm : kArms) {
     const Eigen::Vector3d shoulder = c.rest_joints.row(arm.shoulder).transpose();
     const double upper_arm = (c.rest_joints.row(arm.elbow).transpose() - shoulder).norm();
     std::vector<int> candidates;
     for (int v : c.vertices_of_part(arm.part)) {
-      if ((c.V.row(v).transpose() - shoulder).norm() < o.min_shoulder_distance * upper_arm) continue;
+      if (on_obstacle[v] || (c.V.row(v).transpose() - shoulder).norm() < o.min_shoulder_distance * upper_arm) continue;
       candidates.push_back(v);
     }
     const std::vector<int> taken = farthest_point_sample(c.V, candidates, o.points_per_arm, shoulder);

@@ -8,11 +8,13 @@
 // head surface and the outward normal n there are found without gradient (plain Eigen, a
 // closest-point tree); the signed depth s = (u - v) . n is positive when v is behind the surface,
 // and the penalty is
-//   mean over frames and queries of relu(s / R + margin)^2,
+//   mean over frames and queries of counted * relu(s / R + margin)^2,
 // R a length (the target's arm radius), so the term starts a margin before contact and grows
-// with depth. u and n are data: refresh them (nearest_obstacles) every few steps as the pose
-// moves. The winding-number inside test of the penetration metric (metrics.h) is the reference
-// the sign of s is measured against (tools/penetration_agreement.cpp).
+// with depth; `counted` leaves out the queries whose nearest point is on the obstacle's open rim
+// (see ObstacleTargets). u, n and counted are data: refresh them (nearest_obstacles) every few
+// steps as the pose moves. The winding-number inside test of the penetration metric (metrics.h)
+// is the reference the sign of s is measured against (tools/penetration_agreement.cpp; the
+// README has the table: 98.8 % agreement on real copy-retargeted clips).
 //
 // Legend: [..] leading axes N (frames, batch x frames), J = 22 joints, Q query points,
 // K influences per query point.
@@ -38,10 +40,14 @@ struct PenetrationOptions {
   // distance to the shoulder joint (LeftArm / RightArm) is below this fraction of the upper arm's
   // length (shoulder to elbow joint). Measured on 11 real characters
   // (tools/penetration_agreement --junction): from 0.8 on, no arm vertex is inside the torso in
-  // the rest pose and at most 1.4 % per 0.1 band are within the margin, against 2.5 to 16 % in the
-  // bands below. The skinning weight on Spine2 and the clavicles does not separate the junction:
-  // Castle_Guard and Warrok have vertices inside the torso at rest with weights of 0 to 0.06, and
-  // Ortiz's upper arm carries weights of 0.2 to 0.33 well clear of it.
+  // the rest pose and at most 0.6 % per 0.1 band are within the margin, against 1.2 to 17 % in the
+  // bands from 0.2 to 0.8. The skinning weight on Spine2 and the clavicles does not separate the
+  // junction: Castle_Guard and Warrok have vertices inside the torso at rest with weights of 0 to
+  // 0.05, and Ortiz's upper arm carries weights of 0.17 to 0.29 well clear of it. The cost: the
+  // part of the metric's penetration that lies within 0.8 upper-arm lengths of the shoulder,
+  // about 9 % of it on the real clips, is out of the term's reach.
+  // Arm vertices that are corners of torso or head triangles are always left out: they lie on
+  // the obstacle in every pose (depth 0, penalised by the margin alone).
   double min_shoulder_distance = 0.8;
 };
 
@@ -82,7 +88,9 @@ PenetrationObstacle make_penetration_obstacle(const Eigen::MatrixX3d& V, const E
 
 // The outward normal at a nearest point: interpolated from the posed vertex normals (angle
 // weighted, of the obstacle's own triangles) with the nearest point's barycentric coordinates,
-// or the nearest triangle's own normal.
+// or the nearest triangle's own normal. Interpolated is the default: on the real clips its sign
+// agrees with the winding number for 98.8 % of the queries, the face normal's for 97.7 %
+// (false insides 0.37 % against 1.28 %), for 0.9 ms more per frame.
 enum class ObstacleNormal { Interpolated, Face };
 
 // Per frame and query point, the nearest obstacle point and its normal, found on the mesh posed
@@ -90,9 +98,11 @@ enum class ObstacleNormal { Interpolated, Face };
 //
 // Queries whose nearest point is on the obstacle's open rim are left out (counted = 0): there
 // the query lies beyond the edge where an arm, leg or hem was cut off, and the normal says
-// nothing about inside or outside. On the real clips 28 % of the queries are such, and the
-// normal's sign calls 10 % of all queries inside there that the winding number calls outside,
-// against 0.7 % that are inside (tools/penetration_agreement.cpp, README).
+// nothing about inside or outside (in the T-pose every arm query of a closed synthetic body is
+// nearest to the rim of its arm opening). On the real clips 20 % of the queries are nearest to
+// the rim; counting them, the normal's sign calls 6.4 % of all queries inside where the winding
+// number says outside (0.37 % with them left out), while leaving them out misses 0.32 % that
+// are inside.
 template <typename T>
 struct ObstacleTargets {
   Tensor<T> u, n;                // [.., Q, 3] nearest points and outward unit normals (leaves, no grad)

@@ -6,14 +6,18 @@
 // exceeds 0.5. This program plays the real Mixamo clips of Mousey and Ortiz, copy-retargeted
 // (same rotations, root scaled by the hip heights), on several real characters, in windows of
 // 30 consecutive frames at 30 fps (what the refinement refreshes at once), and prints per
-// character and normal choice: agreement, false inside and false outside (shares of the
-// queries), over all queries and over those within 0.5 R of the obstacle, and the time per frame
+// character and sign variant (the term's own: interpolated normals with the rim queries left
+// out; and the normal's sign alone, which counts rim queries too): the share inside by the
+// winding number, agreement, false inside and false outside (shares of the queries), over all
+// queries and over those within 0.5 R of the obstacle (R the arm radius), and the time per frame
 // of nearest_obstacles. The winding number sees the torso only, so queries whose nearest obstacle
-// point is on the head are left out of the agreement and counted on their own (head %).
+// point is on the head are left out of the agreement and counted on their own (head %); rim %
+// is the share of the others whose nearest point is on the obstacle's open rim.
 //
 // --junction prints, instead, what the shoulder junction rule rests on: all arm vertices binned
-// by their rest distance to the shoulder joint (in upper-arm lengths), with the share whose
-// penalty is already active in the rest pose and the share inside the torso over the clips.
+// by their rest distance to the shoulder joint (in upper-arm lengths), with their mean weight on
+// Spine2 and the clavicles, the share whose penalty is already active in the rest pose, and the
+// share inside the torso at rest and over the clips (every 5th frame).
 //
 //   penetration_agreement [DATA_DIR] [--windows N] [--characters A,B,..] [--junction]
 #include <chrono>
@@ -62,15 +66,16 @@ Eigen::MatrixX3d posed_mesh(const geo::Character& c, const Eigen::SparseMatrix<d
 }
 
 struct Tally {
-  int64_t n = 0, agree = 0, false_inside = 0, false_outside = 0;
+  int64_t n = 0, inside = 0, agree = 0, false_inside = 0, false_outside = 0;
   void add(bool term_inside, bool metric_inside) {
     ++n;
+    inside += metric_inside;
     agree += term_inside == metric_inside;
     false_inside += term_inside && !metric_inside;
     false_outside += !term_inside && metric_inside;
   }
   void add(const Tally& o) {
-    n += o.n, agree += o.agree, false_inside += o.false_inside, false_outside += o.false_outside;
+    n += o.n, inside += o.inside, agree += o.agree, false_inside += o.false_inside, false_outside += o.false_outside;
   }
   double pct(int64_t k) const { return n ? 100.0 * double(k) / double(n) : 0; }
 };
@@ -96,11 +101,11 @@ struct Row {
   }
   void print(const std::string& name, const char* variant) const {
     auto share = [](int64_t k, int64_t n) { return n ? 100.0 * double(k) / double(n) : 0.0; };
-    std::printf("%-19s %-18s %6.1f %6.1f | %8lld %7.2f %7.2f %7.2f | %7lld %7.2f %7.2f %7.2f | %8.2f\n", name.c_str(),
-                variant, share(on_head, queries), share(on_rim, queries - on_head), (long long)all.n,
-                all.pct(all.agree), all.pct(all.false_inside), all.pct(all.false_outside), (long long)near.n,
-                near.pct(near.agree), near.pct(near.false_inside), near.pct(near.false_outside),
-                frames ? 1e3 * seconds / double(frames) : 0.0);
+    std::printf("%-19s %-18s %6.1f %6.1f | %8lld %6.2f %7.2f %7.2f %7.2f | %7lld %6.2f %7.2f %7.2f %7.2f | %8.2f\n",
+                name.c_str(), variant, share(on_head, queries), share(on_rim, queries - on_head), (long long)all.n,
+                all.pct(all.inside), all.pct(all.agree), all.pct(all.false_inside), all.pct(all.false_outside),
+                (long long)near.n, near.pct(near.inside), near.pct(near.agree), near.pct(near.false_inside),
+                near.pct(near.false_outside), frames ? 1e3 * seconds / double(frames) : 0.0);
   }
 };
 
@@ -123,8 +128,9 @@ std::vector<geo::MixamoClip> windows_of(const geo::MixamoClip& clip, int windows
 }
 
 void agreement(const std::vector<geo::Character>& targets, const std::vector<Source>& sources, int windows) {
-  std::printf("%-19s %-18s %6s %6s | %8s %7s %7s %7s | %7s %7s %7s %7s | %8s\n", "character", "sign", "head%", "rim%",
-              "n all", "agree%", "f.in%", "f.out%", "n <.5R", "agree%", "f.in%", "f.out%", "ms/frame");
+  std::printf("%-19s %-18s %6s %6s | %8s %6s %7s %7s %7s | %7s %6s %7s %7s %7s | %8s\n", "character", "sign", "head%",
+              "rim%", "n all", "in%", "agree%", "f.in%", "f.out%", "n <.5R", "in%", "agree%", "f.in%", "f.out%",
+              "ms/frame");
   Row totals[4];
   for (const geo::Character& c : targets) {
     const double R = derive_sensors(c).arm_radius;

@@ -3,7 +3,11 @@
 // and lowered by gradient steps on axis-angle corrections, as the refinement will use it).
 #include <doctest/doctest.h>
 
+#include <filesystem>
+
+#include "geometry/character_npz.h"
 #include "meshret/penetration.h"
+#include "meshret/sensors.h"
 #include "synth/character_generator.h"
 #include "tests/autograd/gradcheck.h"
 #include "tests/geometry/synth_character.h"
@@ -177,6 +181,12 @@ TEST_CASE("queries: farthest-point sample of each arm, the shoulder junction lef
     CHECK((c.V.row(v) - c.rest_joints.row(shoulder)).norm() >= 0.8 * upper_arm);
     CHECK(q.weights.at({i, 0}) > 0);
   }
+  for (int i = 1; i < q.size(); ++i) CHECK(q.vertices[i] != q.vertices[i - 1]);
+  // No query is a corner of an obstacle triangle (it would sit on the obstacle in every pose).
+  for (int f = 0; f < c.face_count(); ++f)
+    if (c.face_part[f] == int(geo::BodyPart::Torso) || c.face_part[f] == int(geo::BodyPart::Head))
+      for (int k = 0; k < 3; ++k)
+        CHECK(std::find(all.vertices.begin(), all.vertices.end(), c.F(f, k)) == all.vertices.end());
   // Deterministic, and the sample spreads out: it reaches the fingertip end of the hand tube.
   CHECK(make_penetration_queries<double>(c, few).vertices == q.vertices);
   double reach = 0;
@@ -231,5 +241,30 @@ TEST_CASE("synthetic characters: zero in the T-pose, positive with an arm in the
       w.zero_grad();
     }
     CHECK(last < 0.2 * start);
+  }
+}
+
+TEST_CASE("real characters: 256 distinct queries per arm, and nothing penalised in the rest pose") {
+  const std::filesystem::path dir = std::filesystem::path(MESHRET_SHARED_DATA) / "mixamo" / "characters" / "test";
+  if (!std::filesystem::exists(dir)) {
+    MESSAGE("skipped: no real data at " << dir.string());
+    return;
+  }
+  for (const std::string name : {"Mousey", "Ortiz", "Castle_Guard"}) {
+    INFO(name);
+    const geo::CharacterLoadResult r = geo::load_character_npz((dir / (name + ".npz")).string());
+    REQUIRE_MESSAGE(r.ok(), r.error);
+    const geo::Character& c = r.character;
+    const PenetrationQueries<double> q = make_penetration_queries<double>(c);
+    CHECK(q.size() == 512);
+    CHECK(q.left_count == 256);
+    // Mixamo meshes double vertices along UV seams: the sample never takes one position twice.
+    for (int i = 0; i < q.size(); ++i)
+      for (int k = 0; k < i; ++k) CHECK(c.V.row(q.vertices[i]) != c.V.row(q.vertices[k]));
+    T rest = T::zeros({1, 22, 3, 4});
+    for (int j = 0; j < 22; ++j)
+      for (int i = 0; i < 3; ++i) rest.at({0, j, i, i}) = 1, rest.at({0, j, i, 3}) = c.rest_joints(j, i);
+    const double R = derive_sensors(c).arm_radius;
+    CHECK(penetration_penalty(q, nearest_obstacles(make_penetration_obstacle(c), q, rest), rest, R).item() == 0);
   }
 }
