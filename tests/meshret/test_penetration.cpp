@@ -84,26 +84,29 @@ geo::Character tube_character() {
 }  // namespace
 
 TEST_CASE("penetration by hand: a point 2 cm behind a plane with R = 4") {
-  const PlaneScene s = plane_scene({{3, -5, -2}, {1, 1, 1}, {80, 0, -2}});
+  // Behind the plane, in front of it, behind the diagonal edge the two triangles share, and
+  // beyond the square's outer edge and corner.
+  const PlaneScene s = plane_scene({{3, -5, -2}, {1, 1, 1}, {10, 10, -2}, {80, 0, -2}, {80, 80, -2}});
   const T G = translation(Eigen::Vector3d::Zero());
   const ObstacleTargets<double> o = nearest_obstacles(s.obstacle, s.queries, G);
-  REQUIRE(o.u.shape() == ag::Shape{1, 3, 3});
-  // The first two project straight onto the plane; the third, beyond its edge, is on the rim.
+  REQUIRE(o.u.shape() == ag::Shape{1, 5, 3});
   CHECK(o.u.at({0, 0, 0}) == doctest::Approx(3));
   CHECK(o.u.at({0, 0, 1}) == doctest::Approx(-5));
   CHECK(o.u.at({0, 0, 2}) == doctest::Approx(0));
-  CHECK(o.n.at({0, 0, 2}) == doctest::Approx(1));
-  CHECK(o.n.at({0, 1, 2}) == doctest::Approx(1));
-  CHECK(o.on_rim == std::vector<uint8_t>{0, 0, 1});
-  CHECK(o.counted.to_vector() == std::vector<double>{1, 1, 0});
+  CHECK(o.u.at({0, 3, 0}) == doctest::Approx(50));
+  for (int i = 0; i < 3; ++i) CHECK(o.n.at({0, i, 2}) == doctest::Approx(1));
+  // Only the outer edge and corner are the obstacle's rim; the shared diagonal is not.
+  CHECK(o.on_rim == std::vector<uint8_t>{0, 0, 0, 1, 1});
+  CHECK(o.counted.to_vector() == std::vector<double>{1, 1, 1, 0, 0});
   const T s_depth = penetration_depths(s.queries, o, G);
   CHECK(s_depth.at({0, 0}) == doctest::Approx(2));
   CHECK(s_depth.at({0, 1}) == doctest::Approx(-1));
-  // relu(2 / 4 + 0.05)^2 for the first, relu(-1 / 4 + 0.05)^2 = 0 for the second, the third left
-  // out: the mean over the three.
+  CHECK(s_depth.at({0, 2}) == doctest::Approx(2));
+  // relu(2 / 4 + 0.05)^2 for the first and third, relu(-1 / 4 + 0.05)^2 = 0 for the second, the
+  // last two left out: the mean over the five.
   const double margin = 0.05;
   CHECK(penetration_penalty(s.queries, o, G, 4.0, margin).item() ==
-        doctest::Approx((0.5 + margin) * (0.5 + margin) / 3));
+        doctest::Approx(2 * (0.5 + margin) * (0.5 + margin) / 5));
   // Moved 3 cm out along the normal (targets refreshed), nothing is behind the plane any more.
   const T out = translation({0, 0, 3});
   CHECK(penetration_penalty(s.queries, nearest_obstacles(s.obstacle, s.queries, out), out, 4.0).item() == 0);
