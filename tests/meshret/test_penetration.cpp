@@ -3,7 +3,11 @@
 // and lowered by gradient steps on axis-angle corrections, as the refinement will use it).
 #include <doctest/doctest.h>
 
+#include <filesystem>
+
+#include "geometry/character_npz.h"
 #include "meshret/penetration.h"
+#include "meshret/sensors.h"
 #include "synth/character_generator.h"
 #include "tests/autograd/gradcheck.h"
 #include "tests/geometry/synth_character.h"
@@ -80,26 +84,29 @@ geo::Character tube_character() {
 }  // namespace
 
 TEST_CASE("penetration by hand: a point 2 cm behind a plane with R = 4") {
-  const PlaneScene s = plane_scene({{3, -5, -2}, {1, 1, 1}, {80, 0, -2}});
+  // Behind the plane, in front of it, behind the diagonal edge the two triangles share, and
+  // beyond the square's outer edge and corner.
+  const PlaneScene s = plane_scene({{3, -5, -2}, {1, 1, 1}, {10, 10, -2}, {80, 0, -2}, {80, 80, -2}});
   const T G = translation(Eigen::Vector3d::Zero());
   const ObstacleTargets<double> o = nearest_obstacles(s.obstacle, s.queries, G);
-  REQUIRE(o.u.shape() == ag::Shape{1, 3, 3});
-  // The first two project straight onto the plane; the third, beyond its edge, is on the rim.
+  REQUIRE(o.u.shape() == ag::Shape{1, 5, 3});
   CHECK(o.u.at({0, 0, 0}) == doctest::Approx(3));
   CHECK(o.u.at({0, 0, 1}) == doctest::Approx(-5));
   CHECK(o.u.at({0, 0, 2}) == doctest::Approx(0));
-  CHECK(o.n.at({0, 0, 2}) == doctest::Approx(1));
-  CHECK(o.n.at({0, 1, 2}) == doctest::Approx(1));
-  CHECK(o.on_rim == std::vector<uint8_t>{0, 0, 1});
-  CHECK(o.counted.to_vector() == std::vector<double>{1, 1, 0});
+  CHECK(o.u.at({0, 3, 0}) == doctest::Approx(50));
+  for (int i = 0; i < 3; ++i) CHECK(o.n.at({0, i, 2}) == doctest::Approx(1));
+  // Only the outer edge and corner are the obstacle's rim; the shared diagonal is not.
+  CHECK(o.on_rim == std::vector<uint8_t>{0, 0, 0, 1, 1});
+  CHECK(o.counted.to_vector() == std::vector<double>{1, 1, 1, 0, 0});
   const T s_depth = penetration_depths(s.queries, o, G);
   CHECK(s_depth.at({0, 0}) == doctest::Approx(2));
   CHECK(s_depth.at({0, 1}) == doctest::Approx(-1));
-  // relu(2 / 4 + 0.05)^2 for the first, relu(-1 / 4 + 0.05)^2 = 0 for the second, the third left
-  // out: the mean over the three.
+  CHECK(s_depth.at({0, 2}) == doctest::Approx(2));
+  // relu(2 / 4 + 0.05)^2 for the first and third, relu(-1 / 4 + 0.05)^2 = 0 for the second, the
+  // last two left out: the mean over the five.
   const double margin = 0.05;
   CHECK(penetration_penalty(s.queries, o, G, 4.0, margin).item() ==
-        doctest::Approx((0.5 + margin) * (0.5 + margin) / 3));
+        doctest::Approx(2 * (0.5 + margin) * (0.5 + margin) / 5));
   // Moved 3 cm out along the normal (targets refreshed), nothing is behind the plane any more.
   const T out = translation({0, 0, 3});
   CHECK(penetration_penalty(s.queries, nearest_obstacles(s.obstacle, s.queries, out), out, 4.0).item() == 0);
@@ -177,6 +184,12 @@ TEST_CASE("queries: farthest-point sample of each arm, the shoulder junction lef
     CHECK((c.V.row(v) - c.rest_joints.row(shoulder)).norm() >= 0.8 * upper_arm);
     CHECK(q.weights.at({i, 0}) > 0);
   }
+  for (int i = 1; i < q.size(); ++i) CHECK(q.vertices[i] != q.vertices[i - 1]);
+  // No query is a corner of an obstacle triangle (it would sit on the obstacle in every pose).
+  for (int f = 0; f < c.face_count(); ++f)
+    if (c.face_part[f] == int(geo::BodyPart::Torso) || c.face_part[f] == int(geo::BodyPart::Head))
+      for (int k = 0; k < 3; ++k)
+        CHECK(std::find(all.vertices.begin(), all.vertices.end(), c.F(f, k)) == all.vertices.end());
   // Deterministic, and the sample spreads out: it reaches the fingertip end of the hand tube.
   CHECK(make_penetration_queries<double>(c, few).vertices == q.vertices);
   double reach = 0;
@@ -231,5 +244,30 @@ TEST_CASE("synthetic characters: zero in the T-pose, positive with an arm in the
       w.zero_grad();
     }
     CHECK(last < 0.2 * start);
+  }
+}
+
+TEST_CASE("real characters: 256 distinct queries per arm, and nothing penalised in the rest pose") {
+  const std::filesystem::path dir = std::filesystem::path(MESHRET_SHARED_DATA) / "mixamo" / "characters" / "test";
+  if (!std::filesystem::exists(dir)) {
+    MESSAGE("skipped: no real data at " << dir.string());
+    return;
+  }
+  for (const std::string name : {"Mousey", "Ortiz", "Castle_Guard"}) {
+    INFO(name);
+    const geo::CharacterLoadResult r = geo::load_character_npz((dir / (name + ".npz")).string());
+    REQUIRE_MESSAGE(r.ok(), r.error);
+    const geo::Character& c = r.character;
+    const PenetrationQueries<double> q = make_penetration_queries<double>(c);
+    CHECK(q.size() == 512);
+    CHECK(q.left_count == 256);
+    // Mixamo meshes double vertices along UV seams: the sample never takes one position twice.
+    for (int i = 0; i < q.size(); ++i)
+      for (int k = 0; k < i; ++k) CHECK(c.V.row(q.vertices[i]) != c.V.row(q.vertices[k]));
+    T rest = T::zeros({1, 22, 3, 4});
+    for (int j = 0; j < 22; ++j)
+      for (int i = 0; i < 3; ++i) rest.at({0, j, i, i}) = 1, rest.at({0, j, i, 3}) = c.rest_joints(j, i);
+    const double R = derive_sensors(c).arm_radius;
+    CHECK(penetration_penalty(q, nearest_obstacles(make_penetration_obstacle(c), q, rest), rest, R).item() == 0);
   }
 }
