@@ -21,3 +21,8 @@ endif()
 add_executable(bench_meshret bench_meshret.cpp)
 target_link_libraries(bench_meshret PRIVATE meshret)
 target_include_directories(bench_meshret PRIVATE ${PROJECT_SOURCE_DIR})
+
+add_executable(bench_refine bench_refine.cpp)
+target_link_libraries(bench_refine PRIVATE train)
+target_include_directories(bench_refine PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(bench_refine PRIVATE MESHRET_SHARED_DATA="${_bench_data}")

@@ -59,6 +59,7 @@ RefineTargets<T> refine_targets(const RefineProblem<T>& pr, const RefineOptions&
   RefineTargets<T> t;
   t.d_clean = surface_contact_targets(pr.prepared->d_source, *pr.sensors_source, o.inside_band, o.surface_offset);
   t.target_pairs = restrict_to_target(pr.prepared->pairs, s.rig_target->valid);
+  t.near_pairs = t.target_pairs;
   t.start_local = rot6d_to_matrix(ag::reshape(pr.q_start, {frames, kJoints, 6}));
   t.root_target =
       ag::mul_scalar(ag::reshape(s.root_source, {frames, 3}), T(s.target->hip_height / s.source->hip_height));
@@ -77,6 +78,8 @@ RefineTargets<T> refine_targets(const RefineProblem<T>& pr, const RefineOptions&
     std::vector<int64_t> index;
     std::vector<T> target;
     auto length = [](const T* v) { return std::sqrt(double(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])); };
+    std::vector<uint8_t>& near = t.near_pairs.groups[g].valid;
+    for (size_t q = 0; q < gp.valid.size(); ++q) near[q] = near[q] && length(da + 3 * q) < o.dmi_band * diameter_a;
     for (size_t q = 0; q < gp.valid.size(); ++q) {
       if (!gp.valid[q] || length(da + 3 * q) >= kTouch * diameter_a) continue;
       if (length(db + 3 * q) >= o.contact_gate * diameter_b) continue;  // too far to be pulled in
@@ -101,7 +104,7 @@ RefineTerms<T> refine_objective(const RefineProblem<T>& pr, const RefineTargets<
   const PosedSensors<T> posed = pose_sensors(*s.rig_target, transforms);
   std::array<Tensor<T>, kGroups> d_pred;
   for (int g = 0; g < kGroups; ++g) d_pred[g] = pair_vectors(posed, t.target_pairs.groups[g]);
-  out.dmi = loss_dmi(t.d_clean, d_pred, t.target_pairs, 1);
+  out.dmi = loss_dmi(t.d_clean, d_pred, t.near_pairs, 1);
 
   // The contact term is the paper's metric on the pairs allowed to be pulled in.
   out.contact = Tensor<T>::scalar(0);

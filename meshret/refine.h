@@ -7,9 +7,12 @@
 // their penetration; refinement does both corrections where the user needs them.
 //
 // The objective, every term a weight of RefineWeights:
-//   dmi          per group the mean of 1 - cos(d_A', d_B) over the pairs valid on both, summed
-//                over the groups (loss_dmi), against cleaned targets d_A' (surface_contact_targets):
-//                a source pair that is inside the body asks for a surface contact instead;
+//   dmi          per group the mean of 1 - cos(d_A', d_B) over the pairs valid on both that are
+//                near in the source (|d_A| < dmi_band D_A), summed over the groups (loss_dmi),
+//                against cleaned targets d_A' (surface_contact_targets): a source pair that is
+//                inside the body asks for a surface contact instead. Far pairs are left out: their
+//                directions follow the whole pose, and asking for them re-poses every limb (the
+//                legs, the head) where only the contacts and penetrations need a correction;
 //   contact      over the pairs in touch in the source (|d_A| < 0.1 D_A, the paper's metric's
 //                threshold) whose starting distance on the target is within contact_gate D_B:
 //                the mean of (max(0, |d_B| - |d_A'| h_B / h_A) / D_B)^2, the metric itself;
@@ -36,6 +39,7 @@ struct RefineOptions {
   double lr = 0.02;          // radians
   int refresh_every = 5;     // nearest obstacle points found anew every this many steps
   double contact_gate = 1;   // x D_B: contacts are pulled only where the start is this close
+  double dmi_band = 1;       // x D_A: pairs nearer than this in the source enter the dmi term
   double inside_band = 0.5;  // x D_A: an inside source pair closer than this is cleaned
   double surface_offset = 0.05;  // x R_A: where a cleaned pair sits in front of the surface
   double margin = 0.05;          // of the penetration term, x R_B
@@ -76,6 +80,7 @@ template <typename T>
 struct RefineTargets {
   std::array<Tensor<T>, kGroups> d_clean;  // surface_contact_targets of the source's pair vectors
   DmiPairs target_pairs;                   // M_tgt
+  DmiPairs near_pairs;                     // M_tgt and near in the source: the dmi term's pairs
   std::array<ag::Index, kGroups> contact_index;  // flat pair indices pulled to contact
   std::array<Tensor<T>, kGroups> contact_target;  // their target distances on B, cm
   Tensor<T> start_local;                          // [T, J, 3, 3]

@@ -79,6 +79,8 @@ torso and head; interaction targets that ask for penetration are replaced by sur
   --refine-lr X           step size in radians (default 0.02)
   --refine-weights W      dmi,contact,penetration,ee,spine,size,smooth (default 1,20,20,1,20,0.1,20)
   --contact-gate X        in target limb diameters (default 1)
+  --dmi-band X            the direction term keeps the pairs nearer than X source limb
+                          diameters in the source (default 1)
 )";
 
 const std::string kRetargetHelp = std::string(
@@ -194,7 +196,7 @@ int run_train_command(int argc, char** argv) {
   });
 }
 
-const std::set<std::string> kRefineFlags{"refine", "refine-lr", "refine-weights", "contact-gate"};
+const std::set<std::string> kRefineFlags{"refine", "refine-lr", "refine-weights", "contact-gate", "dmi-band"};
 
 std::set<std::string> with_refine_flags(std::set<std::string> flags) {
   flags.insert(kRefineFlags.begin(), kRefineFlags.end());
@@ -211,6 +213,8 @@ RetargetOptions retarget_options(const Args& args, int fallback) {
   AG_CHECK(r.lr > 0, "--refine-lr must be positive, got ", r.lr);
   r.contact_gate = args.number("contact-gate", r.contact_gate);
   AG_CHECK(r.contact_gate >= 0, "--contact-gate must be 0 or more, got ", r.contact_gate);
+  r.dmi_band = args.number("dmi-band", r.dmi_band);
+  AG_CHECK(r.dmi_band >= 0, "--dmi-band must be 0 or more, got ", r.dmi_band);
   if (args.has("refine-weights")) {
     RefineWeights& w = r.weights;
     char end = 0;

@@ -1,0 +1,61 @@
+// Benchmark of the retarget-time refinement (meshret/refine.h) on a real Mixamo pair: output
+// frames per second of Copy+refine at several step counts, on 1 and on all OpenMP threads, and
+// where the time of one Adam step goes. Prints a table of medians; asserts nothing. Needs
+// ../shared/data/mixamo (or MESHRET_SHARED_DATA); says so and stops without it.
+//
+//   bench_refine [--repeats N] [--frames T] [--steps 10,20,40]
+#include <omp.h>
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <sstream>
+
+#include "bench/timing.h"
+#include "meshret/evaluate.h"
+#include "train/retarget.h"
+
+using namespace meshret;
+namespace fs = std::filesystem;
+
+int main(int argc, char** argv) {
+  int repeats = 3, frames = 90;
+  std::string steps_list = "10,20,40";
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--repeats") && i + 1 < argc) repeats = std::max(1, std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--frames") && i + 1 < argc) frames = std::max(2, std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--steps") && i + 1 < argc) steps_list = argv[++i];
+    else {
+      std::printf("bench_refine [--repeats N] [--frames T] [--steps 10,20,40]\n");
+      return 0;
+    }
+  }
+  const fs::path data = fs::path(MESHRET_SHARED_DATA) / "mixamo";
+  if (!fs::exists(data)) {
+    std::printf("bench_refine: no real data at %s, nothing measured\n", data.string().c_str());
+    return 0;
+  }
+  const data::CharacterData a = data::load_character((data / "characters/test/Mousey.npz").string());
+  const data::CharacterData b = data::load_character((data / "characters/test/Ortiz.npz").string());
+  geo::MixamoClip input = geo::clip_frames(resample_clip(load_clip((data / "motions/Mousey/Gangnam_Style.bvh").string()), 30), 0, frames);
+  input.skeleton = a.character.skeleton;
+  std::printf("%s; medians of %d runs\nMousey -> Ortiz, Gangnam_Style, %d frames at 30 fps, windows of 30 frames, hop 15\n\n",
+              bench::cpu_model().c_str(), repeats, frames);
+  std::printf("%-8s %8s %14s\n", "steps", "threads", "frames/s");
+  const int all = omp_get_max_threads();
+  std::stringstream list(steps_list);
+  std::string item;
+  while (std::getline(list, item, ',')) {
+    cli::RetargetOptions o;
+    o.refine = std::stoi(item);
+    for (int threads : {1, all}) {
+      if (threads == 1 && all == 1 && threads != all) continue;
+      omp_set_num_threads(threads);
+      const double t = bench::median_seconds(repeats, [&] { cli::retarget_clip(a, b, input, o); }, 0);
+      std::printf("%-8d %8d %14.1f\n", o.refine, threads, frames / t);
+      if (all == 1) break;
+    }
+  }
+  omp_set_num_threads(all);
+  return 0;
+}
