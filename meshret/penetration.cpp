@@ -211,36 +211,75 @@ ObstacleTargets<T> nearest_obstacles(const PenetrationObstacle& obstacle, const 
   out.on_rim.resize(N * Q);
   std::vector<int> all(obstacle.F.rows());
   for (size_t f = 0; f < all.size(); ++f) all[f] = int(f);
-  geo::ClosestPointTree tree;
-  for (int64_t t = 0; t < N; ++t) {
-    const Eigen::MatrixX3d posed = obstacle.lbs * lbs_affine(transforms.data() + t * J * 12, obstacle.rest_joints);
-    if (t == 0)
-      tree.build(posed, obstacle.F, all);
-    else
+  // Vertex normals are needed only at the corners of the nearest triangles: per vertex, its
+  // (face, corner) incidences in face order, so that a normal sums as geo::vertex_normals
+  // does (angle-weighted face normals), for a fraction of the atan2 calls.
+  const int64_t V = obstacle.lbs.rows();
+  std::vector<int> first(V + 1, 0), incidence(obstacle.F.size());
+  for (Eigen::Index f = 0; f < obstacle.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) ++first[obstacle.F(f, k) + 1];
+  for (int64_t v = 0; v < V; ++v) first[v + 1] += first[v];
+  {
+    std::vector<int> at(first.begin(), first.end() - 1);
+    for (Eigen::Index f = 0; f < obstacle.F.rows(); ++f)
+      for (int k = 0; k < 3; ++k) incidence[at[obstacle.F(f, k)]++] = int(f * 3 + k);
+  }
+  auto vertex_normal = [&](const Eigen::MatrixX3d& posed, int v) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (int e = first[v]; e < first[v + 1]; ++e) {
+      const int f = incidence[e] / 3, k = incidence[e] % 3;
+      const Eigen::Vector3d p = posed.row(obstacle.F(f, k)).transpose();
+      const Eigen::Vector3d e1 = posed.row(obstacle.F(f, (k + 1) % 3)).transpose() - p;
+      const Eigen::Vector3d e2 = posed.row(obstacle.F(f, (k + 2) % 3)).transpose() - p;
+      const Eigen::Vector3d c = e1.cross(e2);
+      const double l = c.norm();
+      if (l > 0) sum += std::atan2(l, e1.dot(e2)) * (c / l);
+    }
+    const double l = sum.norm();
+    return l > 0 ? Eigen::Vector3d(sum / l) : sum;
+  };
+  // Frames are independent: each thread poses its frames and refits its own tree, built on frame
+  // 0 (so that the tree, and with it the choice among equally near points, is the same for any
+  // thread count).
+  const Eigen::MatrixX3d posed0 = obstacle.lbs * lbs_affine(transforms.data(), obstacle.rest_joints);
+#pragma omp parallel if (N >= 4)
+  {
+    geo::ClosestPointTree tree;
+    tree.build(posed0, obstacle.F, all);
+    std::vector<int> stamp(V, -1);
+    Eigen::MatrixX3d vn(normal == ObstacleNormal::Interpolated ? V : 0, 3);
+#pragma omp for schedule(static)
+    for (int64_t t = 0; t < N; ++t) {
+      const Eigen::MatrixX3d posed =
+          t == 0 ? posed0 : Eigen::MatrixX3d(obstacle.lbs * lbs_affine(transforms.data() + t * J * 12, obstacle.rest_joints));
       tree.refit(posed);
-    const Eigen::MatrixX3d vn =
-        normal == ObstacleNormal::Interpolated ? geo::vertex_normals(posed, obstacle.F) : Eigen::MatrixX3d();
-    for (int64_t i = 0; i < Q; ++i) {
-      const int64_t at = t * Q + i;
-      const geo::ClosestPoint cp =
-          tree.nearest(Eigen::Map<const Eigen::Matrix<T, 3, 1>>(v.data() + at * 3).template cast<double>());
-      const Eigen::Vector3i tri = obstacle.F.row(cp.face).transpose();
-      const Eigen::Vector3d face_normal =
-          (posed.row(tri[1]) - posed.row(tri[0])).cross(posed.row(tri[2]) - posed.row(tri[0])).normalized().transpose();
-      Eigen::Vector3d n = face_normal;
-      if (normal == ObstacleNormal::Interpolated) {
-        const Eigen::Vector3d m =
-            cp.bary[0] * vn.row(tri[0]) + cp.bary[1] * vn.row(tri[1]) + cp.bary[2] * vn.row(tri[2]);
-        if (m.norm() > 1e-9) n = m.normalized();  // opposite normals cancelling: keep the face's
+      for (int64_t i = 0; i < Q; ++i) {
+        const int64_t at = t * Q + i;
+        const geo::ClosestPoint cp =
+            tree.nearest(Eigen::Map<const Eigen::Matrix<T, 3, 1>>(v.data() + at * 3).template cast<double>());
+        const Eigen::Vector3i tri = obstacle.F.row(cp.face).transpose();
+        const Eigen::Vector3d face_normal =
+            (posed.row(tri[1]) - posed.row(tri[0])).cross(posed.row(tri[2]) - posed.row(tri[0])).normalized().transpose();
+        Eigen::Vector3d n = face_normal;
+        if (normal == ObstacleNormal::Interpolated) {
+          for (int k = 0; k < 3; ++k)
+            if (stamp[tri[k]] != int(t)) {
+              vn.row(tri[k]) = vertex_normal(posed, tri[k]).transpose();
+              stamp[tri[k]] = int(t);
+            }
+          const Eigen::Vector3d m =
+              cp.bary[0] * vn.row(tri[0]) + cp.bary[1] * vn.row(tri[1]) + cp.bary[2] * vn.row(tri[2]);
+          if (m.norm() > 1e-9) n = m.normalized();  // opposite normals cancelling: keep the face's
+        }
+        for (int k = 0; k < 3; ++k) {
+          out.u.data()[at * 3 + k] = T(cp.point[k]);
+          out.n.data()[at * 3 + k] = T(n[k]);
+        }
+        out.face[at] = cp.face;
+        out.on_head[at] = obstacle.on_head[cp.face];
+        out.on_rim[at] = on_rim(obstacle, cp);
+        out.counted.data()[at] = out.on_rim[at] ? T(0) : T(1);
       }
-      for (int k = 0; k < 3; ++k) {
-        out.u.data()[at * 3 + k] = T(cp.point[k]);
-        out.n.data()[at * 3 + k] = T(n[k]);
-      }
-      out.face[at] = cp.face;
-      out.on_head[at] = obstacle.on_head[cp.face];
-      out.on_rim[at] = on_rim(obstacle, cp);
-      out.counted.data()[at] = out.on_rim[at] ? T(0) : T(1);
     }
   }
   return out;

@@ -64,6 +64,7 @@ RefineTargets<T> refine_targets(const RefineProblem<T>& pr, const RefineOptions&
   t.root_target =
       ag::mul_scalar(ag::reshape(s.root_source, {frames, 3}), T(s.target->hip_height / s.source->hip_height));
   const Tensor<T> transforms = pose_skeleton(*s.rig_target, t.start_local, t.root_target);
+  t.start_positions = ag::slice(transforms, 3, 3, 4);
   const PosedSensors<T> posed = pose_sensors(*s.rig_target, transforms);
   const double scale = s.target->height / s.source->height;
   for (int g = 0; g < kGroups; ++g) {
@@ -121,6 +122,8 @@ RefineTerms<T> refine_objective(const RefineProblem<T>& pr, const RefineTargets<
 
   out.penetration = penetration_penalty(*pr.queries, t.obstacles, transforms, pr.sensors_target->arm_radius, o.margin);
   out.ee = loss_ee(end_effector_rotations(transforms), end_effector_rotations(pr.prepared->transforms_a));
+  const double R = pr.sensors_target->arm_radius;
+  out.pose = ag::mul_scalar(mean_square(ag::sub(ag::slice(transforms, 3, 3, 4), t.start_positions)), T(3 / (R * R)));
   out.spine = mean_square(ag::slice(residual, 1, 0, 3));  // joints 1-3: Spine, Spine1, Spine2
   out.size = mean_square(residual);
   out.smooth = frames >= 3 ? mean_square(ag::add(ag::sub(ag::slice(residual, 0, 2, frames),
@@ -128,8 +131,8 @@ RefineTerms<T> refine_objective(const RefineProblem<T>& pr, const RefineTargets<
                                                  ag::slice(residual, 0, 0, frames - 2)))
                            : Tensor<T>::scalar(0);
   const std::pair<const Tensor<T>*, double> weighted[] = {
-      {&out.dmi, w.dmi},     {&out.contact, w.contact}, {&out.penetration, w.penetration}, {&out.ee, w.ee},
-      {&out.spine, w.spine}, {&out.size, w.size},       {&out.smooth, w.smooth}};
+      {&out.dmi, w.dmi},   {&out.contact, w.contact}, {&out.penetration, w.penetration}, {&out.ee, w.ee},
+      {&out.pose, w.pose}, {&out.spine, w.spine},     {&out.size, w.size},               {&out.smooth, w.smooth}};
   out.total = Tensor<T>::scalar(0);
   for (const auto& [term, weight] : weighted)
     if (weight != 0) out.total = ag::add(out.total, ag::mul_scalar(*term, T(weight)));

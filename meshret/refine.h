@@ -19,6 +19,9 @@
 //   penetration  the arms against the torso and head (meshret/penetration.h), R the target's
 //                arm radius;
 //   ee           the end effectors' world rotations against the source's (loss_ee);
+//   pose         the mean over frames and joints of |x_j - x_j,start|^2 / R_B^2, how far the
+//                joints move (what the MSE against a Copy-like ground truth sees): it makes a
+//                correction at the wrist cheaper than the same angle at the shoulder;
 //   spine        the mean squared residual of Spine, Spine1, Spine2;
 //   size         the mean squared residual;
 //   smooth       the mean squared second difference of the residual in time (no jitter).
@@ -31,11 +34,11 @@
 namespace meshret {
 
 struct RefineWeights {
-  double dmi = 1, contact = 20, penetration = 20, ee = 1, spine = 20, size = 0.1, smooth = 20;
+  double dmi = 1, contact = 20, penetration = 5, ee = 1, pose = 0, spine = 100, size = 1000, smooth = 20;
 };
 
 struct RefineOptions {
-  int iterations = 40;       // Adam steps per window; 0 leaves the start unchanged
+  int iterations = 40;       // Adam steps per window (retarget's default); 0 leaves the start unchanged
   double lr = 0.02;          // radians
   int refresh_every = 5;     // nearest obstacle points found anew every this many steps
   double contact_gate = 1;   // x D_B: contacts are pulled only where the start is this close
@@ -71,7 +74,7 @@ struct RefineProblem {
 // The objective's terms at residuals r [T, 21, 3] (weighted total and each unweighted term).
 template <typename T>
 struct RefineTerms {
-  Tensor<T> total, dmi, contact, penetration, ee, spine, size, smooth;
+  Tensor<T> total, dmi, contact, penetration, ee, pose, spine, size, smooth;
   int64_t contact_pairs = 0;
 };
 
@@ -84,6 +87,7 @@ struct RefineTargets {
   std::array<ag::Index, kGroups> contact_index;  // flat pair indices pulled to contact
   std::array<Tensor<T>, kGroups> contact_target;  // their target distances on B, cm
   Tensor<T> start_local;                          // [T, J, 3, 3]
+  Tensor<T> start_positions;                      // [T, J, 3, 1] world joint positions of the start
   Tensor<T> root_target;                          // [T, 3]
   ObstacleTargets<T> obstacles;                   // refreshed during the optimisation
 };

@@ -7,3 +7,6 @@ target_link_libraries(loss_optimum PRIVATE train)
 # The penetration term's sign against the penetration metric's inside test, on real clips.
 add_executable(penetration_agreement penetration_agreement.cpp)
 target_link_libraries(penetration_agreement PRIVATE meshret)
+# Copy against Copy+refine on real characters without a ground truth.
+add_executable(refine_unseen refine_unseen.cpp)
+target_link_libraries(refine_unseen PRIVATE train)

@@ -20,10 +20,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Refinement steps per window of `meshret retarget` unless --refine says otherwise (measured:
-// README "Refinement").
-constexpr int kDefaultRefine = 40;
-
 // Runs a command body, turning errors into a message and exit code 1.
 template <typename F>
 int guarded(const char* command, F body) {
@@ -75,9 +71,11 @@ const char* kRefineHelp = R"(refinement (meshret/refine.h): per 30-frame window,
 21 non-root joints, keeping the source's contacts (pairs within a tenth of a limb diameter, pulled
 in only where the start is within --contact-gate limb diameters) and pushing the arms out of the
 torso and head; interaction targets that ask for penetration are replaced by surface contacts.
-  --refine N              Adam steps per window (0: no refinement)
+  --refine N              Adam steps per window (0: no refinement; retarget's default 40,
+                          eval's 0)
   --refine-lr X           step size in radians (default 0.02)
-  --refine-weights W      dmi,contact,penetration,ee,spine,size,smooth (default 1,20,20,1,20,0.1,20)
+  --refine-weights W      dmi,contact,penetration,ee,pose,spine,size,smooth
+                          (default 1,20,5,1,0,100,1000,20)
   --contact-gate X        in target limb diameters (default 1)
   --dmi-band X            the direction term keeps the pairs nearer than X source limb
                           diameters in the source (default 1)
@@ -219,11 +217,12 @@ RetargetOptions retarget_options(const Args& args, int fallback) {
     RefineWeights& w = r.weights;
     char end = 0;
     const std::string text = args.get("refine-weights");
-    AG_CHECK(std::sscanf(text.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf%c", &w.dmi, &w.contact, &w.penetration, &w.ee,
-                         &w.spine, &w.size, &w.smooth, &end) == 7 &&
-                 w.dmi >= 0 && w.contact >= 0 && w.penetration >= 0 && w.ee >= 0 && w.spine >= 0 && w.size >= 0 &&
-                 w.smooth >= 0,
-             "--refine-weights wants seven weights of 0 or more, dmi,contact,penetration,ee,spine,size,smooth, not '",
+    AG_CHECK(std::sscanf(text.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf%c", &w.dmi, &w.contact, &w.penetration, &w.ee,
+                         &w.pose, &w.spine, &w.size, &w.smooth, &end) == 8 &&
+                 w.dmi >= 0 && w.contact >= 0 && w.penetration >= 0 && w.ee >= 0 && w.pose >= 0 && w.spine >= 0 &&
+                 w.size >= 0 && w.smooth >= 0,
+             "--refine-weights wants eight weights of 0 or more, dmi,contact,penetration,ee,pose,spine,size,smooth, "
+             "not '",
              text, "'");
   }
   return o;
@@ -233,7 +232,7 @@ int run_retarget_command(int argc, char** argv) {
   return guarded("retarget", [&] {
     Args args(argc, argv, 1, with_refine_flags({"model", "source", "target", "motion", "out", "method"}), {});
     if (args.help()) return std::cout << kRetargetHelp, 0;
-    RetargetOptions ro = retarget_options(args, kDefaultRefine);
+    RetargetOptions ro = retarget_options(args, RefineOptions{}.iterations);
     ro.progress = true;
     const std::string method = args.get("method", "model");
     AG_CHECK(method == "model" || method == "copy", "--method must be model or copy, got '", method, "'");

@@ -88,14 +88,15 @@ TEST_CASE("gradient check of the whole refinement objective, double") {
   targets.contact_target[2] = Td::from_values({5}, {0.5, 1, 2, 0.1, 0.3});
   const RefineTerms<double> at_zero = refine_objective(problem, targets, Td::zeros({T, 21, 3}), o);
   CHECK(at_zero.size.item() == 0);
+  CHECK(at_zero.pose.item() == doctest::Approx(0.0).epsilon(1e-12));
   CHECK(at_zero.smooth.item() == 0);
   CHECK(at_zero.penetration.item() > 0);
   const Td r = ag::testing::random_tensor({T, 21, 3}, rng, -0.2, 0.2);
-  for (int term = 0; term < 7; ++term) {
+  for (int term = 0; term < 8; ++term) {
     RefineOptions one = o;
-    double* w[] = {&one.weights.dmi, &one.weights.contact, &one.weights.penetration, &one.weights.ee,
-                   &one.weights.spine, &one.weights.size, &one.weights.smooth};
-    for (int k = 0; k < 7; ++k) *w[k] = k == term ? 1 : 0;
+    double* w[] = {&one.weights.dmi,   &one.weights.contact, &one.weights.penetration, &one.weights.ee,
+                   &one.weights.pose,  &one.weights.spine,   &one.weights.size,        &one.weights.smooth};
+    for (int k = 0; k < 8; ++k) *w[k] = k == term ? 1 : 0;
     INFO("term ", term);
     CHECK_GRADIENTS([&](const std::vector<Td>& x) { return refine_objective(problem, targets, x[0], one).total; }, {r});
   }

@@ -1,0 +1,78 @@
+// Copy against Copy+refine on characters that have no ground truth: every Mousey and Ortiz clip
+// of the real data (../shared/data/mixamo) retargeted onto each target character (default the
+// unseen Castle_Guard, Man and Mutant), first N frames at 30 fps. Prints per clip and target the
+// paper's contact error (with its close pairs), contact 2R and penetration, and the means.
+// (Where a ground truth exists, `meshret eval --refine N` gives the same rows with the MSE.)
+//
+//   refine_unseen [DATA_DIR] [--frames N] [--refine STEPS] [--targets A,B,C]
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <sstream>
+#include <string>
+
+#include "meshret/evaluate.h"
+#include "train/retarget.h"
+
+namespace fs = std::filesystem;
+using namespace meshret;
+
+int main(int argc, char** argv) {
+  std::string dir = "../shared/data/mixamo", targets = "Castle_Guard,Man,Mutant";
+  int frames = 300, steps = RefineOptions{}.iterations;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--frames") && i + 1 < argc)
+      frames = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--refine") && i + 1 < argc)
+      steps = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--targets") && i + 1 < argc)
+      targets = argv[++i];
+    else if (!std::strcmp(argv[i], "--help")) {
+      std::printf("refine_unseen [DATA_DIR] [--frames N] [--refine STEPS] [--targets A,B,C]\n");
+      return 0;
+    } else
+      dir = argv[i];
+  }
+  try {
+    const std::string sources[2] = {"Mousey", "Ortiz"};
+    std::vector<data::CharacterData> from, to;
+    for (const std::string& s : sources) from.push_back(data::load_character(dir + "/characters/test/" + s + ".npz"));
+    std::stringstream list(targets);
+    for (std::string t; std::getline(list, t, ',');) to.push_back(data::load_character(dir + "/characters/test/" + t + ".npz"));
+    cli::RetargetOptions o;
+    o.refine = steps;
+    std::printf("%d refinement steps per window, first %d frames at 30 fps\n", steps, frames);
+    std::printf("%-7s %-13s %-22s %6s | %8s %6s %9s %7s | %8s %9s %7s\n", "source", "target", "clip", "frames",
+                "contact", "close", "contact2R", "pen %", "contact", "contact2R", "pen %");
+    double sum[6] = {0, 0, 0, 0, 0, 0};
+    int rows = 0;
+    for (int s = 0; s < 2; ++s)
+      for (const auto& entry : fs::directory_iterator(dir + "/motions/" + sources[s])) {
+        geo::MixamoClip input = geo::clip_frames(resample_clip(load_clip(entry.path().string()), 30), 0, frames);
+        input.skeleton = from[s].character.skeleton;
+        for (const data::CharacterData& b : to) {
+          const Subject sa{&from[s].character, &from[s].sensors}, sb{&b.character, &b.sensors};
+          const RetargetMetrics mc =
+              evaluate_retarget(sa, sb, input, copy_retarget(input, from[s].character, b.character), nullptr);
+          const RetargetMetrics mr =
+              evaluate_retarget(sa, sb, input, cli::retarget_clip(from[s], b, input, o), nullptr, 20, mc.source_penetration);
+          std::printf("%-7s %-13s %-22s %6d | %8.3f %6lld %9.3f %7.2f | %8.3f %9.3f %7.2f\n", sources[s].c_str(),
+                      b.name.c_str(), entry.path().stem().string().c_str(), input.frame_count(), mc.contact,
+                      (long long)mc.contact_pairs, mc.contact_2r, mc.penetration, mr.contact, mr.contact_2r,
+                      mr.penetration);
+          std::fflush(stdout);
+          const double v[6] = {mc.contact, mc.contact_2r, mc.penetration, mr.contact, mr.contact_2r, mr.penetration};
+          for (int k = 0; k < 6; ++k) sum[k] += v[k];
+          ++rows;
+        }
+      }
+    if (rows)
+      std::printf("%-7s %-13s %-22s %6d | %8.3f %6s %9.3f %7.2f | %8.3f %9.3f %7.2f   (Copy | Copy+refine)\n", "mean",
+                  "", "", rows, sum[0] / rows, "", sum[1] / rows, sum[2] / rows, sum[3] / rows, sum[4] / rows,
+                  sum[5] / rows);
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "refine_unseen: %s\n", e.what());
+    return 1;
+  }
+}
