@@ -1,6 +1,7 @@
 #include "meshret/losses.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace meshret {
 
@@ -136,6 +137,27 @@ LossTerms<T> prediction_loss(const Tensor<T>& q_pred, const PreparedSample<T>& p
 }
 
 template <typename T>
+OutputGradientNorms output_gradient_norms(const Tensor<T>& q_pred, const PreparedSample<T>& p, const Sample<T>& s,
+                                          nn::TemporalDiscriminator<T>* discriminator, const LossWeights& w) {
+  OutputGradientNorms out;
+  double* norms[4] = {&out.rec, &out.dmi, &out.adv, &out.ee};
+  for (int k = 0; k < 4; ++k) {
+    if (k == 2 && !discriminator) continue;
+    LossWeights only{0, 0, 0, 0};
+    double* weight[4] = {&only.rec, &only.dmi, &only.adv, &only.ee};
+    const double* given[4] = {&w.rec, &w.dmi, &w.adv, &w.ee};
+    *weight[k] = *given[k];
+    Tensor<T> q = q_pred.detach();
+    q.set_requires_grad(true);
+    prediction_loss(q, p, s, k == 2 ? discriminator : nullptr, only).total.backward();
+    double sum = 0;
+    for (const T v : q.grad().to_vector()) sum += double(v) * double(v);
+    *norms[k] = std::sqrt(sum);
+  }
+  return out;
+}
+
+template <typename T>
 LossTerms<T> generator_loss(MeshRetModel<T>& model, nn::TemporalDiscriminator<T>* discriminator, const Sample<T>& s,
                             const LossWeights& w) {
   PreparedSample<T> p;
@@ -156,7 +178,10 @@ LossTerms<T> generator_loss(MeshRetModel<T>& model, nn::TemporalDiscriminator<T>
   template LossTerms<T> prediction_loss(const Tensor<T>&, const PreparedSample<T>&, const Sample<T>&,       \
                                         nn::TemporalDiscriminator<T>*, const LossWeights&);                 \
   template LossTerms<T> generator_loss(MeshRetModel<T>&, nn::TemporalDiscriminator<T>*, const Sample<T>&,   \
-                                       const LossWeights&);
+                                       const LossWeights&);                                                 \
+  template OutputGradientNorms output_gradient_norms(const Tensor<T>&, const PreparedSample<T>&,            \
+                                                     const Sample<T>&, nn::TemporalDiscriminator<T>*,       \
+                                                     const LossWeights&);
 MESHRET_INSTANTIATE(float)
 MESHRET_INSTANTIATE(double)
 

@@ -83,6 +83,16 @@ template <typename T>
 LossTerms<T> prediction_loss(const Tensor<T>& q_pred, const PreparedSample<T>& prepared, const Sample<T>& s,
                              nn::TemporalDiscriminator<T>* discriminator, const LossWeights& weights = {});
 
+// How hard each weighted term pulls on the network's output: the norm of the gradient of
+// w_k x term_k with respect to the prediction q_pred [B, T, J, 6], for rec, dmi, adv (0 without a
+// discriminator) and ee. The discriminator's parameter gradients are left dirty (zero them).
+struct OutputGradientNorms {
+  double rec = 0, dmi = 0, adv = 0, ee = 0;
+};
+template <typename T>
+OutputGradientNorms output_gradient_norms(const Tensor<T>& q_pred, const PreparedSample<T>& prepared, const Sample<T>& s,
+                                          nn::TemporalDiscriminator<T>* discriminator, const LossWeights& weights);
+
 // Runs the model on the sample and computes its prediction_loss.
 template <typename T>
 LossTerms<T> generator_loss(MeshRetModel<T>& model, nn::TemporalDiscriminator<T>* discriminator, const Sample<T>& s,

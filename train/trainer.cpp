@@ -211,6 +211,15 @@ TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& l
     adam_d.set_lr(lr);
     model.reseed(reseed_base + uint64_t(step));
     LossTerms<float> terms = generator_loss(model, o.adversarial ? &disc : nullptr, s, o.weights);
+    if (result.steps_done == 0 && !o.resume) {
+      // Whether each term can move the model: the gradient it sends into the network's output.
+      PreparedSample<float> prepared;
+      prepare_sample(s, model.layout(), config.dmi_scale, prepared);
+      const OutputGradientNorms g =
+          output_gradient_norms(terms.q_pred, prepared, s, o.adversarial ? &disc : nullptr, o.weights);
+      log << "gradient norms at the network's output, first step (" << (target == clip.character ? "self" : "cross")
+          << "-retargeting): rec " << g.rec << ", dmi " << g.dmi << ", adv " << g.adv << ", ee " << g.ee << "\n";
+    }
     terms.total.backward();
     adam_g.step();
     adam_g.zero_grad();

@@ -102,6 +102,26 @@ TEST_CASE("the losses are at their minimum where they should be") {
   CHECK(loss_dmi(d, first_flipped, pairs, 3).item() == doctest::Approx(2.0 * kGroups / 3));
 }
 
+TEST_CASE("output gradient norms: zero at the optimum, the DMI term's nonzero across bodies") {
+  ag::Rng rng(9);
+  for (double girth : {1.0, 1.6}) {
+    World<double> w(1.0, girth);
+    const Sample<double> s = w.sample(rng, 2, 3);
+    PreparedSample<double> p;
+    prepare_sample(s, make_dmi_layout(w.sensors_source.coords), 10.0, p);
+    // Copy's prediction: the source rotations themselves.
+    const OutputGradientNorms g = output_gradient_norms<double>(s.q_source, p, s, nullptr, LossWeights{});
+    INFO("target girth ", girth);
+    CHECK(g.rec == 0);
+    CHECK(g.adv == 0);
+    CHECK(g.ee < 1e-12);  // the same local rotations give the same world rotations
+    if (girth == 1.0)
+      CHECK(g.dmi < 1e-6);  // the same body: every pair agrees
+    else
+      CHECK(g.dmi > 1e-3);
+  }
+}
+
 TEST_CASE("adversarial losses by hand") {
   using T = Tensor<double>;
   CHECK(loss_adv_generator(T::zeros({4})).item() == doctest::Approx(std::log(2.0)));
