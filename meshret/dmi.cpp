@@ -111,16 +111,26 @@ Tensor<T> pair_vectors(const PosedSensors<T>& posed, const GroupPairs& pairs) {
     fi[q] = n * S + pairs.i[q];
     fj[q] = n * S + pairs.j[q];
   }
-  const Tensor<T> p = ag::reshape(posed.p, {N * S, 3}), t = ag::reshape(posed.t, {N * S, 3, 3});
+  return ag::reshape(pair_vectors_at(posed, fi, fj), {N, pairs.K, pairs.P, 3});
+}
+
+template <typename T>
+Tensor<T> pair_vectors_at(const PosedSensors<T>& posed, const std::vector<int64_t>& fi,
+                          const std::vector<int64_t>& fj) {
+  const int64_t NS = posed.p.dim(0) * posed.p.dim(1);
+  const Tensor<T> p = ag::reshape(posed.p, {NS, 3}), t = ag::reshape(posed.t, {NS, 3, 3});
   const ag::Index index_i(fi), index_j(fj);
-  const Tensor<T> d = ag::solve3(ag::index_select(t, 0, index_i),
-                                 ag::sub(ag::index_select(p, 0, index_j), ag::index_select(p, 0, index_i)));
-  return ag::reshape(d, {N, pairs.K, pairs.P, 3});
+  return ag::solve3(ag::index_select(t, 0, index_i),
+                    ag::sub(ag::index_select(p, 0, index_j), ag::index_select(p, 0, index_i)));
 }
 
 template DmiPairs select_pairs(const Tensor<float>&, const std::vector<uint8_t>&, const DmiLayout&);
 template DmiPairs select_pairs(const Tensor<double>&, const std::vector<uint8_t>&, const DmiLayout&);
 template Tensor<float> pair_vectors(const PosedSensors<float>&, const GroupPairs&);
 template Tensor<double> pair_vectors(const PosedSensors<double>&, const GroupPairs&);
+template Tensor<float> pair_vectors_at(const PosedSensors<float>&, const std::vector<int64_t>&,
+                                       const std::vector<int64_t>&);
+template Tensor<double> pair_vectors_at(const PosedSensors<double>&, const std::vector<int64_t>&,
+                                        const std::vector<int64_t>&);
 
 }  // namespace meshret

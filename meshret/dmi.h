@@ -68,5 +68,9 @@ DmiPairs restrict_to_target(const DmiPairs& source, const std::vector<uint8_t>& 
 // [N, S, 3, 3]): [N, K, P, 3]. Differentiable in the posed sensors.
 template <typename T>
 Tensor<T> pair_vectors(const PosedSensors<T>& posed, const GroupPairs& pairs);
+// The same for a list of M pairs given as flat indices n * S + sensor: [M, 3].
+template <typename T>
+Tensor<T> pair_vectors_at(const PosedSensors<T>& posed, const std::vector<int64_t>& flat_i,
+                          const std::vector<int64_t>& flat_j);
 
 }  // namespace meshret

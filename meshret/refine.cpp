@@ -57,38 +57,56 @@ RefineTargets<T> refine_targets(const RefineProblem<T>& pr, const RefineOptions&
            "refine: the start ", pr.q_start.shape(), " and the source ", s.q_source.shape(),
            " must both be one window [1, T, 22, 6]");
   RefineTargets<T> t;
-  t.d_clean = surface_contact_targets(pr.prepared->d_source, *pr.sensors_source, o.inside_band, o.surface_offset);
-  t.target_pairs = restrict_to_target(pr.prepared->pairs, s.rig_target->valid);
-  t.near_pairs = t.target_pairs;
+  const std::array<Tensor<T>, kGroups> d_clean =
+      surface_contact_targets(pr.prepared->d_source, *pr.sensors_source, o.inside_band, o.surface_offset);
+  const DmiPairs target_pairs = restrict_to_target(pr.prepared->pairs, s.rig_target->valid);
   t.start_local = rot6d_to_matrix(ag::reshape(pr.q_start, {frames, kJoints, 6}));
   t.root_target =
       ag::mul_scalar(ag::reshape(s.root_source, {frames, 3}), T(s.target->hip_height / s.source->hip_height));
   const Tensor<T> transforms = pose_skeleton(*s.rig_target, t.start_local, t.root_target);
   t.start_positions = ag::slice(transforms, 3, 3, 4);
   const PosedSensors<T> posed = pose_sensors(*s.rig_target, transforms);
+  const int64_t S = posed.p.dim(1);
   const double scale = s.target->height / s.source->height;
+  auto length = [](const T* v) { return std::sqrt(double(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])); };
   for (int g = 0; g < kGroups; ++g) {
     const int side = int(interaction_groups()[g].side);
     const double diameter_a = pr.sensors_source->limb_diameter[side];
     const double diameter_b = pr.sensors_target->limb_diameter[side];
-    const GroupPairs& gp = t.target_pairs.groups[g];
-    const Tensor<T> d_start = pair_vectors(posed, gp);
+    const GroupPairs& gp = target_pairs.groups[g];
+    const int64_t per_frame = gp.K * gp.P;
     const T* da = pr.prepared->d_source[g].data();
-    const T* dc = t.d_clean[g].data();
-    const T* db = d_start.data();
-    std::vector<int64_t> index;
-    std::vector<T> target;
-    auto length = [](const T* v) { return std::sqrt(double(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])); };
-    std::vector<uint8_t>& near = t.near_pairs.groups[g].valid;
-    for (size_t q = 0; q < gp.valid.size(); ++q) near[q] = near[q] && length(da + 3 * q) < o.dmi_band * diameter_a;
+    const T* dc = d_clean[g].data();
+    std::vector<T> directions, distances;
+    ListedPairs<T> contact;
     for (size_t q = 0; q < gp.valid.size(); ++q) {
-      if (!gp.valid[q] || length(da + 3 * q) >= kTouch * diameter_a) continue;
-      if (length(db + 3 * q) >= o.contact_gate * diameter_b) continue;  // too far to be pulled in
-      index.push_back(int64_t(q));
-      target.push_back(T(length(dc + 3 * q) * scale));
+      if (!gp.valid[q]) continue;
+      const double la = length(da + 3 * q);
+      if (la >= std::max(o.dmi_band, kTouch) * diameter_a) continue;
+      const int64_t n = int64_t(q) / per_frame;
+      const int64_t i = n * S + gp.i[q], j = n * S + gp.j[q];
+      if (la < o.dmi_band * diameter_a) {
+        t.near[g].i.push_back(i), t.near[g].j.push_back(j);
+        directions.insert(directions.end(), dc + 3 * q, dc + 3 * q + 3);
+      }
+      if (la < kTouch * diameter_a) {
+        contact.i.push_back(i), contact.j.push_back(j);
+        distances.push_back(T(length(dc + 3 * q) * scale));
+      }
     }
-    t.contact_index[g] = ag::Index(index);
-    t.contact_target[g] = Tensor<T>::from_values({int64_t(target.size())}, target);
+    t.near[g].target = Tensor<T>::from_values({t.near[g].size(), 3}, directions);
+    // Touching in the source: pulled in only where the start is within the gate.
+    if (contact.size() > 0) {
+      const Tensor<T> d_start = pair_vectors_at(posed, contact.i, contact.j);
+      std::vector<T> kept;
+      for (int64_t m = 0; m < contact.size(); ++m)
+        if (length(d_start.data() + 3 * m) < o.contact_gate * diameter_b) {
+          t.contact[g].i.push_back(contact.i[m]), t.contact[g].j.push_back(contact.j[m]);
+          kept.push_back(distances[m]);
+        }
+      distances = kept;
+    }
+    t.contact[g].target = Tensor<T>::from_values({t.contact[g].size()}, distances);
   }
   t.obstacles = nearest_obstacles(*pr.obstacle, *pr.queries, transforms);
   return t;
@@ -103,18 +121,22 @@ RefineTerms<T> refine_objective(const RefineProblem<T>& pr, const RefineTargets<
   RefineTerms<T> out;
   const Tensor<T> transforms = pose_skeleton(*s.rig_target, refined_rotations(t.start_local, residual), t.root_target);
   const PosedSensors<T> posed = pose_sensors(*s.rig_target, transforms);
-  std::array<Tensor<T>, kGroups> d_pred;
-  for (int g = 0; g < kGroups; ++g) d_pred[g] = pair_vectors(posed, t.target_pairs.groups[g]);
-  out.dmi = loss_dmi(t.d_clean, d_pred, t.near_pairs, 1);
-
+  // The dmi term: per group the mean of 1 - cos over its near pairs (loss_dmi with one sample).
+  out.dmi = Tensor<T>::scalar(0);
+  for (int g = 0; g < kGroups; ++g) {
+    const int64_t n = t.near[g].size();
+    if (n == 0) continue;
+    const Tensor<T> cos = ag::cosine_similarity(t.near[g].target, pair_vectors_at(posed, t.near[g].i, t.near[g].j), -1);
+    out.dmi = ag::add(out.dmi, ag::add_scalar(ag::neg(ag::mean(cos)), T(1)));
+  }
   // The contact term is the paper's metric on the pairs allowed to be pulled in.
   out.contact = Tensor<T>::scalar(0);
   for (int g = 0; g < kGroups; ++g) {
-    const int64_t n = int64_t(t.contact_index[g].values.size());
+    const int64_t n = t.contact[g].size();
     if (n == 0) continue;
     const double diameter_b = pr.sensors_target->limb_diameter[int(interaction_groups()[g].side)];
-    const Tensor<T> d = ag::index_select(ag::reshape(d_pred[g], {-1, 3}), 0, t.contact_index[g]);
-    const Tensor<T> excess = ag::mul_scalar(ag::relu(ag::sub(ag::norm(d, -1), t.contact_target[g])), T(1 / diameter_b));
+    const Tensor<T> d = pair_vectors_at(posed, t.contact[g].i, t.contact[g].j);
+    const Tensor<T> excess = ag::mul_scalar(ag::relu(ag::sub(ag::norm(d, -1), t.contact[g].target)), T(1 / diameter_b));
     out.contact = ag::add(out.contact, ag::sum(ag::mul(excess, excess)));
     out.contact_pairs += n;
   }

@@ -34,14 +34,17 @@
 namespace meshret {
 
 struct RefineWeights {
-  double dmi = 1, contact = 20, penetration = 5, ee = 1, pose = 0, spine = 100, size = 1000, smooth = 20;
+  // Chosen on the real Mousey/Ortiz pairs (README "Refinement"): the penetration weight trades
+  // penetration against the MSE to Mixamo's (Copy-like) ground truth, the pose weight keeps the
+  // joints near the start.
+  double dmi = 1, contact = 40, penetration = 10, ee = 1, pose = 5, spine = 100, size = 100, smooth = 20;
 };
 
 struct RefineOptions {
-  int iterations = 40;       // Adam steps per window (retarget's default); 0 leaves the start unchanged
+  int iterations = 20;       // Adam steps per window (retarget's default); 0 leaves the start unchanged
   double lr = 0.02;          // radians
   int refresh_every = 5;     // nearest obstacle points found anew every this many steps
-  double contact_gate = 1;   // x D_B: contacts are pulled only where the start is this close
+  double contact_gate = 2;   // x D_B: contacts are pulled only where the start is this close
   double dmi_band = 1;       // x D_A: pairs nearer than this in the source enter the dmi term
   double inside_band = 0.5;  // x D_A: an inside source pair closer than this is cleaned
   double surface_offset = 0.05;  // x R_A: where a cleaned pair sits in front of the surface
@@ -78,14 +81,21 @@ struct RefineTerms {
   int64_t contact_pairs = 0;
 };
 
+// Pairs of one group listed by flat sensor indices n * S + sensor (n the frame), with a target
+// per pair: a direction [M, 3] (the dmi term) or a distance [M] (the contact term). Only these
+// pairs' vectors are computed on the target, a small part of the whole field.
+template <typename T>
+struct ListedPairs {
+  std::vector<int64_t> i, j;
+  Tensor<T> target;
+  int64_t size() const { return int64_t(i.size()); }
+};
+
 // What the objective needs besides the residuals, computed once per window (data, no gradient).
 template <typename T>
 struct RefineTargets {
-  std::array<Tensor<T>, kGroups> d_clean;  // surface_contact_targets of the source's pair vectors
-  DmiPairs target_pairs;                   // M_tgt
-  DmiPairs near_pairs;                     // M_tgt and near in the source: the dmi term's pairs
-  std::array<ag::Index, kGroups> contact_index;  // flat pair indices pulled to contact
-  std::array<Tensor<T>, kGroups> contact_target;  // their target distances on B, cm
+  std::array<ListedPairs<T>, kGroups> near;     // valid on both, near in the source; cleaned directions
+  std::array<ListedPairs<T>, kGroups> contact;  // pulled to contact; target distances on B, cm
   Tensor<T> start_local;                          // [T, J, 3, 3]
   Tensor<T> start_positions;                      // [T, J, 3, 1] world joint positions of the start
   Tensor<T> root_target;                          // [T, 3]

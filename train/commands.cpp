@@ -71,12 +71,12 @@ const char* kRefineHelp = R"(refinement (meshret/refine.h): per 30-frame window,
 21 non-root joints, keeping the source's contacts (pairs within a tenth of a limb diameter, pulled
 in only where the start is within --contact-gate limb diameters) and pushing the arms out of the
 torso and head; interaction targets that ask for penetration are replaced by surface contacts.
-  --refine N              Adam steps per window (0: no refinement; retarget's default 40,
+  --refine N              Adam steps per window (0: no refinement; retarget's default 20,
                           eval's 0)
   --refine-lr X           step size in radians (default 0.02)
   --refine-weights W      dmi,contact,penetration,ee,pose,spine,size,smooth
-                          (default 1,20,5,1,0,100,1000,20)
-  --contact-gate X        in target limb diameters (default 1)
+                          (default 1,40,10,1,5,100,100,20)
+  --contact-gate X        in target limb diameters (default 2)
   --dmi-band X            the direction term keeps the pairs nearer than X source limb
                           diameters in the source (default 1)
 )";

@@ -76,16 +76,15 @@ TEST_CASE("gradient check of the whole refinement objective, double") {
   const PenetrationObstacle obstacle = make_penetration_obstacle(b);
   RefineProblem<double> problem{&s, &prepared, &sa, &sb, &queries, &obstacle, s.q_source};
   RefineOptions o;
-  o.margin = 10;  // query points within 10 R of the body count in the penetration term
+  o.margin = 10;    // query points within 10 R of the body count in the penetration term
+  o.dmi_band = 10;  // and pairs within 10 limb diameters in the dmi term (random poses touch little)
   RefineTargets<double> targets = refine_targets(problem, o);
-  // Random poses have no touching pairs: pull a few valid pairs of the left forearm group to
+  // Random poses have no touching pairs: pull a few near pairs of the left forearm group to
   // distances they do not have, so that the contact term is in the check.
-  std::vector<int64_t> pulled;
-  for (size_t q = 0; q < targets.target_pairs.groups[2].valid.size() && pulled.size() < 5; q += 7)
-    if (targets.target_pairs.groups[2].valid[q]) pulled.push_back(int64_t(q));
-  REQUIRE(pulled.size() == 5);
-  targets.contact_index[2] = ag::Index(pulled);
-  targets.contact_target[2] = Td::from_values({5}, {0.5, 1, 2, 0.1, 0.3});
+  REQUIRE(targets.near[2].size() >= 5);
+  targets.contact[2].i.assign(targets.near[2].i.begin(), targets.near[2].i.begin() + 5);
+  targets.contact[2].j.assign(targets.near[2].j.begin(), targets.near[2].j.begin() + 5);
+  targets.contact[2].target = Td::from_values({5}, {0.5, 1, 2, 0.1, 0.3});
   const RefineTerms<double> at_zero = refine_objective(problem, targets, Td::zeros({T, 21, 3}), o);
   CHECK(at_zero.size.item() == 0);
   CHECK(at_zero.pose.item() == doctest::Approx(0.0).epsilon(1e-12));

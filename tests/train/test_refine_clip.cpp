@@ -44,19 +44,28 @@ TEST_CASE("refinement takes Copy's hands out of an obese belly and keeps them on
   input.root = performed.root;
 
   const geo::MixamoClip copy = copy_retarget(input, thin.character, obese.character);
-  cli::RetargetOptions o;
-  o.refine = 40;
-  const geo::MixamoClip refined = cli::retarget_clip(thin, obese, input, o);
-  REQUIRE(refined.frame_count() == input.frame_count());
   const Subject a{&thin.character, &thin.sensors}, b{&obese.character, &obese.sensors};
   const RetargetMetrics mc = evaluate_retarget(a, b, input, copy, nullptr);
-  const RetargetMetrics mr = evaluate_retarget(a, b, input, refined, nullptr, 20, mc.source_penetration);
-  MESSAGE("Copy: penetration " << mc.penetration << " %, contact " << mc.contact << " (" << mc.contact_pairs
-                               << " close pairs), contact 2R " << mc.contact_2r << "; refined: " << mr.penetration
-                               << " %, contact " << mr.contact << ", contact 2R " << mr.contact_2r
-                               << "; the source itself " << mc.source_penetration << " %");
   CHECK(mc.penetration > 2);  // the case is what it claims to be
-  CHECK(mr.penetration < 0.1 * mc.penetration);
-  CHECK(mr.contact <= mc.contact + 0.01);  // the contact is kept
-  CHECK(mr.contact_2r <= mc.contact_2r + 0.05);
+  // The defaults (weighed against the MSE to a Copy-like ground truth on real data) take most of
+  // the penetration out and keep the contact. Not all of it: what is left is mostly the upper arm
+  // near the shoulder pressed into the obese flank, which is not a query point of the term (the
+  // junction rule of meshret/penetration.h); a stronger penetration weight with the pose held
+  // loosely frees it only by swinging the arms out, losing the near pairs (measured: 0.12 %,
+  // contact 2R 15).
+  {
+    cli::RetargetOptions o;
+    o.refine = 40;
+    const double weight = o.refine_options.weights.penetration;
+    const geo::MixamoClip refined = cli::retarget_clip(thin, obese, input, o);
+    REQUIRE(refined.frame_count() == input.frame_count());
+    const RetargetMetrics mr = evaluate_retarget(a, b, input, refined, nullptr, 20, mc.source_penetration);
+    MESSAGE("penetration weight " << weight << ": Copy penetration " << mc.penetration << " %, contact " << mc.contact
+                                  << " (" << mc.contact_pairs << " close pairs), contact 2R " << mc.contact_2r
+                                  << "; refined " << mr.penetration << " %, contact " << mr.contact << ", contact 2R "
+                                  << mr.contact_2r << "; the source itself " << mc.source_penetration << " %");
+    CHECK(mr.penetration < 0.3 * mc.penetration);
+    CHECK(mr.contact <= mc.contact + 0.01);  // the contact is kept
+    CHECK(mr.contact_2r <= mc.contact_2r + 0.05);
+  }
 }
