@@ -9,6 +9,7 @@
 #include "geometry/closest_point.h"
 #include "geometry/normals.h"
 #include "geometry/skinning.h"
+#include "meshret/posing.h"
 
 namespace meshret {
 
@@ -45,14 +46,6 @@ std::vector<int> farthest_point_sample(const Eigen::MatrixX3d& V, const std::vec
   }
   std::sort(taken.begin(), taken.end());
   return taken;
-}
-
-template <typename T>
-Tensor<T> tensor_of(const Eigen::MatrixXd& m) {
-  Tensor<T> t = Tensor<T>::empty({m.rows(), m.cols()});
-  for (int64_t r = 0; r < m.rows(); ++r)
-    for (int64_t c = 0; c < m.cols(); ++c) t.data()[r * m.cols() + c] = T(m(r, c));
-  return t;
 }
 
 // The affine maps of one frame's world transforms [J, 3, 4] stacked for geo::lbs_matrix:

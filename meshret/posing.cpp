@@ -41,8 +41,6 @@ Tensor<T> quaternions_to_matrices(const Eigen::MatrixX4d& Q, const std::vector<i
   return out;
 }
 
-namespace {
-
 template <typename T>
 Tensor<T> tensor_of(const Eigen::MatrixXd& m) {
   Tensor<T> t = Tensor<T>::empty({m.rows(), m.cols()});
@@ -50,8 +48,8 @@ Tensor<T> tensor_of(const Eigen::MatrixXd& m) {
     for (int64_t c = 0; c < m.cols(); ++c) t.data()[r * m.cols() + c] = T(m(r, c));
   return t;
 }
-
-}  // namespace
+template Tensor<float> tensor_of(const Eigen::MatrixXd&);
+template Tensor<double> tensor_of(const Eigen::MatrixXd&);
 
 template <typename T>
 Rig<T> make_rig(const geo::Character& c, const SensorSet& s) {

@@ -26,6 +26,10 @@ Tensor<T> matrix_to_rot6d(const Tensor<T>& R);
 template <typename T>
 Tensor<T> quaternions_to_matrices(const Eigen::MatrixX4d& Q, const std::vector<int64_t>& leading_dims);
 
+// A plain matrix as a [rows, cols] tensor (data, no graph).
+template <typename T>
+Tensor<T> tensor_of(const Eigen::MatrixXd& m);
+
 // What a character's skeleton and sensors need for differentiable posing, as tensors.
 template <typename T>
 struct Rig {

@@ -48,11 +48,11 @@ TEST_CASE("refinement takes Copy's hands out of an obese belly and keeps them on
   const RetargetMetrics mc = evaluate_retarget(a, b, input, copy, nullptr);
   CHECK(mc.penetration > 2);  // the case is what it claims to be
   // The defaults (weighed against the MSE to a Copy-like ground truth on real data) take most of
-  // the penetration out and keep the contact. Not all of it: what is left is mostly the upper arm
-  // near the shoulder pressed into the obese flank, which is not a query point of the term (the
-  // junction rule of meshret/penetration.h); a stronger penetration weight with the pose held
-  // loosely frees it only by swinging the arms out, losing the near pairs (measured: 0.12 %,
-  // contact 2R 15).
+  // the penetration out and keep the contact (measured: 7.76 % -> 1.90 %, contact 2R 0.88 ->
+  // 0.39). Not all of it; a stronger penetration weight with the pose held loosely (40, pose 0,
+  // size 1) takes it to 0.12 % only by swinging the arms out and losing the near pairs (contact
+  // 2R 15). Not verified: whether the rest is the upper arm near the shoulder, which the junction
+  // rule of meshret/penetration.h leaves out of the term's query points.
   {
     cli::RetargetOptions o;
     o.refine = 40;
