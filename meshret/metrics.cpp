@@ -94,32 +94,76 @@ PaperContactError paper_contact_error(const std::array<ag::Tensor<double>, kGrou
   return out;
 }
 
-double penetration_percent(const geo::Character& c, const Eigen::MatrixX4d& Q, const Eigen::MatrixX3d& root) {
-  const int frames = int(root.rows());
-  AG_CHECK(frames > 0 && Q.rows() == int64_t(frames) * 22, "penetration_percent: ", Q.rows(), " rotations for ", frames,
-           " frames of 22 joints");
-  std::vector<int> torso_faces = c.faces_of_part(geo::BodyPart::Torso);
-  std::vector<int> arm_vertices = c.vertices_of_part(geo::BodyPart::LeftArm);
+namespace {
+
+// The arm vertices of both arms, the ones the penetration test counts.
+std::vector<int> arm_vertices_of(const geo::Character& c) {
+  std::vector<int> arms = c.vertices_of_part(geo::BodyPart::LeftArm);
   const std::vector<int> right = c.vertices_of_part(geo::BodyPart::RightArm);
-  arm_vertices.insert(arm_vertices.end(), right.begin(), right.end());
-  if (torso_faces.empty() || arm_vertices.empty()) return 0;
+  arms.insert(arms.end(), right.begin(), right.end());
+  return arms;
+}
+
+// Calls visit(t, posed arm vertices, torso tree) for each frame t of `frames`. The tree is built
+// on frame 0 and refitted to t (refitting keeps the tree's structure and recomputes its sums
+// from the vertices alone), as the metric has always done, so a single frame gets the very tree
+// the whole clip's pass has there.
+template <typename Visit>
+void visit_penetration_frames(const geo::Character& c, const Eigen::MatrixX4d& Q, const Eigen::MatrixX3d& root,
+                              const std::vector<int>& frames, const std::vector<int>& arm_vertices, Visit visit) {
+  const int T = int(root.rows());
+  AG_CHECK(T > 0 && Q.rows() == int64_t(T) * 22, "penetration_percent: ", Q.rows(), " rotations for ", T,
+           " frames of 22 joints");
+  const std::vector<int> torso_faces = c.faces_of_part(geo::BodyPart::Torso);
+  if (torso_faces.empty() || arm_vertices.empty()) return;
   geo::Matrix3dList R;
   Eigen::MatrixX3d P;
   geo::forward_kinematics(c.skeleton, Q, root, R, P);
   const Eigen::MatrixXd M = geo::lbs_matrix(c.V, c.W);
   geo::WindingNumberTree tree;
-  double total = 0;
-  for (int t = 0; t < frames; ++t) {
+  tree.build(M * geo::lbs_transforms(c.rest_joints, R, P, 0), c.F, torso_faces);
+  for (int t : frames) {
     const Eigen::MatrixX3d posed = M * geo::lbs_transforms(c.rest_joints, R, P, t);
-    if (t == 0)
-      tree.build(posed, c.F, torso_faces);
-    else
-      tree.refit(posed);
+    tree.refit(posed);
     Eigen::MatrixX3d arms(arm_vertices.size(), 3);
     for (size_t k = 0; k < arm_vertices.size(); ++k) arms.row(k) = posed.row(arm_vertices[k]);
-    total += tree.inside_fraction(arms);
+    visit(t, arms, tree);
   }
-  return 100.0 * total / frames;
+}
+
+}  // namespace
+
+std::vector<double> penetration_per_frame(const geo::Character& c, const Eigen::MatrixX4d& Q,
+                                          const Eigen::MatrixX3d& root) {
+  std::vector<double> percent(size_t(root.rows()), 0.0);
+  std::vector<int> frames(percent.size());
+  for (size_t t = 0; t < frames.size(); ++t) frames[t] = int(t);
+  visit_penetration_frames(c, Q, root, frames, arm_vertices_of(c),
+                           [&](int t, const Eigen::MatrixX3d& arms, const geo::WindingNumberTree& tree) {
+                             percent[size_t(t)] = 100.0 * tree.inside_fraction(arms);
+                           });
+  return percent;
+}
+
+double penetration_percent(const geo::Character& c, const Eigen::MatrixX4d& Q, const Eigen::MatrixX3d& root) {
+  const std::vector<double> percent = penetration_per_frame(c, Q, root);
+  double total = 0;
+  for (double p : percent) total += p;
+  return total / double(percent.size());
+}
+
+std::vector<int> penetrating_arm_vertices(const geo::Character& c, const Eigen::MatrixX4d& Q,
+                                          const Eigen::MatrixX3d& root, int frame) {
+  AG_CHECK(frame >= 0 && frame < root.rows(), "penetrating_arm_vertices: frame ", frame, " of ", root.rows());
+  const std::vector<int> arm_vertices = arm_vertices_of(c);
+  std::vector<int> inside;
+  visit_penetration_frames(c, Q, root, {frame}, arm_vertices,
+                           [&](int, const Eigen::MatrixX3d& arms, const geo::WindingNumberTree& tree) {
+                             for (int k = 0; k < int(arms.rows()); ++k)
+                               if (tree.query(Eigen::Vector3d(arms.row(k).transpose())) > 0.5)
+                                 inside.push_back(arm_vertices[size_t(k)]);
+                           });
+  return inside;
 }
 
 geo::MixamoClip copy_retarget(const geo::MixamoClip& source, const geo::Character& source_character,

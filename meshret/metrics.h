@@ -5,6 +5,7 @@
 // geometry/forward_kinematics.h gives them.
 
 #include <array>
+#include <vector>
 
 #include "autograd/tensor.h"
 #include "geometry/character.h"
@@ -55,6 +56,14 @@ PaperContactError paper_contact_error(const std::array<ag::Tensor<double>, kGrou
 // generalised winding number with respect to the posed torso segment meshes exceeds 0.5; the
 // mean over frames, in percent. Q: T*J x 4 local rotations, root T x 3, on the character.
 double penetration_percent(const geo::Character& c, const Eigen::MatrixX4d& Q, const Eigen::MatrixX3d& root);
+// The same per frame (T values in percent; penetration_percent is their mean).
+std::vector<double> penetration_per_frame(const geo::Character& c, const Eigen::MatrixX4d& Q,
+                                          const Eigen::MatrixX3d& root);
+// The arm vertices (indices into c.V) that the same test finds inside the torso at one frame,
+// for pictures that mark them: exactly the ones penetration_per_frame counts there (the same
+// tree, built on frame 0 and refitted, so even the fast winding number's approximation agrees).
+std::vector<int> penetrating_arm_vertices(const geo::Character& c, const Eigen::MatrixX4d& Q,
+                                          const Eigen::MatrixX3d& root, int frame);
 
 // The Copy baseline: the source's local rotations unchanged, the root translation scaled by the
 // ratio of the hip heights.

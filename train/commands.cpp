@@ -4,7 +4,9 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "geometry/bvh_file.h"
 #include "synth/dataset.h"
@@ -139,18 +141,29 @@ options:
 With --refine N, every triple also gets the rows Copy+refine (and MeshRet+refine with a model).
 )") + kRefineHelp;
 
-const char* kDemoHelp = R"(usage: meshret demo [--out DIR] [--steps N] [--minutes M]
+const char* kDemoHelp = R"(usage: meshret demo [--out DIR] [--steps N] [--seed S]
 
-The main job on the embedded default: generates a small synthetic dataset (6 characters of
-varied proportions and girth, 24 contact-rich clips, their contact-preserving ground truth),
-trains the tiny preset on its training characters and clips, retargets the held-out clips and
-characters (the first 3 s of each), and prints Copy against the trained model. Writes
-everything under DIR.
+The main job on the embedded default: generates a small synthetic dataset (6 characters from
+thin to obese, 25 contact-rich clips, their contact-preserving ground truth), trains the tiny
+preset on its training characters and clips, and retargets the held-out clips and characters
+(the first 3 s of each) three ways: Copy, the trained model (MeshRet) and Copy+refine (Copy
+followed by the retarget-time refinement of `meshret retarget --refine`, 40 steps). Among the
+held-out triples, a thin performer's hands on its belly go onto an obese character (Copy sinks
+them into the belly) and an obese performer's onto a thin one (Copy leaves them floating).
+The refinement takes seconds per triple, so Copy+refine runs only on the held-out triples of
+the clips with contacts (not on waving, arm swings, walking or swaying); the table then also
+gives the means of all three methods over those common triples.
+
+Writes under DIR: data/ (the dataset, with pictures/), run/ (checkpoint and log.csv),
+retargeted/METHOD/ (the BVH files), eval.csv and eval.json (every row), and frame.png: the
+held-out triple where Copy penetrates the most, at its worst frame (where nothing penetrates,
+the one where Copy loses the most contact), as source | Copy | MeshRet | Copy+refine, each
+labelled with its character and the share of arm vertices inside the torso, those in red.
 
 options:
   --out DIR     where everything goes (default runs/demo)
   --steps N     training steps (default 1000)
-  --seed S      (default 1)
+  --seed S      seed of the dataset and the training (default 1)
 )";
 
 }  // namespace
@@ -344,6 +357,23 @@ int run_eval_command(int argc, char** argv) {
   });
 }
 
+namespace {
+
+// The dataset with only its clips that have contacts (manifest.json's "contact"): the triples
+// where Copy can sink a hand into the body or lose a touch, the ones the refinement is for.
+data::Dataset contact_clips_only(const data::Dataset& d) {
+  std::ifstream in(fs::path(d.dir) / "manifest.json");
+  AG_CHECK(bool(in), d.dir, "/manifest.json: cannot read it");
+  std::set<std::string> with_contact;
+  for (const auto& clip : nlohmann::json::parse(in)["clips"])
+    if (clip.value("contact", false)) with_contact.insert(clip["name"].get<std::string>());
+  data::Dataset out = d;
+  std::erase_if(out.clips, [&](const data::ClipData& c) { return !with_contact.count(c.name); });
+  return out;
+}
+
+}  // namespace
+
 int run_demo_command(int argc, char** argv) {
   return guarded("demo", [&] {
     Args args(argc, argv, 1, {"out", "steps", "seed"}, {});
@@ -354,13 +384,20 @@ int run_demo_command(int argc, char** argv) {
     synth::DatasetOptions so;
     so.out = (fs::path(out) / "data").string();
     so.characters = 6;
-    so.clips = 24;
+    // 25 clips, not 24, so that the held-out triples show Copy failing both ways. Clip i is
+    // performed by character i % 6 (thin, obese, average, heavy, random, thin; the sixth is held
+    // out), has kind i % 11 and is held out when i % 5 == 4: the 25th, hands_on_belly_025, is by
+    // the thin Synth01 and held out, so it goes onto the obese Synth02 (Copy sinks the hands
+    // into the belly, 9 % of the arm vertices over its first 3 s), while hands_on_belly_014 of
+    // the obese Synth02 goes onto the held-out thin Synth06 (the hands float off its belly).
+    // With 24 clips Copy penetrated 0.02 % on the held-out triples, nothing to show or to fix.
+    so.clips = 25;
     so.seed = seed;
-    std::cout << "1/3 writing a synthetic dataset to " << so.out << "\n";
+    std::cout << "1/4 writing a synthetic dataset to " << so.out << "\n";
     const synth::DatasetReport report = synth::write_dataset(so);
     AG_CHECK(report.ok(), report.error);
     const data::Dataset d = data::load_dataset(so.out, {}, &std::cout);
-    std::cout << "2/3 training the tiny preset\n";
+    std::cout << "2/4 training the tiny preset\n";
     TrainOptions o;
     o.out = (fs::path(out) / "run").string();
     o.preset = "tiny";
@@ -369,36 +406,68 @@ int run_demo_command(int argc, char** argv) {
     o.lr = 1e-3;
     o.seed = seed;
     const TrainResult r = train(d, o, std::cout);
-    std::cout << "3/3 retargeting the held-out clips onto the held-out characters\n";
+    std::cout << "3/4 retargeting the held-out clips onto the held-out characters: Copy and the model\n";
     LoadedModel m = load_model(r.checkpoint);
     EvalOptions eo;
     eo.out_dir = (fs::path(out) / "retargeted").string();
     eo.max_frames = 90;  // the first 3 s of each held-out clip keep the demo short
-    const std::vector<EvalRow> rows = evaluate_dataset(d, m.model.get(), eo, std::cout);
+    std::vector<EvalRow> rows = evaluate_dataset(d, m.model.get(), eo, std::cout);
+    // The refinement costs seconds per triple, so it runs on the held-out triples of the contact
+    // clips only (not on waving, arm swings, walking or swaying, where there is no contact to
+    // keep); the table then adds the means of every method over those triples.
+    std::cout << "4/4 Copy+refine on the held-out triples of the clips with contacts\n";
+    EvalOptions er = eo;
+    er.refine.refine = RefineOptions{}.iterations;
+    for (const EvalRow& row : evaluate_dataset(contact_clips_only(d), nullptr, er, std::cout))
+      if (row.method == "Copy+refine") rows.push_back(row);
     print_table(rows, std::cout);
     write_csv(rows, (fs::path(out) / "eval.csv").string());
-    // A picture of the triple where Copy loses the most contact: source, Copy, model.
-    std::string picture;
+    write_json(rows, (fs::path(out) / "eval.json").string());
+
+    // A picture of the held-out triple where Copy penetrates the most, at its worst frame (or,
+    // when Copy penetrates nowhere, of the triple where it loses the most contact, at the middle
+    // frame): source, Copy, the model, Copy+refine, the arm vertices inside the torso in red.
     const EvalRow* worst = nullptr;
     for (const EvalRow& row : rows)
-      if (row.method == "Copy" && (!worst || row.metrics.contact > worst->metrics.contact)) worst = &row;
+      if (row.method == "Copy" && (!worst || row.metrics.penetration > worst->metrics.penetration)) worst = &row;
+    const bool penetrates = worst && worst->metrics.penetration > 0;
+    if (!penetrates)
+      for (const EvalRow& row : rows)
+        if (row.method == "Copy" && row.metrics.contact > worst->metrics.contact) worst = &row;
+    std::string picture;
     for (const data::ClipData& clip : d.clips)
       if (worst && clip.name == worst->clip && d.characters[clip.character].name == worst->source) {
         const data::CharacterData& a = d.characters[clip.character];
         const data::CharacterData& b = d.characters[d.find_character(worst->target)];
-        geo::MixamoClip input = clip.clip;
+        geo::MixamoClip input = geo::clip_frames(clip.clip, 0, eo.max_frames);  // what the table measured
         input.skeleton = a.character.skeleton;
         const geo::MixamoClip copy = copy_retarget(input, a.character, b.character);
         const geo::MixamoClip ours = retarget_with_model(*m.model, a, b, input);
-        const int frame = std::min(input.frame_count(), eo.max_frames) / 2;
+        const geo::MixamoClip refined = retarget_clip(a, b, input, er.refine);
+        const std::vector<double> copy_inside = penetration_per_frame(b.character, copy.Q, copy.root);
+        const int frame = penetrates ? int(std::max_element(copy_inside.begin(), copy_inside.end()) - copy_inside.begin())
+                                     : input.frame_count() / 2;
+        char inside[4][32];
+        const std::pair<const data::CharacterData*, const geo::MixamoClip*> shown[4] = {
+            {&a, &input}, {&b, &copy}, {&b, &ours}, {&b, &refined}};
+        for (int k = 0; k < 4; ++k)
+          std::snprintf(inside[k], sizeof inside[k], "%.1f%%",
+                        penetration_per_frame(shown[k].first->character, shown[k].second->Q,
+                                              shown[k].second->root)[size_t(frame)]);
+        const char* titles[4] = {"SOURCE", "COPY", "MESHRET", "COPY+REFINE"};
+        std::vector<Panel> panels;
+        for (int k = 0; k < 4; ++k)
+          panels.push_back({&shown[k].first->character, shown[k].second, frame,
+                            std::string(titles[k]) + "\n" + shown[k].first->name + "\n" + inside[k] + " INSIDE", true});
         picture = (fs::path(out) / "frame.png").string();
-        const std::string error = render_panels(
-            picture, {{&a.character, &input, frame}, {&b.character, &copy, frame}, {&b.character, &ours, frame}});
+        const std::string error = render_panels(picture, panels);
         if (!error.empty())
           std::cerr << "meshret demo: no picture: " << error << "\n", picture.clear();
         else
           std::cout << "picture " << picture << ": " << worst->clip << " frame " << frame << ", " << a.name
-                    << " (source) | " << b.name << " by Copy | " << b.name << " by the model\n";
+                    << " (source, " << inside[0] << " of the arm vertices inside the torso) | " << b.name << " by Copy ("
+                    << inside[1] << ") | by the model (" << inside[2] << ") | by Copy+refine (" << inside[3]
+                    << "); red: arm vertices inside the torso\n";
         break;
       }
     const double minutes = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / 60;

@@ -26,43 +26,105 @@ std::array<uint8_t, 3> part_colour(int part) {
     case geo::BodyPart::LeftArm:
       return {70, 120, 220};
     case geo::BodyPart::RightArm:
-      return {220, 80, 70};
+      return {80, 165, 95};  // not red: red marks penetration
     default:
       return {110, 110, 120};
   }
 }
 
-Eigen::MatrixX3d posed_vertices(const Panel& p) {
-  const geo::Character& c = *p.character;
-  if (!p.clip) return c.V;
+constexpr std::array<uint8_t, 3> kInsideColour{225, 20, 20};
+
+// The rest pose as a one-frame clip, for the inside test of a rest panel.
+geo::MixamoClip rest_clip(const geo::Character& c) {
+  geo::MixamoClip rest;
+  rest.skeleton = c.skeleton;
+  rest.Q = geo::identity_rotations(1, c.skeleton.joint_count());
+  rest.root = c.rest_joints.row(0);
+  return rest;
+}
+
+Eigen::MatrixX3d posed_vertices(const geo::Character& c, const geo::MixamoClip& clip, int frame) {
   geo::Matrix3dList R;
   Eigen::MatrixX3d P;
-  geo::forward_kinematics(c.skeleton, p.clip->Q, p.clip->root, R, P);
-  return geo::linear_blend_skinning(c.V, c.W, c.rest_joints, R, P, p.frame);
+  geo::forward_kinematics(c.skeleton, clip.Q, clip.root, R, P);
+  return geo::linear_blend_skinning(c.V, c.W, c.rest_joints, R, P, frame);
+}
+
+std::vector<std::string> label_lines(const std::string& label) {
+  std::vector<std::string> lines;
+  if (label.empty()) return lines;
+  size_t start = 0;
+  for (size_t end; (end = label.find('\n', start)) != std::string::npos; start = end + 1)
+    lines.push_back(label.substr(start, end - start));
+  lines.push_back(label.substr(start));
+  return lines;
 }
 
 }  // namespace
 
 std::string render_panels(const std::string& path, const std::vector<Panel>& panels, int height) {
-  std::vector<Eigen::MatrixX3d> posed;
-  double tallest = 1, total_width = 0;
-  std::vector<std::pair<double, double>> xrange;
+  struct Laid {
+    Eigen::MatrixX3d V;
+    std::vector<int> inside;  // penetrating arm vertices, when marked
+    std::vector<std::string> lines;
+    double lo = 0, hi = 0;  // x range of the figure, cm
+  };
+  std::vector<Laid> laid;
+  double tallest = 1;
+  size_t most_lines = 0;
   for (const Panel& p : panels) {
-    posed.push_back(posed_vertices(p));
-    const Eigen::MatrixX3d& V = posed.back();
-    tallest = std::max(tallest, V.col(1).maxCoeff() - std::min(0.0, V.col(1).minCoeff()));
-    xrange.push_back({V.col(0).minCoeff(), V.col(0).maxCoeff()});
+    const geo::Character& c = *p.character;
+    const geo::MixamoClip clip = p.clip ? *p.clip : rest_clip(c);
+    const int frame = p.clip ? p.frame : 0;
+    Laid l;
+    l.V = p.clip ? posed_vertices(c, clip, frame) : c.V;
+    if (p.mark_penetration) l.inside = penetrating_arm_vertices(c, clip.Q, clip.root, frame);
+    l.lines = label_lines(p.label);
+    l.lo = l.V.col(0).minCoeff();
+    l.hi = l.V.col(0).maxCoeff();
+    tallest = std::max(tallest, l.V.col(1).maxCoeff() - std::min(0.0, l.V.col(1).minCoeff()));
+    most_lines = std::max(most_lines, l.lines.size());
+    laid.push_back(std::move(l));
   }
+  // Figures at a common scale in `height` pixels; the text scaled with the picture (2 at 480).
   const double scale = 0.9 * height / tallest, margin = 0.05 * height;
-  for (auto& [lo, hi] : xrange) total_width += (hi - lo) * scale + margin;
-  geo::Image image(std::max(1, int(total_width + margin)), height, {250, 250, 250});
+  const int text = std::max(1, height / 240), line_step = (geo::kGlyphHeight + 3) * text;
+  const int band = most_lines ? int(most_lines) * line_step + 2 * text : 0;
+  std::vector<double> widths;
+  double total_width = margin;
+  for (const Laid& l : laid) {
+    double w = (l.hi - l.lo) * scale;
+    for (const std::string& line : l.lines) w = std::max(w, double(geo::text_width(line, text)));
+    widths.push_back(w);
+    total_width += w + margin;
+  }
+  geo::Image image(std::max(1, int(total_width)), band + height, {250, 250, 250});
   double x = margin;
   for (size_t i = 0; i < panels.size(); ++i) {
     const geo::Character& c = *panels[i].character;
+    const Laid& l = laid[i];
     std::vector<std::array<uint8_t, 3>> colours(c.face_count());
     for (int f = 0; f < c.face_count(); ++f) colours[f] = part_colour(c.face_part[f]);
-    geo::draw_mesh(image, posed[i], c.F, {scale, x - xrange[i].first * scale, 0.95 * height}, colours);
-    x += (xrange[i].second - xrange[i].first) * scale + margin;
+    const double figure_x = x + (widths[i] - (l.hi - l.lo) * scale) / 2;
+    const geo::View view{scale, figure_x - l.lo * scale, band + 0.95 * height};
+    geo::draw_mesh(image, l.V, c.F, view, colours);
+    if (!l.inside.empty()) {
+      std::vector<bool> is_inside(size_t(c.V.rows()), false);
+      for (int v : l.inside) is_inside[size_t(v)] = true;
+      std::vector<int> marked;
+      for (int f = 0; f < c.face_count(); ++f)
+        if (is_inside[size_t(c.F(f, 0))] || is_inside[size_t(c.F(f, 1))] || is_inside[size_t(c.F(f, 2))])
+          marked.push_back(f);
+      Eigen::MatrixX3i F(Eigen::Index(marked.size()), 3);
+      for (size_t k = 0; k < marked.size(); ++k) F.row(Eigen::Index(k)) = c.F.row(marked[k]);
+      geo::draw_mesh(image, l.V, F, view, {kInsideColour}, false);
+    }
+    for (size_t k = 0; k < l.lines.size(); ++k) {
+      const int w = geo::text_width(l.lines[k], text);
+      const std::array<uint8_t, 3> ink{uint8_t(k ? 90 : 20), uint8_t(k ? 90 : 20), uint8_t(k ? 90 : 20)};
+      geo::draw_text(image, int(x + (widths[i] - w) / 2), 2 * text + int(k) * line_step, l.lines[k], text, ink);
+    }
+    x += widths[i] + margin;
   }
   return geo::write_png(path, image);
 }
@@ -81,7 +143,7 @@ std::vector<std::string> write_dataset_pictures(const std::string& dir) {
   if (characters.empty()) return written;
   fs::create_directories(fs::path(dir) / "pictures");
   std::vector<Panel> rest;
-  for (const geo::Character& c : characters) rest.push_back({&c, nullptr, 0});
+  for (const geo::Character& c : characters) rest.push_back({.character = &c, .label = c.name});
   const std::string all = (fs::path(dir) / "pictures" / "characters.png").string();
   if (render_panels(all, rest).empty()) written.push_back(all);
   // A contact clip of the first character (thin), shown on it and, by Copy and by the ground
@@ -107,9 +169,11 @@ std::vector<std::string> write_dataset_pictures(const std::string& dir) {
   const auto& contact = (*chosen)["contacts"][0];
   const int frame = std::clamp((contact.value("first", 0) + contact.value("last", 0)) / 2, 0, source.frame_count() - 1);
   const std::string path = (fs::path(dir) / "pictures" / "contact.png").string();
-  if (render_panels(path,
-                    {{&characters[0], &source, frame}, {&characters[1], &copy, frame}, {&characters[1], &truth, frame}})
-          .empty())
+  const std::vector<Panel> panels{
+      {&characters[0], &source, frame, "SOURCE\n" + a, true},
+      {&characters[1], &copy, frame, "COPY\n" + b, true},
+      {&characters[1], &truth, frame, "GROUND TRUTH\n" + b, true}};
+  if (render_panels(path, panels).empty())
     written.push_back(path);
   return written;
 }

@@ -1,6 +1,7 @@
 #pragma once
-// Pictures of characters, rest or posed, side by side (front view, coloured by body part), as
-// PNG: the dataset pictures of `meshret synth` and the demo's source / Copy / model frame.
+// Pictures of characters, rest or posed, side by side (front view, coloured by body part: torso
+// grey, head beige, left arm blue, right arm green, legs dark grey), as PNG: the dataset pictures
+// of `meshret synth`, the demo's source / Copy / model / Copy+refine frame, tools/refine_picture.
 
 #include <string>
 #include <vector>
@@ -14,9 +15,16 @@ struct Panel {
   const geo::Character* character = nullptr;
   const geo::MixamoClip* clip = nullptr;  // null: the rest pose
   int frame = 0;
+  // Drawn above the figure, one line per '\n', in the bitmap font of geometry/image.h (letters
+  // as capitals; characters outside the font left blank). The panel widens to fit it.
+  std::string label;
+  // Paint red the arm triangles with a vertex inside the posed torso (penetration_percent's
+  // test, meshret::penetrating_arm_vertices), drawn over the torso so that they show through it.
+  bool mark_penetration = false;
 };
 
-// One PNG of `height` pixels with the panels left to right at a common scale; "" or an error.
+// One PNG with the panels left to right at a common scale: the figures `height` pixels high,
+// the labels in a band above them; "" or an error.
 std::string render_panels(const std::string& path, const std::vector<Panel>& panels, int height = 480);
 
 // DIR/pictures/characters.png (every character of a synthetic dataset in its rest pose) and

@@ -15,6 +15,7 @@ add_executable(test_geometry
   test_segment_axes.cpp
   test_mirror.cpp
   test_closest_point.cpp
+  test_image.cpp
 )
 find_package(TinyGLTF REQUIRED)
 # tinygltf only to write glTF test assets; the loaders under test live in geometry.

@@ -158,7 +158,20 @@ TEST_CASE("penetration: an arm pushed a known depth into a box torso") {
     INFO("arm box from x = ", k.start, " to ", k.start + k.length);
     // Of the 8 arm vertices, those with x < 10 are inside the torso: none, the 4 inner ones, all.
     CHECK(penetration_percent(c, Q, root) == doctest::Approx(k.want));
+    // Per frame, and the vertices themselves (the arm box is vertices 8..15; bit 0 of the
+    // corner index is x = hi, so the even ones are its inner end).
+    const std::vector<double> per_frame = penetration_per_frame(c, Q, root);
+    REQUIRE(per_frame.size() == 2);
+    CHECK(per_frame[0] == doctest::Approx(k.want));
+    CHECK(per_frame[1] == doctest::Approx(k.want));
+    const std::vector<int> inside = penetrating_arm_vertices(c, Q, root, 1);
+    if (k.want == 0) CHECK(inside.empty());
+    if (k.want == 50) CHECK(inside == std::vector<int>{8, 10, 12, 14});
+    if (k.want == 100) CHECK(inside.size() == 8);
   }
+  const geo::Character c = box_character(5, 20);
+  CHECK_THROWS_WITH_AS(penetrating_arm_vertices(c, Q, c.rest_joints.row(0).replicate(2, 1), 2),
+                       doctest::Contains("frame 2 of 2"), ag::Error);
 }
 
 TEST_CASE("Copy keeps the rotations and scales the root by the hip heights") {
