@@ -10,3 +10,6 @@ target_link_libraries(penetration_agreement PRIVATE meshret)
 # Copy against Copy+refine on real characters without a ground truth.
 add_executable(refine_unseen refine_unseen.cpp)
 target_link_libraries(refine_unseen PRIVATE train)
+# One real pair before and after the refinement, pictured (docs/refine_before_after.png).
+add_executable(refine_picture refine_picture.cpp)
+target_link_libraries(refine_picture PRIVATE train)

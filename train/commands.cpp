@@ -4,9 +4,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <nlohmann/json.hpp>
 
 #include "geometry/bvh_file.h"
 #include "synth/dataset.h"
@@ -357,23 +355,6 @@ int run_eval_command(int argc, char** argv) {
   });
 }
 
-namespace {
-
-// The dataset with only its clips that have contacts (manifest.json's "contact"): the triples
-// where Copy can sink a hand into the body or lose a touch, the ones the refinement is for.
-data::Dataset contact_clips_only(const data::Dataset& d) {
-  std::ifstream in(fs::path(d.dir) / "manifest.json");
-  AG_CHECK(bool(in), d.dir, "/manifest.json: cannot read it");
-  std::set<std::string> with_contact;
-  for (const auto& clip : nlohmann::json::parse(in)["clips"])
-    if (clip.value("contact", false)) with_contact.insert(clip["name"].get<std::string>());
-  data::Dataset out = d;
-  std::erase_if(out.clips, [&](const data::ClipData& c) { return !with_contact.count(c.name); });
-  return out;
-}
-
-}  // namespace
-
 int run_demo_command(int argc, char** argv) {
   return guarded("demo", [&] {
     Args args(argc, argv, 1, {"out", "steps", "seed"}, {});
@@ -412,13 +393,13 @@ int run_demo_command(int argc, char** argv) {
     eo.out_dir = (fs::path(out) / "retargeted").string();
     eo.max_frames = 90;  // the first 3 s of each held-out clip keep the demo short
     std::vector<EvalRow> rows = evaluate_dataset(d, m.model.get(), eo, std::cout);
-    // The refinement costs seconds per triple, so it runs on the held-out triples of the contact
-    // clips only (not on waving, arm swings, walking or swaying, where there is no contact to
-    // keep); the table then adds the means of every method over those triples.
-    std::cout << "4/4 Copy+refine on the held-out triples of the clips with contacts\n";
+    // Copy+refine on the same triples. A second pass without the model, so that it does not
+    // also refine the model's output (MeshRet+refine would double the refinement's time, which
+    // is most of the demo's); its Copy rows repeat the first pass's and are dropped.
+    std::cout << "4/4 the same triples by Copy+refine\n";
     EvalOptions er = eo;
     er.refine.refine = RefineOptions{}.iterations;
-    for (const EvalRow& row : evaluate_dataset(contact_clips_only(d), nullptr, er, std::cout))
+    for (const EvalRow& row : evaluate_dataset(d, nullptr, er, std::cout))
       if (row.method == "Copy+refine") rows.push_back(row);
     print_table(rows, std::cout);
     write_csv(rows, (fs::path(out) / "eval.csv").string());

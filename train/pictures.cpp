@@ -62,7 +62,7 @@ std::vector<std::string> label_lines(const std::string& label) {
 
 }  // namespace
 
-std::string render_panels(const std::string& path, const std::vector<Panel>& panels, int height) {
+geo::Image draw_panels(const std::vector<Panel>& panels, int height) {
   struct Laid {
     Eigen::MatrixX3d V;
     std::vector<int> inside;  // penetrating arm vertices, when marked
@@ -126,7 +126,11 @@ std::string render_panels(const std::string& path, const std::vector<Panel>& pan
     }
     x += widths[i] + margin;
   }
-  return geo::write_png(path, image);
+  return image;
+}
+
+std::string render_panels(const std::string& path, const std::vector<Panel>& panels, int height) {
+  return geo::write_png(path, draw_panels(panels, height));
 }
 
 std::vector<std::string> write_dataset_pictures(const std::string& dir) {

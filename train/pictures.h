@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "geometry/character.h"
+#include "geometry/image.h"
 #include "geometry/mixamo_reduction.h"
 
 namespace meshret::cli {
@@ -23,8 +24,10 @@ struct Panel {
   bool mark_penetration = false;
 };
 
-// One PNG with the panels left to right at a common scale: the figures `height` pixels high,
-// the labels in a band above them; "" or an error.
+// The panels left to right at a common scale: the figures `height` pixels high, the labels in a
+// band above them.
+geo::Image draw_panels(const std::vector<Panel>& panels, int height = 480);
+// The same as a PNG file; "" or an error.
 std::string render_panels(const std::string& path, const std::vector<Panel>& panels, int height = 480);
 
 // DIR/pictures/characters.png (every character of a synthetic dataset in its rest pose) and

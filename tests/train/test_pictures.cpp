@@ -1,0 +1,84 @@
+// The pictures of the demo and of `meshret synth`: labelled panels, and arm vertices inside the
+// torso painted red where Copy puts a thin performer's hands on its belly onto an obese body.
+#include <doctest/doctest.h>
+
+#include <filesystem>
+
+#include "meshret/evaluate.h"
+#include "synth/dataset.h"
+#include "train/dataset.h"
+#include "train/pictures.h"
+
+using namespace meshret;
+using namespace meshret::cli;
+namespace fs = std::filesystem;
+
+namespace {
+std::string tmp(const std::string& name) { return (fs::path(MESHRET_TEST_TMP) / name).string(); }
+
+// Pixels of the penetration red (shaded 225, 20, 20): no part colour is near it.
+int red_pixels(const geo::Image& im) {
+  int n = 0;
+  for (size_t i = 0; i < size_t(im.width) * im.height; ++i)
+    n += im.rgb[i * 3] > 100 && im.rgb[i * 3 + 1] < 40 && im.rgb[i * 3 + 2] < 40;
+  return n;
+}
+int dark_pixels(const geo::Image& im, int rows) {
+  int n = 0;
+  for (size_t i = 0; i < size_t(im.width) * rows; ++i) n += im.rgb[i * 3] < 60 && im.rgb[i * 3 + 1] < 60;
+  return n;
+}
+}  // namespace
+
+TEST_CASE("panels: labels in a band above, penetrating arm vertices in red, dataset pictures still written") {
+  // Two characters (thin Synth01, obese Synth02); clip 3 is hands_on_belly_003 by the thin one.
+  synth::DatasetOptions so;
+  so.out = tmp("pictures_data");
+  so.characters = 2;
+  so.clips = 3;
+  so.seed = 1;
+  const synth::DatasetReport report = synth::write_dataset(so);
+  REQUIRE_MESSAGE(report.ok(), report.error);
+  const std::vector<std::string> written = write_dataset_pictures(so.out);
+  CHECK(written.size() == 2);
+  for (const std::string& file : written) CHECK(fs::file_size(file) > 1000);
+
+  const data::Dataset d = data::load_dataset(so.out);
+  const data::ClipData* belly = nullptr;
+  for (const data::ClipData& c : d.clips)
+    if (c.name == "hands_on_belly_003") belly = &c;
+  REQUIRE(belly != nullptr);
+  const geo::Character& thin = d.characters[belly->character].character;
+  const geo::Character& obese = d.characters[1 - belly->character].character;
+  geo::MixamoClip input = belly->clip;
+  input.skeleton = thin.skeleton;
+  const geo::MixamoClip copy = copy_retarget(input, thin, obese);
+  const std::vector<double> inside = penetration_per_frame(obese, copy.Q, copy.root);
+  const int frame = int(std::max_element(inside.begin(), inside.end()) - inside.begin());
+  REQUIRE(inside[size_t(frame)] > 2);  // Copy sinks the hands into the belly
+  CHECK(penetrating_arm_vertices(obese, copy.Q, copy.root, frame).size() ==
+        size_t(std::lround(inside[size_t(frame)] / 100 *
+                           double(obese.vertices_of_part(geo::BodyPart::LeftArm).size() +
+                                  obese.vertices_of_part(geo::BodyPart::RightArm).size()))));
+
+  const geo::Image plain = draw_panels({{.character = &obese, .clip = &copy, .frame = frame}}, 240);
+  const geo::Image marked =
+      draw_panels({{.character = &obese, .clip = &copy, .frame = frame, .mark_penetration = true}}, 240);
+  CHECK(plain.height == 240);
+  CHECK(red_pixels(plain) == 0);
+  CHECK(red_pixels(marked) > 20);
+  // The source's own frame there, by contrast, has its hands on the surface: little or no red.
+  const geo::Image source =
+      draw_panels({{.character = &thin, .clip = &input, .frame = frame, .mark_penetration = true}}, 240);
+  CHECK(red_pixels(source) < red_pixels(marked));
+
+  // Two lines of label at text scale 1 (240 pixels): a band of 2 x 10 + 2 rows, text in it only;
+  // the panel widens to hold the longer line.
+  const geo::Image labelled = draw_panels(
+      {{.character = &obese, .clip = &copy, .frame = frame, .label = "COPY+REFINE WITH A LONG LINE\nSynth02"}}, 240);
+  CHECK(labelled.height == 240 + 22);
+  CHECK(labelled.width >= geo::text_width("COPY+REFINE WITH A LONG LINE", 1));
+  CHECK(labelled.width > plain.width);
+  CHECK(dark_pixels(labelled, 22) > 50);
+  CHECK(dark_pixels(plain, 22) == 0);
+}
