@@ -3,9 +3,10 @@
 // --refine N`), the first N frames at 30 fps, shown at the frame where Copy's penetration is
 // worst: source | Copy | Copy+refine, labelled, the arm vertices inside the torso in red (the
 // penetration metric's own test). Prints that frame's penetration for the source, Copy and
-// Copy+refine, and their means over the frames. Defaults: Mousey onto Ortiz, Hip_Hop_Dancing
-// (of Mousey's clips the one whose Copy onto Ortiz penetrates most in its first 300 frames:
-// see --survey), the picture to docs/refine_before_after.png.
+// Copy+refine, and their means over the frames. Defaults: Mousey onto Ortiz, Angry (of Mousey's
+// nine clips the one whose Copy onto Ortiz penetrates most in its first 300 frames, 68 % of the
+// arm vertices against 0.8 to 19 % for the others, `--survey`; its arms are crossed, and Mousey
+// itself has 49 % inside), the picture to docs/refine_before_after.png.
 //
 //   refine_picture [--source A.npz] [--target B.npz] [--motion CLIP.bvh] [--frames N]
 //                  [--refine STEPS] [--height PIXELS] [--out PNG]
@@ -38,7 +39,7 @@ Copy and Copy+refine of one clip from the source character onto the target (firs
 30 fps, default 300), pictured at the frame where Copy penetrates the most: source | Copy |
 Copy+refine, the arm vertices inside the torso in red. Prints that frame's penetration.
 Defaults: ../shared/data/mixamo/characters/test/Mousey.npz onto Ortiz.npz, the clip
-../shared/data/mixamo/motions/Mousey/Hip_Hop_Dancing.bvh, 40 refinement steps per window, a
+../shared/data/mixamo/motions/Mousey/Angry.bvh, 40 refinement steps per window, a
 picture 480 pixels high (figures) in docs/refine_before_after.png.
 --survey lists Copy's penetration (mean and worst frame) of every clip of the source's folder.
 )";
@@ -90,7 +91,7 @@ int main(int argc, char** argv) {
       return 0;
     }
 
-    const std::string motion = args.get("motion", data + "/motions/Mousey/Hip_Hop_Dancing.bvh");
+    const std::string motion = args.get("motion", data + "/motions/Mousey/Angry.bvh");
     const geo::MixamoClip input = prepared(motion);
     const geo::MixamoClip copy = copy_retarget(input, a.character, b.character);
     cli::RetargetOptions o;

@@ -61,15 +61,15 @@ TEST_CASE("panels: labels in a band above, penetrating arm vertices in red, data
                            double(obese.vertices_of_part(geo::BodyPart::LeftArm).size() +
                                   obese.vertices_of_part(geo::BodyPart::RightArm).size()))));
 
-  const geo::Image plain = draw_panels({{.character = &obese, .clip = &copy, .frame = frame}}, 240);
+  const geo::Image plain = draw_panels({{.character = &obese, .clip = &copy, .frame = frame, .label = ""}}, 240);
   const geo::Image marked =
-      draw_panels({{.character = &obese, .clip = &copy, .frame = frame, .mark_penetration = true}}, 240);
+      draw_panels({{.character = &obese, .clip = &copy, .frame = frame, .label = "", .mark_penetration = true}}, 240);
   CHECK(plain.height == 240);
   CHECK(red_pixels(plain) == 0);
   CHECK(red_pixels(marked) > 20);
   // The source's own frame there, by contrast, has its hands on the surface: little or no red.
   const geo::Image source =
-      draw_panels({{.character = &thin, .clip = &input, .frame = frame, .mark_penetration = true}}, 240);
+      draw_panels({{.character = &thin, .clip = &input, .frame = frame, .label = "", .mark_penetration = true}}, 240);
   CHECK(red_pixels(source) < red_pixels(marked));
 
   // Two lines of label at text scale 1 (240 pixels): a band of 2 x 10 + 2 rows, text in it only;
