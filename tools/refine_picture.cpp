@@ -121,9 +121,10 @@ int main(int argc, char** argv) {
     AG_CHECK(error.empty(), error);
     std::printf("%s -> %s, %s, first %d frames at 30 fps, %d refinement steps per window\n", a.name.c_str(),
                 b.name.c_str(), clip.c_str(), input.frame_count(), o.refine);
-    std::printf("frame %d (Copy's worst): arm vertices inside the torso: source %.2f %%, Copy %.2f %%, Copy+refine "
-                "%.2f %%\n",
-                frame, per_source[size_t(frame)], per_copy[size_t(frame)], per_refined[size_t(frame)]);
+    std::printf(
+        "frame %d (Copy's worst): arm vertices inside the torso: source %.2f %%, Copy %.2f %%, Copy+refine "
+        "%.2f %%\n",
+        frame, per_source[size_t(frame)], per_copy[size_t(frame)], per_refined[size_t(frame)]);
     std::printf("mean over the %d frames: source %.2f %%, Copy %.2f %%, Copy+refine %.2f %%\n", input.frame_count(),
                 mean(per_source), mean(per_copy), mean(per_refined));
     std::printf("wrote %s (%lld bytes)\n", out.c_str(), (long long)fs::file_size(out));

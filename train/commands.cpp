@@ -148,9 +148,8 @@ preset on its training characters and clips, and retargets the held-out clips an
 followed by the retarget-time refinement of `meshret retarget --refine`, 40 steps). Among the
 held-out triples, a thin performer's hands on its belly go onto an obese character (Copy sinks
 them into the belly) and an obese performer's onto a thin one (Copy leaves them floating).
-The refinement takes seconds per triple, so Copy+refine runs only on the held-out triples of
-the clips with contacts (not on waving, arm swings, walking or swaying); the table then also
-gives the means of all three methods over those common triples.
+The refinement takes seconds per triple, about three quarters of the demo's time; the model's
+output is not refined as well (no MeshRet+refine rows), which would double that.
 
 Writes under DIR: data/ (the dataset, with pictures/), run/ (checkpoint and log.csv),
 retargeted/METHOD/ (the BVH files), eval.csv and eval.json (every row), and frame.png: the
@@ -426,8 +425,9 @@ int run_demo_command(int argc, char** argv) {
         const geo::MixamoClip ours = retarget_with_model(*m.model, a, b, input);
         const geo::MixamoClip refined = retarget_clip(a, b, input, er.refine);
         const std::vector<double> copy_inside = penetration_per_frame(b.character, copy.Q, copy.root);
-        const int frame = penetrates ? int(std::max_element(copy_inside.begin(), copy_inside.end()) - copy_inside.begin())
-                                     : input.frame_count() / 2;
+        const int frame = penetrates
+                              ? int(std::max_element(copy_inside.begin(), copy_inside.end()) - copy_inside.begin())
+                              : input.frame_count() / 2;
         char inside[4][32];
         const std::pair<const data::CharacterData*, const geo::MixamoClip*> shown[4] = {
             {&a, &input}, {&b, &copy}, {&b, &ours}, {&b, &refined}};
@@ -446,9 +446,9 @@ int run_demo_command(int argc, char** argv) {
           std::cerr << "meshret demo: no picture: " << error << "\n", picture.clear();
         else
           std::cout << "picture " << picture << ": " << worst->clip << " frame " << frame << ", " << a.name
-                    << " (source, " << inside[0] << " of the arm vertices inside the torso) | " << b.name << " by Copy ("
-                    << inside[1] << ") | by the model (" << inside[2] << ") | by Copy+refine (" << inside[3]
-                    << "); red: arm vertices inside the torso\n";
+                    << " (source, " << inside[0] << " of the arm vertices inside the torso) | " << b.name
+                    << " by Copy (" << inside[1] << ") | by the model (" << inside[2] << ") | by Copy+refine ("
+                    << inside[3] << "); red: arm vertices inside the torso\n";
         break;
       }
     const double minutes = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / 60;

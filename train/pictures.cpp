@@ -173,12 +173,10 @@ std::vector<std::string> write_dataset_pictures(const std::string& dir) {
   const auto& contact = (*chosen)["contacts"][0];
   const int frame = std::clamp((contact.value("first", 0) + contact.value("last", 0)) / 2, 0, source.frame_count() - 1);
   const std::string path = (fs::path(dir) / "pictures" / "contact.png").string();
-  const std::vector<Panel> panels{
-      {&characters[0], &source, frame, "SOURCE\n" + a, true},
-      {&characters[1], &copy, frame, "COPY\n" + b, true},
-      {&characters[1], &truth, frame, "GROUND TRUTH\n" + b, true}};
-  if (render_panels(path, panels).empty())
-    written.push_back(path);
+  const std::vector<Panel> panels{{&characters[0], &source, frame, "SOURCE\n" + a, true},
+                                  {&characters[1], &copy, frame, "COPY\n" + b, true},
+                                  {&characters[1], &truth, frame, "GROUND TRUTH\n" + b, true}};
+  if (render_panels(path, panels).empty()) written.push_back(path);
   return written;
 }
 

@@ -31,7 +31,7 @@ TEST_CASE("draw_text: a glyph sets exactly its own pixels") {
   CHECK(draw_text(im, 3, 2, "T", 1, kInk) == 5);
   for (int y = 0; y < im.height; ++y)
     for (int x = 0; x < im.width; ++x) {
-      const bool top = y == 2 && x >= 3 && x < 8, stem = y > 2 && y < 9 && x == 5;
+      const bool top = (y == 2) && (x >= 3) && (x < 8), stem = (y > 2) && (y < 9) && (x == 5);
       CHECK_MESSAGE(is(im, x, y, kInk) == (top || stem), "pixel ", x, ", ", y);
     }
   CHECK(count_ink(im) == 5 + 6);
@@ -42,9 +42,9 @@ TEST_CASE("draw_text: scale, advance, lower case, characters outside the font") 
   Image a(40, 30, kWhite);
   CHECK(draw_text(a, 1, 1, "I", 3, kInk) == 15);
   CHECK(count_ink(a) == 11 * 9);
-  CHECK(is(a, 1 + 3, 1, kInk));        // row 0, column 1: the block's corner
+  CHECK(is(a, 1 + 3, 1, kInk));          // row 0, column 1: the block's corner
   CHECK(is(a, 1 + 3 + 2, 1 + 2, kInk));  // and its far corner
-  CHECK(is(a, 1 + 2, 1, kWhite));      // column 0 is empty
+  CHECK(is(a, 1 + 2, 1, kWhite));        // column 0 is empty
 
   // The second glyph starts kGlyphAdvance pixels to the right; lower case is the capital.
   Image upper(30, 10, kWhite), lower(30, 10, kWhite), shifted(30, 10, kWhite);
