@@ -145,7 +145,7 @@ The main job on the embedded default: generates a small synthetic dataset (6 cha
 thin to obese, 25 contact-rich clips, their contact-preserving ground truth), trains the tiny
 preset on its training characters and clips, and retargets the held-out clips and characters
 (the first 3 s of each) three ways: Copy, the trained model (MeshRet) and Copy+refine (Copy
-followed by the retarget-time refinement of `meshret retarget --refine`, 40 steps). Among the
+followed by the retarget-time refinement, as `meshret retarget` runs it by default). Among the
 held-out triples, a thin performer's hands on its belly go onto an obese character (Copy sinks
 them into the belly) and an obese performer's onto a thin one (Copy leaves them floating).
 The refinement takes seconds per triple, about three quarters of the demo's time; the model's
