@@ -142,9 +142,9 @@ RefineTerms<T> refine_objective(const RefineProblem<T>& pr, const RefineTargets<
   }
   if (out.contact_pairs) out.contact = ag::mul_scalar(out.contact, T(1) / T(out.contact_pairs));
 
-  out.penetration = penetration_penalty(*pr.queries, t.obstacles, transforms, pr.sensors_target->arm_radius, o.margin);
-  out.ee = loss_ee(end_effector_rotations(transforms), end_effector_rotations(pr.prepared->transforms_a));
   const double R = pr.sensors_target->arm_radius;
+  out.penetration = penetration_penalty(*pr.queries, t.obstacles, transforms, R, o.margin);
+  out.ee = loss_ee(end_effector_rotations(transforms), end_effector_rotations(pr.prepared->transforms_a));
   out.pose = ag::mul_scalar(mean_square(ag::sub(ag::slice(transforms, 3, 3, 4), t.start_positions)), T(3 / (R * R)));
   out.spine = mean_square(ag::slice(residual, 1, 0, 3));  // joints 1-3: Spine, Spine1, Spine2
   out.size = mean_square(residual);
@@ -162,32 +162,26 @@ RefineTerms<T> refine_objective(const RefineProblem<T>& pr, const RefineTargets<
 }
 
 template <typename T>
-RefineResult<T> refine_window(const RefineProblem<T>& pr, const RefineOptions& o) {
+Tensor<T> refine_window(const RefineProblem<T>& pr, const RefineOptions& o) {
   const int64_t frames = pr.q_start.dim(1);
   RefineTargets<T> targets = refine_targets(pr, o);
   Tensor<T> residual = Tensor<T>::zeros({frames, kJoints - 1, 3});
   residual.set_requires_grad(true);
   nn::Adam<T> adam({{"residual", &residual}}, nn::AdamOptions{.lr = o.lr});
-  RefineResult<T> result;
-  for (int k = 0; k <= o.iterations; ++k) {
+  for (int k = 0; k < o.iterations; ++k) {
     if (k > 0 && o.refresh_every > 0 && k % o.refresh_every == 0) {
       ag::NoGradGuard no_grad;
       const Tensor<T> transforms = pose_skeleton(*pr.sample->rig_target,
                                                  refined_rotations(targets.start_local, residual), targets.root_target);
       targets.obstacles = nearest_obstacles(*pr.obstacle, *pr.queries, transforms);
     }
-    RefineTerms<T> terms = refine_objective(pr, targets, residual, o);
-    if (k == 0) result.objective_start = double(terms.total.item());
-    result.objective_end = double(terms.total.item());
-    if (k == o.iterations) break;
-    terms.total.backward();
+    refine_objective(pr, targets, residual, o).total.backward();
     adam.step();
     adam.zero_grad();
   }
   ag::NoGradGuard no_grad;
-  result.q = ag::reshape(matrix_to_rot6d(refined_rotations(targets.start_local, residual.detach())),
-                         {1, frames, kJoints, 6});
-  return result;
+  return ag::reshape(matrix_to_rot6d(refined_rotations(targets.start_local, residual.detach())),
+                     {1, frames, kJoints, 6});
 }
 
 #define MESHRET_INSTANTIATE(T)                                                                                       \
@@ -197,7 +191,7 @@ RefineResult<T> refine_window(const RefineProblem<T>& pr, const RefineOptions& o
   template RefineTargets<T> refine_targets(const RefineProblem<T>&, const RefineOptions&);                          \
   template RefineTerms<T> refine_objective(const RefineProblem<T>&, const RefineTargets<T>&, const Tensor<T>&,      \
                                            const RefineOptions&);                                                   \
-  template RefineResult<T> refine_window(const RefineProblem<T>&, const RefineOptions&);
+  template Tensor<T> refine_window(const RefineProblem<T>&, const RefineOptions&);
 MESHRET_INSTANTIATE(float)
 MESHRET_INSTANTIATE(double)
 

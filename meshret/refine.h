@@ -114,11 +114,6 @@ RefineTerms<T> refine_objective(const RefineProblem<T>& problem, const RefineTar
 
 // Runs the optimisation; returns the refined rotations [1, T, J, 6] (the root's is the start's).
 template <typename T>
-struct RefineResult {
-  Tensor<T> q;
-  double objective_start = 0, objective_end = 0;
-};
-template <typename T>
-RefineResult<T> refine_window(const RefineProblem<T>& problem, const RefineOptions& options);
+Tensor<T> refine_window(const RefineProblem<T>& problem, const RefineOptions& options);
 
 }  // namespace meshret

@@ -373,11 +373,11 @@ int run_demo_command(int argc, char** argv) {
     // With 24 clips Copy penetrated 0.02 % on the held-out triples, nothing to show or to fix.
     so.clips = 25;
     so.seed = seed;
-    std::cout << "1/4 writing a synthetic dataset to " << so.out << "\n";
+    std::cout << "1/3 writing a synthetic dataset to " << so.out << "\n";
     const synth::DatasetReport report = synth::write_dataset(so);
     AG_CHECK(report.ok(), report.error);
     const data::Dataset d = data::load_dataset(so.out, {}, &std::cout);
-    std::cout << "2/4 training the tiny preset\n";
+    std::cout << "2/3 training the tiny preset\n";
     TrainOptions o;
     o.out = (fs::path(out) / "run").string();
     o.preset = "tiny";
@@ -386,20 +386,16 @@ int run_demo_command(int argc, char** argv) {
     o.lr = 1e-3;
     o.seed = seed;
     const TrainResult r = train(d, o, std::cout);
-    std::cout << "3/4 retargeting the held-out clips onto the held-out characters: Copy and the model\n";
+    std::cout << "3/3 retargeting the held-out clips onto the held-out characters: Copy, the model, Copy+refine\n";
     LoadedModel m = load_model(r.checkpoint);
     EvalOptions eo;
     eo.out_dir = (fs::path(out) / "retargeted").string();
     eo.max_frames = 90;  // the first 3 s of each held-out clip keep the demo short
-    std::vector<EvalRow> rows = evaluate_dataset(d, m.model.get(), eo, std::cout);
-    // Copy+refine on the same triples. A second pass without the model, so that it does not
-    // also refine the model's output (MeshRet+refine would double the refinement's time, which
-    // is most of the demo's); its Copy rows repeat the first pass's and are dropped.
-    std::cout << "4/4 the same triples by Copy+refine\n";
-    EvalOptions er = eo;
-    er.refine.refine = RefineOptions{}.iterations;
-    for (const EvalRow& row : evaluate_dataset(d, nullptr, er, std::cout))
-      if (row.method == "Copy+refine") rows.push_back(row);
+    // Copy+refine too, but not MeshRet+refine: it would double the refinement's time, which is
+    // most of the demo's.
+    eo.refine.refine = RefineOptions{}.iterations;
+    eo.refine_model = false;
+    const std::vector<EvalRow> rows = evaluate_dataset(d, m.model.get(), eo, std::cout);
     print_table(rows, std::cout);
     write_csv(rows, (fs::path(out) / "eval.csv").string());
     write_json(rows, (fs::path(out) / "eval.json").string());
@@ -423,7 +419,7 @@ int run_demo_command(int argc, char** argv) {
         input.skeleton = a.character.skeleton;
         const geo::MixamoClip copy = copy_retarget(input, a.character, b.character);
         const geo::MixamoClip ours = retarget_with_model(*m.model, a, b, input);
-        const geo::MixamoClip refined = retarget_clip(a, b, input, er.refine);
+        const geo::MixamoClip refined = retarget_clip(a, b, input, eo.refine);
         const std::vector<double> copy_inside = penetration_per_frame(b.character, copy.Q, copy.root);
         const int frame = penetrates
                               ? int(std::max_element(copy_inside.begin(), copy_inside.end()) - copy_inside.begin())

@@ -172,7 +172,7 @@ std::vector<EvalRow> evaluate_dataset(const data::Dataset& d, MeshRetModel<float
       RetargetOptions ro = o.refine;
       results.push_back({"Copy+refine", retarget_clip(a, b, input, ro)});
       ro.model = model;
-      if (model) results.push_back({"MeshRet+refine", retarget_clip(a, b, input, ro)});
+      if (model && o.refine_model) results.push_back({"MeshRet+refine", retarget_clip(a, b, input, ro)});
     }
     std::optional<double> source_penetration;
     for (auto& [method, result] : results) {

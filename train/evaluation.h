@@ -38,6 +38,7 @@ struct EvalOptions {
   std::string out_dir;         // when set, the retargeted BVH files are written there
   bool peers = true;           // also the rows of DIR/peers/METHOD/*.bvh
   RetargetOptions refine;      // refine.refine > 0: also the rows Copy+refine (and MeshRet+refine)
+  bool refine_model = true;    // with a model and refine.refine > 0: also MeshRet+refine
 };
 
 // Model may be null (Copy only).

@@ -133,7 +133,7 @@ geo::MixamoClip retarget_clip(const data::CharacterData& source, const data::Cha
           prepare_sample(s, layout, 1.0, prepared);
           RefineProblem<float> problem{&s, &prepared, &source.sensors, &target.sensors, &queries, &obstacle,
                                        window_of(start, first, W)};
-          return refine_window(problem, ro).q;
+          return refine_window(problem, ro);
         },
         bar.get());
     if (bar) bar->finish();
