@@ -90,26 +90,27 @@ int main(int argc, char** argv) {
     const int64_t B = name == "paper" ? 1 : (name == "small" ? 4 : 8), T = config.window;
     ag::Rng mrng(2);
     MeshRetModel<float> model(config, sa.coords, mrng);
-    nn::TemporalDiscriminator<float> disc(22 * 6, {64, 128}, mrng);
+    nn::TemporalDiscriminator<float> disc(22 * 6, config.discriminator_channels, mrng);
     Sample<float> s;
     s.source = &a, s.target = &b, s.rig_source = &ra, s.rig_target = &rb;
     s.geometry_source = geometry_features<float>(a, sa);
     s.geometry_target = geometry_features<float>(b, sb);
     s.q_source = random_rotations(mrng, B, T);
     s.root_source = Tensor<float>::zeros({B, T, 3});
+    const std::vector<Sample<float>> batch{s};  // B windows of one pair (no per-sample kinematics to time)
     const int reps = name == "paper" ? 1 : repeats;
     const int warmups = name == "paper" ? 0 : 1;  // a paper step takes minutes
     const double t_fwd = median_seconds(
         reps,
         [&] {
           ag::NoGradGuard no_grad;
-          generator_loss(model, &disc, s);
+          generator_loss(model, &disc, batch);
         },
         warmups);
     const double t_fb = median_seconds(
         reps,
         [&] {
-          LossTerms<float> terms = generator_loss(model, &disc, s);
+          LossTerms<float> terms = generator_loss(model, &disc, batch);
           terms.total.backward();
           model.zero_grad();
           disc.zero_grad();

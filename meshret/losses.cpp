@@ -12,6 +12,12 @@ Tensor<T> loss_rec(const Tensor<T>& q_pred, const Tensor<T>& q_source) {
 }
 
 template <typename T>
+Tensor<T> loss_spine(const Tensor<T>& q_pred, const Tensor<T>& q_source) {
+  const ag::Index spine(std::vector<int64_t>{geo::Spine, geo::Spine1, geo::Spine2});
+  return loss_rec(ag::index_select(q_pred, 2, spine), ag::index_select(q_source, 2, spine));
+}
+
+template <typename T>
 Tensor<T> loss_dmi(const std::array<Tensor<T>, kGroups>& d_source, const std::array<Tensor<T>, kGroups>& d_pred,
                    const DmiPairs& target_pairs, int64_t batch) {
   Tensor<T> total = Tensor<T>::scalar(0);
@@ -41,6 +47,37 @@ template <typename T>
 Tensor<T> loss_ee(const Tensor<T>& ee_pred, const Tensor<T>& ee_source) {
   const Tensor<T> diff = ag::sub(ee_pred, ee_source);
   return ag::mean(ag::mul(diff, diff));
+}
+
+const std::vector<int64_t>& global_pose_joints() {
+  static const std::vector<int64_t> joints{geo::Head, geo::LeftArm, geo::RightArm, geo::LeftLeg, geo::RightLeg};
+  return joints;
+}
+
+std::vector<int64_t> end_effector_sensors(const std::vector<int>& bones, const std::vector<uint8_t>& valid_a,
+                                          const std::vector<uint8_t>& valid_b) {
+  AG_CHECK(valid_a.size() == bones.size() && valid_b.size() == bones.size(), "end_effector_sensors: ", bones.size(),
+           " sensors, masks of ", valid_a.size(), " and ", valid_b.size());
+  std::vector<int64_t> out;
+  for (int64_t s = 0; s < int64_t(bones.size()); ++s) {
+    const int b = bones[s];
+    const bool end = b == geo::LeftHand || b == geo::RightHand || b == geo::LeftLeg || b == geo::RightLeg ||
+                     b == geo::Head;
+    if (end && valid_a[s] && valid_b[s]) out.push_back(s);
+  }
+  return out;
+}
+
+template <typename T>
+Tensor<T> sensor_velocities(const Tensor<T>& p, const Tensor<T>& root, const std::vector<int64_t>& sensors, int64_t B,
+                            double height) {
+  AG_CHECK(p.rank() == 3 && p.dim(2) == 3 && root.shape() == ag::Shape({p.dim(0), 3}) && B > 0 && p.dim(0) % B == 0,
+           "sensor_velocities: sensors of shape ", p.shape(), " and root of shape ", root.shape(), " for ", B,
+           " windows");
+  const int64_t N = p.dim(0), frames = N / B, E = int64_t(sensors.size());
+  const Tensor<T> local = ag::sub(ag::index_select(p, 1, ag::Index(sensors)), ag::reshape(root, {N, 1, 3}));
+  const Tensor<T> x = ag::mul_scalar(ag::reshape(local, {B, frames, E, 3}), T(1 / height));
+  return ag::sub(ag::slice(x, 1, 1, frames), ag::slice(x, 1, 0, frames - 1));
 }
 
 template <typename T>
@@ -76,23 +113,23 @@ ag::Mask repeat_mask(const std::vector<uint8_t>& valid, int64_t B) {
 }  // namespace
 
 template <typename T>
-void prepare_sample(const Sample<T>& s, const DmiLayout& layout, double dmi_scale, PreparedSample<T>& p) {
+void prepare_sample(const Sample<T>& s, const DmiLayout& layout, PreparedSample<T>& p) {
   const int64_t B = s.q_source.dim(0), frames = s.q_source.dim(1), N = B * frames;
-  std::array<Tensor<T>, kGroups> d_input;
+  std::array<Tensor<T>, kGroups> features;
   {
     ag::NoGradGuard no_grad;
     p.transforms_a = pose_skeleton(*s.rig_source, rot6d_to_matrix(ag::reshape(s.q_source, {N, 22, 6})),
                                    ag::reshape(s.root_source, {N, 3}));
     const PosedSensors<T> posed_a = pose_sensors(*s.rig_source, p.transforms_a);
+    p.sensors_a = posed_a.p;
     p.pairs = select_pairs(posed_a.p, s.rig_source->valid, layout);
-    const T scale = T(dmi_scale / s.source->height);
     for (int g = 0; g < kGroups; ++g) {
       p.d_source[g] = pair_vectors(posed_a, p.pairs.groups[g]);
-      d_input[g] = ag::mul_scalar(p.d_source[g], scale);
+      features[g] = pair_features(p.d_source[g], s.source->height);
     }
   }
   p.in.q_source = s.q_source;
-  p.in.d_source = d_input;
+  p.in.d_source = features;
   p.in.pairs = &p.pairs;
   p.in.geometry_source = repeat_batch(s.geometry_source, B);
   p.in.geometry_target = repeat_batch(s.geometry_target, B);
@@ -100,21 +137,77 @@ void prepare_sample(const Sample<T>& s, const DmiLayout& layout, double dmi_scal
   p.in.valid_target = repeat_mask(s.rig_target->valid, B);
 }
 
+namespace {
+
+GroupPairs concat_pairs(const std::vector<const GroupPairs*>& parts) {
+  GroupPairs out = *parts[0];
+  for (size_t k = 1; k < parts.size(); ++k) {
+    const GroupPairs& g = *parts[k];
+    AG_CHECK(g.K == out.K && g.P == out.P, "concat_pairs: ", g.K, " x ", g.P, " pairs after ", out.K, " x ", out.P);
+    out.N += g.N;
+    out.i.insert(out.i.end(), g.i.begin(), g.i.end());
+    out.j.insert(out.j.end(), g.j.begin(), g.j.end());
+    out.valid.insert(out.valid.end(), g.valid.begin(), g.valid.end());
+  }
+  return out;
+}
+
+ag::Mask concat_masks(const std::vector<const ag::Mask*>& parts) {
+  std::vector<uint8_t> values;
+  int64_t rows = 0;
+  for (const ag::Mask* m : parts) values.insert(values.end(), m->values.begin(), m->values.end()), rows += m->shape[0];
+  return ag::Mask(ag::Shape{rows, parts[0]->shape[1]}, values);
+}
+
+}  // namespace
+
 template <typename T>
-Tensor<T> predict(MeshRetModel<T>& model, const Sample<T>& s) {
-  PreparedSample<T> p;
-  prepare_sample(s, model.layout(), model.config().dmi_scale, p);
-  return model.forward(p.in);
+void prepare_batch(const std::vector<Sample<T>>& batch, const DmiLayout& layout, PreparedBatch<T>& out) {
+  AG_CHECK(!batch.empty(), "prepare_batch: no samples");
+  out.samples.clear();
+  std::vector<Tensor<T>> q, geometry_source, geometry_target;
+  std::array<std::vector<Tensor<T>>, kGroups> features;
+  std::array<std::vector<const GroupPairs*>, kGroups> pairs;
+  std::vector<const ag::Mask*> valid_source, valid_target;
+  for (const Sample<T>& s : batch) {
+    out.samples.push_back(std::make_unique<PreparedSample<T>>());
+    PreparedSample<T>& p = *out.samples.back();
+    prepare_sample(s, layout, p);
+    q.push_back(p.in.q_source);
+    geometry_source.push_back(p.in.geometry_source);
+    geometry_target.push_back(p.in.geometry_target);
+    valid_source.push_back(&p.in.valid_source);
+    valid_target.push_back(&p.in.valid_target);
+    for (int g = 0; g < kGroups; ++g) features[g].push_back(p.in.d_source[g]), pairs[g].push_back(&p.pairs.groups[g]);
+  }
+  for (int g = 0; g < kGroups; ++g) {
+    out.pairs.groups[g] = concat_pairs(pairs[g]);
+    out.in.d_source[g] = ag::concat(features[g], 0);
+  }
+  out.in.q_source = ag::concat(q, 0);
+  out.in.pairs = &out.pairs;
+  out.in.geometry_source = ag::concat(geometry_source, 0);
+  out.in.geometry_target = ag::concat(geometry_target, 0);
+  out.in.valid_source = concat_masks(valid_source);
+  out.in.valid_target = concat_masks(valid_target);
 }
 
 template <typename T>
-LossTerms<T> prediction_loss(const Tensor<T>& q_pred, const PreparedSample<T>& p, const Sample<T>& s,
-                             nn::TemporalDiscriminator<T>* discriminator, const LossWeights& w) {
+Tensor<T> predict(MeshRetModel<T>& model, const Sample<T>& s) {
+  PreparedSample<T> p;
+  prepare_sample(s, model.layout(), p);
+  return model.forward(p.in);
+}
+
+namespace {
+
+// The unweighted terms of one sample's prediction q_pred [B, T, J, 6], each a mean over its windows.
+template <typename T>
+LossTerms<T> sample_terms(const Tensor<T>& q_pred, const PreparedSample<T>& p, const Sample<T>& s) {
   const int64_t B = s.q_source.dim(0), frames = s.q_source.dim(1), N = B * frames;
   LossTerms<T> out;
-  out.q_pred = q_pred;
-  const Tensor<T> root_b =
-      ag::mul_scalar(ag::reshape(s.root_source, {N, 3}), T(s.target->hip_height / s.source->hip_height));
+  const Tensor<T> root_a = ag::reshape(s.root_source, {N, 3});
+  const Tensor<T> root_b = ag::mul_scalar(root_a, T(s.target->hip_height / s.source->hip_height));
   const Tensor<T> transforms_b = pose_skeleton(*s.rig_target, rot6d_to_matrix(ag::reshape(q_pred, {N, 22, 6})), root_b);
   const PosedSensors<T> posed_b = pose_sensors(*s.rig_target, transforms_b);
   const DmiPairs target_pairs = restrict_to_target(p.pairs, s.rig_target->valid);
@@ -123,12 +216,52 @@ LossTerms<T> prediction_loss(const Tensor<T>& q_pred, const PreparedSample<T>& p
   out.dmi_pairs = target_pairs.valid_count();
 
   out.rec = loss_rec(q_pred, s.q_source);
+  out.spine = loss_spine(q_pred, s.q_source);
   out.dmi = loss_dmi(p.d_source, d_pred, target_pairs, B);
-  out.ee = loss_ee(end_effector_rotations(transforms_b), end_effector_rotations(p.transforms_a));
-  out.total = ag::add(ag::add(ag::mul_scalar(out.rec, T(w.rec)), ag::mul_scalar(out.dmi, T(w.dmi))),
-                      ag::mul_scalar(out.ee, T(w.ee)));
+  const ag::Index pose_joints(global_pose_joints());
+  const auto rotations = [&](const Tensor<T>& transforms) {
+    return ag::slice(ag::index_select(transforms, -3, pose_joints), -1, 0, 3);
+  };
+  out.global_pose = loss_ee(rotations(transforms_b), rotations(p.transforms_a));
+  const std::vector<int64_t> ends = end_effector_sensors(s.rig_source->sensor_bones, s.rig_source->valid, s.rig_target->valid);
+  if (frames > 1 && !ends.empty()) {
+    out.ee_velocity = loss_rec(sensor_velocities(posed_b.p, root_b, ends, B, s.target->height),
+                               sensor_velocities(p.sensors_a, root_a, ends, B, s.source->height));
+  } else {
+    out.ee_velocity = Tensor<T>::scalar(0);
+  }
+  return out;
+}
+
+}  // namespace
+
+template <typename T>
+LossTerms<T> prediction_loss(const Tensor<T>& q_pred, const PreparedBatch<T>& p, const std::vector<Sample<T>>& batch,
+                             nn::TemporalDiscriminator<T>* discriminator, const LossWeights& w) {
+  AG_CHECK(p.samples.size() == batch.size(), "prediction_loss: ", p.samples.size(), " prepared samples for ",
+           batch.size());
+  const int64_t windows = q_pred.dim(0), frames = q_pred.dim(1);
+  LossTerms<T> out;
+  out.q_pred = q_pred;
+  Tensor<T>* terms[5] = {&out.rec, &out.dmi, &out.ee_velocity, &out.spine, &out.global_pose};
+  for (Tensor<T>* t : terms) *t = Tensor<T>::scalar(0);
+  int64_t first = 0;
+  for (size_t k = 0; k < batch.size(); ++k) {
+    const int64_t B = batch[k].q_source.dim(0);
+    AG_CHECK(first + B <= windows, "prediction_loss: ", windows, " predicted windows for more samples");
+    const LossTerms<T> one = sample_terms(ag::slice(q_pred, 0, first, first + B), *p.samples[k], batch[k]);
+    const Tensor<T>* values[5] = {&one.rec, &one.dmi, &one.ee_velocity, &one.spine, &one.global_pose};
+    const T share = T(double(B) / double(windows));  // each term is then the mean over all windows
+    for (int t = 0; t < 5; ++t) *terms[t] = ag::add(*terms[t], ag::mul_scalar(*values[t], share));
+    out.dmi_pairs += one.dmi_pairs;
+    first += B;
+  }
+  AG_CHECK(first == windows, "prediction_loss: ", windows, " predicted windows for ", first);
+  out.total = ag::mul_scalar(out.rec, T(w.rec));
+  const double weights[5] = {w.rec, w.dmi, w.ee_velocity, w.spine, w.global_pose};
+  for (int t = 1; t < 5; ++t) out.total = ag::add(out.total, ag::mul_scalar(*terms[t], T(weights[t])));
   if (discriminator) {
-    out.adv = loss_adv_generator(discriminator->forward(ag::reshape(q_pred, {B, frames, 22 * 6})));
+    out.adv = loss_adv_generator(discriminator->forward(ag::reshape(q_pred, {windows, frames, 22 * 6})));
     out.total = ag::add(out.total, ag::mul_scalar(out.adv, T(w.adv)));
   } else {
     out.adv = Tensor<T>::scalar(0);
@@ -137,51 +270,56 @@ LossTerms<T> prediction_loss(const Tensor<T>& q_pred, const PreparedSample<T>& p
 }
 
 template <typename T>
-OutputGradientNorms output_gradient_norms(const Tensor<T>& q_pred, const PreparedSample<T>& p, const Sample<T>& s,
-                                          nn::TemporalDiscriminator<T>* discriminator, const LossWeights& w) {
-  OutputGradientNorms out;
-  double* norms[4] = {&out.rec, &out.dmi, &out.adv, &out.ee};
-  for (int k = 0; k < 4; ++k) {
-    if (k == 2 && !discriminator) continue;
-    LossWeights only{0, 0, 0, 0};
-    double* weight[4] = {&only.rec, &only.dmi, &only.adv, &only.ee};
-    const double* given[4] = {&w.rec, &w.dmi, &w.adv, &w.ee};
-    *weight[k] = *given[k];
+std::array<double, LossWeights::kTerms> output_gradient_norms(const Tensor<T>& q_pred, const PreparedBatch<T>& p,
+                                                              const std::vector<Sample<T>>& batch,
+                                                              nn::TemporalDiscriminator<T>* discriminator,
+                                                              const LossWeights& w) {
+  std::array<double, LossWeights::kTerms> norms{};
+  const std::array<double, LossWeights::kTerms> given = w.values();
+  constexpr int kAdv = 2;
+  for (int k = 0; k < LossWeights::kTerms; ++k) {
+    if (k == kAdv && !discriminator) continue;
+    LossWeights only{0, 0, 0, 0, 0, 0};
+    *only.values()[k] = given[k];
     Tensor<T> q = q_pred.detach();
     q.set_requires_grad(true);
-    prediction_loss(q, p, s, k == 2 ? discriminator : nullptr, only).total.backward();
+    prediction_loss(q, p, batch, k == kAdv ? discriminator : nullptr, only).total.backward();
     double sum = 0;
     for (const T v : q.grad().to_vector()) sum += double(v) * double(v);
-    *norms[k] = std::sqrt(sum);
+    norms[k] = std::sqrt(sum);
   }
-  return out;
+  return norms;
 }
 
 template <typename T>
-LossTerms<T> generator_loss(MeshRetModel<T>& model, nn::TemporalDiscriminator<T>* discriminator, const Sample<T>& s,
-                            const LossWeights& w) {
-  PreparedSample<T> p;
-  prepare_sample(s, model.layout(), model.config().dmi_scale, p);
-  return prediction_loss(model.forward(p.in), p, s, discriminator, w);
+LossTerms<T> generator_loss(MeshRetModel<T>& model, nn::TemporalDiscriminator<T>* discriminator,
+                            const std::vector<Sample<T>>& batch, const LossWeights& w) {
+  PreparedBatch<T> p;
+  prepare_batch(batch, model.layout(), p);
+  return prediction_loss(model.forward(p.in), p, batch, discriminator, w);
 }
 
-#define MESHRET_INSTANTIATE(T)                                                                              \
-  template Tensor<T> loss_rec(const Tensor<T>&, const Tensor<T>&);                                          \
-  template Tensor<T> loss_dmi(const std::array<Tensor<T>, kGroups>&, const std::array<Tensor<T>, kGroups>&, \
-                              const DmiPairs&, int64_t);                                                    \
-  template Tensor<T> loss_ee(const Tensor<T>&, const Tensor<T>&);                                           \
-  template Tensor<T> softplus(const Tensor<T>&);                                                            \
-  template Tensor<T> loss_adv_generator(const Tensor<T>&);                                                  \
-  template Tensor<T> loss_adv_discriminator(const Tensor<T>&, const Tensor<T>&);                            \
-  template void prepare_sample(const Sample<T>&, const DmiLayout&, double, PreparedSample<T>&);             \
-  template Tensor<T> predict(MeshRetModel<T>&, const Sample<T>&);                                           \
-  template LossTerms<T> prediction_loss(const Tensor<T>&, const PreparedSample<T>&, const Sample<T>&,       \
-                                        nn::TemporalDiscriminator<T>*, const LossWeights&);                 \
-  template LossTerms<T> generator_loss(MeshRetModel<T>&, nn::TemporalDiscriminator<T>*, const Sample<T>&,   \
-                                       const LossWeights&);                                                 \
-  template OutputGradientNorms output_gradient_norms(const Tensor<T>&, const PreparedSample<T>&,            \
-                                                     const Sample<T>&, nn::TemporalDiscriminator<T>*,       \
-                                                     const LossWeights&);
+#define MESHRET_INSTANTIATE(T)                                                                               \
+  template Tensor<T> loss_rec(const Tensor<T>&, const Tensor<T>&);                                           \
+  template Tensor<T> loss_spine(const Tensor<T>&, const Tensor<T>&);                                         \
+  template Tensor<T> loss_dmi(const std::array<Tensor<T>, kGroups>&, const std::array<Tensor<T>, kGroups>&,  \
+                              const DmiPairs&, int64_t);                                                     \
+  template Tensor<T> loss_ee(const Tensor<T>&, const Tensor<T>&);                                            \
+  template Tensor<T> sensor_velocities(const Tensor<T>&, const Tensor<T>&, const std::vector<int64_t>&,      \
+                                       int64_t, double);                                                     \
+  template Tensor<T> softplus(const Tensor<T>&);                                                             \
+  template Tensor<T> loss_adv_generator(const Tensor<T>&);                                                   \
+  template Tensor<T> loss_adv_discriminator(const Tensor<T>&, const Tensor<T>&);                             \
+  template void prepare_sample(const Sample<T>&, const DmiLayout&, PreparedSample<T>&);                      \
+  template void prepare_batch(const std::vector<Sample<T>>&, const DmiLayout&, PreparedBatch<T>&);           \
+  template Tensor<T> predict(MeshRetModel<T>&, const Sample<T>&);                                            \
+  template LossTerms<T> prediction_loss(const Tensor<T>&, const PreparedBatch<T>&, const std::vector<Sample<T>>&, \
+                                        nn::TemporalDiscriminator<T>*, const LossWeights&);                  \
+  template LossTerms<T> generator_loss(MeshRetModel<T>&, nn::TemporalDiscriminator<T>*,                      \
+                                       const std::vector<Sample<T>>&, const LossWeights&);                   \
+  template std::array<double, LossWeights::kTerms> output_gradient_norms(                                    \
+      const Tensor<T>&, const PreparedBatch<T>&, const std::vector<Sample<T>>&, nn::TemporalDiscriminator<T>*, \
+      const LossWeights&);
 MESHRET_INSTANTIATE(float)
 MESHRET_INSTANTIATE(double)
 

@@ -1,10 +1,13 @@
 #pragma once
-// The four training losses (DESIGN.md section 1, item 5) and the generator step that computes
-// them from a source clip window, a source and a target character.
+// The training losses as the authors' released code has them (DESIGN.md section 6) and the
+// generator step that computes them on a batch of samples, each a source clip window, a source
+// and a target character.
 //
-// Legend: B batch, T frames, J = 22 joints, N = B T, E = 5 end effectors.
+// Legend: B batch, T frames, J = 22 joints, N = B T, E end effectors (5 joints or their sensors).
 
 #include <array>
+#include <memory>
+#include <vector>
 
 #include "meshret/model.h"
 #include "nn/conv1d.h"
@@ -15,6 +18,11 @@ namespace meshret {
 template <typename T>
 Tensor<T> loss_rec(const Tensor<T>& q_pred, const Tensor<T>& q_source);
 
+// The same on the spine joints only (Spine, Spine1, Spine2): the released code holds the torso's
+// bend to the source's with a large weight.
+template <typename T>
+Tensor<T> loss_spine(const Tensor<T>& q_pred, const Tensor<T>& q_source);
+
 // The DMI loss as the authors' released code computes it (DESIGN.md section 6): per sample (of
 // `batch` samples, the N frames being batch x T) and per group, the mean of 1 - cos(d_A, d^_B)
 // over the pairs valid on both (target_pairs.valid is M_tgt); the mean over samples, summed over
@@ -24,12 +32,28 @@ template <typename T>
 Tensor<T> loss_dmi(const std::array<Tensor<T>, kGroups>& d_source, const std::array<Tensor<T>, kGroups>& d_pred,
                    const DmiPairs& target_pairs, int64_t batch);
 
-// The mean squared difference of the end effectors' world rotation matrices [.., E, 3, 3].
+// The mean squared difference of rotation matrices [.., E, 3, 3] (end effectors' world rotations).
 template <typename T>
 Tensor<T> loss_ee(const Tensor<T>& ee_pred, const Tensor<T>& ee_source);
 
-// The standard GAN loss on discriminator logits: the generator's mean softplus(-fake), the
-// discriminator's mean softplus(-real) + mean softplus(fake).
+// The joints whose world rotations the released code's "global pose" term compares: the head,
+// the upper arms and the shins.
+const std::vector<int64_t>& global_pose_joints();
+
+// The sensors of the released code's end-effector velocity term (hands, shins, head) that are
+// valid on both characters.
+std::vector<int64_t> end_effector_sensors(const std::vector<int>& sensor_bones, const std::vector<uint8_t>& valid_a,
+                                          const std::vector<uint8_t>& valid_b);
+
+// Frame-to-frame velocities of the given sensors, relative to the root and over the character's
+// height: p [B T, S, 3] posed sensors and root [B T, 3] -> [B, T - 1, E, 3]. The released code
+// poses sensors without the root's translation; subtracting it is the same.
+template <typename T>
+Tensor<T> sensor_velocities(const Tensor<T>& p, const Tensor<T>& root, const std::vector<int64_t>& sensors, int64_t B,
+                            double height);
+
+// The standard GAN loss on discriminator logits (any shape, e.g. [B, T] per frame): the
+// generator's mean softplus(-fake), the discriminator's mean softplus(-real) + mean softplus(fake).
 template <typename T>
 Tensor<T> softplus(const Tensor<T>& x);
 template <typename T>
@@ -37,11 +61,17 @@ Tensor<T> loss_adv_generator(const Tensor<T>& fake_scores);
 template <typename T>
 Tensor<T> loss_adv_discriminator(const Tensor<T>& real_scores, const Tensor<T>& fake_scores);
 
+// The released code's weights (meshret_config.yaml).
 struct LossWeights {
-  double rec = 1, dmi = 5, adv = 1, ee = 1;  // the paper's
+  double rec = 1, dmi = 5, adv = 1, ee_velocity = 1, spine = 200, global_pose = 5;
+  static constexpr int kTerms = 6;
+  // rec, dmi, adv, ee_velocity, spine, global_pose, in that order.
+  std::array<double*, kTerms> values() { return {&rec, &dmi, &adv, &ee_velocity, &spine, &global_pose}; }
+  std::array<double, kTerms> values() const { return {rec, dmi, adv, ee_velocity, spine, global_pose}; }
 };
 
-// A batch of B windows of one source clip on one source character, retargeted to one target.
+// B windows of one source clip on one source character, retargeted to one target. A training
+// batch is a list of them (the released code's independent samples: one window each).
 template <typename T>
 struct Sample {
   const geo::Character* source = nullptr;
@@ -55,47 +85,60 @@ struct Sample {
 
 template <typename T>
 struct LossTerms {
-  Tensor<T> total, rec, dmi, adv, ee;  // unweighted terms
-  Tensor<T> q_pred;                    // [B, T, J, 6]
+  Tensor<T> total;                                          // weighted sum
+  Tensor<T> rec, dmi, adv, ee_velocity, spine, global_pose;  // unweighted terms
+  Tensor<T> q_pred;                                         // [B, T, J, 6], the batch's samples in order
   int64_t dmi_pairs = 0;
 };
 
-// The source side of a sample, computed once (data, no gradient): the posed source skeleton,
-// its DMI pairs selected and read, and the model input built from them.
+// The source side of a sample, computed once (data, no gradient): the posed source skeleton and
+// sensors, its DMI pairs selected and read, and the model input built from them.
 template <typename T>
 struct PreparedSample {
   Tensor<T> transforms_a;                   // [N, J, 4, 4]
-  std::array<Tensor<T>, kGroups> d_source;  // unscaled pair vectors of the source
+  Tensor<T> sensors_a;                      // [N, S, 3] posed source sensors
+  std::array<Tensor<T>, kGroups> d_source;  // pair vectors of the source
   DmiPairs pairs;                           // M_src
   ModelInput<T> in;                         // points at `pairs`: do not copy, use in place
 };
 template <typename T>
-void prepare_sample(const Sample<T>& s, const DmiLayout& layout, double dmi_scale, PreparedSample<T>& out);
+void prepare_sample(const Sample<T>& s, const DmiLayout& layout, PreparedSample<T>& out);
+
+// A batch of samples prepared, and one model input for all of them (their windows concatenated).
+template <typename T>
+struct PreparedBatch {
+  std::vector<std::unique_ptr<PreparedSample<T>>> samples;
+  DmiPairs pairs;     // every sample's pairs, in order
+  ModelInput<T> in;   // points at `pairs`
+};
+template <typename T>
+void prepare_batch(const std::vector<Sample<T>>& batch, const DmiLayout& layout, PreparedBatch<T>& out);
 
 // The model's prediction Q^_B [B, T, J, 6] for the sample (no loss).
 template <typename T>
 Tensor<T> predict(MeshRetModel<T>& model, const Sample<T>& s);
 
-// The weighted losses of a prediction q_pred [B, T, J, 6] of the prepared sample, differentiable
-// in q_pred. The target's root follows the source's scaled by the ratio of the hip heights.
-// With a discriminator, the adversarial term is included (its weight otherwise ignored).
+// The weighted losses of a prediction q_pred [B, T, J, 6] of the batch (the samples' windows in
+// order), differentiable in q_pred: each term the mean over the batch's windows. Each target's
+// root follows its source's scaled by the ratio of the hip heights. With a discriminator, the
+// adversarial term is included (its weight otherwise ignored).
 template <typename T>
-LossTerms<T> prediction_loss(const Tensor<T>& q_pred, const PreparedSample<T>& prepared, const Sample<T>& s,
-                             nn::TemporalDiscriminator<T>* discriminator, const LossWeights& weights = {});
+LossTerms<T> prediction_loss(const Tensor<T>& q_pred, const PreparedBatch<T>& prepared,
+                             const std::vector<Sample<T>>& batch, nn::TemporalDiscriminator<T>* discriminator,
+                             const LossWeights& weights = {});
 
 // How hard each weighted term pulls on the network's output: the norm of the gradient of
-// w_k x term_k with respect to the prediction q_pred [B, T, J, 6], for rec, dmi, adv (0 without a
-// discriminator) and ee. The discriminator's parameter gradients are left dirty (zero them).
-struct OutputGradientNorms {
-  double rec = 0, dmi = 0, adv = 0, ee = 0;
-};
+// w_k x term_k with respect to the prediction q_pred, in LossWeights::values() order (adv 0
+// without a discriminator). The discriminator's parameter gradients are left dirty (zero them).
 template <typename T>
-OutputGradientNorms output_gradient_norms(const Tensor<T>& q_pred, const PreparedSample<T>& prepared, const Sample<T>& s,
-                                          nn::TemporalDiscriminator<T>* discriminator, const LossWeights& weights);
+std::array<double, LossWeights::kTerms> output_gradient_norms(const Tensor<T>& q_pred, const PreparedBatch<T>& prepared,
+                                                              const std::vector<Sample<T>>& batch,
+                                                              nn::TemporalDiscriminator<T>* discriminator,
+                                                              const LossWeights& weights);
 
-// Runs the model on the sample and computes its prediction_loss.
+// Runs the model on the batch and computes its prediction_loss.
 template <typename T>
-LossTerms<T> generator_loss(MeshRetModel<T>& model, nn::TemporalDiscriminator<T>* discriminator, const Sample<T>& s,
-                            const LossWeights& weights = {});
+LossTerms<T> generator_loss(MeshRetModel<T>& model, nn::TemporalDiscriminator<T>* discriminator,
+                            const std::vector<Sample<T>>& batch, const LossWeights& weights = {});
 
 }  // namespace meshret

@@ -1,5 +1,6 @@
 #include "meshret/model.h"
 
+#include <Eigen/Geometry>
 #include <cmath>
 
 namespace meshret {
@@ -27,7 +28,7 @@ nn::TransformerConfig transformer_config(const ModelConfig& c) {
                                .heads = c.heads,
                                .ff = c.ff,
                                .dropout = c.dropout,
-                               .activation = nn::Activation::relu,
+                               .activation = nn::activation_from_name(c.activation),
                                .dropout_seed = 17};
 }
 }  // namespace
@@ -50,24 +51,68 @@ Tensor<T> geometry_features(const geo::Character& c, const SensorSet& s) {
 }
 
 template <typename T>
+Tensor<T> pair_features(const Tensor<T>& d, double height) {
+  AG_CHECK(d.rank() >= 1 && d.dim(-1) == 3, "pair_features: pair vectors of shape ", d.shape());
+  std::vector<int64_t> dims = d.shape().dims();
+  dims.back() = kPairFeatures;
+  Tensor<T> f = Tensor<T>::empty(ag::Shape(dims));
+  const T* in = d.data();
+  T* out = f.data();
+  for (int64_t q = 0; q < d.numel() / 3; ++q, in += 3, out += kPairFeatures) {
+    const double norm = std::sqrt(double(in[0]) * in[0] + double(in[1]) * in[1] + double(in[2]) * in[2]);
+    const double inv = norm > 0 ? 1 / norm : 0;
+    for (int k = 0; k < 3; ++k) out[k] = T(in[k] * inv);
+    out[3] = T(norm / height);
+  }
+  return f;
+}
+
+template <typename T>
+Tensor<T> with_relative_root(const Tensor<T>& q) {
+  AG_CHECK(q.rank() == 4 && q.dim(2) == kJoints && q.dim(3) == 6, "with_relative_root: rotations of shape ",
+           q.shape(), ", expected [B, T, 22, 6]");
+  const int64_t B = q.dim(0), frames = q.dim(1), stride = kJoints * 6;
+  std::vector<T> v = q.detach().to_vector();
+  for (int64_t b = 0; b < B; ++b) {
+    // R_0 from the first frame's 6-D root (Gram-Schmidt of its two columns); R_0^T applied to both
+    // columns of every frame's root gives R_0^T R_t once orthonormalised, since rotations commute
+    // with Gram-Schmidt.
+    const T* first = v.data() + b * frames * stride;
+    const Eigen::Vector3d a1(first[0], first[1], first[2]), a2(first[3], first[4], first[5]);
+    const Eigen::Vector3d b1 = a1.normalized(), b2 = (a2 - b1.dot(a2) * b1).normalized();
+    Eigen::Matrix3d r0;
+    r0 << b1, b2, b1.cross(b2);
+    for (int64_t t = 0; t < frames; ++t) {
+      T* root = v.data() + (b * frames + t) * stride;
+      for (int c = 0; c < 2; ++c) {
+        const Eigen::Vector3d col = r0.transpose() * Eigen::Vector3d(root[3 * c], root[3 * c + 1], root[3 * c + 2]);
+        for (int k = 0; k < 3; ++k) root[3 * c + k] = T(col[k]);
+      }
+    }
+  }
+  return Tensor<T>::from_values(q.shape(), v);
+}
+
+template <typename T>
 MeshRetModel<T>::MeshRetModel(const ModelConfig& c, const std::vector<SensorCoord>& coords, ag::Rng& rng)
     : config_(c),
       coords_(coords),
       layout_(make_dmi_layout(coords, c.pairs_per_part)),
       bone_embedding_(kJoints, c.bone_embedding, rng),
-      dmi_proj_(kGroups * c.dmi_frame_width, c.d_model, rng),
-      geometry_proj_(4 * c.geometry_width, c.d_model, rng),
+      dmi_proj_(kGroups * c.d_model, c.d_model, rng),
+      geometry_proj_(4 * c.d_model, c.d_model, rng),
       motion_encoder_({kJoints * 6, c.d_model, c.d_model}, nn::Activation::relu, rng),
       encoder_(transformer_config(c), c.encoder_layers, rng),
       decoder_(transformer_config(c), c.decoder_layers, rng),
       head_(c.d_model, kJoints * 6, rng) {
-  const int pair_features = 3 + 2 * c.bone_embedding + 4;
+  c.check();
+  const int pair_features = kPairFeatures + 2 * c.bone_embedding + 4;
   this->register_module("bone_embedding", &bone_embedding_);
   for (int g = 0; g < kGroups; ++g) {
     const std::string name = "dmi." + interaction_groups()[g].name;
-    dmi_sensor_.push_back(std::make_unique<nn::PointNet<T>>(pair_features, c.dmi_sensor_width, c.pointnet_depth, rng));
-    dmi_frame_.push_back(
-        std::make_unique<nn::PointNet<T>>(c.dmi_sensor_width, c.dmi_frame_width, c.pointnet_depth, rng));
+    const int64_t sensor_out = c.dmi_sensor_widths.back();
+    dmi_sensor_.push_back(std::make_unique<nn::BlockPointNet<T>>(pair_features, c.dmi_sensor_widths, sensor_out, rng));
+    dmi_frame_.push_back(std::make_unique<nn::BlockPointNet<T>>(sensor_out, c.dmi_frame_widths, c.d_model, rng));
     this->register_module(name + ".per_sensor", dmi_sensor_.back().get());
     this->register_module(name + ".per_frame", dmi_frame_.back().get());
   }
@@ -76,8 +121,8 @@ MeshRetModel<T>::MeshRetModel(const ModelConfig& c, const std::vector<SensorCoor
     for (int64_t s = 0; s < int64_t(coords.size()); ++s)
       if (in_region(r, geo::body_part_of_joint(coords[s].bone))) region_sensors_[r].push_back(s);
     AG_CHECK(!region_sensors_[r].empty(), "MeshRetModel: no sensor in the ", kRegionNames[r], " region");
-    geometry_.push_back(std::make_unique<nn::PointNet<T>>(kGeometryFeatures + c.bone_embedding, c.geometry_width,
-                                                          c.pointnet_depth, rng));
+    geometry_.push_back(std::make_unique<nn::BlockPointNet<T>>(kGeometryFeatures + c.bone_embedding,
+                                                               c.geometry_widths, c.d_model, rng));
     this->register_module(std::string("geometry.") + kRegionNames[r], geometry_.back().get());
   }
   this->register_module("geometry.proj", &geometry_proj_);
@@ -85,9 +130,11 @@ MeshRetModel<T>::MeshRetModel(const ModelConfig& c, const std::vector<SensorCoor
   this->register_module("encoder", &encoder_);
   this->register_module("decoder", &decoder_);
   this->register_module("head", &head_);
-  // A small head: the untrained model stays close to the Copy baseline.
-  for (int64_t i = 0; i < head_.weight.numel(); ++i) head_.weight.data()[i] *= T(0.01);
-  std::fill_n(head_.bias.data(), head_.bias.numel(), T(0));
+  if (c.head == "residual") {
+    // A small head: the untrained model stays close to the Copy baseline.
+    for (int64_t i = 0; i < head_.weight.numel(); ++i) head_.weight.data()[i] *= T(0.01);
+    std::fill_n(head_.bias.data(), head_.bias.numel(), T(0));
+  }
 }
 
 template <typename T>
@@ -96,8 +143,8 @@ Tensor<T> MeshRetModel<T>::encode_dmi(const ModelInput<T>& in, int64_t B, int64_
   for (int g = 0; g < kGroups; ++g) {
     const GroupPairs& pairs = in.pairs->groups[g];
     const int64_t N = pairs.N, K = pairs.K, P = pairs.P;
-    AG_CHECK(N == B * frames && in.d_source[g].shape() == ag::Shape({N, K, P, 3}), "MeshRetModel: group ",
-             interaction_groups()[g].name, " pair vectors of shape ", in.d_source[g].shape(), " for ", N, " frames of ",
+    AG_CHECK(N == B * frames && in.d_source[g].shape() == ag::Shape({N, K, P, kPairFeatures}), "MeshRetModel: group ",
+             interaction_groups()[g].name, " pair features of shape ", in.d_source[g].shape(), " for ", N, " frames of ",
              K, " x ", P, " pairs");
     std::vector<int64_t> bone_i(N * K * P), bone_j(N * K * P);
     std::vector<T> coords4(N * K * P * 4);
@@ -158,16 +205,22 @@ Tensor<T> MeshRetModel<T>::forward(const ModelInput<T>& in) {
   const Tensor<T> enc_in = ag::add(
       ag::concat<T>({encode_geometry(in.geometry_target, in.valid_target), encode_dmi(in, B, frames)}, 1), positions);
   // Decoder: the source's geometry token, then its motion frame by frame.
-  const Tensor<T> motion = motion_encoder_.forward(ag::reshape(in.q_source, {B, frames, kJoints * 6}));
+  const Tensor<T> motion =
+      motion_encoder_.forward(ag::reshape(with_relative_root(in.q_source), {B, frames, kJoints * 6}));
   const Tensor<T> dec_in =
       ag::add(ag::concat<T>({encode_geometry(in.geometry_source, in.valid_source), motion}, 1), positions);
   const Tensor<T> memory = encoder_.forward(enc_in);
   const ag::Mask align = nn::alignment_mask(frames + 1, 1);
   const Tensor<T> out = decoder_.forward(dec_in, memory, {}, {.attn_mask = &align});
-  const Tensor<T> delta = head_.forward(ag::slice(out, 1, 1, frames + 1));
-  return ag::add(in.q_source, ag::reshape(delta, {B, frames, kJoints, 6}));
+  Tensor<T> q = ag::reshape(head_.forward(ag::slice(out, 1, 1, frames + 1)), {B, frames, kJoints, 6});
+  if (config_.head == "residual") q = ag::add(in.q_source, q);
+  return ag::concat<T>({ag::slice(in.q_source, 2, 0, 1), ag::slice(q, 2, 1, kJoints)}, 2);  // the source's root
 }
 
+template Tensor<float> pair_features(const Tensor<float>&, double);
+template Tensor<double> pair_features(const Tensor<double>&, double);
+template Tensor<float> with_relative_root(const Tensor<float>&);
+template Tensor<double> with_relative_root(const Tensor<double>&);
 template Tensor<float> geometry_features<float>(const geo::Character&, const SensorSet&);
 template Tensor<double> geometry_features<double>(const geo::Character&, const SensorSet&);
 template class MeshRetModel<float>;

@@ -1,16 +1,21 @@
 #pragma once
 // The MeshRet network (DESIGN.md section 1, item 4).
 //
-//   DMI encoders (one per interaction group): a per-sensor PointNet max-pools each observation
-//     sensor's pair features [d, emb(b_i), emb(b_j), l_i, l_j, phi_i, phi_j] (3 + 8 + 8 + 4 = 23);
-//     a per-frame PointNet max-pools the group's observation sensors. -> H^f_A, one token a frame.
+//   Every PointNet is the released code's block PointNet (nn/block_pointnet.h).
+//   DMI encoders (one per interaction group): a per-sensor PointNet pools each observation
+//     sensor's pair features [d / |d|, |d| / h, emb(b_i), emb(b_j), l_i, l_j, phi_i, phi_j]
+//     (4 + 8 + 8 + 4 = 24; the released code's unit direction and height-normalised distance);
+//     a per-frame PointNet pools the group's observation sensors. -> H^f_A, one token a frame.
 //   Geometry encoders (body, head, arms, legs): PointNets over a character's rest sensors
 //     [(p - hips) / h, t, emb(b), l, phi] -> H^g, one token.
-//   Motion encoder: an MLP over the source's 6-D rotations, one token a frame.
+//   Motion encoder: an MLP over the source's 6-D rotations, one token a frame, with the root
+//     rotation taken relative to the window's first frame (as released: the window's facing
+//     does not matter).
 //   Transformer encoder over [H^g_B, H^f_A(1..T)]; decoder over [H^g_A, Motion(Q_A)(1..T)] with
-//   cross-attention under the alignment mask; its last T outputs, through a linear head, are
-//   added to the source rotations: Q^_B = Q_A + head(.). (The residual form is this project's
-//   choice: an untrained model starts as the Copy baseline.)
+//   cross-attention under the alignment mask; its last T outputs go through a linear head:
+//   Q^_B = head(.) ("absolute", the released code's) or Q_A + head(.) ("residual", whose head
+//   starts scaled by 0.01 so that an untrained model is the Copy baseline). Either way the
+//   root rotation of Q^_B is the source's, never predicted.
 //
 // Legend: B batch, T frames, J = 22 joints, S sensors, N = B T, K observation sensors of a
 // group, P pairs per observation sensor.
@@ -20,6 +25,7 @@
 
 #include "meshret/dmi.h"
 #include "meshret/model_config.h"
+#include "nn/block_pointnet.h"
 #include "nn/mlp.h"
 #include "nn/transformer.h"
 
@@ -27,18 +33,29 @@ namespace meshret {
 
 // The training recipe a checkpoint was made with; a checkpoint of another recipe cannot be
 // loaded. 1: four interaction groups, the pooled DMI loss. 2: the released code's six groups and
-// per-sample, per-group DMI loss (DESIGN.md section 6).
-inline constexpr int kRecipe = 2;
+// per-sample, per-group DMI loss (DESIGN.md section 6). 3: the released pair features, output
+// head, losses, per-frame discriminator and batches of independent samples.
+inline constexpr int kRecipe = 3;
+inline constexpr int kPairFeatures = 4;  // unit direction (3), distance / height
 inline constexpr int kGeometryFeatures = 14;  // (p - hips) / h (3), t row-major (9), l, phi / 2 pi
 
 // A character's rest sensors as geometry-encoder input: [S, 14].
 template <typename T>
 Tensor<T> geometry_features(const geo::Character& c, const SensorSet& s);
 
+// The network's view of pair vectors d [N, K, P, 3] of a character of height h: [d / |d|, |d| / h]
+// [N, K, P, 4] (data, no gradient; a zero vector has direction 0).
+template <typename T>
+Tensor<T> pair_features(const Tensor<T>& d, double height);
+
+// Q [B, T, J, 6] with each window's root rotation made relative to its first frame's: R_0^T R_t.
+template <typename T>
+Tensor<T> with_relative_root(const Tensor<T>& q);
+
 template <typename T>
 struct ModelInput {
   Tensor<T> q_source;                          // [B, T, J, 6]
-  std::array<Tensor<T>, kGroups> d_source;     // [N, K, P, 3]: dmi_scale * d / height of the source
+  std::array<Tensor<T>, kGroups> d_source;     // [N, K, P, 4]: pair_features of the source
   const DmiPairs* pairs = nullptr;             // selected on the source; valid is M_src
   Tensor<T> geometry_source, geometry_target;  // [B, S, 14]
   ag::Mask valid_source, valid_target;         // [B, S]
@@ -62,7 +79,7 @@ class MeshRetModel : public nn::Module<T> {
   DmiLayout layout_;
   std::array<std::vector<int64_t>, 4> region_sensors_;  // body, head, arms, legs
   nn::Embedding<T> bone_embedding_;
-  std::vector<std::unique_ptr<nn::PointNet<T>>> dmi_sensor_, dmi_frame_, geometry_;
+  std::vector<std::unique_ptr<nn::BlockPointNet<T>>> dmi_sensor_, dmi_frame_, geometry_;
   nn::Linear<T> dmi_proj_, geometry_proj_;
   nn::MLP<T> motion_encoder_;
   nn::TransformerEncoder<T> encoder_;

@@ -6,20 +6,36 @@
 
 namespace meshret {
 
+namespace {
+std::string list(const std::vector<int64_t>& v) {
+  std::string s;
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? "," : "") + std::to_string(v[i]);
+  return s;
+}
+std::vector<int64_t> parse_list(const std::string& text) {
+  std::vector<int64_t> out;
+  std::istringstream in(text);
+  std::string v;
+  while (std::getline(in, v, ',')) out.push_back(std::stoll(v));
+  AG_CHECK(!out.empty(), "model configuration: an empty list");
+  return out;
+}
+}  // namespace
+
 ModelConfig ModelConfig::from_preset(const std::string& name) {
   ModelConfig c;  // the defaults are the paper's
   c.preset = name;
   if (name == "paper") return c;
   if (name == "small") {
-    c.d_model = 128, c.heads = 4, c.ff = 256, c.encoder_layers = 3, c.decoder_layers = 3;
-    c.pointnet_depth = 3, c.dmi_sensor_width = 64, c.dmi_frame_width = 128, c.geometry_width = 64;
+    c.d_model = 128, c.heads = 4, c.ff = 512, c.encoder_layers = 3, c.decoder_layers = 3;
+    c.dmi_frame_widths = {16, 32, 64, 128}, c.geometry_widths = {16, 32, 64, 128};
     c.pairs_per_part = 10;
     return c;
   }
   if (name == "tiny") {
     c.d_model = 32, c.heads = 2, c.ff = 64, c.encoder_layers = 1, c.decoder_layers = 1, c.dropout = 0.0;
-    c.pointnet_depth = 2, c.dmi_sensor_width = 16, c.dmi_frame_width = 32, c.geometry_width = 16;
-    c.window = 8, c.pairs_per_part = 4, c.discriminator_channels = {16, 32};
+    c.dmi_sensor_widths = {4, 8}, c.dmi_frame_widths = {8, 16}, c.geometry_widths = {8, 16};
+    c.window = 8, c.pairs_per_part = 4, c.discriminator_channels = {8, 16};
     return c;
   }
   ag::fail("unknown model preset '", name, "' (expected paper, small or tiny)");
@@ -27,13 +43,11 @@ ModelConfig ModelConfig::from_preset(const std::string& name) {
 
 std::string ModelConfig::describe() const {
   std::ostringstream os;
-  os << "preset=" << preset << " d_model=" << d_model << " heads=" << heads << " ff=" << ff
+  os << "preset=" << preset << " d_model=" << d_model << " heads=" << heads << " ff=" << ff << " activation=" << activation
      << " encoder_layers=" << encoder_layers << " decoder_layers=" << decoder_layers << " dropout=" << dropout
-     << " pointnet_depth=" << pointnet_depth << " dmi_sensor_width=" << dmi_sensor_width
-     << " dmi_frame_width=" << dmi_frame_width << " geometry_width=" << geometry_width
-     << " bone_embedding=" << bone_embedding << " window=" << window << " pairs_per_part=" << pairs_per_part
-     << " dmi_scale=" << dmi_scale << " discriminator_channels=";
-  for (size_t i = 0; i < discriminator_channels.size(); ++i) os << (i ? "," : "") << discriminator_channels[i];
+     << " dmi_sensor_widths=" << list(dmi_sensor_widths) << " dmi_frame_widths=" << list(dmi_frame_widths)
+     << " geometry_widths=" << list(geometry_widths) << " bone_embedding=" << bone_embedding << " window=" << window << " pairs_per_part=" << pairs_per_part
+     << " head=" << head << " discriminator_channels=" << list(discriminator_channels);
   return os.str();
 }
 
@@ -60,35 +74,39 @@ ModelConfig ModelConfig::from_description(const std::string& text) {
         c.decoder_layers = std::stoi(value);
       else if (key == "dropout")
         c.dropout = std::stod(value);
-      else if (key == "pointnet_depth")
-        c.pointnet_depth = std::stoi(value);
-      else if (key == "dmi_sensor_width")
-        c.dmi_sensor_width = std::stoi(value);
-      else if (key == "dmi_frame_width")
-        c.dmi_frame_width = std::stoi(value);
-      else if (key == "geometry_width")
-        c.geometry_width = std::stoi(value);
+      else if (key == "dmi_sensor_widths")
+        c.dmi_sensor_widths = parse_list(value);
+      else if (key == "dmi_frame_widths")
+        c.dmi_frame_widths = parse_list(value);
+      else if (key == "geometry_widths")
+        c.geometry_widths = parse_list(value);
       else if (key == "bone_embedding")
         c.bone_embedding = std::stoi(value);
       else if (key == "window")
         c.window = std::stoi(value);
       else if (key == "pairs_per_part")
         c.pairs_per_part = std::stoi(value);
-      else if (key == "dmi_scale")
-        c.dmi_scale = std::stod(value);
-      else if (key == "discriminator_channels") {
-        c.discriminator_channels.clear();
-        std::istringstream list(value);
-        std::string v;
-        while (std::getline(list, v, ',')) c.discriminator_channels.push_back(std::stoll(v));
-      } else {
+      else if (key == "activation")
+        c.activation = value;
+      else if (key == "head")
+        c.head = value;
+      else if (key == "discriminator_channels")
+        c.discriminator_channels = parse_list(value);
+      else
         ag::fail("model configuration: unknown key '", key, "'");
-      }
     } catch (const std::logic_error&) {
       ag::fail("model configuration: bad value '", value, "' for ", key);
     }
   }
+  c.check();
   return c;
+}
+
+void ModelConfig::check() const {
+  AG_CHECK(head == "absolute" || head == "residual", "model configuration: head '", head,
+           "' (expected absolute or residual)");
+  AG_CHECK(activation == "gelu" || activation == "relu", "model configuration: activation '", activation,
+           "' (expected gelu or relu)");
 }
 
 }  // namespace meshret

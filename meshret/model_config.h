@@ -12,18 +12,24 @@ struct ModelConfig {
   std::string preset = "custom";
   int d_model = 256;  // transformer width
   int heads = 4;
-  int ff = 256;  // transformer feed-forward width
+  int ff = 1024;  // transformer feed-forward width
+  std::string activation = "gelu";  // of the transformer's feed-forward layers: gelu (the released code's) or relu
   int encoder_layers = 8, decoder_layers = 8;
   double dropout = 0.1;
-  int pointnet_depth = 6;      // layers of every PointNet
-  int dmi_sensor_width = 256;  // per-sensor PointNet over an observation sensor's pairs
-  int dmi_frame_width = 256;   // per-frame PointNet over a group's observation sensors
-  int geometry_width = 256;    // geometry encoders (body, head, arms, legs)
+  // Block widths of the PointNets (nn/block_pointnet.h), the released code's: the per-sensor net
+  // over an observation sensor's pairs (its output is its last width), the per-frame net over a
+  // group's observation sensors and the geometry nets (body, head, arms, legs), both to d_model.
+  std::vector<int64_t> dmi_sensor_widths{8, 8, 8, 16};
+  std::vector<int64_t> dmi_frame_widths{32, 64, 128, 256};
+  std::vector<int64_t> geometry_widths{32, 64, 128, 256};
   int bone_embedding = 8;
   int window = 30;                                       // T frames at 30 fps
   int pairs_per_part = 20;                               // L
-  double dmi_scale = 10.0;                               // d enters the network as dmi_scale * d / height
-  std::vector<int64_t> discriminator_channels{64, 128};  // temporal Conv1d stack widths
+  // The output head: "absolute" (the released code's: a linear layer gives the rotations) or
+  // "residual" (Q_A + 0.01-scaled linear layer, so an untrained model starts as Copy). Either
+  // way the root rotation is copied from the source, never predicted.
+  std::string head = "absolute";
+  std::vector<int64_t> discriminator_channels{16, 32, 64, 64};  // per-frame Conv1d stack widths (the released)
 
   // "paper", "small" or "tiny"; fails naming the preset otherwise.
   static ModelConfig from_preset(const std::string& name);
@@ -32,6 +38,8 @@ struct ModelConfig {
   // it back (failing on an unknown key or a bad value).
   std::string describe() const;
   static ModelConfig from_description(const std::string& text);
+  // Fails naming the field when head or activation is not one of the known values.
+  void check() const;
 };
 
 }  // namespace meshret

@@ -41,6 +41,7 @@ struct Rig {
   ag::Index joints, joints3;    // [S, K] and [3S, K] influence joints
   Tensor<T> weights, weights3;  // [S, K] and [3S, K] influence weights
   std::vector<uint8_t> valid;   // S
+  std::vector<int> sensor_bones;  // S: the joint each sensor rides on
 };
 template <typename T>
 Rig<T> make_rig(const geo::Character& c, const SensorSet& sensors);

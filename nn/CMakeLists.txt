@@ -4,6 +4,7 @@ add_library(nn STATIC
   activation.cpp
   linear.cpp
   mlp.cpp
+  block_pointnet.cpp
   attention.cpp
   transformer.cpp
   conv1d.cpp

@@ -43,7 +43,7 @@ TemporalDiscriminator<T>::TemporalDiscriminator(int64_t features, const std::vec
   AG_CHECK(!channels.empty(), "TemporalDiscriminator: needs at least one convolution");
   int64_t in = features;
   for (size_t i = 0; i < channels.size(); ++i) {
-    convs_.push_back(std::make_unique<Conv1d<T>>(in, channels[i], 4, rng, 2, 1));
+    convs_.push_back(std::make_unique<Conv1d<T>>(in, channels[i], 3, rng, 1, 1));
     this->register_module("convs." + std::to_string(i), convs_.back().get());
     in = channels[i];
   }
@@ -56,8 +56,8 @@ Tensor<T> TemporalDiscriminator<T>::forward(const Tensor<T>& sequence) const {
   AG_CHECK(sequence.rank() == 3, "TemporalDiscriminator: input of shape ", sequence.shape(), " (expected [B, T, F])");
   Tensor<T> h = ag::permute(sequence, {0, 2, 1});  // [B, F, T]
   for (auto& conv : convs_) h = ag::leaky_relu(conv->forward(h), T(0.2));
-  Tensor<T> scores = head_->forward(h);  // [B, 1, T']
-  return ag::mean(ag::reshape(scores, {scores.dim(0), scores.dim(2)}), 1);
+  const Tensor<T> scores = head_->forward(h);  // [B, 1, T]
+  return ag::reshape(scores, {scores.dim(0), scores.dim(2)});
 }
 
 template class Conv1d<float>;

@@ -23,10 +23,12 @@ class Conv1d : public Module<T> {
   int64_t in_channels, out_channels, kernel, stride, padding;
 };
 
-// Scores rotation sequences as real or generated: [B, T, F] (F features per frame, e.g. 22
-// joints x 6-D) -> [B], one score (logit) per window. A stack of Conv1d (kernel 4, stride 2,
-// padding 1, LeakyReLU 0.2) over time, a kernel-1 Conv1d to one channel, mean over time.
-// Children "convs.N" and "head".
+// Scores rotation sequences as real or generated, frame by frame, as the authors' released
+// discriminator does (DESIGN.md section 6): [B, T, F] (F features per frame, e.g. 22 joints x
+// 6-D) -> [B, T], one score (logit) per frame. A stack of Conv1d (kernel 3, stride 1, padding 1,
+// so each frame sees its neighbours; LeakyReLU 0.2), then a kernel-1 Conv1d to one channel. The
+// released one also has BatchNorm and input dropout; this one has neither (no batch statistics
+// to carry between training and inference). Children "convs.N" and "head".
 template <typename T>
 class TemporalDiscriminator : public Module<T> {
  public:

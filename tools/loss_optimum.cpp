@@ -7,7 +7,7 @@
 // initialised network of that preset instead (Adam on its weights, dropout off): how far the
 // network gets when it has to learn only this one window.
 //
-//   loss_optimum --data DIR [--pairs N] [--frames T] [--steps K] [--lr X] [--weights r,d,e]
+//   loss_optimum --data DIR [--pairs N] [--frames T] [--steps K] [--lr X] [--weights r,d,a,v,s,p]
 //                [--clip NAME] [--model PRESET]
 //
 // Pairs: the clips in order, each onto another character than its performer (cycling through them).
@@ -68,13 +68,15 @@ int main(int argc, char** argv) {
       preset = next();
     else if (a == "--weights") {
       const std::string w = next();
-      if (std::sscanf(w.c_str(), "%lf,%lf,%lf", &weights.rec, &weights.dmi, &weights.ee) != 3) {
-        std::fprintf(stderr, "--weights wants rec,dmi,ee (e.g. 1,5,1), not '%s'\n", w.c_str());
+      std::array<double*, LossWeights::kTerms> v = weights.values();
+      if (std::sscanf(w.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf", v[0], v[1], v[2], v[3], v[4], v[5]) != 6) {
+        std::fprintf(stderr, "--weights wants rec,dmi,adv,velocity,spine,pose (e.g. 1,5,1,1,200,5), not '%s'\n",
+                     w.c_str());
         return 2;
       }
     } else {
       std::printf(
-          "loss_optimum --data DIR [--pairs N] [--frames T] [--steps K] [--lr X] [--weights r,d,e] [--clip NAME] "
+          "loss_optimum --data DIR [--pairs N] [--frames T] [--steps K] [--lr X] [--weights r,d,a,v,s,p] [--clip NAME] "
           "[--model PRESET]\n");
       return a == "--help" ? 0 : 2;
     }
@@ -87,8 +89,9 @@ int main(int argc, char** argv) {
     const data::Dataset d = data::load_dataset(dir);
     const ModelConfig config = ModelConfig::from_preset(preset.empty() ? "small" : preset);
     const DmiLayout layout = make_dmi_layout(default_sensor_coords(), config.pairs_per_part);
-    std::printf("weights rec %.3g dmi %.3g ee %.3g; %d Adam steps at lr %.3g on windows of %d frames, on %s\n",
-                weights.rec, weights.dmi, weights.ee, steps, lr, frames,
+    std::printf("weights rec %.3g dmi %.3g velocity %.3g spine %.3g pose %.3g; %d Adam steps at lr %.3g on windows of %d "
+                "frames, on %s\n",
+                weights.rec, weights.dmi, weights.ee_velocity, weights.spine, weights.global_pose, steps, lr, frames,
                 preset.empty() ? "the target rotations" : ("the weights of a " + preset + " network").c_str());
     std::printf("%-28s %-18s %9s %9s %9s %9s %8s %8s %9s %9s %9s\n", "clip", "target", "loss Copy", "loss opt",
                 "dmi Copy", "dmi opt", "contact", "opt", "pen% Copy", "opt", "source");
@@ -110,8 +113,9 @@ int main(int argc, char** argv) {
       s.root_source = Tensor<float>::empty({1, frames, 3});
       for (int t = 0; t < frames; ++t)
         for (int k = 0; k < 3; ++k) s.root_source.data()[t * 3 + k] = float(clip.clip.root(start + t, k));
-      PreparedSample<float> p;
-      prepare_sample(s, layout, config.dmi_scale, p);
+      const std::vector<Sample<float>> batch{s};
+      PreparedBatch<float> p;
+      prepare_batch(batch, layout, p);
 
       // The variables: the target rotations themselves, or a fresh network's weights.
       std::unique_ptr<MeshRetModel<float>> model;
@@ -129,9 +133,9 @@ int main(int argc, char** argv) {
       double loss_copy = 0, dmi_copy = 0, loss_opt = 0, dmi_opt = 0;
       for (int k = 0; k <= steps; ++k) {
         const Tensor<float> prediction = model ? model->forward(p.in) : q;
-        LossTerms<float> terms = prediction_loss<float>(prediction, p, s, nullptr, weights);
+        LossTerms<float> terms = prediction_loss<float>(prediction, p, batch, nullptr, weights);
         if (k == 0) {
-          const LossTerms<float> copy_terms = prediction_loss<float>(s.q_source, p, s, nullptr, weights);
+          const LossTerms<float> copy_terms = prediction_loss<float>(s.q_source, p, batch, nullptr, weights);
           loss_copy = copy_terms.total.item(), dmi_copy = copy_terms.dmi.item();
         }
         loss_opt = terms.total.item(), dmi_opt = terms.dmi.item();

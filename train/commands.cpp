@@ -36,16 +36,20 @@ const char* kTrainHelp = R"(usage: meshret train --data DIR [options]
 Trains MeshRet on a dataset folder: characters (R2ET .npz, glTF .glb/.gltf, or OBJ with a
 NAME.weights file beside it) under DIR/characters/, BVH clips under DIR/motions/CHARACTER/, and
 an optional DIR/manifest.json whose "split" names the training characters and clips (without
-one, everything trains). Random 30-frame windows at 30 fps, the target character equal to the
-source half of the time, the four losses with the paper's weights, Adam, one discriminator step
-per generator step. Shows a progress bar; writes RUNDIR/log.csv (every loss of every step) and
+one, everything trains). The recipe of the authors' released code: each step a batch of
+independent samples (a random 30-frame window of a random clip at 30 fps and a target character,
+the source itself half of the time), the released losses and weights, Adam, a per-frame
+discriminator trained every 4th step while it does not yet win. Shows a progress bar; writes RUNDIR/log.csv (every loss of every step) and
 RUNDIR/checkpoint.ckpt (atomically, every --checkpoint-every steps, at the end and on Ctrl-C).
 
 options:
   --data DIR              the dataset folder (required)
   --preset NAME           tiny, small (default) or paper
   --steps N               total steps (default 2000); with --resume, the total to reach
-  --batch B               windows per step (default 4)
+  --batch B               samples (windows) per step (default 16)
+  --shared-sample         one clip and one target for all of a step's windows (the first recipe)
+  --head KIND             absolute (default, the released) or residual (Copy plus a small
+                          correction, so an untrained model is Copy)
   --lr X                  Adam learning rate (default 1e-4)
   --seed S                seed of initialisation, sampling and dropout (default 1)
   --out RUNDIR            where the checkpoint and log go (default runs/meshret)
@@ -54,10 +58,13 @@ options:
                           (default DIR/manifest.json; tools/mixamo_split.json for the real data)
   --resume                continue RUNDIR's checkpoint bit-exactly
   --no-adversarial        train without the discriminator
+  --disc-every N          discriminator steps every N generator steps (default 4)
+  --disc-margin P         ... only while some fake frame scores above P (default 0.3)
   --self-fraction F       share of steps whose target is the source itself (default 0.5, the paper's)
   --warmup N              raise the learning rate linearly over the first N steps (default 0)
-  --weights R,D,A,E       loss weights: reconstruction, DMI, adversarial, end-effector
-                          (default the paper's 1,5,1,1)
+  --weights R,D,A,V,S,G   loss weights: reconstruction, DMI, adversarial, end-effector
+                          velocity, spine, global pose of the end effectors (default the
+                          released 1,5,1,1,200,5; 0 turns a term off)
   --no-mirror             no left-right mirroring (by default half of the windows are mirrored:
                           Left and Right joints swapped, the motion reflected through the
                           character's left-right plane, so contacts of one hand teach the other)
@@ -169,8 +176,8 @@ int run_train_command(int argc, char** argv) {
   return guarded("train", [&] {
     Args args(argc, argv, 1,
               {"data", "preset", "steps", "batch", "lr", "seed", "out", "checkpoint-every", "split", "weights",
-               "warmup", "self-fraction"},
-              {"resume", "no-adversarial", "no-mirror"});
+               "warmup", "self-fraction", "head", "disc-every", "disc-margin"},
+              {"resume", "no-adversarial", "no-mirror", "shared-sample"});
     if (args.help()) return std::cout << kTrainHelp, 0;
     TrainOptions o;
     o.preset = args.get("preset", o.preset);
@@ -185,15 +192,24 @@ int run_train_command(int argc, char** argv) {
     o.resume = args.has("resume");
     o.adversarial = !args.has("no-adversarial");
     o.mirror = !args.has("no-mirror");
+    o.shared_sample = args.has("shared-sample");
+    o.head = args.get("head", o.head);
+    o.disc_every = int(args.integer("disc-every", o.disc_every));
+    o.disc_margin = args.number("disc-margin", o.disc_margin);
     if (args.has("weights")) {
-      LossWeights& w = o.weights;
+      std::array<double*, LossWeights::kTerms> w = o.weights.values();
       char end = 0;
-      AG_CHECK(
-          std::sscanf(args.get("weights").c_str(), "%lf,%lf,%lf,%lf%c", &w.rec, &w.dmi, &w.adv, &w.ee, &end) == 4 &&
-              w.rec >= 0 && w.dmi >= 0 && w.adv >= 0 && w.ee >= 0,
-          "--weights wants four non-negative numbers REC,DMI,ADV,EE (the paper's: 1,5,1,1), not '", args.get("weights"),
-          "'");
+      const int read = std::sscanf(args.get("weights").c_str(), "%lf,%lf,%lf,%lf,%lf,%lf%c", w[0], w[1], w[2], w[3],
+                                   w[4], w[5], &end);
+      bool ok = read == LossWeights::kTerms;
+      for (const double* v : w) ok = ok && *v >= 0;
+      AG_CHECK(ok, "--weights wants six non-negative numbers REC,DMI,ADV,VEL,SPINE,POSE (the released: 1,5,1,1,200,5), "
+               "not '", args.get("weights"), "'");
     }
+    AG_CHECK(o.head.empty() || o.head == "absolute" || o.head == "residual", "--head wants absolute or residual, not '",
+             o.head, "'");
+    AG_CHECK(o.disc_every > 0 && o.disc_margin > 0 && o.disc_margin < 1,
+             "--disc-every must be positive and --disc-margin in (0, 1)");
     AG_CHECK(o.steps > 0 && o.batch > 0 && o.lr > 0 && o.warmup >= 0,
              "--steps, --batch and --lr must be positive, --warmup not negative");
     AG_CHECK(o.self_fraction >= 0 && o.self_fraction <= 1, "--self-fraction must be in [0, 1], got ", o.self_fraction);

@@ -130,7 +130,7 @@ geo::MixamoClip retarget_clip(const data::CharacterData& source, const data::Cha
           s.q_source = window_of(q_source, first, W);
           s.root_source = root_window(clip, first, W);
           PreparedSample<float> prepared;
-          prepare_sample(s, layout, 1.0, prepared);
+          prepare_sample(s, layout, prepared);
           RefineProblem<float> problem{&s, &prepared, &source.sensors, &target.sensors, &queries, &obstacle,
                                        window_of(start, first, W)};
           return refine_window(problem, ro);

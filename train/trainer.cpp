@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstring>
 #include <filesystem>
@@ -99,7 +100,7 @@ static void check_recipe(const nn::Checkpoint& c, const std::string& path) {
   const std::string recipe = c.metadata.count("recipe") ? c.metadata.at("recipe") : "1";
   AG_CHECK(recipe == std::to_string(kRecipe), "checkpoint ", path, " was made with an older recipe (", recipe,
            "; this version trains recipe ", kRecipe,
-           ": six interaction groups and the per-group DMI loss); train a new model");
+           ": the released code's interaction groups, pair features, head, losses and batches); train a new model");
 }
 
 LoadedModel load_model(const std::string& path) {
@@ -118,7 +119,9 @@ LoadedModel load_model(const std::string& path) {
 }
 
 TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& log) {
-  const ModelConfig config = ModelConfig::from_preset(o.preset);
+  ModelConfig config = ModelConfig::from_preset(o.preset);
+  if (!o.head.empty()) config.head = o.head;
+  config.check();
   const TrainingSet set = training_set(d, config.window);
   fs::create_directories(o.out);
   ag::Rng init(o.seed);
@@ -130,9 +133,11 @@ TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& l
   int64_t step = 0;
   // What else must match for a resumed run to continue the same sequence of steps.
   std::ostringstream sampling_text;
-  sampling_text << "seed " << o.seed << " batch " << o.batch << " lr " << o.lr << " adversarial " << o.adversarial
-                << " warmup " << o.warmup << " self " << o.self_fraction << " mirror " << o.mirror << " weights "
-                << o.weights.rec << ',' << o.weights.dmi << ',' << o.weights.adv << ',' << o.weights.ee;
+  sampling_text << "seed " << o.seed << " batch " << o.batch << (o.shared_sample ? " shared" : " independent")
+                << " lr " << o.lr << " adversarial " << o.adversarial << " disc " << o.disc_every << ','
+                << o.disc_margin << " warmup " << o.warmup << " self " << o.self_fraction << " mirror " << o.mirror
+                << " weights";
+  for (const double w : o.weights.values()) sampling_text << ' ' << w;
   const std::string sampling = sampling_text.str();
   const std::string ckpt_path = checkpoint_path(o.out), csv_path = (fs::path(o.out) / "log.csv").string();
   if (o.resume) {
@@ -154,7 +159,8 @@ TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& l
   log << "model " << config.describe() << "\n"
       << "parameters: " << model.parameter_count() << " (discriminator " << disc.parameter_count() << ")\n"
       << "training on " << set.characters.size() << " characters and " << set.clips.size() << " clips; batch "
-      << o.batch << " windows of " << config.window << " frames"
+      << o.batch << (o.shared_sample ? " windows of one clip and target, " : " independent windows of ")
+      << config.window << " frames"
       << (o.mirror ? ", half of them mirrored left-right" : "") << "\noptions: " << sampling
       << std::endl;  // flushed: a log file shows it before the run ends
 
@@ -179,7 +185,7 @@ TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& l
 
   std::ofstream csv(csv_path, o.resume ? std::ios::app : std::ios::trunc);
   AG_CHECK(csv, "train: cannot write ", csv_path);
-  if (!o.resume) csv << "step,total,rec,dmi,adv,ee,discriminator,dmi_pairs\n";
+  if (!o.resume) csv << "step,total,rec,dmi,adv,ee_velocity,spine,global_pose,discriminator,disc_updated,dmi_pairs\n";
   csv << std::setprecision(9);
   g_interrupted = false;
   auto previous_handler = std::signal(SIGINT, on_interrupt);
@@ -191,7 +197,8 @@ TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& l
                                 .base_lr = o.lr,
                                 .warmup_steps = o.warmup};
   const std::vector<data::ClipData> mirrored = o.mirror ? mirrored_clips(d, set) : std::vector<data::ClipData>{};
-  while (step < o.steps && !g_interrupted) {
+  // One sample: a clip (mirrored half of the time), a target and `windows` windows of the clip.
+  const auto draw_sample = [&](int64_t windows, bool& self) {
     const size_t pick = rng.below(set.clips.size());
     const bool mirror = o.mirror && rng.uniform() < 0.5;
     const data::ClipData& clip = mirror ? mirrored[pick] : d.clips[set.clips[pick]];
@@ -200,40 +207,60 @@ TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& l
       do target = set.characters[rng.below(set.characters.size())];
       while (target == clip.character);
     }
+    self = target == clip.character;
     const data::CharacterData &a = d.characters[clip.character], &b = d.characters[target];
     Sample<float> s;
     s.source = &a.character, s.target = &b.character, s.rig_source = &a.rig, s.rig_target = &b.rig;
     s.geometry_source = a.geometry, s.geometry_target = b.geometry;
-    draw_windows(clip, o.batch, config.window, rng, s.q_source, s.root_source);
-
+    draw_windows(clip, windows, config.window, rng, s.q_source, s.root_source);
+    return s;
+  };
+  // A discriminator that scores some fake frame above the margin (a probability) still has work.
+  const float margin_logit = float(std::log(o.disc_margin / (1 - o.disc_margin)));
+  while (step < o.steps && !g_interrupted) {
+    std::vector<Sample<float>> batch;
+    int self_count = 0;
+    for (int64_t k = 0; k < (o.shared_sample ? 1 : o.batch); ++k) {
+      bool self = false;
+      batch.push_back(draw_sample(o.shared_sample ? o.batch : 1, self));
+      self_count += self;
+    }
     const double lr = schedule.lr_at(step);
     adam_g.set_lr(lr);
     adam_d.set_lr(lr);
     model.reseed(reseed_base + uint64_t(step));
-    LossTerms<float> terms = generator_loss(model, o.adversarial ? &disc : nullptr, s, o.weights);
+    LossTerms<float> terms = generator_loss(model, o.adversarial ? &disc : nullptr, batch, o.weights);
     if (result.steps_done == 0 && !o.resume) {
       // Whether each term can move the model: the gradient it sends into the network's output.
-      PreparedSample<float> prepared;
-      prepare_sample(s, model.layout(), config.dmi_scale, prepared);
-      const OutputGradientNorms g =
-          output_gradient_norms(terms.q_pred, prepared, s, o.adversarial ? &disc : nullptr, o.weights);
-      log << "gradient norms at the network's output, first step (" << (target == clip.character ? "self" : "cross")
-          << "-retargeting): rec " << g.rec << ", dmi " << g.dmi << ", adv " << g.adv << ", ee " << g.ee << "\n";
+      PreparedBatch<float> prepared;
+      prepare_batch(batch, model.layout(), prepared);
+      const std::array<double, LossWeights::kTerms> g =
+          output_gradient_norms(terms.q_pred, prepared, batch, o.adversarial ? &disc : nullptr, o.weights);
+      log << "gradient norms at the network's output, first step (" << self_count << " of " << batch.size()
+          << " samples self-retargeting): rec " << g[0] << ", dmi " << g[1] << ", adv " << g[2] << ", ee_velocity "
+          << g[3] << ", spine " << g[4] << ", global_pose " << g[5] << "\n";
     }
     terms.total.backward();
     adam_g.step();
     adam_g.zero_grad();
     double d_loss = 0;
-    if (o.adversarial) {
+    bool d_updated = false;
+    if (o.adversarial && step % o.disc_every == 0) {
       disc.zero_grad();  // the generator's adversarial term reached the discriminator too
-      const int64_t B = o.batch, T = config.window;
-      const Tensor<float> real = ag::reshape(s.q_source, {B, T, 22 * 6});
-      const Tensor<float> fake = ag::reshape(terms.q_pred.detach(), {B, T, 22 * 6});
-      Tensor<float> loss = loss_adv_discriminator(disc.forward(real), disc.forward(fake));
-      loss.backward();
-      adam_d.step();
-      adam_d.zero_grad();
+      const int64_t windows = terms.q_pred.dim(0), T = config.window;
+      std::vector<Tensor<float>> sources;
+      for (const Sample<float>& s : batch) sources.push_back(s.q_source);
+      const Tensor<float> real = ag::reshape(ag::concat(sources, 0), {windows, T, 22 * 6});
+      const Tensor<float> fake_scores = disc.forward(ag::reshape(terms.q_pred.detach(), {windows, T, 22 * 6}));
+      Tensor<float> loss = loss_adv_discriminator(disc.forward(real), fake_scores);
       d_loss = loss.item();
+      const std::vector<float> scores = fake_scores.to_vector();
+      if (*std::max_element(scores.begin(), scores.end()) > margin_logit) {
+        loss.backward();
+        adam_d.step();
+        d_updated = true;
+      }
+      adam_d.zero_grad();
     }
     ++step;
     const double total = terms.total.item();
@@ -242,11 +269,12 @@ TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& l
     if (recent.size() > 10) recent.erase(recent.begin());
     ++result.steps_done;
     csv << step << ',' << total << ',' << terms.rec.item() << ',' << terms.dmi.item() << ',' << terms.adv.item() << ','
-        << terms.ee.item() << ',' << d_loss << ',' << terms.dmi_pairs << '\n';
+        << terms.ee_velocity.item() << ',' << terms.spine.item() << ',' << terms.global_pose.item() << ',' << d_loss
+        << ',' << d_updated << ',' << terms.dmi_pairs << '\n';
     if (o.progress) {
       std::ostringstream text;
       text << std::setprecision(4) << "loss " << total << " rec " << terms.rec.item() << " dmi " << terms.dmi.item()
-           << " ee " << terms.ee.item() << " adv " << terms.adv.item();
+           << " adv " << terms.adv.item();
       bar.update(step, text.str());
     }
     if (o.checkpoint_every > 0 && step % o.checkpoint_every == 0) save();

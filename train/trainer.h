@@ -1,10 +1,15 @@
 #pragma once
 // `meshret train`: the training loop (DESIGN.md section 1, item 5; issue 7).
 //
-// Each step draws a training clip, B random windows of T frames from it, and a target character
-// (the source itself half of the time); runs the generator loss (reconstruction, DMI consistency,
-// adversarial, end-effector; the paper's weights) and one Adam step; then one discriminator step
-// on the source windows (real) against the predictions (fake). Every loss is logged to
+// Each step draws a batch of B independent samples, as the authors' released code does: each a
+// training clip, a random window of T frames from it and a target character (the source itself
+// half of the time). (With shared_sample, the first recipe: one clip and one target for the
+// whole step's B windows.) It runs the generator loss (reconstruction, DMI consistency,
+// end-effector velocity, spine, global pose, adversarial; the released weights) and one Adam
+// step. Every disc_every steps the per-frame discriminator is scored on the source windows
+// (real) against the predictions (fake), and takes an Adam step only while some fake frame
+// still scores above disc_margin (the released rule: a discriminator that already wins is not
+// trained further). Every loss is logged to
 // OUT/log.csv; OUT/checkpoint.ckpt is written atomically every checkpoint_every steps, at the
 // end and on Ctrl-C. With mirror (the default), a step's windows are left-right mirrored with
 // probability 1/2 (geometry/mirror.h), so a right-hand contact trains the left hand's too.
@@ -22,14 +27,18 @@ namespace meshret::cli {
 struct TrainOptions {
   std::string out = "runs/meshret";
   std::string preset = "small";
+  std::string head;  // the output head, if not the preset's: "absolute" or "residual"
   int64_t steps = 2000;
-  int batch = 4;
+  int batch = 16;
+  bool shared_sample = false;  // one clip and target per step (the first recipe) instead of independent samples
   double lr = 1e-4;
   int64_t warmup = 0;  // steps of linear learning-rate warm-up (0: constant, the paper's)
   uint64_t seed = 1;
   int64_t checkpoint_every = 250;
   bool resume = false;
   bool adversarial = true;
+  int disc_every = 4;         // discriminator steps every this many generator steps (the released 4)
+  double disc_margin = 0.3;   // ... only while max sigmoid(D(fake)) over the batch's frames exceeds this
   bool mirror = true;          // left-right mirroring augmentation
   double self_fraction = 0.5;  // share of steps whose target is the source character (the paper's half)
   LossWeights weights;

@@ -54,8 +54,12 @@ TEST_CASE("model presets") {
   CHECK(paper.encoder_layers == 8);
   CHECK(paper.decoder_layers == 8);
   CHECK(paper.heads == 4);
-  CHECK(paper.ff == 256);
-  CHECK(paper.pointnet_depth == 6);
+  CHECK(paper.ff == 1024);
+  CHECK(paper.activation == "gelu");
+  CHECK(paper.head == "absolute");
+  CHECK(paper.dropout == 0.1);
+  CHECK(paper.dmi_sensor_widths == std::vector<int64_t>{8, 8, 8, 16});
+  CHECK(paper.dmi_frame_widths == std::vector<int64_t>{32, 64, 128, 256});
   CHECK(paper.window == 30);
   CHECK(paper.pairs_per_part == 20);
   CHECK(paper.describe().find("preset=paper d_model=256") == 0);
@@ -107,18 +111,23 @@ TEST_CASE("output gradient norms: zero at the optimum, the DMI term's nonzero ac
   for (double girth : {1.0, 1.6}) {
     World<double> w(1.0, girth);
     const Sample<double> s = w.sample(rng, 2, 3);
-    PreparedSample<double> p;
-    prepare_sample(s, make_dmi_layout(w.sensors_source.coords), 10.0, p);
+    const std::vector<Sample<double>> batch{s};
+    PreparedBatch<double> p;
+    prepare_batch(batch, make_dmi_layout(w.sensors_source.coords), p);
     // Copy's prediction: the source rotations themselves.
-    const OutputGradientNorms g = output_gradient_norms<double>(s.q_source, p, s, nullptr, LossWeights{});
+    const std::array<double, LossWeights::kTerms> g =
+        output_gradient_norms<double>(s.q_source, p, batch, nullptr, LossWeights{});
     INFO("target girth ", girth);
-    CHECK(g.rec == 0);
-    CHECK(g.adv == 0);
-    CHECK(g.ee < 1e-12);  // the same local rotations give the same world rotations
-    if (girth == 1.0)
-      CHECK(g.dmi < 1e-6);  // the same body: every pair agrees
-    else
-      CHECK(g.dmi > 1e-3);
+    CHECK(g[0] == 0);      // rec
+    CHECK(g[2] == 0);      // adv, without a discriminator
+    CHECK(g[4] == 0);      // spine
+    CHECK(g[5] < 1e-12);   // global pose: the same local rotations give the same world rotations
+    if (girth == 1.0) {
+      CHECK(g[1] < 1e-6);  // dmi: the same body, every pair agrees
+      CHECK(g[3] < 1e-9);  // velocity: the same sensors move the same way
+    } else {
+      CHECK(g[1] > 1e-3);
+    }
   }
 }
 
@@ -133,12 +142,18 @@ TEST_CASE("adversarial losses by hand") {
   CHECK(softplus(T::full({1}, 800.0)).item() == doctest::Approx(800.0));
 }
 
-TEST_CASE("an untrained model stays close to Copy; shapes") {
+ModelConfig residual_tiny() {
+  ModelConfig c = ModelConfig::from_preset("tiny");
+  c.head = "residual";
+  return c;
+}
+
+TEST_CASE("an untrained model with the residual head stays close to Copy; shapes") {
   World<float> w(1.0, 1.6);
   ag::Rng rng(3);
-  MeshRetModel<float> model(ModelConfig::from_preset("tiny"), default_sensor_coords(), rng);
+  MeshRetModel<float> model(residual_tiny(), default_sensor_coords(), rng);
   const Sample<float> s = w.sample(rng, 2, 5);
-  const LossTerms<float> terms = generator_loss<float>(model, nullptr, s);
+  const LossTerms<float> terms = generator_loss<float>(model, nullptr, {s});
   CHECK(terms.q_pred.shape() == ag::Shape{2, 5, 22, 6});
   CHECK(terms.rec.item() < 1e-3);
   CHECK(std::isfinite(terms.total.item()));
@@ -172,7 +187,7 @@ TEST_CASE("gradient check of the whole generator loss, tiny preset, double") {
   for (auto& [name, p] : params) values.push_back(*p);
   auto f = [&](const std::vector<Tensor<double>>& x) {
     for (size_t k = 0; k < params.size(); ++k) *params[k].second = x[k];
-    return generator_loss(model, &disc, s).total;
+    return generator_loss(model, &disc, {s}).total;
   };
   auto result = ag::testing::gradcheck(f, values, {.step = 1e-6, .tolerance = 1e-5, .max_elements = 3});
   INFO(result.message, " (input ", params[std::max(0, result.worst_input)].first, ")");
@@ -183,18 +198,18 @@ TEST_CASE("the paper preset runs one training step on a short window") {
   World<float> w(1.0, 1.5);
   ag::Rng rng(6);
   MeshRetModel<float> model(ModelConfig::from_preset("paper"), default_sensor_coords(), rng);
-  nn::TemporalDiscriminator<float> disc(22 * 6, {64, 128}, rng);
+  nn::TemporalDiscriminator<float> disc(22 * 6, ModelConfig::from_preset("paper").discriminator_channels, rng);
   nn::Adam<float> adam(model.named_parameters(), nn::AdamOptions{.lr = 1e-4});
   const Sample<float> s = w.sample(rng, 1, 4);
-  const std::vector<float> before = model.parameter("dmi.left_forearm.per_sensor.mlp.0.weight").to_vector();
-  LossTerms<float> terms = generator_loss(model, &disc, s);
+  const std::vector<float> before = model.parameter("dmi.left_forearm.per_sensor.blocks.0.0.weight").to_vector();
+  LossTerms<float> terms = generator_loss(model, &disc, {s});
   CHECK(std::isfinite(terms.total.item()));
   terms.total.backward();
   int with_grad = 0;
   for (auto& [name, p] : model.named_parameters()) with_grad += p->has_grad();
   CHECK(with_grad == int(model.named_parameters().size()));
   adam.step();
-  CHECK(model.parameter("dmi.left_forearm.per_sensor.mlp.0.weight").to_vector() != before);
+  CHECK(model.parameter("dmi.left_forearm.per_sensor.blocks.0.0.weight").to_vector() != before);
   MESSAGE("paper preset: " << model.parameter_count() << " parameters, loss " << terms.total.item());
 }
 
@@ -214,13 +229,13 @@ TEST_CASE("Adam steps on one window through a fresh network lower the generator 
   // downhill. Copy (the untrained model) is the start; on a thin -> heavy pair it is not optimal.
   World<float> w(1.0, 1.6);
   ag::Rng rng(8);
-  MeshRetModel<float> model(ModelConfig::from_preset("tiny"), default_sensor_coords(), rng);
+  MeshRetModel<float> model(residual_tiny(), default_sensor_coords(), rng);
   model.eval();  // no dropout: the loss is a deterministic function of the weights
   const Sample<float> s = w.sample(rng, 2, 6);
   nn::Adam<float> adam(model.named_parameters(), nn::AdamOptions{.lr = 1e-3});
   double first = 0, last = 0, first_dmi = 0, last_dmi = 0;
   for (int step = 0; step <= 40; ++step) {
-    LossTerms<float> terms = generator_loss<float>(model, nullptr, s);
+    LossTerms<float> terms = generator_loss<float>(model, nullptr, {s});
     if (step == 0) first = terms.total.item(), first_dmi = terms.dmi.item();
     last = terms.total.item(), last_dmi = terms.dmi.item();
     if (step == 40) break;
@@ -231,4 +246,94 @@ TEST_CASE("Adam steps on one window through a fresh network lower the generator 
   MESSAGE("generator loss " << first << " -> " << last << ", DMI " << first_dmi << " -> " << last_dmi);
   CHECK(last < first - 1e-3);
   CHECK(last_dmi < first_dmi);
+}
+
+TEST_CASE("either head copies the root rotation from the source") {
+  World<float> w(1.0, 1.3);
+  for (const char* head : {"absolute", "residual"}) {
+    ag::Rng rng(11);
+    ModelConfig c = ModelConfig::from_preset("tiny");
+    c.head = head;
+    MeshRetModel<float> model(c, default_sensor_coords(), rng);
+    const Sample<float> s = w.sample(rng, 2, 4);
+    const std::vector<float> q = predict(model, s).to_vector(), src = s.q_source.to_vector();
+    INFO(head);
+    for (int64_t n = 0; n < 2 * 4; ++n)
+      for (int k = 0; k < 6; ++k) CHECK(q[n * 22 * 6 + k] == src[n * 22 * 6 + k]);
+    CHECK(q != src);  // the other joints are predicted
+  }
+  ModelConfig bad = ModelConfig::from_preset("tiny");
+  bad.head = "sideways";
+  CHECK_THROWS_WITH_AS(bad.check(), doctest::Contains("head 'sideways'"), ag::Error);
+}
+
+TEST_CASE("pair features: unit direction and distance over the height") {
+  const Tensor<double> d = Tensor<double>::from_values({2, 3}, {3, 0, 4, 0, 0, 0});
+  const std::vector<double> f = pair_features(d, 10.0).to_vector();
+  const std::vector<double> expected{0.6, 0, 0.8, 0.5, 0, 0, 0, 0};
+  REQUIRE(f.size() == expected.size());
+  for (size_t k = 0; k < f.size(); ++k) CHECK(f[k] == doctest::Approx(expected[k]));
+}
+
+TEST_CASE("the motion encoder's root is relative to the window's first frame") {
+  World<double> w(1.0, 1.0);
+  ag::Rng rng(12);
+  const Sample<double> s = w.sample(rng, 2, 4);
+  const Tensor<double> rel = with_relative_root(s.q_source);
+  const Tensor<double> R = rot6d_to_matrix(ag::slice(rel, 2, 0, 1));  // [B, T, 1, 3, 3]
+  for (int64_t b = 0; b < 2; ++b)  // the first frame's root is the identity
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) CHECK(R.data()[b * 4 * 9 + r * 3 + c] == doctest::Approx(r == c ? 1.0 : 0.0));
+  // Turning every root of a window by the same rotation changes nothing.
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(1.1, Eigen::Vector3d(0.3, 1, -0.2).normalized()).toRotationMatrix();
+  std::vector<double> turned = s.q_source.to_vector();
+  for (int64_t n = 0; n < 8; ++n)
+    for (int c = 0; c < 2; ++c) {
+      double* col = turned.data() + n * 22 * 6 + 3 * c;
+      const Eigen::Vector3d v = turn * Eigen::Vector3d(col[0], col[1], col[2]);
+      for (int k = 0; k < 3; ++k) col[k] = v[k];
+    }
+  const std::vector<double> a = rel.to_vector(),
+                            b = with_relative_root(Tensor<double>::from_values(s.q_source.shape(), turned)).to_vector();
+  for (size_t k = 0; k < a.size(); ++k) CHECK(a[k] == doctest::Approx(b[k]).epsilon(1e-9));
+}
+
+TEST_CASE("spine and end-effector velocity losses by hand") {
+  using Td = Tensor<double>;
+  const Td a = Td::zeros({1, 2, 22, 6});
+  std::vector<double> v(2 * 22 * 6, 0.0);
+  v[geo::Spine1 * 6 + 2] = 3;  // one value of one spine joint, frame 0: 9 / (2 x 3 x 6)
+  v[geo::LeftHand * 6] = 5;    // not a spine joint
+  CHECK(loss_spine(Td::from_values(a.shape(), v), a).item() == doctest::Approx(9.0 / 36));
+  // Two sensors over 3 frames; the first moves 2 a frame along x, the root 1 a frame: relative
+  // velocity (1, 0, 0), over the height 10 -> 0.1. The second stays with the root: -0.1.
+  const Td p = Td::from_values({3, 2, 3}, {0, 0, 0, 0, 0, 0, 2, 0, 0, 1, 0, 0, 4, 0, 0, 2, 0, 0});
+  const Td root = Td::from_values({3, 3}, {0, 0, 0, 1, 0, 0, 2, 0, 0});
+  const std::vector<double> vel = sensor_velocities(p, root, {0, 1}, 1, 10.0).to_vector();
+  REQUIRE(vel.size() == 2 * 2 * 3);
+  const std::vector<double> expected{0.1, 0, 0, 0, 0, 0, 0.1, 0, 0, 0, 0, 0};
+  for (size_t k = 0; k < vel.size(); ++k) CHECK(vel[k] == doctest::Approx(expected[k]));
+  // The end-effector sensors: hands, shins and head, valid on both.
+  const std::vector<int> bones{geo::LeftHand, geo::Spine, geo::Head, geo::LeftLeg, geo::RightFoot};
+  CHECK(end_effector_sensors(bones, {1, 1, 1, 1, 1}, {1, 1, 0, 1, 1}) == std::vector<int64_t>{0, 3});
+}
+
+TEST_CASE("a batch of independent samples: each term is the mean over the samples' windows") {
+  World<double> w1(1.0, 1.4), w2(1.2, 1.0);
+  ag::Rng rng(13);
+  ag::Rng init(14);
+  MeshRetModel<double> model(ModelConfig::from_preset("tiny"), default_sensor_coords(), init);
+  model.eval();
+  const Sample<double> a = w1.sample(rng, 1, 4), b = w2.sample(rng, 2, 4);
+  const LossTerms<double> both = generator_loss<double>(model, nullptr, {a, b});
+  const LossTerms<double> only_a = generator_loss<double>(model, nullptr, {a});
+  const LossTerms<double> only_b = generator_loss<double>(model, nullptr, {b});
+  CHECK(both.q_pred.shape() == ag::Shape{3, 4, 22, 6});
+  CHECK(both.dmi_pairs == only_a.dmi_pairs + only_b.dmi_pairs);
+  const auto mean = [](const Tensor<double>& x, const Tensor<double>& y) { return (x.item() + 2 * y.item()) / 3; };
+  CHECK(both.total.item() == doctest::Approx(mean(only_a.total, only_b.total)).epsilon(1e-10));
+  CHECK(both.dmi.item() == doctest::Approx(mean(only_a.dmi, only_b.dmi)).epsilon(1e-10));
+  CHECK(both.ee_velocity.item() == doctest::Approx(mean(only_a.ee_velocity, only_b.ee_velocity)).epsilon(1e-10));
+  CHECK(both.ee_velocity.item() > 0);
+  CHECK(both.global_pose.item() > 0);
 }

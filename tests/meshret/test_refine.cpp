@@ -71,7 +71,7 @@ TEST_CASE("gradient check of the whole refinement objective, double") {
   s.root_source = Td::zeros({1, T, 3});
   for (int64_t t = 0; t < T; ++t) s.root_source.data()[t * 3 + 1] = a.rest_joints(0, 1);
   PreparedSample<double> prepared;
-  prepare_sample(s, make_dmi_layout(sa.coords), 1.0, prepared);
+  prepare_sample(s, make_dmi_layout(sa.coords), prepared);
   const PenetrationQueries<double> queries = make_penetration_queries<double>(b);
   const PenetrationObstacle obstacle = make_penetration_obstacle(b);
   RefineProblem<double> problem{&s, &prepared, &sa, &sb, &queries, &obstacle, s.q_source};

@@ -1,6 +1,7 @@
 // Gradient checks in double of every layer, with respect to its inputs and all its parameters.
 #include <doctest/doctest.h>
 
+#include "nn/block_pointnet.h"
 #include "nn/conv1d.h"
 #include "nn/mlp.h"
 #include "nn/transformer.h"
@@ -76,6 +77,35 @@ TEST_CASE("gradcheck PointNet and the masked max-pool") {
   CHECK(r.ok);
 }
 
+TEST_CASE("gradcheck the released code's block PointNet, with and without a mask") {
+  ag::Rng rng(21);
+  BlockPointNet<double> pn(4, {3, 5, 4}, 6, rng);
+  CHECK(pn.out_width() == 6);
+  CHECK_LAYER(pn, {rnd({2, 3, 5, 4}, rng)}, [&](const Ts& x) { return pn.forward(x[0]); });
+  ag::Mask valid(ag::Shape{3, 5}, {1, 0, 1, 1, 0,  //
+                                   0, 0, 0, 0, 0,  //
+                                   0, 1, 0, 0, 0});
+  CHECK_LAYER(pn, {rnd({3, 5, 4}, rng)}, [&](const Ts& x) { return pn.forward(x[0], &valid); });
+}
+
+TEST_CASE("block PointNet: invalid points change nothing, the order of points neither") {
+  ag::Rng rng(22);
+  BlockPointNet<float> pn(3, {4, 8}, 5, rng);
+  std::vector<float> v(2 * 4 * 3);
+  for (float& x : v) x = float(rng.normal());
+  const Tensor<float> points = Tensor<float>::from_values({2, 4, 3}, v);
+  const ag::Mask valid(ag::Shape{2, 4}, {1, 1, 0, 1, 1, 0, 0, 1});
+  const std::vector<float> y = pn.forward(points, &valid).to_vector();
+  REQUIRE(y.size() == 2 * 5);
+  std::vector<float> changed = v;
+  for (int k = 0; k < 3; ++k) changed[2 * 3 + k] = 100, changed[(4 + 1) * 3 + k] = -50;  // invalid points
+  CHECK(pn.forward(Tensor<float>::from_values({2, 4, 3}, changed), &valid).to_vector() == y);
+  std::vector<float> swapped = v;  // the first set's points 0 and 3 swapped (both valid)
+  for (int k = 0; k < 3; ++k) std::swap(swapped[k], swapped[3 * 3 + k]);
+  const std::vector<float> z = pn.forward(Tensor<float>::from_values({2, 4, 3}, swapped), &valid).to_vector();
+  for (size_t k = 0; k < y.size(); ++k) CHECK(z[k] == doctest::Approx(y[k]).epsilon(1e-6));
+}
+
 TEST_CASE("masked max-pool: invalid points never win, empty sets give zeros") {
   Tensor<float> f = Tensor<float>::from_values({2, 3, 1}, {5, 1, 2, -4, -3, 9});
   ag::Mask valid(ag::Shape{2, 3}, {0, 1, 1, 0, 0, 0});
@@ -145,5 +175,5 @@ TEST_CASE("Conv1d output length and values known by hand") {
   CHECK(y.shape() == ag::Shape{1, 1, 3});
   CHECK(y.to_vector() == std::vector<float>{1.5f, 5.5f, 4.5f});
   TemporalDiscriminator<float> disc(132, {64, 128}, rng);
-  CHECK(disc.forward(Tensor<float>::zeros({3, 30, 132})).shape() == ag::Shape{3});
+  CHECK(disc.forward(Tensor<float>::zeros({3, 30, 132})).shape() == ag::Shape{3, 30});  // a score per frame
 }
