@@ -3,7 +3,15 @@
 // penetration metric. Prints a table of medians; asserts nothing.
 //
 //   bench_meshret [--repeats N] [--presets tiny,small,paper]
+//   bench_meshret --shapes PRESET                  the network's shapes as JSON, for bench/meshret_torch.py
+//   bench_meshret --network PRESET [--batch B]     the network alone on random inputs of those shapes:
+//                                                  forward and training step (forward, mean of the
+//                                                  squared output, backward) times and peak memory,
+//                                                  as bench/meshret_torch.py times its twin
+//
+// bench/run_meshret_bench.sh runs the last two against PyTorch and prints one table.
 #include <omp.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
@@ -38,19 +46,109 @@ Tensor<float> random_rotations(ag::Rng& rng, int64_t B, int64_t T) {
   }
   return q;
 }
+std::string json_list(const std::vector<int64_t>& v) {
+  std::string s = "[";
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
+  return s + "]";
+}
+
+// The network's shapes, for its PyTorch twin.
+void print_shapes(const std::string& preset) {
+  const ModelConfig c = ModelConfig::from_preset(preset);
+  ag::Rng rng(1);
+  MeshRetModel<float> model(c, default_sensor_coords(), rng);
+  std::printf("{\"preset\": \"%s\", \"d_model\": %d, \"heads\": %d, \"ff\": %d, \"activation\": \"%s\", "
+              "\"dropout\": %g, \"encoder_layers\": %d, \"decoder_layers\": %d, \"window\": %d, "
+              "\"bone_embedding\": %d, \"pair_features\": %d, \"geometry_features\": %d, \"parameters\": %lld,\n",
+              preset.c_str(), c.d_model, c.heads, c.ff, c.activation.c_str(), c.dropout, c.encoder_layers,
+              c.decoder_layers, c.window, c.bone_embedding, kPairFeatures, kGeometryFeatures,
+              (long long)model.parameter_count());
+  std::printf(" \"dmi_sensor_widths\": %s, \"dmi_frame_widths\": %s, \"geometry_widths\": %s,\n",
+              json_list(c.dmi_sensor_widths).c_str(), json_list(c.dmi_frame_widths).c_str(),
+              json_list(c.geometry_widths).c_str());
+  std::printf(" \"groups\": [");
+  for (int g = 0; g < kGroups; ++g)
+    std::printf("%s{\"name\": \"%s\", \"K\": %zu, \"P\": %lld}", g ? ", " : "", interaction_groups()[g].name.c_str(),
+                model.layout().observers[g].size(), (long long)model.layout().pairs_per_observer(g));
+  std::printf("],\n \"regions\": [");
+  for (int r = 0; r < 4; ++r) std::printf("%s%zu", r ? ", " : "", model.region_sensors()[r].size());
+  std::printf("]}\n");
+}
+
+// The network alone on random inputs of its real shapes (all pairs and sensors valid).
+void time_network(const std::string& preset, int64_t B, int repeats) {
+  const ModelConfig c = ModelConfig::from_preset(preset);
+  const std::vector<SensorCoord> coords = default_sensor_coords();
+  ag::Rng rng(1);
+  MeshRetModel<float> model(c, coords, rng);
+  const int64_t T = c.window, N = B * T, S = int64_t(coords.size());
+  const auto random = [&](const ag::Shape& shape) {
+    Tensor<float> t = Tensor<float>::empty(shape);
+    for (int64_t i = 0; i < t.numel(); ++i) t.data()[i] = float(rng.normal());
+    return t;
+  };
+  DmiPairs pairs;
+  ModelInput<float> in;
+  for (int g = 0; g < kGroups; ++g) {
+    GroupPairs& p = pairs.groups[g];
+    p.N = N, p.K = int64_t(model.layout().observers[g].size()), p.P = model.layout().pairs_per_observer(g);
+    const int64_t n = p.N * p.K * p.P;
+    for (int64_t q = 0; q < n; ++q) p.i.push_back(int64_t(rng.below(uint64_t(S)))), p.j.push_back(int64_t(rng.below(uint64_t(S))));
+    p.valid.assign(n, 1);
+    in.d_source[g] = random({p.N, p.K, p.P, kPairFeatures});
+  }
+  in.pairs = &pairs;
+  in.q_source = random({B, T, 22, 6});
+  in.geometry_source = random({B, S, kGeometryFeatures});
+  in.geometry_target = random({B, S, kGeometryFeatures});
+  in.valid_source = in.valid_target = ag::Mask(ag::Shape{B, S}, std::vector<uint8_t>(B * S, 1));
+  std::printf("# meshret %d OpenMP threads, parameters %lld\n", omp_get_max_threads(),
+              (long long)model.parameter_count());
+  model.eval();
+  const double t_fwd = median_seconds(
+      repeats,
+      [&] {
+        ag::NoGradGuard no_grad;
+        model.forward(in);
+      },
+      1);
+  std::printf("meshret forward_ms %.1f\n", t_fwd * 1e3);
+  std::fflush(stdout);
+  model.train();
+  const double t_step = median_seconds(
+      repeats,
+      [&] {
+        model.zero_grad();
+        const Tensor<float> out = model.forward(in);
+        ag::mean(ag::mul(out, out)).backward();
+      },
+      1);
+  std::printf("meshret train_step_ms %.1f\n", t_step * 1e3);
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  std::printf("meshret peak_rss_mb %.0f\n", double(usage.ru_maxrss) / 1024);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   int repeats = 3;
-  std::string presets = "tiny,small,paper";
+  int64_t batch = 1;
+  std::string presets = "tiny,small,paper", shapes, network;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--repeats") && i + 1 < argc) repeats = std::max(1, std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--presets") && i + 1 < argc) presets = argv[++i];
+    else if (!std::strcmp(argv[i], "--shapes") && i + 1 < argc) shapes = argv[++i];
+    else if (!std::strcmp(argv[i], "--network") && i + 1 < argc) network = argv[++i];
+    else if (!std::strcmp(argv[i], "--batch") && i + 1 < argc) batch = std::max(1, std::atoi(argv[++i]));
     else {
-      std::printf("bench_meshret [--repeats N] [--presets tiny,small,paper]\n");
+      std::printf("bench_meshret [--repeats N] [--presets tiny,small,paper] | --shapes PRESET | --network PRESET "
+                  "[--batch B] [--repeats N]\n");
       return 0;
     }
   }
+  if (!shapes.empty()) return print_shapes(shapes), 0;
+  if (!network.empty()) return time_network(network, batch, repeats), 0;
   std::printf("%d OpenMP threads, medians of %d runs; the synthetic tube character (%s)\n\n", omp_get_max_threads(),
               repeats, "tests/geometry/synth_character.h");
   const geo::Character a = character(1.0), b = character(1.6);

@@ -69,6 +69,8 @@ class MeshRetModel : public nn::Module<T> {
   Tensor<T> forward(const ModelInput<T>& in);
   const ModelConfig& config() const { return config_; }
   const DmiLayout& layout() const { return layout_; }
+  // The sensors (indices into the coordinates) of the geometry encoders' regions: body, head, arms, legs.
+  const std::array<std::vector<int64_t>, 4>& region_sensors() const { return region_sensors_; }
 
  private:
   Tensor<T> encode_dmi(const ModelInput<T>& in, int64_t B, int64_t frames);

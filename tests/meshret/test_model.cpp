@@ -104,6 +104,17 @@ TEST_CASE("the losses are at their minimum where they should be") {
     first_flipped[g] = Tensor<double>::from_values(d[g].shape(), v);
   }
   CHECK(loss_dmi(d, first_flipped, pairs, 3).item() == doctest::Approx(2.0 * kGroups / 3));
+  // Copy on the same body: every term of the generator loss is zero.
+  const std::vector<Sample<double>> batch{w.sample(rng, 2, 4)};
+  PreparedBatch<double> prepared;
+  prepare_batch(batch, make_dmi_layout(w.sensors_source.coords), prepared);
+  const LossTerms<double> copy = prediction_loss<double>(batch[0].q_source, prepared, batch, nullptr);
+  CHECK(copy.rec.item() == 0);
+  CHECK(copy.spine.item() == 0);
+  CHECK(copy.dmi.item() == doctest::Approx(0.0).epsilon(1e-12));
+  CHECK(copy.ee_velocity.item() == doctest::Approx(0.0).epsilon(1e-14));
+  CHECK(copy.global_pose.item() == doctest::Approx(0.0).epsilon(1e-14));
+  CHECK(copy.total.item() == doctest::Approx(0.0).epsilon(1e-10));
 }
 
 TEST_CASE("output gradient norms: zero at the optimum, the DMI term's nonzero across bodies") {
