@@ -25,10 +25,13 @@ struct ModelConfig {
   int bone_embedding = 8;
   int window = 30;                                       // T frames at 30 fps
   int pairs_per_part = 20;                               // L
-  // The output head: "absolute" (the released code's: a linear layer gives the rotations) or
-  // "residual" (Q_A + 0.01-scaled linear layer, so an untrained model starts as Copy). Either
-  // way the root rotation is copied from the source, never predicted.
-  std::string head = "absolute";
+  // The output head: "residual" (the default: Q_A + a linear layer scaled by 0.01 at the start,
+  // so an untrained model is Copy) or "absolute" (the released code's: a linear layer gives the
+  // rotations). Either way the root rotation is copied from the source, never predicted. Measured
+  // on the real data (README, "Numbers measured here"): after 30 minutes of `small` training the
+  // absolute head is still 13x Copy's MSE, the residual one 1.5x; the released code trains 180,000
+  // GPU steps, not a few hundred.
+  std::string head = "residual";
   std::vector<int64_t> discriminator_channels{16, 32, 64, 64};  // per-frame Conv1d stack widths (the released)
 
   // "paper", "small" or "tiny"; fails naming the preset otherwise.

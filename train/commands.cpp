@@ -48,8 +48,8 @@ options:
   --steps N               total steps (default 2000); with --resume, the total to reach
   --batch B               samples (windows) per step (default 16)
   --shared-sample         one clip and one target for all of a step's windows (the first recipe)
-  --head KIND             absolute (default, the released) or residual (Copy plus a small
-                          correction, so an untrained model is Copy)
+  --head KIND             residual (default: Copy plus a small correction, so an untrained
+                          model is Copy) or absolute (the released code's; needs far more steps)
   --lr X                  Adam learning rate (default 1e-4)
   --seed S                seed of initialisation, sampling and dropout (default 1)
   --out RUNDIR            where the checkpoint and log go (default runs/meshret)

@@ -56,7 +56,7 @@ TEST_CASE("model presets") {
   CHECK(paper.heads == 4);
   CHECK(paper.ff == 1024);
   CHECK(paper.activation == "gelu");
-  CHECK(paper.head == "absolute");
+  CHECK(paper.head == "residual");
   CHECK(paper.dropout == 0.1);
   CHECK(paper.dmi_sensor_widths == std::vector<int64_t>{8, 8, 8, 16});
   CHECK(paper.dmi_frame_widths == std::vector<int64_t>{32, 64, 128, 256});
