@@ -183,8 +183,8 @@ int main(int argc, char** argv) {
   std::string name;
   while (std::getline(list, name, ',')) {
     const ModelConfig config = ModelConfig::from_preset(name);
-    // The batch that fits this machine's memory: the paper's batch of 16 windows would need about
-    // 16 x 5 GB of PointNet activations at L = 20.
+    // Small batches keep the table quick; the whole network against PyTorch is --network (and
+    // bench/run_meshret_bench.sh).
     const int64_t B = name == "paper" ? 1 : (name == "small" ? 4 : 8), T = config.window;
     ag::Rng mrng(2);
     MeshRetModel<float> model(config, sa.coords, mrng);

@@ -17,7 +17,10 @@
 #
 # PyTorch runs in Debian's /usr/bin/python3 (apt-get install python3-torch libopenblas0-openmp);
 # without it only meshret's columns are filled and the script says so. OpenBLAS's OpenMP build
-# is the BLAS PyTorch uses then; its kernel is printed (OPENBLAS_VERBOSE=2).
+# is the BLAS PyTorch uses then; its kernel is printed (OPENBLAS_VERBOSE=2). OpenBLAS picks its
+# Haswell (AVX2) kernels on this AMD EPYC although the CPU has AVX-512; for a fair comparison
+# the script asks for the SkylakeX (AVX-512) kernels where /proc/cpuinfo shows avx512f
+# (OPENBLAS_CORETYPE; set it yourself to override).
 set -euo pipefail
 
 top=$(cd "$(dirname "$0")/.." && pwd)
@@ -45,6 +48,7 @@ have_torch=1
   have_torch=0
   echo "# PyTorch not installed: sudo apt-get install python3-torch libopenblas0-openmp; meshret only"
 }
+if [ -z "${OPENBLAS_CORETYPE:-}" ] && grep -q -m1 avx512f /proc/cpuinfo; then export OPENBLAS_CORETYPE=SkylakeX; fi
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 value() { awk -v k="$2" '$2 == k { print $3 }' "$1"; }
