@@ -39,8 +39,9 @@ an optional DIR/manifest.json whose "split" names the training characters and cl
 one, everything trains). The recipe of the authors' released code: each step a batch of
 independent samples (a random 30-frame window of a random clip at 30 fps and a target character,
 the source itself half of the time), the released losses and weights, Adam, a per-frame
-discriminator trained every 4th step while it does not yet win. Shows a progress bar; writes RUNDIR/log.csv (every loss of every step) and
-RUNDIR/checkpoint.ckpt (atomically, every --checkpoint-every steps, at the end and on Ctrl-C).
+discriminator trained every 4th step while it does not yet win. Shows a progress bar; writes
+RUNDIR/log.csv (every loss of every step) and RUNDIR/checkpoint.ckpt (atomically, every
+--checkpoint-every steps, at the end and on Ctrl-C).
 
 options:
   --data DIR              the dataset folder (required)
@@ -63,8 +64,8 @@ options:
   --self-fraction F       share of steps whose target is the source itself (default 0.5, the paper's)
   --warmup N              raise the learning rate linearly over the first N steps (default 0)
   --weights R,D,A,V,S,G   loss weights: reconstruction, DMI, adversarial, end-effector
-                          velocity, spine, global pose of the end effectors (default the
-                          released 1,5,1,1,200,5; 0 turns a term off)
+                          velocity, spine, global pose of the head, upper arms and shins
+                          (default the released 1,5,1,1,200,5; 0 turns a term off)
   --no-mirror             no left-right mirroring (by default half of the windows are mirrored:
                           Left and Right joints swapped, the motion reflected through the
                           character's left-right plane, so contacts of one hand teach the other)
