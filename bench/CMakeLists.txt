@@ -26,3 +26,4 @@ add_executable(bench_refine bench_refine.cpp)
 target_link_libraries(bench_refine PRIVATE train)
 target_include_directories(bench_refine PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(bench_refine PRIVATE MESHRET_SHARED_DATA="${_bench_data}")
+

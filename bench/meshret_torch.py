@@ -167,6 +167,8 @@ def main():
     parser.add_argument("--batch", type=int, default=1)
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--check-parameters", action="store_true",
+                        help="only build the twin and exit 0 if its parameter count is the C++ network's, 1 if not")
     args = parser.parse_args()
     with open(args.shapes) as f:
         s = json.load(f)
@@ -182,8 +184,12 @@ def main():
         kernel.group(1) if kernel else "?"), flush=True)
 
     model = MeshRet(s)
+    count = sum(p.numel() for p in model.parameters())
+    if args.check_parameters:
+        print("twin parameters %d, meshret %d" % (count, s["parameters"]))
+        sys.exit(0 if count == s["parameters"] else 1)
     x = inputs(s, args.batch, torch.Generator().manual_seed(2))
-    print("# torch parameters %d" % sum(p.numel() for p in model.parameters()), flush=True)
+    print("# torch parameters %d" % count, flush=True)
 
     model.eval()
 

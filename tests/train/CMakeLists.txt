@@ -39,3 +39,9 @@ add_test(NAME meshret_train_bad_warmup COMMAND meshret_cli train --data /nonexis
 set_tests_properties(meshret_train_bad_warmup PROPERTIES PASS_REGULAR_EXPRESSION "--warmup not negative")
 add_test(NAME meshret_demo_help COMMAND meshret_cli demo --help)
 set_tests_properties(meshret_demo_help PROPERTIES PASS_REGULAR_EXPRESSION "Copy\\+refine")
+
+# Checks that bench/meshret_torch.py, the PyTorch twin of the network, still has
+# the C++ network's parameter count (skipped without python3-torch).
+add_test(NAME bench_torch_twin_matches_network
+         COMMAND ${PROJECT_SOURCE_DIR}/bench/check_torch_twin.sh $<TARGET_FILE:bench_meshret>)
+set_tests_properties(bench_torch_twin_matches_network PROPERTIES SKIP_RETURN_CODE 77)
