@@ -20,12 +20,9 @@ to install it and exits with 3, which the runner reports as a skip.
 
 import argparse
 import json
-import math
 import re
 import resource
-import statistics
 import sys
-import time
 
 try:
     import torch
@@ -35,15 +32,7 @@ except ImportError:
           "libopenblas0-openmp", file=sys.stderr)
     sys.exit(3)
 
-
-def median_seconds(repeats, f):
-    f()  # warm-up
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+from bench_nn_torch import median_seconds  # beside this script
 
 
 def plain_norm(x):

@@ -218,11 +218,8 @@ LossTerms<T> sample_terms(const Tensor<T>& q_pred, const PreparedSample<T>& p, c
   out.rec = loss_rec(q_pred, s.q_source);
   out.spine = loss_spine(q_pred, s.q_source);
   out.dmi = loss_dmi(p.d_source, d_pred, target_pairs, B);
-  const ag::Index pose_joints(global_pose_joints());
-  const auto rotations = [&](const Tensor<T>& transforms) {
-    return ag::slice(ag::index_select(transforms, -3, pose_joints), -1, 0, 3);
-  };
-  out.global_pose = loss_ee(rotations(transforms_b), rotations(p.transforms_a));
+  out.global_pose = loss_ee(joint_rotations(transforms_b, global_pose_joints()),
+                            joint_rotations(p.transforms_a, global_pose_joints()));
   const std::vector<int64_t> ends = end_effector_sensors(s.rig_source->sensor_bones, s.rig_source->valid, s.rig_target->valid);
   if (frames > 1 && !ends.empty()) {
     out.ee_velocity = loss_rec(sensor_velocities(posed_b.p, root_b, ends, B, s.target->height),

@@ -121,8 +121,13 @@ const std::vector<int64_t>& end_effector_joints() {
 }
 
 template <typename T>
+Tensor<T> joint_rotations(const Tensor<T>& transforms, const std::vector<int64_t>& joints) {
+  return ag::slice(ag::index_select(transforms, -3, ag::Index(joints)), -1, 0, 3);
+}
+
+template <typename T>
 Tensor<T> end_effector_rotations(const Tensor<T>& transforms) {
-  return ag::slice(ag::index_select(transforms, -3, ag::Index(end_effector_joints())), -1, 0, 3);
+  return joint_rotations(transforms, end_effector_joints());
 }
 
 #define MESHRET_INSTANTIATE(T)                                                                         \
@@ -132,7 +137,8 @@ Tensor<T> end_effector_rotations(const Tensor<T>& transforms) {
   template Rig<T> make_rig<T>(const geo::Character&, const SensorSet&);                                \
   template Tensor<T> pose_skeleton(const Rig<T>&, const Tensor<T>&, const Tensor<T>&);                 \
   template PosedSensors<T> pose_sensors(const Rig<T>&, const Tensor<T>&);                              \
-  template Tensor<T> end_effector_rotations(const Tensor<T>&);
+  template Tensor<T> end_effector_rotations(const Tensor<T>&);                                         \
+  template Tensor<T> joint_rotations(const Tensor<T>&, const std::vector<int64_t>&);
 MESHRET_INSTANTIATE(float)
 MESHRET_INSTANTIATE(double)
 

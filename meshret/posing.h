@@ -65,5 +65,8 @@ PosedSensors<T> pose_sensors(const Rig<T>& rig, const Tensor<T>& transforms);
 const std::vector<int64_t>& end_effector_joints();
 template <typename T>
 Tensor<T> end_effector_rotations(const Tensor<T>& transforms);
+// The world rotations [.., E, 3, 3] of the given joints from world transforms [.., J, 3, 4].
+template <typename T>
+Tensor<T> joint_rotations(const Tensor<T>& transforms, const std::vector<int64_t>& joints);
 
 }  // namespace meshret

@@ -229,11 +229,12 @@ TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& l
     adam_g.set_lr(lr);
     adam_d.set_lr(lr);
     model.reseed(reseed_base + uint64_t(step));
-    LossTerms<float> terms = generator_loss(model, o.adversarial ? &disc : nullptr, batch, o.weights);
+    PreparedBatch<float> prepared;
+    prepare_batch(batch, model.layout(), prepared);
+    LossTerms<float> terms =
+        prediction_loss(model.forward(prepared.in), prepared, batch, o.adversarial ? &disc : nullptr, o.weights);
     if (result.steps_done == 0 && !o.resume) {
       // Whether each term can move the model: the gradient it sends into the network's output.
-      PreparedBatch<float> prepared;
-      prepare_batch(batch, model.layout(), prepared);
       const std::array<double, LossWeights::kTerms> g =
           output_gradient_norms(terms.q_pred, prepared, batch, o.adversarial ? &disc : nullptr, o.weights);
       log << "gradient norms at the network's output, first step (" << self_count << " of " << batch.size()

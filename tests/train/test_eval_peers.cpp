@@ -1,6 +1,7 @@
 // Peer rows of `meshret eval` (train/peer_outputs.h) and its JSON output, on a small synthetic
 // dataset with peer files written here, and on the real R2ET outputs when ../shared/data is present.
 #include <doctest/doctest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -58,7 +59,9 @@ const PeerCase& peer_case() {
   static const PeerCase c = [] {
     PeerCase c;
     synth::DatasetOptions o;
-    o.out = tmp("peers_data");
+    // One folder per process: ctest runs each test case as its own process, two at a time, and
+    // a shared folder was rebuilt under a running neighbour (a flaky failure).
+    o.out = tmp("peers_data_" + std::to_string(getpid()));
     o.characters = 2;
     o.clips = 2;
     o.seed = 7;
