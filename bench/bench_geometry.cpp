@@ -171,9 +171,10 @@ int main(int argc, char** argv) {
   Eigen::MatrixX3d A0(arm_v.size(), 3);
   for (size_t i = 0; i < arm_v.size(); ++i) A0.row(i) = c.V.row(arm_v[i]);
   const double rest_inside = wtree.inside_fraction(A0);
-  t0 = now();
+  const Eigen::MatrixX3d rest = c.V;
+  bool posed_now = false;
+  const double refits = rate([&] { wtree.refit((posed_now = !posed_now) ? Vp : rest); }, 1, 1);
   wtree.refit(Vp);
-  const double t_refit = now() - t0;
   const int NA = static_cast<int>(A.rows());
   long inside = 0;
   auto inside_all = [&] {
@@ -184,9 +185,10 @@ int main(int argc, char** argv) {
   };
   const double in1 = rate(inside_all, NA, 1), in2 = rate(inside_all, NA, T2);
   char note[256];
-  std::snprintf(note, sizeof note, "%d arm vertices vs %zu torso triangles; frame %d: %.2f%% inside (rest pose %.2f%%); refit %.1f ms",
-                NA, torso.size(), frame, 100.0 * inside / NA, 100.0 * rest_inside, 1e3 * t_refit);
+  std::snprintf(note, sizeof note, "%d arm vertices vs %zu torso triangles; frame %d: %.2f%% inside (rest pose %.2f%%)",
+                NA, torso.size(), frame, 100.0 * inside / NA, 100.0 * rest_inside);
   row("inside queries, winding-number tree", "queries/s", in1, in2, note);
+  row("winding-number tree refit to a posed mesh", "refits/s", refits, 0, "serial; moments bottom-up, exact radii");
   Eigen::MatrixX3i Ft(torso.size(), 3);
   for (size_t i = 0; i < torso.size(); ++i) Ft.row(i) = c.F.row(torso[i]);
   const int NE = std::min(NA, 400);

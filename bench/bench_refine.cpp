@@ -1,6 +1,7 @@
-// Benchmark of the retarget-time refinement (meshret/refine.h) on a real Mixamo pair: output
-// frames per second of Copy+refine at several step counts, on 1 and on all OpenMP threads, and
-// where the time of one Adam step goes. Prints a table of medians; asserts nothing. Needs
+// Benchmark of the per-frame work on a real Mixamo pair: the penetration metric (meshret/metrics.h)
+// on Ortiz, the largest shared character, and the retarget-time refinement (meshret/refine.h):
+// output frames per second of Copy+refine at several step counts, each on 1 and on all OpenMP
+// threads. Prints a table of medians; asserts nothing. Needs
 // ../shared/data/mixamo (or MESHRET_SHARED_DATA); says so and stops without it.
 //
 //   bench_refine [--repeats N] [--frames T] [--steps 10,20,40]
@@ -41,8 +42,16 @@ int main(int argc, char** argv) {
   input.skeleton = a.character.skeleton;
   std::printf("%s; medians of %d runs\nMousey -> Ortiz, Gangnam_Style, %d frames at 30 fps, windows of 30 frames, hop 15\n\n",
               bench::cpu_model().c_str(), repeats, frames);
-  std::printf("%-8s %8s %14s\n", "steps", "threads", "frames/s");
   const int all = omp_get_max_threads();
+  const geo::MixamoClip copy = copy_retarget(input, a.character, b.character);
+  std::printf("%-30s %8s %14s\n", "penetration metric on Ortiz", "threads", "frames/s");
+  for (int threads : {1, all}) {
+    omp_set_num_threads(threads);
+    const double t = bench::median_seconds(repeats, [&] { penetration_percent(b.character, copy.Q, copy.root); });
+    std::printf("%-30s %8d %14.1f\n", "", threads, frames / t);
+    if (all == 1) break;
+  }
+  std::printf("\n%-8s %8s %14s\n", "steps", "threads", "frames/s");
   std::stringstream list(steps_list);
   std::string item;
   while (std::getline(list, item, ',')) {

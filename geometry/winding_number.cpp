@@ -1,12 +1,22 @@
 #include "geometry/winding_number.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
 
 namespace geo {
+
+namespace {
+constexpr int kLeafSize = 8;  // triangles per leaf at most
+// The k-DOP's directions: the axes, the face diagonals and the body diagonals (unnormalised:
+// a slab's test is unchanged by scale).
+const Eigen::Vector3d kHullDirections[13] = {
+    {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 0}, {1, -1, 0}, {1, 0, 1}, {1, 0, -1},
+    {0, 1, 1}, {0, 1, -1}, {1, 1, 1}, {1, 1, -1}, {1, -1, 1}, {1, -1, -1}};
+}  // namespace
 
 double solid_angle(const Eigen::Vector3d& A, const Eigen::Vector3d& B, const Eigen::Vector3d& C,
                    const Eigen::Vector3d& q) {
@@ -56,13 +66,16 @@ void WindingNumberTree::build(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i&
   for (int f : tri_) c[f] = (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))).transpose() / 3.0;
   nodes_.clear();
   if (!tri_.empty()) build_node(0, static_cast<int>(tri_.size()), c);
+  // Each leaf's distinct corners, in leaf order, so that every node's corners are one range.
+  corners_.clear();
+  if (!nodes_.empty()) collect_corners(0);
   fit();
 }
 
 int WindingNumberTree::build_node(int begin, int end, const std::vector<Eigen::Vector3d>& c) {
   const int self = static_cast<int>(nodes_.size());
   nodes_.push_back(Node{});
-  if (end - begin <= 8) {
+  if (end - begin <= kLeafSize) {
     nodes_[self].first = begin;
     nodes_[self].count = end - begin;
     return self;
@@ -82,6 +95,22 @@ int WindingNumberTree::build_node(int begin, int end, const std::vector<Eigen::V
   return self;
 }
 
+void WindingNumberTree::collect_corners(int i) {
+  Node& node = nodes_[i];
+  node.corner_first = static_cast<int>(corners_.size());
+  if (node.count > 0) {
+    for (int k = node.first; k < node.first + node.count; ++k)
+      for (int q = 0; q < 3; ++q) {
+        const int v = F_(tri_[k], q);
+        if (std::find(corners_.begin() + node.corner_first, corners_.end(), v) == corners_.end()) corners_.push_back(v);
+      }
+  } else {
+    collect_corners(i + 1);
+    collect_corners(node.right);
+  }
+  nodes_[i].corner_end = static_cast<int>(corners_.size());
+}
+
 void WindingNumberTree::refit(const Eigen::MatrixX3d& V) {
   if (V.rows() != V_.rows())
     throw std::invalid_argument("WindingNumberTree::refit: " + std::to_string(V.rows()) +
@@ -90,95 +119,148 @@ void WindingNumberTree::refit(const Eigen::MatrixX3d& V) {
   fit();
 }
 
-// Expansion data per node, children first (reverse order of nodes_ is bottom-up). For an inner
-// node the sums are taken over its leaves' triangles directly, via the leaf ranges it spans,
-// so that M is relative to the node's own centre.
+// Expansion data per node, bottom-up (children have larger indices than their parent). A leaf
+// sums its triangles' moments about its own centre; an inner node combines its two children's
+// sums, shifted from each child's centre c to its own centre o with d = c - o (u relative to c):
+//   M   = sum an (u + d)^T                      = M_c + N_c d^T
+//   C_a = sum an_a (S_c + g d^T + d g^T + d d^T) = C_a,c + m_a d^T + d m_a^T + N_c,a d d^T,
+// g the triangle centroid relative to c and m_a = (row a of M_c)^T = sum an_a g. So the
+// moments cost O(F), not O(F log F) as summing every node's triangles again would. The radius
+// stays exact (a bound from the children's spheres was up to 35 % larger on Ortiz's torso and
+// cost 38 % more far-field terms per query): the distance from the centre to each of the
+// node's corners, which lie contiguous in corners_.
 void WindingNumberTree::fit() {
   const int n = static_cast<int>(nodes_.size());
-  // Range of tri_ under every node: leaves own [first, first+count); inner nodes span their
-  // children's ranges, which are contiguous by construction.
-  std::vector<int> lo(n), hi(n);
+  area_.assign(size_t(n), 0.0);
+  far_.resize(size_t(n));
+  Eigen::MatrixX3d P(corners_.size(), 3);
+  for (size_t k = 0; k < corners_.size(); ++k) P.row(Eigen::Index(k)) = V_.row(corners_[k]);
   for (int i = n - 1; i >= 0; --i) {
-    if (nodes_[i].count > 0) {
-      lo[i] = nodes_[i].first;
-      hi[i] = nodes_[i].first + nodes_[i].count;
-    } else {
-      lo[i] = lo[i + 1];
-      hi[i] = hi[nodes_[i].right];
-    }
-  }
-  // Per-triangle area vectors and centroids.
-  std::vector<Eigen::Vector3d> an(tri_.size()), cc(tri_.size());
-  for (size_t k = 0; k < tri_.size(); ++k) {
-    const int f = tri_[k];
-    const Eigen::Vector3d a = V_.row(F_(f, 0)), b = V_.row(F_(f, 1)), c = V_.row(F_(f, 2));
-    an[k] = 0.5 * (b - a).cross(c - a);
-    cc[k] = (a + b + c) / 3.0;
-  }
-  for (int i = 0; i < n; ++i) {
     Node& node = nodes_[i];
-    double area = 0;
-    Eigen::Vector3d center = Eigen::Vector3d::Zero(), mean = Eigen::Vector3d::Zero();
-    for (int k = lo[i]; k < hi[i]; ++k) {
-      const double A = an[k].norm();
-      area += A;
-      center += A * cc[k];
-      mean += cc[k];
-    }
-    center = area > 0 ? Eigen::Vector3d(center / area) : Eigen::Vector3d(mean / std::max(1, hi[i] - lo[i]));
-    node.center = center;
     node.N.setZero();
     node.M.setZero();
     for (auto& Ci : node.C) Ci.setZero();
-    double r = 0;
-    for (int k = lo[i]; k < hi[i]; ++k) {
-      node.N += an[k];
-      node.M += an[k] * (cc[k] - center).transpose();
-      const int f = tri_[k];
-      // Second moment per area of a triangle about the centre: (sum v v^T + s s^T) / 12 with v
-      // the vertices relative to the centre and s their sum.
-      Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
-      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-      for (int q = 0; q < 3; ++q) {
-        const Eigen::Vector3d v = V_.row(F_(f, q)).transpose() - center;
-        S += v * v.transpose();
-        sum += v;
-        r = std::max(r, v.norm());
+    if (node.count > 0) {
+      fit_leaf(i);
+    } else {
+      const int children[2] = {i + 1, node.right};
+      const double area = area_[size_t(children[0])] + area_[size_t(children[1])];
+      const Eigen::Vector3d c0 = nodes_[children[0]].center, c1 = nodes_[children[1]].center;
+      node.center = area > 0 ? Eigen::Vector3d((area_[size_t(children[0])] * c0 + area_[size_t(children[1])] * c1) / area)
+                             : Eigen::Vector3d(0.5 * (c0 + c1));
+      area_[size_t(i)] = area;
+      for (int child : children) {
+        const Node& c = nodes_[child];
+        const Eigen::Vector3d d = c.center - node.center;
+        node.N += c.N;
+        node.M += c.M + c.N * d.transpose();
+        const Eigen::Matrix3d dd = d * d.transpose();
+        for (int a = 0; a < 3; ++a) {
+          const Eigen::Vector3d m = c.M.row(a).transpose();
+          node.C[a] += c.C[a] + m * d.transpose() + d * m.transpose() + c.N[a] * dd;
+        }
       }
-      S = (S + sum * sum.transpose()) / 12.0;
-      for (int a = 0; a < 3; ++a) node.C[a] += an[k][a] * S;
     }
-    node.radius = r;
+    const auto corners = P.middleRows(node.corner_first, node.corner_end - node.corner_first);
+    node.radius = std::sqrt((corners.rowwise() - node.center.transpose()).rowwise().squaredNorm().maxCoeff());
+    pack(i);
+  }
+  for (int k = 0; k < kDirections; ++k) {
+    const Eigen::VectorXd along = P * kHullDirections[k];
+    hull_lo_[k] = P.rows() ? along.minCoeff() : 0.0;
+    hull_hi_[k] = P.rows() ? along.maxCoeff() : 0.0;
+  }
+}
+
+namespace {
+// The six quadratic monomials of x, in the order of Far's coefficients.
+std::array<double, 6> monomials(const Eigen::Vector3d& x) {
+  return {x[0] * x[0], x[1] * x[1], x[2] * x[2], x[0] * x[1], x[0] * x[2], x[1] * x[2]};
+}
+// Coefficients of x^T A x over those monomials.
+void quadratic_form(const Eigen::Matrix3d& A, double out[6]) {
+  out[0] = A(0, 0), out[1] = A(1, 1), out[2] = A(2, 2);
+  out[3] = A(0, 1) + A(1, 0), out[4] = A(0, 2) + A(2, 0), out[5] = A(1, 2) + A(2, 1);
+}
+double dot6(const double a[6], const std::array<double, 6>& m) {
+  return a[0] * m[0] + a[1] * m[1] + a[2] * m[2] + a[3] * m[3] + a[4] * m[4] + a[5] * m[5];
+}
+}  // namespace
+
+void WindingNumberTree::pack(int i) {
+  const Node& node = nodes_[i];
+  Far& f = far_[size_t(i)];
+  f.center = node.center;
+  f.N = node.N;
+  f.reach2 = beta_ * beta_ * node.radius * node.radius;
+  f.trace_M = node.M.trace();
+  quadratic_form(node.M, f.M_sym);
+  for (int k = 0; k < 3; ++k) {
+    quadratic_form(node.C[k], f.C_sym[k]);
+    f.L[k] = 2.0 * (node.C[0](0, k) + node.C[1](1, k) + node.C[2](2, k)) + node.C[k].trace();
+  }
+  f.first = node.first, f.count = node.count, f.right = node.right;
+}
+
+// A leaf's sums over its own triangles, about their area-weighted centroid.
+void WindingNumberTree::fit_leaf(int i) {
+  Node& node = nodes_[i];
+  Eigen::Vector3d an[kLeafSize], cc[kLeafSize];
+  double area = 0;
+  Eigen::Vector3d center = Eigen::Vector3d::Zero(), mean = Eigen::Vector3d::Zero();
+  for (int k = 0; k < node.count; ++k) {
+    const int f = tri_[node.first + k];
+    const Eigen::Vector3d a = V_.row(F_(f, 0)), b = V_.row(F_(f, 1)), c = V_.row(F_(f, 2));
+    an[k] = 0.5 * (b - a).cross(c - a);
+    cc[k] = (a + b + c) / 3.0;
+    const double A = an[k].norm();
+    area += A;
+    center += A * cc[k];
+    mean += cc[k];
+  }
+  node.center = area > 0 ? Eigen::Vector3d(center / area) : Eigen::Vector3d(mean / node.count);
+  area_[size_t(i)] = area;
+  for (int k = 0; k < node.count; ++k) {
+    node.N += an[k];
+    node.M += an[k] * (cc[k] - node.center).transpose();
+    // Second moment per area of a triangle about the centre: (sum v v^T + s s^T) / 12 with v
+    // the vertices relative to the centre and s their sum.
+    const int f = tri_[node.first + k];
+    Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (int q = 0; q < 3; ++q) {
+      const Eigen::Vector3d v = V_.row(F_(f, q)).transpose() - node.center;
+      S += v * v.transpose();
+      sum += v;
+    }
+    S = (S + sum * sum.transpose()) / 12.0;
+    for (int a = 0; a < 3; ++a) node.C[a] += an[k][a] * S;
   }
 }
 
 double WindingNumberTree::query(const Eigen::Vector3d& q) const {
-  if (nodes_.empty()) return 0.0;
+  if (far_.empty()) return 0.0;
   double s = 0;  // sum of solid angles
   int stack[128];
   int sp = 0;
   stack[sp++] = 0;
   while (sp > 0) {
     const int i = stack[--sp];
-    const Node& node = nodes_[i];
+    const Far& node = far_[size_t(i)];
     const Eigen::Vector3d x = node.center - q;
     const double d2 = x.squaredNorm();
-    if (d2 > beta_ * beta_ * node.radius * node.radius) {
+    if (d2 > node.reach2) {
       // Dipole field g(x) = x / |x|^3, summed over the node's area:
       //   order 0: N . g(x)
       //   order 1: J : M with J = I/|x|^3 - 3 x x^T/|x|^5
       //   order 2: 1/2 sum_ijk (d_j d_k g_i) C_i,jk
       //          = 1/2 [ -3 (2 sum_i (C_i x)_i + sum_i x_i tr C_i) / |x|^5 + 15 sum_i x_i x^T C_i x / |x|^7 ]
+      // with 2 sum_i (C_i x)_i + sum_i x_i tr C_i = L . x.
       const double d = std::sqrt(d2), inv3 = 1.0 / (d2 * d), inv5 = inv3 / d2, inv7 = inv5 / d2;
-      double a = 0, b = 0, c = 0;
-      for (int k = 0; k < 3; ++k) {
-        const Eigen::Vector3d Cx = node.C[k] * x;
-        a += Cx[k];
-        b += x[k] * node.C[k].trace();
-        c += x[k] * x.dot(Cx);
-      }
-      s += node.N.dot(x) * inv3 + node.M.trace() * inv3 - 3.0 * x.dot(node.M * x) * inv5 +
-           0.5 * (-3.0 * (2.0 * a + b) * inv5 + 15.0 * c * inv7);
+      const std::array<double, 6> m = monomials(x);
+      const double cubic = x[0] * dot6(node.C_sym[0], m) + x[1] * dot6(node.C_sym[1], m) + x[2] * dot6(node.C_sym[2], m);
+      s += (node.N.dot(x) + node.trace_M) * inv3 - (3.0 * dot6(node.M_sym, m) + 1.5 * node.L.dot(x)) * inv5 +
+           7.5 * cubic * inv7;
       continue;
     }
     if (node.count > 0) {
@@ -195,6 +277,14 @@ double WindingNumberTree::query(const Eigen::Vector3d& q) const {
   return s / (4.0 * M_PI);
 }
 
+bool WindingNumberTree::inside(const Eigen::Vector3d& q) const {
+  for (int k = 0; k < kDirections; ++k) {
+    const double along = kHullDirections[k].dot(q);
+    if (along < hull_lo_[k] || along > hull_hi_[k]) return false;
+  }
+  return query(q) > 0.5;
+}
+
 Eigen::VectorXd WindingNumberTree::query(const Eigen::MatrixX3d& Q) const {
   Eigen::VectorXd w(Q.rows());
   for (Eigen::Index i = 0; i < Q.rows(); ++i) w[i] = query(Eigen::Vector3d(Q.row(i).transpose()));
@@ -204,7 +294,7 @@ Eigen::VectorXd WindingNumberTree::query(const Eigen::MatrixX3d& Q) const {
 double WindingNumberTree::inside_fraction(const Eigen::MatrixX3d& Q) const {
   if (Q.rows() == 0) return 0.0;
   Eigen::Index inside = 0;
-  for (Eigen::Index i = 0; i < Q.rows(); ++i) inside += query(Eigen::Vector3d(Q.row(i).transpose())) > 0.5;
+  for (Eigen::Index i = 0; i < Q.rows(); ++i) inside += this->inside(Eigen::Vector3d(Q.row(i).transpose()));
   return static_cast<double>(inside) / static_cast<double>(Q.rows());
 }
 

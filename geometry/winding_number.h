@@ -54,7 +54,14 @@ class WindingNumberTree {
 
   double query(const Eigen::Vector3d& q) const;
   Eigen::VectorXd query(const Eigen::MatrixX3d& Q) const;
-  // Share of the points with w > 0.5.
+  // w(q) > 0.5, answered without the sum for points outside a 13-direction bounding polytope
+  // of the triangles (a k-DOP, as tight as the convex hull up to its 26 planes). Seen from
+  // such a point every triangle lies beyond one plane, so the surface covers at most a
+  // hemisphere of directions and |w| <= 0.5, unless the surface overlaps itself as seen from
+  // there (net coverage above one: layers folded over each other). The test that the two
+  // answers agree on posed real characters is in tests/meshret/test_metrics.cpp.
+  bool inside(const Eigen::Vector3d& q) const;
+  // Share of the points that are inside.
   double inside_fraction(const Eigen::MatrixX3d& Q) const;
 
   int face_count() const { return static_cast<int>(tri_.size()); }
@@ -65,18 +72,36 @@ class WindingNumberTree {
     int right = 0;
     Eigen::Vector3d center = Eigen::Vector3d::Zero();  // area-weighted centroid
     double radius = 0;                                 // max distance from center to a vertex
+    int corner_first = 0, corner_end = 0;              // its triangles' vertices: a range of corners_
     Eigen::Vector3d N = Eigen::Vector3d::Zero();       // sum of area-weighted normals
     Eigen::Matrix3d M = Eigen::Matrix3d::Zero();       // sum of (area n) (centroid - center)^T
     Eigen::Matrix3d C[3] = {Eigen::Matrix3d::Zero(), Eigen::Matrix3d::Zero(), Eigen::Matrix3d::Zero()};
     // C[i] = sum of (area n)_i * S_f, S_f the triangle's second moment about center per area
   };
+  // What a query needs of a node, packed apart from the moments: the far field as polynomials
+  // in x = center - q (the quadratic forms over the monomials x0^2, x1^2, x2^2, x0x1, x0x2, x1x2).
+  struct Far {
+    Eigen::Vector3d center, N, L;  // L = 2 u + t: u_j = sum_k C_k(k, j), t_k = trace C_k
+    double reach2 = 0;             // (beta * radius)^2: farther than this, the expansion is used
+    double trace_M = 0;
+    double M_sym[6] = {}, C_sym[3][6] = {};  // x^T M x and x^T C_k x as coefficients of the monomials
+    int first = 0, count = 0, right = 0;     // as in Node
+  };
   void fit();
+  void fit_leaf(int i);
+  void pack(int i);
+  void collect_corners(int i);
   int build_node(int begin, int end, const std::vector<Eigen::Vector3d>& c);
 
   Eigen::MatrixX3d V_;
   Eigen::MatrixX3i F_;
   std::vector<int> tri_;  // faces of F_, leaf order
   std::vector<Node> nodes_;
+  std::vector<Far> far_;  // per node, same order
+  static constexpr int kDirections = 13;
+  double hull_lo_[kDirections] = {}, hull_hi_[kDirections] = {};  // the k-DOP: slabs along kDirections
+  std::vector<int> corners_;  // rows of V_: each leaf's distinct triangle corners, leaf order
+  std::vector<double> area_;  // per node: total triangle area (scratch of fit)
   double beta_ = 2.0;
 };
 

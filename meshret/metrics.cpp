@@ -104,10 +104,11 @@ std::vector<int> arm_vertices_of(const geo::Character& c) {
   return arms;
 }
 
-// Calls visit(t, posed arm vertices, torso tree) for each frame t of `frames`. The tree is built
-// on frame 0 and refitted to t (refitting keeps the tree's structure and recomputes its sums
-// from the vertices alone), as the metric has always done, so a single frame gets the very tree
-// the whole clip's pass has there.
+// Calls visit(t, posed arm vertices, torso tree) for each frame t of `frames`, in parallel over
+// frames (visit must only write what belongs to its frame). The tree is built on frame 0 and
+// refitted to t (refitting keeps the tree's structure and recomputes its sums from the vertices
+// alone), as the metric has always done, so a single frame gets the very tree the whole clip's
+// pass has there, on any number of threads. Only the torso and arm vertices are skinned.
 template <typename Visit>
 void visit_penetration_frames(const geo::Character& c, const Eigen::MatrixX4d& Q, const Eigen::MatrixX3d& root,
                               const std::vector<int>& frames, const std::vector<int>& arm_vertices, Visit visit) {
@@ -116,21 +117,45 @@ void visit_penetration_frames(const geo::Character& c, const Eigen::MatrixX4d& Q
            " frames of 22 joints");
   const std::vector<int> torso_faces = c.faces_of_part(geo::BodyPart::Torso);
   if (torso_faces.empty() || arm_vertices.empty()) return;
+  // The skinned rows: the arm vertices first, then the torso's other corners; the torso
+  // triangles renumbered onto them.
+  std::vector<int> rows = arm_vertices, row_of(size_t(c.vertex_count()), -1);
+  for (size_t k = 0; k < rows.size(); ++k) row_of[size_t(rows[k])] = int(k);
+  Eigen::MatrixX3i F(Eigen::Index(torso_faces.size()), 3);
+  for (size_t f = 0; f < torso_faces.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int v = c.F(torso_faces[f], k);
+      if (row_of[size_t(v)] < 0) {
+        row_of[size_t(v)] = int(rows.size());
+        rows.push_back(v);
+      }
+      F(Eigen::Index(f), k) = row_of[size_t(v)];
+    }
+  Eigen::MatrixX3d V(Eigen::Index(rows.size()), 3);
+  Eigen::MatrixXd W(Eigen::Index(rows.size()), c.W.cols());
+  for (size_t k = 0; k < rows.size(); ++k) {
+    V.row(Eigen::Index(k)) = c.V.row(rows[k]);
+    W.row(Eigen::Index(k)) = c.W.row(rows[k]);
+  }
+  const Eigen::SparseMatrix<double, Eigen::RowMajor> M = geo::lbs_matrix_sparse(V, W);
   geo::Matrix3dList R;
   Eigen::MatrixX3d P;
   geo::forward_kinematics(c.skeleton, Q, root, R, P);
-  const Eigen::MatrixXd M = geo::lbs_matrix(c.V, c.W);
-  geo::WindingNumberTree tree;
-  tree.build(M * geo::lbs_transforms(c.rest_joints, R, P, 0), c.F, torso_faces);
-  for (int t : frames) {
-    const Eigen::MatrixX3d posed = M * geo::lbs_transforms(c.rest_joints, R, P, t);
-    tree.refit(posed);
-    Eigen::MatrixX3d arms(arm_vertices.size(), 3);
-    for (size_t k = 0; k < arm_vertices.size(); ++k) arms.row(k) = posed.row(arm_vertices[k]);
-    visit(t, arms, tree);
+  const Eigen::Index A = Eigen::Index(arm_vertices.size());
+  const geo::WindingNumberTree tree_at_frame0(M * geo::lbs_transforms(c.rest_joints, R, P, 0), F);
+#pragma omp parallel
+  {
+    geo::WindingNumberTree tree = tree_at_frame0;
+    Eigen::MatrixX3d posed;
+#pragma omp for schedule(dynamic)
+    for (size_t k = 0; k < frames.size(); ++k) {
+      const int t = frames[k];
+      posed = M * geo::lbs_transforms(c.rest_joints, R, P, t);
+      tree.refit(posed);
+      visit(t, Eigen::MatrixX3d(posed.topRows(A)), tree);
+    }
   }
 }
-
 }  // namespace
 
 std::vector<double> penetration_per_frame(const geo::Character& c, const Eigen::MatrixX4d& Q,

@@ -3,7 +3,17 @@
 
 #include <Eigen/Dense>
 
+#include <omp.h>
+
+#include <algorithm>
+#include <filesystem>
+
+#include "geometry/bvh_file.h"
+#include "geometry/character_npz.h"
 #include "geometry/forward_kinematics.h"
+#include "geometry/mixamo_reduction.h"
+#include "geometry/skinning.h"
+#include "geometry/winding_number.h"
 #include "meshret/metrics.h"
 #include "tests/geometry/synth_character.h"
 
@@ -172,6 +182,87 @@ TEST_CASE("penetration: an arm pushed a known depth into a box torso") {
   const geo::Character c = box_character(5, 20);
   CHECK_THROWS_WITH_AS(penetrating_arm_vertices(c, Q, c.rest_joints.row(0).replicate(2, 1), 2),
                        doctest::Contains("frame 2 of 2"), ag::Error);
+}
+
+namespace {
+// Over the frames of a clip on character c: how many arm vertices the tree's inside() (with
+// the bounding-polytope shortcut) and the full sum w > 0.5 call inside, and how often they
+// disagree.
+struct HullAgreement {
+  long inside = 0, disagree = 0, total = 0;
+};
+HullAgreement hull_agreement(const geo::Character& c, const Eigen::MatrixX4d& Q, const Eigen::MatrixX3d& root) {
+  std::vector<int> arms = c.vertices_of_part(geo::BodyPart::LeftArm);
+  const std::vector<int> right = c.vertices_of_part(geo::BodyPart::RightArm);
+  arms.insert(arms.end(), right.begin(), right.end());
+  geo::Matrix3dList R;
+  Eigen::MatrixX3d P;
+  geo::forward_kinematics(c.skeleton, Q, root, R, P);
+  const auto M = geo::lbs_matrix_sparse(c.V, c.W);
+  HullAgreement a;
+  for (int t = 0; t < root.rows(); ++t) {
+    const Eigen::MatrixX3d V = M * geo::lbs_transforms(c.rest_joints, R, P, t);
+    const geo::WindingNumberTree tree(V, c.F, c.faces_of_part(geo::BodyPart::Torso));
+    for (int v : arms) {
+      const Eigen::Vector3d q = V.row(v).transpose();
+      const bool fast = tree.inside(q), full = tree.query(q) > 0.5;
+      a.inside += full;
+      a.disagree += fast != full;
+      ++a.total;
+    }
+  }
+  return a;
+}
+}  // namespace
+
+TEST_CASE("penetration: the inside test's bounding-polytope shortcut agrees with the full sum") {
+  // The synthetic character with its arms swung down and forwards into the body and out again.
+  geo::Character c = geo_test::synth_character(1.6);
+  REQUIRE(geo::finalize_character(c).empty());
+  const int T = 24;
+  Eigen::MatrixX4d Q = geo::identity_rotations(T, 22);
+  for (int t = 0; t < T; ++t)
+    for (const char* arm : {"LeftArm", "RightArm"}) {
+      const int j = c.skeleton.find(arm);
+      REQUIRE(j >= 0);
+      const double a = M_PI * t / T;
+      const Eigen::Quaterniond r = Eigen::AngleAxisd(1.4 * std::sin(a), Eigen::Vector3d::UnitZ()) *
+                                   Eigen::AngleAxisd(1.2 * a, Eigen::Vector3d::UnitY());
+      Q.row(t * 22 + j) << r.w(), r.x(), r.y(), r.z();
+    }
+  const Eigen::MatrixX3d root = c.rest_joints.row(0).replicate(T, 1);
+  const HullAgreement s = hull_agreement(c, Q, root);
+  MESSAGE("synthetic: " << s.inside << " of " << s.total << " inside, " << s.disagree << " disagree");
+  CHECK(s.disagree == 0);
+  CHECK(s.inside > 0);
+  // The metric runs its frames in parallel: the same numbers on 1 and 2 threads.
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const std::vector<double> one = penetration_per_frame(c, Q, root);
+  omp_set_num_threads(2);
+  const std::vector<double> two = penetration_per_frame(c, Q, root);
+  omp_set_num_threads(threads);
+  CHECK(one == two);
+  CHECK(*std::max_element(one.begin(), one.end()) > 0);
+  // Real characters and clips, when the shared data is here.
+  const std::filesystem::path data = std::filesystem::path(MESHRET_SHARED_DATA) / "mixamo";
+  if (!std::filesystem::exists(data)) {
+    MESSAGE("real clips skipped: no data at " << data.string());
+    return;
+  }
+  for (const char* name : {"Ortiz", "Mousey"}) {
+    const geo::CharacterLoadResult r = geo::load_character_npz((data / "characters/test" / (std::string(name) + ".npz")).string());
+    REQUIRE_MESSAGE(r.ok(), r.error);
+    const std::string file = (data / "motions" / name / "Angry.bvh").string();
+    const geo::BvhReadResult b = geo::read_bvh(file);
+    REQUIRE_MESSAGE(b.ok(), b.error);
+    const geo::MixamoReductionResult m = geo::reduce_to_mixamo(b.bvh, file);
+    REQUIRE_MESSAGE(m.ok(), m.error);
+    const geo::MixamoClip clip = geo::clip_frames(m.clip, 0, 40);
+    const HullAgreement h = hull_agreement(r.character, clip.Q, clip.root);
+    MESSAGE(std::string(name) << ", Angry: " << h.inside << " of " << h.total << " inside, " << h.disagree << " disagree");
+    CHECK(h.disagree == 0);
+  }
 }
 
 TEST_CASE("Copy keeps the rotations and scales the root by the hip heights") {
