@@ -10,6 +10,7 @@ add_library(autograd STATIC
   linalg.cpp
   shape_ops.cpp
   fused.cpp
+  checkpoint.cpp
   kinematics.cpp
 )
 target_include_directories(autograd PUBLIC ${PROJECT_SOURCE_DIR})

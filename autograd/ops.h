@@ -6,6 +6,7 @@
 // Legend: "[..]" any leading axes; an axis argument may be negative (counting from the end).
 // Broadcasting follows numpy: trailing axes are aligned, an axis of size 1 stretches.
 
+#include <functional>
 #include <type_traits>
 #include <vector>
 
@@ -198,5 +199,17 @@ Tensor<T> linear(const Tensor<T>& x, const Tensor<T>& W, const Tensor<T>& b = {}
 // a.b / (max(|a|, eps) max(|b|, eps)) along `axis` (finite gradient at zero length); same shapes.
 template <typename T>
 Tensor<T> cosine_similarity(const Tensor<T>& a, const Tensor<T>& b, int axis = -1, ScalarOf<T> eps = T(1e-8));
+
+// ---- recomputation (checkpoint.cpp) ----
+// y = f(inputs), computed without keeping f's intermediate tensors; the backward runs f again,
+// recording, on copies of the inputs and backpropagates through that (gradient checkpointing,
+// as torch.utils.checkpoint). Trades a second forward of f for the memory of its graph. f must
+// compute the same thing both times (no dropout or other randomness) and may use tensors it
+// captures: those that need gradients (parameters) go in `captured`, so that the op is recorded
+// even when no input needs a gradient; the backward's inner pass accumulates into them directly.
+// What f refers to (modules, masks) must outlive the backward.
+template <typename T>
+Tensor<T> checkpoint(const std::function<Tensor<T>(const std::vector<Tensor<T>>&)>& f,
+                     const std::vector<Tensor<T>>& inputs, const std::vector<Tensor<T>>& captured = {});
 
 }  // namespace ag

@@ -2,6 +2,7 @@
 
 #include <malloc.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <mutex>
 #include <new>
@@ -39,6 +40,12 @@ Pool& the_pool() {
 
 size_t rounded(size_t bytes) { return (bytes + kAlignment - 1) / kAlignment * kAlignment; }
 
+void note_acquired(Stats& s, size_t size) {
+  s.live_bytes += size;
+  s.peak_live_bytes = std::max(s.peak_live_bytes, s.live_bytes);
+  s.peak_held_bytes = std::max(s.peak_held_bytes, s.live_bytes + s.cached_bytes);
+}
+
 }  // namespace
 
 void* acquire(size_t bytes) {
@@ -53,9 +60,11 @@ void* acquire(size_t bytes) {
       it->second.pop_back();
       pool.stats.cached_bytes -= size;
       ++pool.stats.reuses;
+      note_acquired(pool.stats, size);
       return p;
     }
     ++pool.stats.system_allocations;
+    note_acquired(pool.stats, size);
   }
   void* p = std::aligned_alloc(kAlignment, size);
   if (!p) throw std::bad_alloc();
@@ -68,6 +77,7 @@ void release(void* ptr, size_t bytes) {
   Pool& pool = the_pool();
   {
     std::lock_guard lock(pool.mutex);
+    pool.stats.live_bytes -= size;
     if (pool.stats.cached_bytes + size <= kMaxCachedBytes) {
       pool.free_lists[size].push_back(ptr);
       pool.stats.cached_bytes += size;

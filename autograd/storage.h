@@ -20,6 +20,9 @@ struct Stats {
   size_t system_allocations = 0;  // buffers that had to come from the system
   size_t reuses = 0;              // buffers handed out again from a free list
   size_t cached_bytes = 0;        // bytes held in the free lists now
+  size_t live_bytes = 0;          // bytes handed out and not yet released
+  size_t peak_live_bytes = 0;     // the most live_bytes has been
+  size_t peak_held_bytes = 0;     // the most live_bytes + cached_bytes has been
 };
 Stats stats();
 void clear();  // returns every cached buffer to the system

@@ -215,6 +215,8 @@ thread_local bool g_grad_enabled = true;
 bool grad_enabled() { return g_grad_enabled; }
 NoGradGuard::NoGradGuard() : previous_(g_grad_enabled) { g_grad_enabled = false; }
 NoGradGuard::~NoGradGuard() { g_grad_enabled = previous_; }
+GradGuard::GradGuard() : previous_(g_grad_enabled) { g_grad_enabled = true; }
+GradGuard::~GradGuard() { g_grad_enabled = previous_; }
 
 template <typename T>
 void record(Tensor<T>& out, OpKind kind, const std::vector<const Tensor<T>*>& inputs,

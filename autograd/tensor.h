@@ -110,6 +110,19 @@ class NoGradGuard {
   bool previous_;
 };
 
+// Turns gradient recording back on in its scope, whatever the caller's mode (the recomputation
+// in ag::checkpoint's backward must record). Per thread.
+class GradGuard {
+ public:
+  GradGuard();
+  ~GradGuard();
+  GradGuard(const GradGuard&) = delete;
+  GradGuard& operator=(const GradGuard&) = delete;
+
+ private:
+  bool previous_;
+};
+
 // Records op `kind` on `out` with its inputs and backward closure, when grad mode is on and at
 // least one input requires a gradient. Undefined inputs (optional arguments) are skipped.
 template <typename T>

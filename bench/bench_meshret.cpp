@@ -4,7 +4,8 @@
 //
 //   bench_meshret [--repeats N] [--presets tiny,small,paper]
 //   bench_meshret --shapes PRESET                  the network's shapes as JSON, for bench/meshret_torch.py
-//   bench_meshret --network PRESET [--batch B]     the network alone on random inputs of those shapes:
+//   bench_meshret --network PRESET [--batch B] [--recompute-dmi 0|1]
+//                                                  the network alone on random inputs of those shapes:
 //                                                  forward and training step (forward, mean of the
 //                                                  squared output, backward) times and peak memory,
 //                                                  as bench/meshret_torch.py times its twin
@@ -76,8 +77,9 @@ void print_shapes(const std::string& preset) {
 }
 
 // The network alone on random inputs of its real shapes (all pairs and sensors valid).
-void time_network(const std::string& preset, int64_t B, int repeats) {
-  const ModelConfig c = ModelConfig::from_preset(preset);
+void time_network(const std::string& preset, int64_t B, int repeats, int recompute) {
+  ModelConfig c = ModelConfig::from_preset(preset);
+  if (recompute >= 0) c.recompute_dmi = recompute == 1;
   const std::vector<SensorCoord> coords = default_sensor_coords();
   ag::Rng rng(1);
   MeshRetModel<float> model(c, coords, rng);
@@ -102,8 +104,8 @@ void time_network(const std::string& preset, int64_t B, int repeats) {
   in.geometry_source = random({B, S, kGeometryFeatures});
   in.geometry_target = random({B, S, kGeometryFeatures});
   in.valid_source = in.valid_target = ag::Mask(ag::Shape{B, S}, std::vector<uint8_t>(B * S, 1));
-  std::printf("# meshret %d OpenMP threads, parameters %lld\n", omp_get_max_threads(),
-              (long long)model.parameter_count());
+  std::printf("# meshret %d OpenMP threads, parameters %lld, DMI nets %s\n", omp_get_max_threads(),
+              (long long)model.parameter_count(), c.recompute_dmi ? "recomputed" : "kept");
   model.eval();
   const double t_fwd = median_seconds(
       repeats,
@@ -127,6 +129,9 @@ void time_network(const std::string& preset, int64_t B, int repeats) {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   std::printf("meshret peak_rss_mb %.0f\n", double(usage.ru_maxrss) / 1024);
+  const ag::pool::Stats pool = ag::pool::stats();
+  std::printf("# tensor pool: peak live %.0f MB, peak held (live + cached) %.0f MB\n", double(pool.peak_live_bytes) / 1e6,
+              double(pool.peak_held_bytes) / 1e6);
 }
 
 }  // namespace
@@ -134,6 +139,7 @@ void time_network(const std::string& preset, int64_t B, int repeats) {
 int main(int argc, char** argv) {
   int repeats = 3;
   int64_t batch = 1;
+  int recompute = -1;  // the preset's choice
   std::string presets = "tiny,small,paper", shapes, network;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--repeats") && i + 1 < argc) repeats = std::max(1, std::atoi(argv[++i]));
@@ -141,14 +147,15 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--shapes") && i + 1 < argc) shapes = argv[++i];
     else if (!std::strcmp(argv[i], "--network") && i + 1 < argc) network = argv[++i];
     else if (!std::strcmp(argv[i], "--batch") && i + 1 < argc) batch = std::max(1, std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--recompute-dmi") && i + 1 < argc) recompute = std::atoi(argv[++i]) ? 1 : 0;
     else {
       std::printf("bench_meshret [--repeats N] [--presets tiny,small,paper] | --shapes PRESET | --network PRESET "
-                  "[--batch B] [--repeats N]\n");
+                  "[--batch B] [--repeats N] [--recompute-dmi 0|1]\n");
       return 0;
     }
   }
   if (!shapes.empty()) return print_shapes(shapes), 0;
-  if (!network.empty()) return time_network(network, batch, repeats), 0;
+  if (!network.empty()) return time_network(network, batch, repeats, recompute), 0;
   std::printf("%d OpenMP threads, medians of %d runs; the synthetic tube character (%s)\n\n", omp_get_max_threads(),
               repeats, "tests/geometry/synth_character.h");
   const geo::Character a = character(1.0), b = character(1.6);

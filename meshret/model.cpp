@@ -162,9 +162,22 @@ Tensor<T> MeshRetModel<T>::encode_dmi(const ModelInput<T>& in, int64_t B, int64_
     const ag::Mask pair_valid(pair_shape, pairs.valid);
     std::vector<uint8_t> observer_valid(N * K, 0);
     for (int64_t q = 0; q < N * K * P; ++q) observer_valid[q / P] |= pairs.valid[q];
-    const Tensor<T> per_sensor = dmi_sensor_[g]->forward(features, &pair_valid);  // [N, K, ws]
     const ag::Mask frame_valid(ag::Shape{N, K}, observer_valid);
-    per_group.push_back(dmi_frame_[g]->forward(per_sensor, &frame_valid));  // [N, wf]
+    nn::BlockPointNet<T>*sensor_net = dmi_sensor_[g].get(), *frame_net = dmi_frame_[g].get();
+    const auto nets = [sensor_net, frame_net, pair_valid, frame_valid](const std::vector<Tensor<T>>& x) {
+      const Tensor<T> per_sensor = sensor_net->forward(x[0], &pair_valid);  // [N, K, ws]
+      return frame_net->forward(per_sensor, &frame_valid);                  // [N, wf]
+    };
+    if (!config_.recompute_dmi) {
+      per_group.push_back(nets({features}));
+      continue;
+    }
+    // The per-sensor net runs over every pair of every frame and the per-frame net over every
+    // observation sensor: their intermediate tensors are most of a training step's memory.
+    std::vector<Tensor<T>> weights;
+    for (nn::BlockPointNet<T>* net : {sensor_net, frame_net})
+      for (const auto& [name, w] : net->named_parameters()) weights.push_back(*w);
+    per_group.push_back(ag::checkpoint<T>(nets, {features}, weights));
   }
   return ag::reshape(dmi_proj_.forward(ag::concat(per_group, -1)), {B, frames, config_.d_model});
 }

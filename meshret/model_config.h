@@ -33,6 +33,10 @@ struct ModelConfig {
   // GPU steps, not a few hundred.
   std::string head = "residual";
   std::vector<int64_t> discriminator_channels{16, 32, 64, 64};  // per-frame Conv1d stack widths (the released)
+  // Recompute the DMI encoder's per-sensor and per-frame PointNets in the backward instead of
+  // keeping their intermediate tensors (ag::checkpoint): the same gradients for less memory and
+  // one more forward of those nets. README, "Numbers measured here", has both sides.
+  bool recompute_dmi = true;
 
   // "paper", "small" or "tiny"; fails naming the preset otherwise.
   static ModelConfig from_preset(const std::string& name);

@@ -50,3 +50,42 @@ GRADCHECK_OP(cosine_similarity) {
   CHECK_GRADIENTS([](const Ts& x) { return cosine_similarity(x[0], x[1], -1, 0.5); },
                   {random_tensor({3, 3}, rng, -0.1, 0.1), random_tensor({3, 3}, rng)});
 }
+
+GRADCHECK_OP(checkpoint) {
+  Rng rng(56);
+  // A two-layer net inside the checkpoint: its weights are captured, its input passed.
+  const auto net = [](const T& W1, const T& W2) {
+    return [W1, W2](const Ts& in) { return linear(tanh(linear(in[0], W1)), W2); };
+  };
+  CHECK_GRADIENTS([&](const Ts& x) { return checkpoint<double>(net(x[1], x[2]), {x[0]}, {x[1], x[2]}); },
+                  {random_tensor({4, 3}, rng), random_tensor({5, 3}, rng), random_tensor({2, 5}, rng)});
+  // Two inputs, one of them used twice, and the result used again outside.
+  CHECK_GRADIENTS(
+      [](const Ts& x) {
+        const T y = checkpoint<double>([](const Ts& in) { return mul(in[0], add(in[0], in[1])); }, {x[0], x[1]});
+        return mul(y, x[0]);
+      },
+      {random_tensor({2, 3}, rng), random_tensor({2, 3}, rng)});
+}
+
+TEST_CASE("checkpoint: the same values and gradients as without it, and no graph kept inside") {
+  Rng rng(57);
+  T x = random_tensor({6, 4}, rng), W = random_tensor({3, 4}, rng);
+  x.set_requires_grad(), W.set_requires_grad();
+  const auto f = [&W](const Ts& in) { return relu(linear(mul(in[0], in[0]), W)); };
+  T plain = sum(f({x}));
+  plain.backward();
+  const T gx = x.grad(), gW = W.grad();
+  x.zero_grad(), W.zero_grad();
+  const T y = checkpoint<double>(f, {x}, {W});
+  CHECK(y.op() == OpKind::checkpoint);
+  CHECK(y.node().inputs.size() == 2);  // x and W only: f's own nodes were not kept
+  T total = sum(y);
+  CHECK(total.item() == plain.item());
+  total.backward();
+  CHECK(x.grad().to_vector() == gx.to_vector());
+  CHECK(W.grad().to_vector() == gW.to_vector());
+  // Without any gradient-taking input or capture it records nothing.
+  const T c = random_tensor({2, 4}, rng);
+  CHECK(!checkpoint<double>([](const Ts& in) { return mul(in[0], in[0]); }, {c}).requires_grad());
+}
