@@ -1,19 +1,19 @@
 #include "autograd/storage.h"
 
 #include <malloc.h>
+#include <sys/mman.h>
 
 #include <algorithm>
 #include <cstdlib>
 #include <mutex>
 #include <new>
+#include <string>
 #include <unordered_map>
 #include <vector>
 
 namespace ag::pool {
 namespace {
 
-// Past this many cached bytes, released buffers go back to the system.
-constexpr size_t kMaxCachedBytes = size_t(4) << 30;
 constexpr size_t kAlignment = 64;
 
 struct Pool {
@@ -38,7 +38,33 @@ Pool& the_pool() {
   return *pool;
 }
 
-size_t rounded(size_t bytes) { return (bytes + kAlignment - 1) / kAlignment * kAlignment; }
+// Buffers of 8 MiB and more are 2 MiB aligned, sized in whole 2 MiB pages and marked for
+// transparent huge pages (MADV_HUGEPAGE; the kernel here gives them only on request): a first
+// touch then faults one page per 2 MiB instead of 512, and the activations' TLB misses fall.
+// Rounding those sizes up wastes at most a fifth. MESHRET_HUGE_PAGES=0 in the environment turns
+// this off (for measuring what it gives, or where huge pages are unwelcome).
+constexpr size_t kHugePage = size_t(2) << 20;
+constexpr size_t kHugeFrom = 4 * kHugePage;
+
+bool huge(size_t size) {
+  static const bool on = [] {
+    const char* v = std::getenv("MESHRET_HUGE_PAGES");
+    return !(v && std::string(v) == "0");
+  }();
+  return on && size >= kHugeFrom;
+}
+
+size_t rounded(size_t bytes) {
+  const size_t unit = huge(bytes) ? kHugePage : kAlignment;
+  return (bytes + unit - 1) / unit * unit;
+}
+
+void* allocate(size_t size) {
+  void* p = std::aligned_alloc(huge(size) ? kHugePage : kAlignment, size);
+  if (!p) throw std::bad_alloc();
+  if (huge(size)) madvise(p, size, MADV_HUGEPAGE);  // advice only: without THP it is a no-op
+  return p;
+}
 
 void note_acquired(Stats& s, size_t size) {
   s.live_bytes += size;
@@ -48,10 +74,25 @@ void note_acquired(Stats& s, size_t size) {
 
 }  // namespace
 
+// The cache's bound: the pool holds (live + cached) at most twice the most the program has had
+// live at once, and at least 64 MiB. Free lists are per exact size, so a loop whose shapes
+// repeat needs a buffer of each size it uses, which can add up to more than its peak of live
+// bytes (a buffer released before another size is asked for still has to stay); twice the peak
+// has room for that, and such a loop (a training step) then finds every buffer cached and never
+// faults pages in anew. When the shapes change (evaluation over clips of other lengths), buffers
+// of sizes no longer asked for are given back to make room. (A fixed 4 GiB cap made each 6 GB
+// `small` training step of 16 windows return and re-fault 2 GB: a quarter of its time in the
+// kernel.)
+constexpr size_t kMinBound = size_t(64) << 20;
+size_t held_bound(const Stats& s, size_t size) {
+  return std::max({2 * s.peak_live_bytes, 2 * (s.live_bytes + size), kMinBound});
+}
+
 void* acquire(size_t bytes) {
   if (bytes == 0) return nullptr;
-  size_t size = rounded(bytes);
+  const size_t size = rounded(bytes);
   Pool& pool = the_pool();
+  std::vector<void*> evicted;
   {
     std::lock_guard lock(pool.mutex);
     auto it = pool.free_lists.find(size);
@@ -64,27 +105,28 @@ void* acquire(size_t bytes) {
       return p;
     }
     ++pool.stats.system_allocations;
+    const size_t bound = held_bound(pool.stats, size);
+    for (auto list = pool.free_lists.begin();
+         list != pool.free_lists.end() && pool.stats.live_bytes + pool.stats.cached_bytes + size > bound; ++list)
+      while (!list->second.empty() && pool.stats.live_bytes + pool.stats.cached_bytes + size > bound) {
+        evicted.push_back(list->second.back());
+        list->second.pop_back();
+        pool.stats.cached_bytes -= list->first;
+      }
     note_acquired(pool.stats, size);
   }
-  void* p = std::aligned_alloc(kAlignment, size);
-  if (!p) throw std::bad_alloc();
-  return p;
+  for (void* p : evicted) std::free(p);
+  return allocate(size);
 }
 
 void release(void* ptr, size_t bytes) {
   if (!ptr) return;
-  size_t size = rounded(bytes);
+  const size_t size = rounded(bytes);
   Pool& pool = the_pool();
-  {
-    std::lock_guard lock(pool.mutex);
-    pool.stats.live_bytes -= size;
-    if (pool.stats.cached_bytes + size <= kMaxCachedBytes) {
-      pool.free_lists[size].push_back(ptr);
-      pool.stats.cached_bytes += size;
-      return;
-    }
-  }
-  std::free(ptr);
+  std::lock_guard lock(pool.mutex);
+  pool.stats.live_bytes -= size;
+  pool.free_lists[size].push_back(ptr);
+  pool.stats.cached_bytes += size;
 }
 
 Stats stats() {

@@ -15,7 +15,7 @@ namespace ag {
 // The pool is shared by all scalar types; it deals in bytes.
 namespace pool {
 void* acquire(size_t bytes);            // uninitialised, 64-byte aligned; nullptr for 0 bytes
-void release(void* ptr, size_t bytes);  // back to the free list (or to the system past the cap)
+void release(void* ptr, size_t bytes);  // back to the free list (the pool's bound: storage.cpp)
 struct Stats {
   size_t system_allocations = 0;  // buffers that had to come from the system
   size_t reuses = 0;              // buffers handed out again from a free list

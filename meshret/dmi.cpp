@@ -57,34 +57,47 @@ DmiPairs select_pairs(const Tensor<T>& p, const std::vector<uint8_t>& valid, con
     gp.i.assign(N * gp.K * gp.P, 0);
     gp.j.assign(N * gp.K * gp.P, 0);
     gp.valid.assign(N * gp.K * gp.P, 0);
-    for (int64_t n = 0; n < N; ++n)
-      for (int64_t k = 0; k < gp.K; ++k) {
-        const int64_t obs = layout.observers[g][k];
-        const T* pi = p.data() + (n * S + obs) * 3;
-        int64_t at = (n * gp.K + k) * gp.P;
-        for (const std::vector<int64_t>& set : layout.target_sets[g]) {
-          // Valid targets of this part by distance in this frame: the nearest and furthest halves.
-          std::vector<std::pair<T, int64_t>> by_distance;
-          if (valid[obs])
-            for (int64_t s : set)
-              if (valid[s]) {
-                const T* pj = p.data() + (n * S + s) * 3;
-                const T dx = pj[0] - pi[0], dy = pj[1] - pi[1], dz = pj[2] - pi[2];
-                by_distance.push_back({dx * dx + dy * dy + dz * dz, s});
-              }
-          std::sort(by_distance.begin(), by_distance.end());
-          const int64_t count = int64_t(by_distance.size());
-          const int64_t nearest = std::min(half, count), furthest = std::min(half, count - nearest);
-          std::vector<int64_t> chosen;
-          for (int64_t q = 0; q < nearest; ++q) chosen.push_back(by_distance[q].second);
-          for (int64_t q = 0; q < furthest; ++q) chosen.push_back(by_distance[count - 1 - q].second);
-          for (int64_t q = 0; q < layout.L; ++q, ++at) {
-            gp.i[at] = obs;
-            gp.j[at] = q < int64_t(chosen.size()) ? chosen[q] : obs;  // padding: the observer itself
-            gp.valid[at] = q < int64_t(chosen.size());
+    // Frames are independent: in parallel, each writing its own rows, so the result does not
+    // depend on the thread count.
+#pragma omp parallel
+    {
+      std::vector<std::pair<T, int64_t>> by_distance;
+#pragma omp for schedule(static)
+      for (int64_t n = 0; n < N; ++n)
+        for (int64_t k = 0; k < gp.K; ++k) {
+          const int64_t obs = layout.observers[g][k];
+          const T* pi = p.data() + (n * S + obs) * 3;
+          int64_t at = (n * gp.K + k) * gp.P;
+          for (const std::vector<int64_t>& set : layout.target_sets[g]) {
+            // Valid targets of this part by distance in this frame: the nearest and furthest
+            // halves. Only those are put in order ((distance, index) is a total order, so this
+            // picks what sorting the whole set would).
+            by_distance.clear();
+            if (valid[obs])
+              for (int64_t s : set)
+                if (valid[s]) {
+                  const T* pj = p.data() + (n * S + s) * 3;
+                  const T dx = pj[0] - pi[0], dy = pj[1] - pi[1], dz = pj[2] - pi[2];
+                  by_distance.push_back({dx * dx + dy * dy + dz * dz, s});
+                }
+            const int64_t count = int64_t(by_distance.size());
+            const int64_t nearest = std::min(half, count), furthest = std::min(half, count - nearest);
+            const auto begin = by_distance.begin(), end = by_distance.end();
+            std::partial_sort(begin, begin + nearest, end);
+            std::nth_element(begin + nearest, end - furthest, end);
+            std::sort(end - furthest, end);
+            for (int64_t q = 0; q < layout.L; ++q, ++at) {
+              gp.i[at] = obs;
+              gp.j[at] = obs;  // padding: the observer itself
+              if (q < nearest)
+                gp.j[at] = by_distance[q].second;
+              else if (q < nearest + furthest)
+                gp.j[at] = by_distance[count - 1 - (q - nearest)].second;
+              gp.valid[at] = q < nearest + furthest;
+            }
           }
         }
-      }
+    }
   }
   return out;
 }

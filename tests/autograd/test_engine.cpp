@@ -101,6 +101,28 @@ TEST_CASE("thousands of training-like iterations leave no graph behind") {
   CHECK(after.reuses - before.reuses > 3000);
 }
 
+TEST_CASE("the tensor pool holds at most twice the peak of live bytes, and a repeating loop faults nothing new") {
+  const auto held_within_peak = [] {
+    const pool::Stats s = pool::stats();
+    return s.live_bytes + s.cached_bytes <= std::max(2 * s.peak_live_bytes, size_t(64) << 20);
+  };
+  // Shapes that keep changing (clips of every length): old sizes are given back.
+  for (int64_t n = 100000; n < 20000000; n += 791911) {
+    Storage<double> a(n), b(n / 2 + 1);
+    CHECK(held_within_peak());
+  }
+  CHECK(held_within_peak());
+  // Shapes that repeat (training steps): after the first pass every buffer comes from the pool.
+  const auto step = [] {
+    Storage<float> x(300000), y(120000), z(300000);
+  };
+  step();
+  const size_t before = pool::stats().system_allocations;
+  for (int i = 0; i < 10; ++i) step();
+  CHECK(pool::stats().system_allocations == before);
+  CHECK(held_within_peak());
+}
+
 TEST_CASE("results are identical for any thread count") {
   auto run = [](int threads) {
     omp_set_num_threads(threads);

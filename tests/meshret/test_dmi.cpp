@@ -2,6 +2,8 @@
 // under a rigid motion of the whole body, and gradients.
 #include <doctest/doctest.h>
 
+#include <omp.h>
+
 #include <Eigen/Dense>
 
 #include "meshret/dmi.h"
@@ -108,6 +110,57 @@ TEST_CASE("pair selection takes the nearest and furthest valid sensors of each p
   for (size_t q = 0; q < g.j.size(); ++q)
     CHECK(tgt.groups[group].valid[q] == (g.valid[q] && g.j[q] != dropped && g.i[q] != dropped));
   CHECK(tgt.valid_count() < pairs.valid_count());
+}
+
+TEST_CASE("pair selection equals sorting every part whole, on any number of threads") {
+  Fixture f;
+  ag::Rng rng(2);
+  const int frames = 6;
+  const PosedSensors<float> posed = random_pose(f.rig, rng, frames);
+  std::vector<uint8_t> valid = f.s.valid;
+  for (size_t s = 0; s < valid.size(); s += 7) valid[s] = 0;  // some invalid sensors too
+  const int threads = omp_get_max_threads();
+  for (int L : {20, 6}) {
+    const DmiLayout layout = make_dmi_layout(f.s.coords, L);
+    omp_set_num_threads(1);
+    const DmiPairs one = select_pairs(posed.p, valid, layout);
+    omp_set_num_threads(2);
+    const DmiPairs two = select_pairs(posed.p, valid, layout);
+    for (int g = 0; g < kGroups; ++g) {
+      CHECK(one.groups[g].j == two.groups[g].j);
+      CHECK(one.groups[g].valid == two.groups[g].valid);
+      // The simple twin: sort each part's valid targets by (distance, index) and take the first
+      // and the last L/2 (the same float arithmetic as select_pairs).
+      const GroupPairs& gp = one.groups[g];
+      for (int n = 0; n < frames; ++n)
+        for (int64_t k = 0; k < gp.K; ++k) {
+          const int64_t obs = layout.observers[g][k];
+          int64_t at = (n * gp.K + k) * gp.P;
+          for (const std::vector<int64_t>& set : layout.target_sets[g]) {
+            std::vector<std::pair<float, int64_t>> all;
+            const float* pi = posed.p.data() + (n * 288 + obs) * 3;
+            if (valid[obs])
+              for (int64_t s : set)
+                if (valid[s]) {
+                  const float* pj = posed.p.data() + (n * 288 + s) * 3;
+                  const float dx = pj[0] - pi[0], dy = pj[1] - pi[1], dz = pj[2] - pi[2];
+                  all.push_back({dx * dx + dy * dy + dz * dz, s});
+                }
+            std::sort(all.begin(), all.end());
+            std::vector<int64_t> want;
+            const int64_t count = int64_t(all.size()), nearest = std::min<int64_t>(L / 2, count),
+                          furthest = std::min<int64_t>(L / 2, count - nearest);
+            for (int64_t q = 0; q < nearest; ++q) want.push_back(all[size_t(q)].second);
+            for (int64_t q = 0; q < furthest; ++q) want.push_back(all[size_t(count - 1 - q)].second);
+            for (int64_t q = 0; q < L; ++q, ++at) {
+              CHECK(gp.valid[at] == (q < int64_t(want.size())));
+              CHECK(gp.j[at] == (q < int64_t(want.size()) ? want[size_t(q)] : obs));
+            }
+          }
+        }
+    }
+  }
+  omp_set_num_threads(threads);
 }
 
 TEST_CASE("pair vectors are t_i^-1 (p_j - p_i) and do not change under a rigid motion of the body") {
