@@ -35,7 +35,8 @@ Tensor<T> checkpoint(const std::function<Tensor<T>(const std::vector<Tensor<T>>&
       if (!again[k].has_grad()) continue;
       const T* g = again[k].grad_data();
       T* into = n.inputs[k]->grad_data();
-      for (int64_t i = 0; i < n.inputs[k]->shape.numel(); ++i) into[i] += g[i];
+      const int64_t size = n.inputs[k]->shape.numel();
+      for (int64_t i = 0; i < size; ++i) into[i] += g[i];
     }
   });
   return out;

@@ -20,7 +20,11 @@ class Shape {
   int rank() const { return rank_; }
   int64_t operator[](int axis) const { return dims_[axis]; }
   int64_t& operator[](int axis) { return dims_[axis]; }
-  int64_t numel() const;
+  int64_t numel() const {  // inline: every op and loop asks for it
+    int64_t n = 1;
+    for (int i = 0; i < rank_; ++i) n *= dims_[i];
+    return n;
+  }
   std::vector<int64_t> dims() const { return {dims_.begin(), dims_.begin() + rank_}; }
   // Row-major strides in elements (the last axis has stride 1).
   std::array<int64_t, kMaxRank> strides() const;

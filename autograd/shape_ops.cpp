@@ -35,7 +35,8 @@ Tensor<T> reshape(const Tensor<T>& x, const std::vector<int64_t>& dims_in) {
   record<T>(out, OpKind::reshape, {&x}, [](Node<T>& o) {
     T* gx = o.inputs[0]->grad_data();
     const T* g = o.grad.data();
-    for (int64_t i = 0; i < o.shape.numel(); ++i) gx[i] += g[i];
+    const int64_t n = o.shape.numel();  // hoisted: the writes through gx could alias the shape
+    for (int64_t i = 0; i < n; ++i) gx[i] += g[i];
   });
   return out;
 }
@@ -198,7 +199,9 @@ Tensor<T> gather(const Tensor<T>& x, int axis, const Index& index) {
     offsets[i] = off[0] + k * axis_stride;
   });
   Tensor<T> out = Tensor<T>::empty(index.shape);
-  for (int64_t i = 0; i < out.numel(); ++i) out.data()[i] = x.data()[offsets[i]];
+  T* po = out.data();
+  const T* px = x.data();
+  for (size_t i = 0; i < offsets.size(); ++i) po[i] = px[offsets[i]];
   record<T>(out, OpKind::gather, {&x}, [offsets = std::move(offsets)](Node<T>& o) {
     T* gx = o.inputs[0]->grad_data();
     const T* g = o.grad.data();
@@ -215,7 +218,9 @@ Tensor<T> masked_fill(const Tensor<T>& x, const Mask& mask, ScalarOf<T> value) {
   std::array<detail::Strides, 1> s{broadcast_strides(mask.shape, shape)};
   detail::walk(shape, s, [&](int64_t i, const std::array<int64_t, 1>& off) { keep[i] = !mask.values[off[0]]; });
   Tensor<T> out = Tensor<T>::empty(shape);
-  for (int64_t i = 0; i < out.numel(); ++i) out.data()[i] = keep[i] ? x.data()[i] : T(value);
+  T* po = out.data();
+  const T* px = x.data();
+  for (size_t i = 0; i < keep.size(); ++i) po[i] = keep[i] ? px[i] : T(value);
   record<T>(out, OpKind::masked_fill, {&x}, [keep = std::move(keep)](Node<T>& o) {
     T* gx = o.inputs[0]->grad_data();
     const T* g = o.grad.data();

@@ -174,7 +174,8 @@ void run_backward(Node<T>& root, const T* upstream) {
     AG_CHECK(!n->consumed, "backward: the graph (at an op '", op_name(n->op),
              "') was already released by an earlier backward; build it again to get new gradients");
   T* g = root.grad_data();
-  for (int64_t i = 0; i < root.shape.numel(); ++i) g[i] += upstream ? upstream[i] : T(1);
+  const int64_t n = root.shape.numel();
+  for (int64_t i = 0; i < n; ++i) g[i] += upstream ? upstream[i] : T(1);
   for (auto it = order.rbegin(); it != order.rend(); ++it) {
     Node<T>& n = **it;
     if (n.op == OpKind::leaf) continue;

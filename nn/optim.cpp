@@ -79,14 +79,20 @@ template <typename T>
 double clip_grad_norm(const std::vector<std::pair<std::string, Tensor<T>*>>& params, double max_norm) {
   double total = 0;
   for (auto& [name, p] : params)
-    if (p->has_grad())
-      for (int64_t i = 0; i < p->numel(); ++i) total += double(p->grad_data()[i]) * double(p->grad_data()[i]);
+    if (p->has_grad()) {
+      const T* g = p->grad_data();
+      const int64_t n = p->numel();
+      for (int64_t i = 0; i < n; ++i) total += double(g[i]) * double(g[i]);
+    }
   total = std::sqrt(total);
   const double scale = max_norm / (total + 1e-6);
   if (scale < 1)
     for (auto& [name, p] : params)
-      if (p->has_grad())
-        for (int64_t i = 0; i < p->numel(); ++i) p->grad_data()[i] *= T(scale);
+      if (p->has_grad()) {
+        T* g = p->grad_data();
+        const int64_t n = p->numel();
+        for (int64_t i = 0; i < n; ++i) g[i] *= T(scale);
+      }
   return total;
 }
 
