@@ -43,6 +43,9 @@ struct AccessorReader {
     const tinygltf::BufferView& bv = m.bufferViews[a.bufferView];
     if (bv.buffer < 0 || bv.buffer >= static_cast<int>(m.buffers.size())) return fail(where + " refers to a missing buffer");
     const std::vector<unsigned char>& data = m.buffers[bv.buffer].data;
+    // The specification bounds byteStride by 252; a larger one from a corrupt file could make
+    // (count - 1) * stride below wrap around.
+    if (bv.byteStride > 252) return fail(where + ": byteStride " + std::to_string(bv.byteStride) + " exceeds 252");
     const size_t stride = bv.byteStride ? bv.byteStride : static_cast<size_t>(comps * csize);
     const size_t start = bv.byteOffset + a.byteOffset;
     if (a.count > data.size() || bv.byteOffset > data.size() || a.byteOffset > data.size())

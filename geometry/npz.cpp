@@ -85,6 +85,10 @@ void append_utf8(std::string& s, uint32_t c) {
   }
 }
 
+// [offset, offset + length) lies within a buffer of `size` bytes. Written so that it cannot
+// overflow: a huge offset or length read from a corrupt file must not wrap around to a small sum.
+bool fits(uint64_t offset, uint64_t length, uint64_t size) { return offset <= size && length <= size - offset; }
+
 }  // namespace
 
 std::string parse_npy(const std::string& b, const std::string& name, NpyArray& out) {
@@ -102,7 +106,7 @@ std::string parse_npy(const std::string& b, const std::string& name, NpyArray& o
   } else {
     return name + ": unsupported .npy version " + std::to_string(major);
   }
-  if (hstart + hlen > b.size()) return name + ": truncated .npy header";
+  if (!fits(hstart, hlen, b.size())) return name + ": truncated .npy header";
   const std::string h = b.substr(hstart, hlen);
   std::string descr, fortran, shape;
   if (!header_value(h, "descr", descr) || !header_value(h, "fortran_order", fortran) ||
@@ -234,19 +238,19 @@ NpzReadResult read_npz_bytes(const std::string& b, const std::string& name) {
   uint64_t cd_off = u32(b, eocd + 16);
   if ((cd_off == 0xffffffffu || entries == 0xffff) && eocd >= 20 && u32(b, eocd - 20) == 0x07064b50) {
     const uint64_t z64 = u64(b, eocd - 20 + 8);
-    if (z64 + 56 <= b.size() && u32(b, z64) == 0x06064b50) {
+    if (fits(z64, 56, b.size()) && u32(b, z64) == 0x06064b50) {
       entries = u64(b, z64 + 32);
       cd_size = u64(b, z64 + 40);
       cd_off = u64(b, z64 + 48);
     }
   }
-  if (cd_off + cd_size > b.size()) {
+  if (!fits(cd_off, cd_size, b.size())) {
     res.error = name + ": central directory points past the end of the file (truncated?)";
     return res;
   }
   size_t p = cd_off;
   for (uint64_t e = 0; e < entries; ++e) {
-    if (p + 46 > b.size() || u32(b, p) != 0x02014b50) {
+    if (!fits(p, 46, b.size()) || u32(b, p) != 0x02014b50) {
       res.error = name + ": corrupt central directory at entry " + std::to_string(e);
       return res;
     }
@@ -256,19 +260,21 @@ NpzReadResult read_npz_bytes(const std::string& b, const std::string& name) {
     uint64_t csize = u32(b, p + 20), usize = u32(b, p + 24);
     const uint16_t nlen = u16(b, p + 28), xlen = u16(b, p + 30), clen = u16(b, p + 32);
     uint64_t loff = u32(b, p + 42);
-    if (p + 46 + nlen + xlen + clen > b.size()) {
+    if (!fits(p, uint64_t{46} + nlen + xlen + clen, b.size())) {
       res.error = name + ": corrupt central directory at entry " + std::to_string(e);
       return res;
     }
     const std::string entry = b.substr(p + 46, nlen);
     // zip64 extra field: the 0xffffffff fields, in order usize, csize, offset.
-    for (size_t x = p + 46 + nlen; x + 4 <= p + 46 + nlen + xlen;) {
+    const size_t extra_end = p + 46 + nlen + xlen;
+    for (size_t x = p + 46 + nlen; x + 4 <= extra_end;) {
       const uint16_t id = u16(b, x), len = u16(b, x + 2);
+      const size_t field_end = std::min<size_t>(x + 4 + len, extra_end);  // a field cannot claim past the extras
       if (id == 0x0001) {
         size_t q = x + 4;
-        if (usize == 0xffffffffu && q + 8 <= x + 4 + len) usize = u64(b, q), q += 8;
-        if (csize == 0xffffffffu && q + 8 <= x + 4 + len) csize = u64(b, q), q += 8;
-        if (loff == 0xffffffffu && q + 8 <= x + 4 + len) loff = u64(b, q), q += 8;
+        if (usize == 0xffffffffu && q + 8 <= field_end) usize = u64(b, q), q += 8;
+        if (csize == 0xffffffffu && q + 8 <= field_end) csize = u64(b, q), q += 8;
+        if (loff == 0xffffffffu && q + 8 <= field_end) loff = u64(b, q), q += 8;
       }
       x += 4 + len;
     }
@@ -278,12 +284,12 @@ NpzReadResult read_npz_bytes(const std::string& b, const std::string& name) {
       res.error = where + " is encrypted";
       return res;
     }
-    if (loff + 30 > b.size() || u32(b, loff) != 0x04034b50) {
+    if (!fits(loff, 30, b.size()) || u32(b, loff) != 0x04034b50) {
       res.error = where + ": bad local header offset";
       return res;
     }
     const size_t data = loff + 30 + u16(b, loff + 26) + u16(b, loff + 28);
-    if (data + csize > b.size()) {
+    if (!fits(data, csize, b.size())) {
       res.error = where + ": data runs past the end of the file (truncated)";
       return res;
     }

@@ -81,6 +81,15 @@ TEST_CASE("glTF bad input: no skin, missing joint, out-of-range joint index, tru
   CHECK(r.error.find("vertex 5") != std::string::npos);
   CHECK(r.error.find("skin joint 40") != std::string::npos);
 
+  // A byteStride so large that (count - 1) * stride wraps around.
+  m = synth_model(src);
+  m.bufferViews[m.accessors[m.meshes[0].primitives[0].attributes["POSITION"]].bufferView].byteStride =
+      size_t(1) << 62;
+  r = load_character_gltf(write_model(m, "stride.gltf", false));
+  CHECK_FALSE(r.ok());
+  CHECK(r.error.find("stride.gltf") != std::string::npos);
+  MESSAGE("huge byteStride: " << r.error);
+
   // Truncated binary file.
   const std::string glb = write_model(synth_model(src), "full.glb", true);
   std::string bytes;

@@ -122,6 +122,20 @@ TEST_CASE("npz bad input: not a zip, truncated, corrupt entry, missing file, emp
   CHECK(read_npz("/nonexistent/x.npz").error.find("cannot open") != std::string::npos);
 }
 
+TEST_CASE("npz bad input: offsets so large that offset + length wraps around (found by libFuzzer)") {
+  // 56 bytes: an end-of-central-directory record asking for zip64, whose locator points the
+  // zip64 record at offset 0xffff...f8fc5f: `z64 + 56 <= size` wrapped around to true and the
+  // reader read far past the buffer.
+  const std::string hex =
+      "00000000d22e504b06074d5ffff8fcffffffffffffff00002c79504b0506ffffff84ffffffff69ffe1c5c5c5c5c500ffe1c5c5c5c5c5c500";
+  std::string bytes;
+  for (size_t i = 0; i + 1 < hex.size(); i += 2) bytes += char(std::stoi(hex.substr(i, 2), nullptr, 16));
+  REQUIRE(bytes.size() == 56);
+  const NpzReadResult r = read_npz_bytes(bytes, "wrap.npz");
+  CHECK(!r.ok());
+  CHECK(r.error.find("wrap.npz") != std::string::npos);
+}
+
 TEST_CASE("npz as numpy writes it: deflated entries with zip64 local headers (tiny asset)") {
   // tests/geometry/data/numpy_style.npz: written with Python's zipfile exactly as
   // numpy.savez_compressed does (ZIP_DEFLATED, force_zip64=True: sizes 0xffffffff in the local
