@@ -203,8 +203,8 @@ int run_train_command(int argc, char** argv) {
       const int read = std::sscanf(args.get("weights").c_str(), "%lf,%lf,%lf,%lf,%lf,%lf%c", w[0], w[1], w[2], w[3],
                                    w[4], w[5], &end);
       bool ok = read == LossWeights::kTerms;
-      for (const double* v : w) ok = ok && *v >= 0;
-      AG_CHECK(ok, "--weights wants six non-negative numbers REC,DMI,ADV,VEL,SPINE,POSE (the released: 1,5,1,1,200,5), "
+      for (const double* v : w) ok = ok && *v >= 0 && std::isfinite(*v);
+      AG_CHECK(ok, "--weights wants six finite non-negative numbers REC,DMI,ADV,VEL,SPINE,POSE (the released: 1,5,1,1,200,5), "
                "not '", args.get("weights"), "'");
     }
     AG_CHECK(o.head.empty() || o.head == "absolute" || o.head == "residual", "--head wants absolute or residual, not '",

@@ -1,5 +1,7 @@
 #include "train/retarget.h"
 
+#include <cmath>
+
 #include <Eigen/Geometry>
 #include <functional>
 
@@ -113,6 +115,12 @@ geo::MixamoClip retarget_clip(const data::CharacterData& source, const data::Cha
           return predict(*o.model, s);
         },
         nullptr);
+    // A model whose weights or input went bad gives NaN or infinite rotations; refuse them
+    // rather than write a clip (or a metric) made of them.
+    const float* v = q.data();
+    for (int64_t i = 0; i < q.numel(); ++i)
+      AG_CHECK(std::isfinite(v[i]), "the model's output is not finite (", v[i], " at frame ", i / (22 * 6),
+               " at 30 fps): a damaged or diverged checkpoint?");
   }
   if (o.refine > 0) {
     const PenetrationQueries<float> queries = make_penetration_queries<float>(target.character);

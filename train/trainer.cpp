@@ -22,6 +22,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// Sum of squares in double: infinite or NaN exactly when some value is.
+double squared_norm(const float* v, int64_t n) {
+  double sum = 0;
+  for (int64_t i = 0; i < n; ++i) sum += double(v[i]) * double(v[i]);
+  return sum;
+}
+
 std::atomic<bool> g_interrupted{false};
 extern "C" void on_interrupt(int) { g_interrupted = true; }
 
@@ -164,6 +171,7 @@ TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& l
       << (o.mirror ? ", half of them mirrored left-right" : "") << "\noptions: " << sampling
       << std::endl;  // flushed: a log file shows it before the run ends
 
+  int64_t saved_step = o.resume ? step : 0;  // the step of the checkpoint on disk
   auto save = [&]() {
     nn::Checkpoint c;
     c.metadata["kind"] = "meshret-train";
@@ -181,6 +189,7 @@ TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& l
     adam_d.save_state(c, "adam_d.");
     save_rng(c, rng);
     nn::save_checkpoint(ckpt_path, c);
+    saved_step = step;
   };
 
   std::ofstream csv(csv_path, o.resume ? std::ios::app : std::ios::trunc);
@@ -231,8 +240,18 @@ TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& l
     model.reseed(reseed_base + uint64_t(step));
     PreparedBatch<float> prepared;
     prepare_batch(batch, model.layout(), prepared);
-    LossTerms<float> terms =
-        prediction_loss(model.forward(prepared.in), prepared, batch, o.adversarial ? &disc : nullptr, o.weights);
+    // A non-finite output, loss or gradient would poison the weights and every later step: stop
+    // before the optimiser moves, keeping the last checkpoint written.
+    const auto stop_if_not_finite = [&](const std::string& what, double value) {
+      if (std::isfinite(value)) return;
+      csv.flush();
+      ag::fail("training stopped at step ", step + 1, ": ", what, " is ", value, "; the weights were not updated, and ",
+               saved_step > 0 ? "the last checkpoint (" + ckpt_path + ", step " + std::to_string(saved_step) + ") is kept"
+                              : std::string("no checkpoint was written yet"));
+    };
+    const Tensor<float> q_pred = model.forward(prepared.in);
+    stop_if_not_finite("the network's output (its squared norm)", squared_norm(q_pred.data(), q_pred.numel()));
+    LossTerms<float> terms = prediction_loss(q_pred, prepared, batch, o.adversarial ? &disc : nullptr, o.weights);
     if (result.steps_done == 0 && !o.resume) {
       // Whether each term can move the model: the gradient it sends into the network's output.
       const std::array<double, LossWeights::kTerms> g =
@@ -241,7 +260,15 @@ TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& l
           << " samples self-retargeting): rec " << g[0] << ", dmi " << g[1] << ", adv " << g[2] << ", ee_velocity "
           << g[3] << ", spine " << g[4] << ", global_pose " << g[5] << "\n";
     }
+    const std::pair<const char*, const Tensor<float>*> named_terms[] = {
+        {"rec", &terms.rec},     {"dmi", &terms.dmi},     {"adv", &terms.adv},         {"ee_velocity", &terms.ee_velocity},
+        {"spine", &terms.spine}, {"global_pose", &terms.global_pose}, {"total", &terms.total}};
+    for (const auto& [name, term] : named_terms) stop_if_not_finite(std::string("the loss term '") + name + "'", term->item());
     terms.total.backward();
+    for (const auto& [name, p] : model.named_parameters()) {
+      if (p->has_grad())
+        stop_if_not_finite("the gradient of " + name + " (its squared norm)", squared_norm(p->grad_data(), p->numel()));
+    }
     adam_g.step();
     adam_g.zero_grad();
     double d_loss = 0;

@@ -50,6 +50,42 @@ TrainOptions options(const std::string& out, int64_t steps) {
 }
 }  // namespace
 
+TEST_CASE("a diverging run stops at the first non-finite loss or gradient, naming it, and keeps its checkpoint") {
+  const data::Dataset& d = dataset();
+  std::ostringstream log;
+  fs::remove_all(tmp("e2e_diverge"));
+  TrainOptions o = options("e2e_diverge", 40);
+  o.lr = 1e30;  // the first Adam step moves every weight by about 1e30
+  o.checkpoint_every = 1;
+  std::string error;
+  try {
+    train(d, o, log);
+  } catch (const ag::Error& e) {
+    error = e.what();
+  }
+  MESSAGE("diverged: " << error);
+  REQUIRE(!error.empty());
+  CHECK(error.find("training stopped at step ") != std::string::npos);
+  CHECK(error.find("is not finite") == std::string::npos);  // it names the value: nan or inf
+  // What went wrong first: here the network's output (the weights are near 1e30 after one step);
+  // a loss term or a parameter's gradient are named the same way.
+  CHECK(error.find("the network's output") != std::string::npos);
+  CHECK(error.find("the weights were not updated") != std::string::npos);
+  CHECK(error.find("the last checkpoint (") != std::string::npos);
+  // That checkpoint loads, and every weight in it is finite.
+  const LoadedModel m = load_model(checkpoint_path(tmp("e2e_diverge")));
+  CHECK(m.step >= 1);
+  for (auto& [name, p] : m.model->named_parameters())
+    for (int64_t i = 0; i < p->numel(); ++i) REQUIRE(std::isfinite(p->data()[i]));
+  // A model with a NaN weight is refused at retargeting (and so in eval), not written out.
+  m.model->parameter("head.weight").data()[0] = std::nanf("");
+  const data::ClipData& clip = d.clips[0];
+  geo::MixamoClip input = clip.clip;
+  input.skeleton = d.characters[clip.character].character.skeleton;
+  CHECK_THROWS_WITH(retarget_with_model(*m.model, d.characters[clip.character], d.characters[(clip.character + 1) % 3], input),
+                    doctest::Contains("the model's output is not finite"));
+}
+
 TEST_CASE("train, resume bit-exactly, retarget and evaluate") {
   const data::Dataset& d = dataset();
   REQUIRE(d.characters.size() == 3);
