@@ -30,7 +30,7 @@ add_test(NAME meshret_train_ctrl_c COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ctrl
                                            ${CMAKE_CURRENT_BINARY_DIR}/ctrl_c)
 set_tests_properties(meshret_train_ctrl_c PROPERTIES PASS_REGULAR_EXPRESSION "resume continued from it")
 add_test(NAME meshret_train_bad_weights COMMAND meshret_cli train --data /nonexistent --weights 1,5)
-set_tests_properties(meshret_train_bad_weights PROPERTIES PASS_REGULAR_EXPRESSION "--weights wants six non-negative numbers")
+set_tests_properties(meshret_train_bad_weights PROPERTIES PASS_REGULAR_EXPRESSION "--weights wants six finite non-negative numbers")
 add_test(NAME meshret_train_bad_head COMMAND meshret_cli train --data /nonexistent --head sideways)
 set_tests_properties(meshret_train_bad_head PROPERTIES PASS_REGULAR_EXPRESSION "--head wants absolute or residual")
 add_test(NAME meshret_train_bad_self_fraction COMMAND meshret_cli train --data /nonexistent --self-fraction 1.5)
