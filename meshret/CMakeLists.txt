@@ -7,6 +7,8 @@ add_library(meshret STATIC
   model.cpp
   losses.cpp
   metrics.cpp
+  feet.cpp
+  foot_term.cpp
   evaluate.cpp
   penetration.cpp
   refine.cpp

@@ -71,6 +71,12 @@ RetargetMetrics evaluate_retarget(const Subject& a, const Subject& b, const geo:
   m.contact_2r_height = contact_error(da, db, target_pairs, a.sensors->arm_radius, ca.height, cb.height).value;
   m.penetration = penetration_percent(cb, result.Q, result.root);
   m.source_penetration = source_penetration ? *source_penetration : penetration_percent(ca, source.Q, source.root);
+  const FootMetrics feet = foot_metrics(foot_track(ca, source.Q, source.root, source.frame_time),
+                                        foot_track(cb, result.Q, result.root, result.frame_time));
+  m.foot_skating = feet.skating;
+  m.foot_skating_per_foot = feet.skating_per_foot;
+  m.floor_penetration = feet.floor_penetration;
+  m.foot_contact_frames = feet.contact_frames;
   if (ground_truth) {
     AG_CHECK(ground_truth->frame_count() == result.frame_count(), "evaluate: the ground truth has ",
              ground_truth->frame_count(), " frames, the result ", result.frame_count());

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "geometry/mixamo_reduction.h"
+#include "meshret/feet.h"
 #include "meshret/metrics.h"
 
 namespace meshret {
@@ -31,6 +32,12 @@ struct RetargetMetrics {
   int64_t contact_2r_pairs = 0;
   double penetration = 0;         // % on the target
   double source_penetration = 0;  // % of the source clip on the source character
+  // The feet (meshret/feet.h): skating in target heights per second while the source's foot is
+  // planted, per foot and over both; floor penetration in target heights.
+  double foot_skating = 0;
+  std::array<double, kFeet> foot_skating_per_foot{};  // left, right
+  double floor_penetration = 0;
+  int64_t foot_contact_frames = 0;  // (foot, frame) entries where the source's foot is planted
 };
 
 // `source` plays on the source character's skeleton (an input), `result` on the target's;

@@ -22,32 +22,6 @@ struct ArmJoints {
 constexpr ArmJoints kArms[2] = {{geo::BodyPart::LeftArm, geo::LeftArm, geo::LeftForeArm},
                                 {geo::BodyPart::RightArm, geo::RightArm, geo::RightForeArm}};
 
-// Farthest-point sampling of `count` of the candidate vertices: start at the one farthest from
-// `seed` (the fingertips, for the shoulder), then repeatedly take the candidate farthest from
-// everything taken so far. Ties go to the earlier candidate, so the sample is deterministic.
-// Stops early when only duplicates of taken positions are left (UV seams double vertices).
-// Returns vertex indices in ascending order.
-std::vector<int> farthest_point_sample(const Eigen::MatrixX3d& V, const std::vector<int>& candidates, int count,
-                                       const Eigen::Vector3d& seed) {
-  if (int(candidates.size()) <= count) return candidates;
-  std::vector<double> d2(candidates.size());
-  for (size_t i = 0; i < candidates.size(); ++i) d2[i] = (V.row(candidates[i]).transpose() - seed).squaredNorm();
-  std::vector<int> taken;
-  taken.reserve(count);
-  std::vector<double> nearest(candidates.size(), std::numeric_limits<double>::infinity());
-  size_t next = std::max_element(d2.begin(), d2.end()) - d2.begin();
-  for (int k = 0; k < count; ++k) {
-    taken.push_back(candidates[next]);
-    const Eigen::RowVector3d p = V.row(candidates[next]);
-    for (size_t i = 0; i < candidates.size(); ++i)
-      nearest[i] = std::min(nearest[i], (V.row(candidates[i]) - p).squaredNorm());
-    next = std::max_element(nearest.begin(), nearest.end()) - nearest.begin();
-    if (nearest[next] == 0) break;
-  }
-  std::sort(taken.begin(), taken.end());
-  return taken;
-}
-
 // The affine maps of one frame's world transforms [J, 3, 4] stacked for geo::lbs_matrix:
 // rows 4j..4j+2 hold R_j^T, row 4j+3 holds (t_j - R_j r_j)^T (r_j the rest joint position).
 template <typename T>
@@ -78,6 +52,27 @@ bool on_rim(const PenetrationObstacle& o, const geo::ClosestPoint& cp) {
 }
 
 }  // namespace
+
+std::vector<int> farthest_point_sample(const Eigen::MatrixX3d& V, const std::vector<int>& candidates, int count,
+                                       const Eigen::Vector3d& seed) {
+  if (int(candidates.size()) <= count) return candidates;
+  std::vector<double> d2(candidates.size());
+  for (size_t i = 0; i < candidates.size(); ++i) d2[i] = (V.row(candidates[i]).transpose() - seed).squaredNorm();
+  std::vector<int> taken;
+  taken.reserve(count);
+  std::vector<double> nearest(candidates.size(), std::numeric_limits<double>::infinity());
+  size_t next = std::max_element(d2.begin(), d2.end()) - d2.begin();
+  for (int k = 0; k < count; ++k) {
+    taken.push_back(candidates[next]);
+    const Eigen::RowVector3d p = V.row(candidates[next]);
+    for (size_t i = 0; i < candidates.size(); ++i)
+      nearest[i] = std::min(nearest[i], (V.row(candidates[i]) - p).squaredNorm());
+    next = std::max_element(nearest.begin(), nearest.end()) - nearest.begin();
+    if (nearest[next] == 0) break;
+  }
+  std::sort(taken.begin(), taken.end());
+  return taken;
+}
 
 template <typename T>
 PenetrationQueries<T> make_penetration_queries(const geo::Character& c, const PenetrationOptions& o) {

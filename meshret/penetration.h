@@ -51,6 +51,14 @@ struct PenetrationOptions {
   double min_shoulder_distance = 0.8;
 };
 
+// Farthest-point sampling of `count` of the candidate vertices (rows of V): start at the one
+// farthest from `seed` (the fingertips, for the shoulder), then repeatedly take the candidate
+// farthest from everything taken so far. Ties go to the earlier candidate, so the sample is
+// deterministic. Stops early when only duplicates of taken positions are left (UV seams double
+// vertices). Returns vertex indices in ascending order.
+std::vector<int> farthest_point_sample(const Eigen::MatrixX3d& V, const std::vector<int>& candidates, int count,
+                                       const Eigen::Vector3d& seed);
+
 // The query points of a character: rest positions and skinning influences, as tensors.
 template <typename T>
 struct PenetrationQueries {

@@ -49,6 +49,16 @@ Tensor<T> refined_rotations(const Tensor<T>& start_local, const Tensor<T>& resid
 }
 
 template <typename T>
+Tensor<T> lifted_root(const Tensor<T>& root_target, const Tensor<T>& lift, double scale) {
+  const int64_t frames = root_target.dim(0);
+  AG_CHECK(root_target.shape() == ag::Shape({frames, 3}) && lift.shape() == ag::Shape({frames}),
+           "lifted_root: root ", root_target.shape(), " and lift ", lift.shape(), " (expected [T, 3] and [T])");
+  const Tensor<T> zero = Tensor<T>::zeros({frames, 1});
+  const Tensor<T> up = ag::mul_scalar(ag::reshape(lift, {frames, 1}), T(scale));
+  return ag::add(root_target, ag::concat<T>({zero, up, zero}, 1));
+}
+
+template <typename T>
 RefineTargets<T> refine_targets(const RefineProblem<T>& pr, const RefineOptions& o) {
   ag::NoGradGuard no_grad;
   const Sample<T>& s = *pr.sample;
@@ -109,17 +119,24 @@ RefineTargets<T> refine_targets(const RefineProblem<T>& pr, const RefineOptions&
     t.contact[g].target = Tensor<T>::from_values({t.contact[g].size()}, distances);
   }
   t.obstacles = nearest_obstacles(*pr.obstacle, *pr.queries, transforms);
+  if (o.weights.feet != 0) {
+    AG_CHECK(pr.feet, "refine: a feet weight of ", o.weights.feet, " needs the target's foot points");
+    t.planted = planted_frames(*s.source, ag::reshape(pr.prepared->transforms_a, {frames, kJoints, 3, 4}),
+                               o.frame_time, o.foot_contact);
+  }
   return t;
 }
 
 template <typename T>
 RefineTerms<T> refine_objective(const RefineProblem<T>& pr, const RefineTargets<T>& t, const Tensor<T>& residual,
-                                const RefineOptions& o) {
+                                const Tensor<T>& lift, const RefineOptions& o) {
   const Sample<T>& s = *pr.sample;
   const RefineWeights& w = o.weights;
   const int64_t frames = residual.dim(0);
   RefineTerms<T> out;
-  const Tensor<T> transforms = pose_skeleton(*s.rig_target, refined_rotations(t.start_local, residual), t.root_target);
+  const double lift_cm = o.root_scale * s.target->height;
+  const Tensor<T> transforms = pose_skeleton(*s.rig_target, refined_rotations(t.start_local, residual),
+                                             lifted_root(t.root_target, lift, lift_cm));
   const PosedSensors<T> posed = pose_sensors(*s.rig_target, transforms);
   // The dmi term: per group the mean of 1 - cos over its near pairs (loss_dmi with one sample).
   out.dmi = Tensor<T>::scalar(0);
@@ -148,13 +165,18 @@ RefineTerms<T> refine_objective(const RefineProblem<T>& pr, const RefineTargets<
   out.pose = ag::mul_scalar(mean_square(ag::sub(ag::slice(transforms, 3, 3, 4), t.start_positions)), T(3 / (R * R)));
   out.spine = mean_square(ag::slice(residual, 1, 0, 3));  // joints 1-3: Spine, Spine1, Spine2
   out.size = mean_square(residual);
-  out.smooth = frames >= 3 ? mean_square(ag::add(ag::sub(ag::slice(residual, 0, 2, frames),
-                                                         ag::mul_scalar(ag::slice(residual, 0, 1, frames - 1), T(2))),
-                                                 ag::slice(residual, 0, 0, frames - 2)))
+  // Second differences in time along axis 0.
+  auto bend = [frames](const Tensor<T>& x) {
+    return ag::add(ag::sub(ag::slice(x, 0, 2, frames), ag::mul_scalar(ag::slice(x, 0, 1, frames - 1), T(2))),
+                   ag::slice(x, 0, 0, frames - 2));
+  };
+  out.smooth = frames >= 3 ? ag::add(mean_square(bend(residual)), mean_square(ag::mul_scalar(bend(lift), T(lift_cm / R))))
                            : Tensor<T>::scalar(0);
+  out.feet = w.feet != 0 ? foot_penalty(*pr.feet, t.planted, transforms, R) : Tensor<T>::scalar(0);
   const std::pair<const Tensor<T>*, double> weighted[] = {
       {&out.dmi, w.dmi},   {&out.contact, w.contact}, {&out.penetration, w.penetration}, {&out.ee, w.ee},
-      {&out.pose, w.pose}, {&out.spine, w.spine},     {&out.size, w.size},               {&out.smooth, w.smooth}};
+      {&out.pose, w.pose}, {&out.spine, w.spine},     {&out.size, w.size},               {&out.smooth, w.smooth},
+      {&out.feet, w.feet}};
   out.total = Tensor<T>::scalar(0);
   for (const auto& [term, weight] : weighted)
     if (weight != 0) out.total = ag::add(out.total, ag::mul_scalar(*term, T(weight)));
@@ -162,36 +184,48 @@ RefineTerms<T> refine_objective(const RefineProblem<T>& pr, const RefineTargets<
 }
 
 template <typename T>
-Tensor<T> refine_window(const RefineProblem<T>& pr, const RefineOptions& o) {
+RefineResult<T> refine_window(const RefineProblem<T>& pr, const RefineOptions& o) {
   const int64_t frames = pr.q_start.dim(1);
+  const double lift_cm = o.root_scale * pr.sample->target->height;
   RefineTargets<T> targets = refine_targets(pr, o);
   Tensor<T> residual = Tensor<T>::zeros({frames, kJoints - 1, 3});
+  Tensor<T> lift = Tensor<T>::zeros({frames});
   residual.set_requires_grad(true);
-  nn::Adam<T> adam({{"residual", &residual}}, nn::AdamOptions{.lr = o.lr});
+  // The root stays where it is without the foot term: nothing else asks it to move, and Adam
+  // would turn rounding noise in its gradient into full steps.
+  std::vector<std::pair<std::string, Tensor<T>*>> parameters{{"residual", &residual}};
+  if (o.weights.feet != 0) {
+    lift.set_requires_grad(true);
+    parameters.push_back({"lift", &lift});
+  }
+  nn::Adam<T> adam(parameters, nn::AdamOptions{.lr = o.lr});
   for (int k = 0; k < o.iterations; ++k) {
     if (k > 0 && o.refresh_every > 0 && k % o.refresh_every == 0) {
       ag::NoGradGuard no_grad;
-      const Tensor<T> transforms = pose_skeleton(*pr.sample->rig_target,
-                                                 refined_rotations(targets.start_local, residual), targets.root_target);
+      const Tensor<T> transforms =
+          pose_skeleton(*pr.sample->rig_target, refined_rotations(targets.start_local, residual),
+                        lifted_root(targets.root_target, lift, lift_cm));
       targets.obstacles = nearest_obstacles(*pr.obstacle, *pr.queries, transforms);
     }
-    refine_objective(pr, targets, residual, o).total.backward();
+    refine_objective(pr, targets, residual, lift, o).total.backward();
     adam.step();
     adam.zero_grad();
   }
   ag::NoGradGuard no_grad;
-  return ag::reshape(matrix_to_rot6d(refined_rotations(targets.start_local, residual.detach())),
-                     {1, frames, kJoints, 6});
+  return {ag::reshape(matrix_to_rot6d(refined_rotations(targets.start_local, residual.detach())),
+                      {1, frames, kJoints, 6}),
+          ag::mul_scalar(lift.detach(), T(lift_cm))};
 }
 
 #define MESHRET_INSTANTIATE(T)                                                                                       \
   template std::array<Tensor<T>, kGroups> surface_contact_targets(const std::array<Tensor<T>, kGroups>&,            \
                                                                   const SensorSet&, double, double);                \
   template Tensor<T> refined_rotations(const Tensor<T>&, const Tensor<T>&);                                          \
+  template Tensor<T> lifted_root(const Tensor<T>&, const Tensor<T>&, double);                                        \
   template RefineTargets<T> refine_targets(const RefineProblem<T>&, const RefineOptions&);                          \
   template RefineTerms<T> refine_objective(const RefineProblem<T>&, const RefineTargets<T>&, const Tensor<T>&,      \
-                                           const RefineOptions&);                                                   \
-  template Tensor<T> refine_window(const RefineProblem<T>&, const RefineOptions&);
+                                           const Tensor<T>&, const RefineOptions&);                                 \
+  template RefineResult<T> refine_window(const RefineProblem<T>&, const RefineOptions&);
 MESHRET_INSTANTIATE(float)
 MESHRET_INSTANTIATE(double)
 

@@ -24,10 +24,17 @@
 //                correction at the wrist cheaper than the same angle at the shoulder;
 //   spine        the mean squared residual of Spine, Spine1, Spine2;
 //   size         the mean squared residual;
-//   smooth       the mean squared second difference of the residual in time (no jitter).
+//   smooth       the mean squared second difference of the residual in time (no jitter), plus
+//                that of the root lift over R_B;
+//   feet         where the source's foot is planted, the target's held still and on the floor,
+//                and at every frame kept out of it (meshret/foot_term.h).
+// With a feet weight, the root may move vertically: a per-frame lift of the target's root (the
+// 21 joints' residuals alone cannot bring both feet down when the legs are shorter), counted by
+// the pose term like any other joint displacement.
 //
 // Legend: T frames of the window, J = 22 joints, R6 the 6-D rotation [.., 6].
 
+#include "meshret/foot_term.h"
 #include "meshret/losses.h"
 #include "meshret/penetration.h"
 
@@ -38,6 +45,11 @@ struct RefineWeights {
   // penetration against the MSE to Mixamo's (Copy-like) ground truth, the pose weight keeps the
   // joints near the start.
   double dmi = 1, contact = 40, penetration = 10, ee = 1, pose = 5, spine = 100, size = 100, smooth = 20;
+  // Chosen on the same pairs against the foot metrics (README "Refinement").
+  double feet = 10;
+  static constexpr int kTerms = 9;
+  // In the order of --refine-weights: dmi, contact, penetration, ee, pose, spine, size, smooth, feet.
+  std::array<double*, kTerms> values() { return {&dmi, &contact, &penetration, &ee, &pose, &spine, &size, &smooth, &feet}; }
 };
 
 struct RefineOptions {
@@ -49,6 +61,11 @@ struct RefineOptions {
   double inside_band = 0.5;  // x D_A: an inside source pair closer than this is cleaned
   double surface_offset = 0.05;  // x R_A: where a cleaned pair sits in front of the surface
   double margin = 0.05;          // of the penetration term, x R_B
+  // The root lift's variable is in units of root_scale x h_B, so that one Adam step of lr moves
+  // the root by lr x root_scale x h_B (0.34 cm on a 170 cm character at the defaults).
+  double root_scale = 0.1;
+  double frame_time = 1.0 / 30;  // of the windows (retarget refines at 30 fps)
+  FootContactOptions foot_contact;  // when the source's foot is planted
   RefineWeights weights;
 };
 
@@ -62,7 +79,8 @@ std::array<Tensor<T>, kGroups> surface_contact_targets(const std::array<Tensor<T
                                                        double surface_offset);
 
 // One window to refine: the prepared sample (source side, M_src), both characters' sensors, the
-// target's penetration queries and obstacle, and the starting rotations [1, T, J, 6].
+// target's penetration queries and obstacle, the starting rotations [1, T, J, 6] and the target's
+// foot points (needed with a feet weight).
 template <typename T>
 struct RefineProblem {
   const Sample<T>* sample = nullptr;
@@ -72,12 +90,14 @@ struct RefineProblem {
   const PenetrationQueries<T>* queries = nullptr;
   const PenetrationObstacle* obstacle = nullptr;
   Tensor<T> q_start;  // [1, T, J, 6]
+  const FootPoints<T>* feet = nullptr;
 };
 
-// The objective's terms at residuals r [T, 21, 3] (weighted total and each unweighted term).
+// The objective's terms at residuals r [T, 21, 3] and root lift [T] (weighted total and each
+// unweighted term).
 template <typename T>
 struct RefineTerms {
-  Tensor<T> total, dmi, contact, penetration, ee, pose, spine, size, smooth;
+  Tensor<T> total, dmi, contact, penetration, ee, pose, spine, size, smooth, feet;
   int64_t contact_pairs = 0;
 };
 
@@ -100,6 +120,7 @@ struct RefineTargets {
   Tensor<T> start_positions;                      // [T, J, 3, 1] world joint positions of the start
   Tensor<T> root_target;                          // [T, 3]
   ObstacleTargets<T> obstacles;                   // refreshed during the optimisation
+  FootContacts planted;                           // the source's planted frames (with a feet weight)
 };
 template <typename T>
 RefineTargets<T> refine_targets(const RefineProblem<T>& problem, const RefineOptions& options);
@@ -108,12 +129,22 @@ RefineTargets<T> refine_targets(const RefineProblem<T>& problem, const RefineOpt
 template <typename T>
 Tensor<T> refined_rotations(const Tensor<T>& start_local, const Tensor<T>& residual);
 
+// Root positions [T, 3]: the target's root with its y raised by lift [T] x root_scale x h_B.
+template <typename T>
+Tensor<T> lifted_root(const Tensor<T>& root_target, const Tensor<T>& lift, double scale);
+
 template <typename T>
 RefineTerms<T> refine_objective(const RefineProblem<T>& problem, const RefineTargets<T>& targets,
-                                const Tensor<T>& residual, const RefineOptions& options);
+                                const Tensor<T>& residual, const Tensor<T>& lift, const RefineOptions& options);
 
-// Runs the optimisation; returns the refined rotations [1, T, J, 6] (the root's is the start's).
+// The refined window: rotations [1, T, J, 6] (the root's is the start's) and the root's vertical
+// offset [T] in cm (zero without a feet weight).
 template <typename T>
-Tensor<T> refine_window(const RefineProblem<T>& problem, const RefineOptions& options);
+struct RefineResult {
+  Tensor<T> q, root_lift;
+};
+// Runs the optimisation.
+template <typename T>
+RefineResult<T> refine_window(const RefineProblem<T>& problem, const RefineOptions& options);
 
 }  // namespace meshret

@@ -13,3 +13,6 @@ target_link_libraries(refine_unseen PRIVATE train)
 # One real pair before and after the refinement, pictured (docs/refine_before_after.png).
 add_executable(refine_picture refine_picture.cpp)
 target_link_libraries(refine_picture PRIVATE train)
+# How the real clips' feet meet the floor: the foot contact's thresholds (meshret/feet.h).
+add_executable(foot_survey foot_survey.cpp)
+target_link_libraries(foot_survey PRIVATE meshret)

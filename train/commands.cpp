@@ -1,10 +1,12 @@
 #include "train/commands.h"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 
 #include "geometry/bvh_file.h"
 #include "synth/dataset.h"
@@ -82,8 +84,10 @@ torso and head; interaction targets that ask for penetration are replaced by sur
   --refine N              Adam steps per window (0: no refinement; retarget's default 20,
                           eval's 0)
   --refine-lr X           step size in radians (default 0.02)
-  --refine-weights W      dmi,contact,penetration,ee,pose,spine,size,smooth
-                          (default 1,40,10,1,5,100,100,20)
+  --refine-weights W      dmi,contact,penetration,ee,pose,spine,size,smooth,feet
+                          (default 1,40,10,1,5,100,100,20,10); feet: where the source's foot
+                          is planted, the target's held still and on the floor (the root may
+                          then move vertically); 0 turns a term off
   --contact-gate X        in target limb diameters (default 2)
   --dmi-band X            the direction term keeps the pairs nearer than X source limb
                           diameters in the source (default 1)
@@ -242,15 +246,22 @@ RetargetOptions retarget_options(const Args& args, int fallback) {
   AG_CHECK(r.dmi_band >= 0, "--dmi-band must be 0 or more, got ", r.dmi_band);
   if (args.has("refine-weights")) {
     RefineWeights& w = r.weights;
-    char end = 0;
     const std::string text = args.get("refine-weights");
-    AG_CHECK(std::sscanf(text.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf%c", &w.dmi, &w.contact, &w.penetration, &w.ee,
-                         &w.pose, &w.spine, &w.size, &w.smooth, &end) == 8 &&
-                 w.dmi >= 0 && w.contact >= 0 && w.penetration >= 0 && w.ee >= 0 && w.pose >= 0 && w.spine >= 0 &&
-                 w.size >= 0 && w.smooth >= 0,
-             "--refine-weights wants eight weights of 0 or more, dmi,contact,penetration,ee,pose,spine,size,smooth, "
-             "not '",
-             text, "'");
+    std::vector<double> read;
+    std::stringstream in(text);
+    bool ok = true;
+    for (std::string item; std::getline(in, item, ',');) {
+      char* end = nullptr;
+      const double x = std::strtod(item.c_str(), &end);
+      ok = ok && !item.empty() && *end == 0 && x >= 0 && std::isfinite(x);
+      read.push_back(x);
+    }
+    AG_CHECK(ok && read.size() == RefineWeights::kTerms,
+             "--refine-weights wants nine weights of 0 or more, dmi,contact,penetration,ee,pose,spine,size,smooth,feet "
+             "(the feet weight is new: add ,",
+             RefineWeights{}.feet, " to an older list of eight), not '", text, "'");
+    const auto slots = w.values();
+    for (int k = 0; k < RefineWeights::kTerms; ++k) *slots[size_t(k)] = read[size_t(k)];
   }
   return o;
 }

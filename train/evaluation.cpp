@@ -52,10 +52,19 @@ void write_file_atomically(const std::string& path, const std::string& text) {
 }
 
 // The averaged metrics (the pair counts are summed instead).
-constexpr int kMeans = 7;
+constexpr int kMeans = 11;
 std::array<double*, kMeans> averaged(RetargetMetrics& m) {
-  return {&m.mse,        &m.mse_local,         &m.contact, &m.contact_2r, &m.contact_2r_height, &m.penetration,
-          &m.source_penetration};
+  return {&m.mse,
+          &m.mse_local,
+          &m.contact,
+          &m.contact_2r,
+          &m.contact_2r_height,
+          &m.penetration,
+          &m.source_penetration,
+          &m.foot_skating,
+          &m.foot_skating_per_foot[0],
+          &m.foot_skating_per_foot[1],
+          &m.floor_penetration};
 }
 
 // "R2ET*" for a method with rows measured against the ground truth (see the footnote).
@@ -70,8 +79,8 @@ void print_means(const std::vector<EvalRow>& rows, std::ostream& out) {
   for (const EvalRow& r : rows) width = std::max(width, r.method.size() + 3);
   out << std::left << std::setw(30) << "split" << std::setw(int(width)) << "method" << std::right << std::setw(7)
       << "clips" << std::setw(11) << "MSE" << std::setw(11) << "MSE local" << std::setw(9) << "contact" << std::setw(7)
-      << "close" << std::setw(12) << "contact 2R" << std::setw(8) << "pen %" << std::setw(10) << "source %"
-      << "\n";
+      << "close" << std::setw(12) << "contact 2R" << std::setw(8) << "pen %" << std::setw(10) << "source %" << std::setw(9)
+      << "skate" << std::setw(10) << "floor" << "\n";
   out << std::fixed;
   for (const MethodMean& mean : method_means(rows)) {
     const RetargetMetrics& m = mean.metrics;
@@ -79,7 +88,8 @@ void print_means(const std::vector<EvalRow>& rows, std::ostream& out) {
         << std::right << std::setw(7) << mean.rows << std::setprecision(5) << std::setw(11) << m.mse << std::setw(11)
         << m.mse_local << std::setprecision(3) << std::setw(9) << m.contact << std::setw(7) << m.contact_pairs
         << std::setw(12) << m.contact_2r << std::setprecision(2) << std::setw(8) << m.penetration << std::setw(10)
-        << m.source_penetration << "\n";
+        << m.source_penetration << std::setprecision(4) << std::setw(9) << m.foot_skating << std::setprecision(5)
+        << std::setw(10) << m.floor_penetration << "\n";
   }
   out.unsetf(std::ios::fixed);
 }
@@ -93,7 +103,12 @@ nlohmann::json metrics_json(const RetargetMetrics& m) {
           {"contact_2r_height", m.contact_2r_height},
           {"contact_2r_pairs", m.contact_2r_pairs},
           {"penetration", m.penetration},
-          {"source_penetration", m.source_penetration}};
+          {"source_penetration", m.source_penetration},
+          {"foot_skating", m.foot_skating},
+          {"foot_skating_left", m.foot_skating_per_foot[0]},
+          {"foot_skating_right", m.foot_skating_per_foot[1]},
+          {"foot_contact_frames", m.foot_contact_frames},
+          {"floor_penetration", m.floor_penetration}};
 }
 
 nlohmann::json means_json(const std::vector<EvalRow>& rows) {
@@ -232,6 +247,7 @@ std::vector<MethodMean> method_means(const std::vector<EvalRow>& rows) {
       for (int k = 0; k < kMeans; ++k) *to[k] += *from[k];
       s.metrics.contact_pairs += m.contact_pairs;
       s.metrics.contact_2r_pairs += m.contact_2r_pairs;
+      s.metrics.foot_contact_frames += m.foot_contact_frames;
       ++s.rows;
     }
   std::vector<MethodMean> out;
@@ -287,20 +303,22 @@ void print_table(const std::vector<EvalRow>& rows, std::ostream& out) {
 void write_csv(const std::vector<EvalRow>& rows, const std::string& path) {
   std::ostringstream f;
   f << "method,source,target,clip,split,mse,mse_local,contact,contact_pairs,contact_2r,contact_2r_height,contact_2r_"
-       "pairs,penetration,source_penetration,frames,source_in_dataset,reference\n";
+       "pairs,penetration,source_penetration,foot_skating,foot_skating_left,foot_skating_right,foot_contact_frames,floor_"
+       "penetration,frames,source_in_dataset,reference\n";
   for (const EvalRow& r : rows) {
     const RetargetMetrics& m = r.metrics;
     f << r.method << ',' << r.source << ',' << r.target << ',' << r.clip << ',' << r.split << ',' << m.mse << ','
       << m.mse_local << ',' << m.contact << ',' << m.contact_pairs << ',' << m.contact_2r << ',' << m.contact_2r_height
       << ',' << m.contact_2r_pairs << ',' << m.penetration
-      << ',' << m.source_penetration << ',' << r.frames << ',' << (r.source_in_dataset ? 1 : 0) << ',' << r.reference
+      << ',' << m.source_penetration << ',' << m.foot_skating << ',' << m.foot_skating_per_foot[0] << ','
+      << m.foot_skating_per_foot[1] << ',' << m.foot_contact_frames << ',' << m.floor_penetration << ',' << r.frames << ',' << (r.source_in_dataset ? 1 : 0) << ',' << r.reference
       << '\n';
   }
   write_file_atomically(path, f.str());
 }
 
 void write_json(const std::vector<EvalRow>& rows, const std::string& path) {
-  nlohmann::json j = {{"format", "meshret-eval"}, {"version", 2}};
+  nlohmann::json j = {{"format", "meshret-eval"}, {"version", 3}};
   nlohmann::json& out_rows = j["rows"] = nlohmann::json::array();
   for (const EvalRow& r : rows) {
     nlohmann::json row = {{"method", r.method}, {"source", r.source},      {"source_in_dataset", r.source_in_dataset},

@@ -40,35 +40,40 @@ Tensor<float> root_window(const geo::MixamoClip& clip, int64_t start, int64_t W)
   return out;
 }
 
-// Runs `window_result(start, W)` -> [1, W, 22, 6] over the windows of a T-frame clip and blends
-// the results into [T, 22, 6].
+// Runs `window_result(start, W)` -> W x `values` numbers per frame ([1, W, 22, 6] by default)
+// over the windows of a T-frame clip and blends the results into [T, values].
 Tensor<float> blend_windows(int64_t T, int64_t W, const std::function<Tensor<float>(int64_t, int64_t)>& window_result,
-                            ProgressBar* bar) {
-  std::vector<double> blended(T * kValues, 0.0), weight(T, 0.0);
+                            ProgressBar* bar, int64_t values = kValues) {
+  std::vector<double> blended(T * values, 0.0), weight(T, 0.0);
   const std::vector<int64_t> starts = window_starts(T, W);
   int64_t done = 0;
   for (int64_t start : starts) {
     const Tensor<float> pred = window_result(start, W);
+    AG_CHECK(pred.numel() == W * values, "blend_windows: a window result of ", pred.numel(), " values for ", W,
+             " frames of ", values);
     for (int64_t t = 0; t < W && start + t < T; ++t) {
       const double w = double(std::min(t + 1, W - t));  // triangular: the window's middle counts most
-      for (int k = 0; k < kValues; ++k) blended[(start + t) * kValues + k] += w * pred.data()[t * kValues + k];
+      for (int k = 0; k < values; ++k) blended[(start + t) * values + k] += w * pred.data()[t * values + k];
       weight[start + t] += w;
     }
     if (bar) bar->update(std::min(T, start + W), std::to_string(++done) + "/" + std::to_string(starts.size()) +
                                                      " windows");
   }
-  Tensor<float> out = Tensor<float>::empty({T, 22, 6});
+  Tensor<float> out = Tensor<float>::empty(values == kValues ? ag::Shape{T, 22, 6} : ag::Shape{T, values});
   for (int64_t t = 0; t < T; ++t)
-    for (int k = 0; k < kValues; ++k) out.data()[t * kValues + k] = float(blended[t * kValues + k] / weight[t]);
+    for (int k = 0; k < values; ++k) out.data()[t * values + k] = float(blended[t * values + k] / weight[t]);
   return out;
 }
 
-// The 30 fps result [T, 22, 6] as a clip on the target, at the input's frame time and count.
-geo::MixamoClip finish_clip(const Tensor<float>& q6, const geo::MixamoClip& clip30, const data::CharacterData& source,
+// The 30 fps result [T, 22, 6] as a clip on the target, at the input's frame time and count;
+// root_lift (T values in cm, or none) raises the target's root.
+geo::MixamoClip finish_clip(const Tensor<float>& q6, const std::vector<double>& root_lift,
+                            const geo::MixamoClip& clip30, const data::CharacterData& source,
                             const data::CharacterData& target, const geo::MixamoClip& input) {
   geo::MixamoClip out = clip30;
   out.skeleton = target.character.skeleton;
   out.root = clip30.root * (target.character.hip_height / source.character.hip_height);
+  for (size_t t = 0; t < root_lift.size(); ++t) out.root(Eigen::Index(t), 1) += root_lift[t];
   for (int64_t i = 0; i < clip30.frame_count() * 22; ++i) {
     Eigen::Matrix<double, 6, 1> r;
     for (int k = 0; k < 6; ++k) r[k] = q6.data()[i * 6 + k];
@@ -114,8 +119,10 @@ geo::MixamoClip retarget_clip(const data::CharacterData& source, const data::Cha
         },
         nullptr);
   }
+  std::vector<double> root_lift;
   if (o.refine > 0) {
     const PenetrationQueries<float> queries = make_penetration_queries<float>(target.character);
+    const FootPoints<float> feet = make_foot_points<float>(target.character);
     const PenetrationObstacle obstacle = make_penetration_obstacle(target.character);
     const DmiLayout layout = make_dmi_layout(source.sensors.coords);
     RefineOptions ro = o.refine_options;
@@ -123,7 +130,8 @@ geo::MixamoClip retarget_clip(const data::CharacterData& source, const data::Cha
     std::unique_ptr<ProgressBar> bar;
     if (o.progress) bar = std::make_unique<ProgressBar>(T, "frames");
     const Tensor<float> start = q;
-    q = blend_windows(
+    // Per frame the 132 rotation values and the root lift, blended together.
+    const Tensor<float> refined = blend_windows(
         T, o.window,
         [&](int64_t first, int64_t W) {
           Sample<float> s = sample_of(source, target);
@@ -131,14 +139,18 @@ geo::MixamoClip retarget_clip(const data::CharacterData& source, const data::Cha
           s.root_source = root_window(clip, first, W);
           PreparedSample<float> prepared;
           prepare_sample(s, layout, prepared);
-          RefineProblem<float> problem{&s, &prepared, &source.sensors, &target.sensors, &queries, &obstacle,
-                                       window_of(start, first, W)};
-          return refine_window(problem, ro);
+          RefineProblem<float> problem{&s,        &prepared, &source.sensors, &target.sensors, &queries,
+                                       &obstacle, window_of(start, first, W), &feet};
+          const RefineResult<float> r = refine_window(problem, ro);
+          return ag::concat<float>({ag::reshape(r.q, {W, kValues}), ag::reshape(r.root_lift, {W, 1})}, 1);
         },
-        bar.get());
+        bar.get(), kValues + 1);
     if (bar) bar->finish();
+    q = ag::reshape(ag::slice(refined, 1, 0, kValues), {T, 22, 6});
+    root_lift.resize(size_t(T));
+    for (int64_t t = 0; t < T; ++t) root_lift[size_t(t)] = refined.data()[t * (kValues + 1) + kValues];
   }
-  return finish_clip(q, clip, source, target, input);
+  return finish_clip(q, root_lift, clip, source, target, input);
 }
 
 geo::MixamoClip retarget_with_model(MeshRetModel<float>& model, const data::CharacterData& source,

@@ -6,6 +6,7 @@ add_executable(test_meshret
   test_metrics.cpp
   test_penetration.cpp
   test_refine.cpp
+  test_feet.cpp
 )
 target_link_libraries(test_meshret PRIVATE meshret synth gradcheck test_main)
 target_compile_definitions(test_meshret PRIVATE

@@ -74,7 +74,8 @@ TEST_CASE("gradient check of the whole refinement objective, double") {
   prepare_sample(s, make_dmi_layout(sa.coords), prepared);
   const PenetrationQueries<double> queries = make_penetration_queries<double>(b);
   const PenetrationObstacle obstacle = make_penetration_obstacle(b);
-  RefineProblem<double> problem{&s, &prepared, &sa, &sb, &queries, &obstacle, s.q_source};
+  FootPoints<double> feet = make_foot_points<double>(b, 16);
+  RefineProblem<double> problem{&s, &prepared, &sa, &sb, &queries, &obstacle, s.q_source, &feet};
   RefineOptions o;
   o.margin = 10;    // query points within 10 R of the body count in the penetration term
   o.dmi_band = 10;  // and pairs within 10 limb diameters in the dmi term (random poses touch little)
@@ -85,19 +86,30 @@ TEST_CASE("gradient check of the whole refinement objective, double") {
   targets.contact[2].i.assign(targets.near[2].i.begin(), targets.near[2].i.begin() + 5);
   targets.contact[2].j.assign(targets.near[2].j.begin(), targets.near[2].j.begin() + 5);
   targets.contact[2].target = Td::from_values({5}, {0.5, 1, 2, 0.1, 0.3});
-  const RefineTerms<double> at_zero = refine_objective(problem, targets, Td::zeros({T, 21, 3}), o);
+  // Random poses plant no foot either: plant the left foot at frame 0 and the right at frame 1,
+  // and raise the floor into the feet so that the below-the-floor part is in the check too.
+  REQUIRE(targets.planted[0].size() == size_t(T - 1));
+  targets.planted[0] = {1, 0};
+  targets.planted[1] = {0, 1};
+  feet.floor_y += 8;
+  const Td lift0 = Td::zeros({T});
+  const RefineTerms<double> at_zero = refine_objective(problem, targets, Td::zeros({T, 21, 3}), lift0, o);
   CHECK(at_zero.size.item() == 0);
   CHECK(at_zero.pose.item() == doctest::Approx(0.0).epsilon(1e-12));
   CHECK(at_zero.smooth.item() == 0);
   CHECK(at_zero.penetration.item() > 0);
+  CHECK(at_zero.feet.item() > 0);
   const Td r = ag::testing::random_tensor({T, 21, 3}, rng, -0.2, 0.2);
-  for (int term = 0; term < 8; ++term) {
+  const Td lift = ag::testing::random_tensor({T}, rng, -0.05, 0.05);
+  for (int term = 0; term < RefineWeights::kTerms; ++term) {
     RefineOptions one = o;
-    double* w[] = {&one.weights.dmi,   &one.weights.contact, &one.weights.penetration, &one.weights.ee,
-                   &one.weights.pose,  &one.weights.spine,   &one.weights.size,        &one.weights.smooth};
-    for (int k = 0; k < 8; ++k) *w[k] = k == term ? 1 : 0;
+    const auto w = one.weights.values();
+    for (int k = 0; k < RefineWeights::kTerms; ++k) *w[size_t(k)] = k == term ? 1 : 0;
     INFO("term ", term);
-    CHECK_GRADIENTS([&](const std::vector<Td>& x) { return refine_objective(problem, targets, x[0], one).total; }, {r});
+    CHECK_GRADIENTS(
+        [&](const std::vector<Td>& x) { return refine_objective(problem, targets, x[0], x[1], one).total; },
+        {r, lift});
   }
-  CHECK_GRADIENTS([&](const std::vector<Td>& x) { return refine_objective(problem, targets, x[0], o).total; }, {r});
+  CHECK_GRADIENTS([&](const std::vector<Td>& x) { return refine_objective(problem, targets, x[0], x[1], o).total; },
+                  {r, lift});
 }
