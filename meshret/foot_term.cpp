@@ -46,7 +46,8 @@ FootPoints<T> make_foot_points(const geo::Character& c, int points_per_foot) {
 }
 
 template <typename T>
-Tensor<T> foot_penalty(const FootPoints<T>& feet, const FootContacts& planted, const Tensor<T>& transforms, double R) {
+Tensor<T> foot_penalty(const FootPoints<T>& feet, const FootContacts& planted, const Tensor<T>& transforms, double R,
+                       double speed_weight) {
   AG_CHECK(R > 0, "foot_penalty: the length R is ", R, ", expected > 0");
   AG_CHECK(transforms.rank() == 4 && transforms.dim(1) == 22, "foot_penalty: transforms of shape ", transforms.shape(),
            " (expected [T, 22, 3, 4])");
@@ -76,7 +77,8 @@ Tensor<T> foot_penalty(const FootPoints<T>& feet, const FootContacts& planted, c
   const Tensor<T> a = ag::index_select(flat, 0, ag::Index(at));
   const Tensor<T> dxz = ag::index_select(ag::sub(ag::index_select(flat, 0, ag::Index(next)), a), 1, ag::Index({0, 2}));
   const Tensor<T> above = ag::add_scalar(ag::slice(a, 1, 1, 2), -floor);
-  const Tensor<T> planted_sum = ag::add(ag::sum(ag::mul(dxz, dxz)), ag::sum(ag::mul(above, above)));
+  const Tensor<T> planted_sum =
+      ag::add(ag::mul_scalar(ag::sum(ag::mul(dxz, dxz)), T(speed_weight)), ag::sum(ag::mul(above, above)));
   return ag::add(out, ag::mul_scalar(planted_sum, inv_r2 / T(at.size())));
 }
 
@@ -99,7 +101,7 @@ FootContacts planted_frames(const geo::Character& source, const Tensor<T>& trans
 
 #define MESHRET_INSTANTIATE(T)                                                                                    \
   template FootPoints<T> make_foot_points<T>(const geo::Character&, int);                                         \
-  template Tensor<T> foot_penalty(const FootPoints<T>&, const FootContacts&, const Tensor<T>&, double);           \
+  template Tensor<T> foot_penalty(const FootPoints<T>&, const FootContacts&, const Tensor<T>&, double, double);   \
   template FootContacts planted_frames(const geo::Character&, const Tensor<T>&, double, const FootContactOptions&);
 MESHRET_INSTANTIATE(float)
 MESHRET_INSTANTIATE(double)

@@ -172,7 +172,7 @@ RefineTerms<T> refine_objective(const RefineProblem<T>& pr, const RefineTargets<
   };
   out.smooth = frames >= 3 ? ag::add(mean_square(bend(residual)), mean_square(ag::mul_scalar(bend(lift), T(lift_cm / R))))
                            : Tensor<T>::scalar(0);
-  out.feet = w.feet != 0 ? foot_penalty(*pr.feet, t.planted, transforms, R) : Tensor<T>::scalar(0);
+  out.feet = w.feet != 0 ? foot_penalty(*pr.feet, t.planted, transforms, R, o.foot_speed) : Tensor<T>::scalar(0);
   const std::pair<const Tensor<T>*, double> weighted[] = {
       {&out.dmi, w.dmi},   {&out.contact, w.contact}, {&out.penetration, w.penetration}, {&out.ee, w.ee},
       {&out.pose, w.pose}, {&out.spine, w.spine},     {&out.size, w.size},               {&out.smooth, w.smooth},
@@ -188,12 +188,16 @@ RefineResult<T> refine_window(const RefineProblem<T>& pr, const RefineOptions& o
   const int64_t frames = pr.q_start.dim(1);
   const double lift_cm = o.root_scale * pr.sample->target->height;
   RefineTargets<T> targets = refine_targets(pr, o);
-  Tensor<T> residual = Tensor<T>::zeros({frames, kJoints - 1, 3});
+  // Adam moves u; the residual is u with the legs' rows scaled by leg_step.
+  std::vector<T> step(kJoints - 1, T(1));
+  for (int j = geo::LeftUpLeg; j <= geo::RightToeBase; ++j) step[size_t(j - 1)] = T(o.leg_step);
+  const Tensor<T> scale = Tensor<T>::from_values({1, kJoints - 1, 1}, step);
+  Tensor<T> u = Tensor<T>::zeros({frames, kJoints - 1, 3});
   Tensor<T> lift = Tensor<T>::zeros({frames});
-  residual.set_requires_grad(true);
+  u.set_requires_grad(true);
   // The root stays where it is without the foot term: nothing else asks it to move, and Adam
   // would turn rounding noise in its gradient into full steps.
-  std::vector<std::pair<std::string, Tensor<T>*>> parameters{{"residual", &residual}};
+  std::vector<std::pair<std::string, Tensor<T>*>> parameters{{"residual", &u}};
   if (o.weights.feet != 0) {
     lift.set_requires_grad(true);
     parameters.push_back({"lift", &lift});
@@ -203,16 +207,16 @@ RefineResult<T> refine_window(const RefineProblem<T>& pr, const RefineOptions& o
     if (k > 0 && o.refresh_every > 0 && k % o.refresh_every == 0) {
       ag::NoGradGuard no_grad;
       const Tensor<T> transforms =
-          pose_skeleton(*pr.sample->rig_target, refined_rotations(targets.start_local, residual),
+          pose_skeleton(*pr.sample->rig_target, refined_rotations(targets.start_local, ag::mul(u, scale)),
                         lifted_root(targets.root_target, lift, lift_cm));
       targets.obstacles = nearest_obstacles(*pr.obstacle, *pr.queries, transforms);
     }
-    refine_objective(pr, targets, residual, lift, o).total.backward();
+    refine_objective(pr, targets, ag::mul(u, scale), lift, o).total.backward();
     adam.step();
     adam.zero_grad();
   }
   ag::NoGradGuard no_grad;
-  return {ag::reshape(matrix_to_rot6d(refined_rotations(targets.start_local, residual.detach())),
+  return {ag::reshape(matrix_to_rot6d(refined_rotations(targets.start_local, ag::mul(u.detach(), scale))),
                       {1, frames, kJoints, 6}),
           ag::mul_scalar(lift.detach(), T(lift_cm))};
 }

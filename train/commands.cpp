@@ -84,6 +84,8 @@ torso and head; interaction targets that ask for penetration are replaced by sur
   --refine N              Adam steps per window (0: no refinement; retarget's default 20,
                           eval's 0)
   --refine-lr X           step size in radians (default 0.02)
+  --leg-step X            the legs' step, a fraction of --refine-lr (default 0.1: a full step
+                          at the hip jitters the feet by more than Copy's feet slide)
   --refine-weights W      dmi,contact,penetration,ee,pose,spine,size,smooth,feet
                           (default 1,40,10,1,5,100,100,20,10); feet: where the source's foot
                           is planted, the target's held still and on the floor (the root may
@@ -91,6 +93,8 @@ torso and head; interaction targets that ask for penetration are replaced by sur
   --contact-gate X        in target limb diameters (default 2)
   --dmi-band X            the direction term keeps the pairs nearer than X source limb
                           diameters in the source (default 1)
+  --foot-speed X          in the feet term, a planted foot's squared slide per frame weighs X
+                          times its squared height above the floor (default 10)
 )";
 
 const std::string kRetargetHelp = std::string(
@@ -128,7 +132,10 @@ per split (seen/unseen target character x seen/unseen motion) and overall: MSE a
 MSE (squared distances over the target's height squared), the paper's contact error (as the
 authors' released evaluation computes it: forearm and hand pairs closer than a tenth of the limb
 diameter in the source; "close" is how many), "contact 2R" (the project's first definition: arm
-pairs within the arm's diameter), penetration % of the target and of the source clip.
+pairs within the arm's diameter), penetration % of the target and of the source clip, and the
+feet: "skate", the target foot's horizontal speed in target heights per second where the source's
+foot is planted (its lowest vertex within 0.02 h of the floor and slower than 0.1 h/s), and
+"floor", the mean depth of the lowest foot vertex below the floor, in target heights.
 
 Peer outputs: every DIR/peers/METHOD/SOURCE_to_TARGET_CLIP.bvh (another method's result, such as
 peers/r2et/Robot_to_Mousey_Gangnam_Style.bvh) is a row of method METHOD ("r2et" -> "R2ET"),
@@ -225,7 +232,8 @@ int run_train_command(int argc, char** argv) {
   });
 }
 
-const std::set<std::string> kRefineFlags{"refine", "refine-lr", "refine-weights", "contact-gate", "dmi-band"};
+const std::set<std::string> kRefineFlags{"refine",       "refine-lr", "refine-weights",
+                                          "contact-gate", "dmi-band",  "foot-speed", "leg-step"};
 
 std::set<std::string> with_refine_flags(std::set<std::string> flags) {
   flags.insert(kRefineFlags.begin(), kRefineFlags.end());
@@ -244,6 +252,10 @@ RetargetOptions retarget_options(const Args& args, int fallback) {
   AG_CHECK(r.contact_gate >= 0, "--contact-gate must be 0 or more, got ", r.contact_gate);
   r.dmi_band = args.number("dmi-band", r.dmi_band);
   AG_CHECK(r.dmi_band >= 0, "--dmi-band must be 0 or more, got ", r.dmi_band);
+  r.leg_step = args.number("leg-step", r.leg_step);
+  AG_CHECK(r.leg_step > 0, "--leg-step must be positive, got ", r.leg_step);
+  r.foot_speed = args.number("foot-speed", r.foot_speed);
+  AG_CHECK(r.foot_speed >= 0, "--foot-speed must be 0 or more, got ", r.foot_speed);
   if (args.has("refine-weights")) {
     RefineWeights& w = r.weights;
     const std::string text = args.get("refine-weights");

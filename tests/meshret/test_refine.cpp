@@ -112,4 +112,20 @@ TEST_CASE("gradient check of the whole refinement objective, double") {
   }
   CHECK_GRADIENTS([&](const std::vector<Td>& x) { return refine_objective(problem, targets, x[0], x[1], o).total; },
                   {r, lift});
+
+  // The whole optimisation: with the floor raised into the feet the root rises (and never
+  // sinks); without a feet weight it stays exactly where it was.
+  RefineOptions run = o;
+  run.iterations = 5;
+  const RefineResult<double> raised = refine_window(problem, run);
+  REQUIRE(raised.root_lift.shape() == ag::Shape({T}));
+  double total = 0;
+  for (int64_t t = 0; t < T; ++t) {
+    CHECK(raised.root_lift.data()[t] >= 0);
+    total += raised.root_lift.data()[t];
+  }
+  CHECK(total > 0);
+  run.weights.feet = 0;
+  const RefineResult<double> kept = refine_window(problem, run);
+  for (int64_t t = 0; t < T; ++t) CHECK(kept.root_lift.data()[t] == 0);
 }

@@ -21,7 +21,11 @@ doctest_discover_tests(test_train)
 add_test(NAME meshret_retarget_bad_refine COMMAND meshret_cli retarget --method copy --refine -3)
 set_tests_properties(meshret_retarget_bad_refine PROPERTIES PASS_REGULAR_EXPRESSION "--refine wants a number of steps")
 add_test(NAME meshret_retarget_bad_refine_weights COMMAND meshret_cli retarget --method copy --refine-weights 1,2)
-set_tests_properties(meshret_retarget_bad_refine_weights PROPERTIES PASS_REGULAR_EXPRESSION "--refine-weights wants eight weights")
+set_tests_properties(meshret_retarget_bad_refine_weights PROPERTIES PASS_REGULAR_EXPRESSION "--refine-weights wants nine weights")
+# An older list of eight weights (before the feet term) is refused with the way to mend it.
+add_test(NAME meshret_retarget_eight_refine_weights
+         COMMAND meshret_cli retarget --method copy --refine-weights 1,40,10,1,5,100,100,20)
+set_tests_properties(meshret_retarget_eight_refine_weights PROPERTIES PASS_REGULAR_EXPRESSION "the feet weight is new: add ,10")
 add_test(NAME meshret_inspect_missing_file COMMAND meshret_cli inspect /nonexistent/character.npz)
 set_tests_properties(meshret_inspect_missing_file PROPERTIES PASS_REGULAR_EXPRESSION "/nonexistent/character.npz")
 add_test(NAME meshret_retarget_help COMMAND meshret_cli retarget --help)
