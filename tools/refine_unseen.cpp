@@ -1,7 +1,8 @@
 // Copy against Copy+refine on characters that have no ground truth: every Mousey and Ortiz clip
 // of the real data (../shared/data/mixamo) retargeted onto each target character (default the
 // unseen Castle_Guard, Man and Mutant), first N frames at 30 fps. Prints per clip and target the
-// paper's contact error (with its close pairs), contact 2R and penetration, and the means.
+// paper's contact error (with its close pairs), contact 2R, penetration, foot skating and floor
+// penetration (meshret/feet.h), and the means.
 // (Where a ground truth exists, `meshret eval --refine N` gives the same rows with the MSE.)
 //
 //   refine_unseen [DATA_DIR] [--frames N] [--refine STEPS] [--targets A,B,C]
@@ -42,9 +43,11 @@ int main(int argc, char** argv) {
     cli::RetargetOptions o;
     o.refine = steps;
     std::printf("%d refinement steps per window, first %d frames at 30 fps\n", steps, frames);
-    std::printf("%-7s %-13s %-22s %6s | %8s %6s %9s %7s | %8s %9s %7s\n", "source", "target", "clip", "frames",
-                "contact", "close", "contact2R", "pen %", "contact", "contact2R", "pen %");
-    double sum[6] = {0, 0, 0, 0, 0, 0};
+    std::printf("%-7s %-13s %-22s %6s | %8s %6s %9s %7s %7s %8s | %8s %9s %7s %7s %8s\n", "source", "target", "clip",
+                "frames", "contact", "close", "contact2R", "pen %", "skate", "floor", "contact", "contact2R", "pen %",
+                "skate", "floor");
+    constexpr int kSums = 10;
+    double sum[kSums] = {};
     int rows = 0;
     for (int s = 0; s < 2; ++s)
       for (const auto& entry : fs::directory_iterator(dir + "/motions/" + sources[s])) {
@@ -56,20 +59,24 @@ int main(int argc, char** argv) {
               evaluate_retarget(sa, sb, input, copy_retarget(input, from[s].character, b.character), nullptr);
           const RetargetMetrics mr =
               evaluate_retarget(sa, sb, input, cli::retarget_clip(from[s], b, input, o), nullptr, 20, mc.source_penetration);
-          std::printf("%-7s %-13s %-22s %6d | %8.3f %6lld %9.3f %7.2f | %8.3f %9.3f %7.2f\n", sources[s].c_str(),
-                      b.name.c_str(), entry.path().stem().string().c_str(), input.frame_count(), mc.contact,
-                      (long long)mc.contact_pairs, mc.contact_2r, mc.penetration, mr.contact, mr.contact_2r,
-                      mr.penetration);
+          std::printf("%-7s %-13s %-22s %6d | %8.3f %6lld %9.3f %7.2f %7.4f %8.5f | %8.3f %9.3f %7.2f %7.4f %8.5f\n",
+                      sources[s].c_str(), b.name.c_str(), entry.path().stem().string().c_str(), input.frame_count(),
+                      mc.contact, (long long)mc.contact_pairs, mc.contact_2r, mc.penetration, mc.foot_skating,
+                      mc.floor_penetration, mr.contact, mr.contact_2r, mr.penetration, mr.foot_skating,
+                      mr.floor_penetration);
           std::fflush(stdout);
-          const double v[6] = {mc.contact, mc.contact_2r, mc.penetration, mr.contact, mr.contact_2r, mr.penetration};
-          for (int k = 0; k < 6; ++k) sum[k] += v[k];
+          const double v[kSums] = {mc.contact,     mc.contact_2r,   mc.penetration,      mc.foot_skating,
+                                   mc.floor_penetration, mr.contact, mr.contact_2r, mr.penetration,
+                                   mr.foot_skating, mr.floor_penetration};
+          for (int k = 0; k < kSums; ++k) sum[k] += v[k];
           ++rows;
         }
       }
     if (rows)
-      std::printf("%-7s %-13s %-22s %6d | %8.3f %6s %9.3f %7.2f | %8.3f %9.3f %7.2f   (Copy | Copy+refine)\n", "mean",
-                  "", "", rows, sum[0] / rows, "", sum[1] / rows, sum[2] / rows, sum[3] / rows, sum[4] / rows,
-                  sum[5] / rows);
+      std::printf(
+          "%-7s %-13s %-22s %6d | %8.3f %6s %9.3f %7.2f %7.4f %8.5f | %8.3f %9.3f %7.2f %7.4f %8.5f   (Copy | Copy+refine)\n",
+          "mean", "", "", rows, sum[0] / rows, "", sum[1] / rows, sum[2] / rows, sum[3] / rows, sum[4] / rows,
+          sum[5] / rows, sum[6] / rows, sum[7] / rows, sum[8] / rows, sum[9] / rows);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "refine_unseen: %s\n", e.what());
