@@ -137,7 +137,8 @@ RefineTargets<T> refine_targets(const RefineProblem<T>& problem, const RefineOpt
 template <typename T>
 Tensor<T> refined_rotations(const Tensor<T>& start_local, const Tensor<T>& residual);
 
-// Root positions [T, 3]: the target's root with its y raised by lift [T] x root_scale x h_B.
+// Root positions [T, 3]: the target's root [T, 3] with its y raised by lift [T] x scale (cm per
+// unit of the lift; the refinement uses root_scale x h_B).
 template <typename T>
 Tensor<T> lifted_root(const Tensor<T>& root_target, const Tensor<T>& lift, double scale);
 

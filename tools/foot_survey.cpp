@@ -2,7 +2,9 @@
 // foot contact (meshret/feet.h): every clip of Mousey and Ortiz on its own character at 30 fps,
 // per clip the lowest foot vertex's height above the floor (percentiles, cm and in heights), the
 // horizontal speed of the frames whose foot is within the height band, the share of (foot, frame)
-// entries in contact, and the clip's own floor penetration.
+// entries in contact, and the clip's own floor penetration. Then, per character of the data, its
+// feet in the rest pose: the lowest foot vertex above the floor, and the lowest of the points the
+// refinement's feet term samples (meshret/foot_term.h).
 //
 //   foot_survey [DATA_DIR] [--height-band X] [--speed-limit X] [--frames N]
 //       (default ../shared/data/mixamo, the FootContactOptions defaults, all frames)
@@ -14,6 +16,7 @@
 
 #include "geometry/character_npz.h"
 #include "meshret/evaluate.h"
+#include "meshret/foot_term.h"
 
 namespace fs = std::filesystem;
 using namespace meshret;
@@ -92,6 +95,27 @@ int main(int argc, char** argv) {
       const auto n = std::count_if(all_slow.begin(), all_slow.end(),
                                    [&](double v) { return v >= edges[k] && v < edges[k + 1]; });
       std::printf("  %6.3f to %6.3g h/s: %5.1f%%\n", edges[k], edges[k + 1], 100.0 * double(n) / double(all_slow.size()));
+    }
+    std::printf("\nrest feet (cm above the floor): lowest vertex / lowest sampled point, left and right\n");
+    for (const std::string split : {"train", "test"}) {
+      std::vector<fs::path> files;
+      for (const auto& e : fs::directory_iterator(dir + "/characters/" + split)) files.push_back(e.path());
+      std::sort(files.begin(), files.end());
+      for (const fs::path& file : files) {
+        const geo::CharacterLoadResult r = geo::load_character_npz(file.string());
+        if (!r.ok() || r.character.partial_mesh) continue;
+        const geo::Character& c = r.character;
+        const FootPoints<double> feet = make_foot_points<double>(c);
+        std::printf("%-6s %-20s floor %7.2f cm, height %6.1f cm:", split.c_str(), c.name.c_str(), c.floor_y, c.height);
+        for (int f = 0; f < kFeet; ++f) {
+          double lowest = 1e30, sampled = 1e30;
+          for (int v : foot_vertices(c, f)) lowest = std::min(lowest, c.V(v, 1));
+          const int begin = f == 0 ? 0 : feet.left_count, end = f == 0 ? feet.left_count : feet.size();
+          for (int k = begin; k < end; ++k) sampled = std::min(sampled, c.V(feet.vertices[size_t(k)], 1));
+          std::printf("  %6.2f / %6.2f", lowest - c.floor_y, sampled - c.floor_y);
+        }
+        std::printf("\n");
+      }
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "foot_survey: %s\n", e.what());
