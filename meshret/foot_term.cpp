@@ -47,7 +47,7 @@ FootPoints<T> make_foot_points(const geo::Character& c, int points_per_foot) {
 
 template <typename T>
 Tensor<T> foot_penalty(const FootPoints<T>& feet, const FootContacts& planted, const Tensor<T>& transforms, double R,
-                       double speed_weight) {
+                       double speed_weight, double below_weight) {
   AG_CHECK(R > 0, "foot_penalty: the length R is ", R, ", expected > 0");
   AG_CHECK(transforms.rank() == 4 && transforms.dim(1) == 22, "foot_penalty: transforms of shape ", transforms.shape(),
            " (expected [T, 22, 3, 4])");
@@ -72,7 +72,7 @@ Tensor<T> foot_penalty(const FootPoints<T>& feet, const FootContacts& planted, c
   const T floor = T(feet.floor_y), inv_r2 = T(1 / (R * R));
   const Tensor<T> low_y = ag::slice(ag::index_select(flat, 0, ag::Index(lowest)), 1, 1, 2);
   const Tensor<T> below = ag::relu(ag::add_scalar(ag::neg(low_y), floor));
-  Tensor<T> out = ag::mul_scalar(ag::mean(ag::mul(below, below)), inv_r2);
+  Tensor<T> out = ag::mul_scalar(ag::mean(ag::mul(below, below)), inv_r2 * T(below_weight));
   if (at.empty()) return out;
   const Tensor<T> a = ag::index_select(flat, 0, ag::Index(at));
   const Tensor<T> dxz = ag::index_select(ag::sub(ag::index_select(flat, 0, ag::Index(next)), a), 1, ag::Index({0, 2}));
@@ -101,7 +101,8 @@ FootContacts planted_frames(const geo::Character& source, const Tensor<T>& trans
 
 #define MESHRET_INSTANTIATE(T)                                                                                    \
   template FootPoints<T> make_foot_points<T>(const geo::Character&, int);                                         \
-  template Tensor<T> foot_penalty(const FootPoints<T>&, const FootContacts&, const Tensor<T>&, double, double);   \
+  template Tensor<T> foot_penalty(const FootPoints<T>&, const FootContacts&, const Tensor<T>&, double, double,     \
+                                  double);                                                                        \
   template FootContacts planted_frames(const geo::Character&, const Tensor<T>&, double, const FootContactOptions&);
 MESHRET_INSTANTIATE(float)
 MESHRET_INSTANTIATE(double)

@@ -6,12 +6,15 @@
 // as the metric, which takes the lowest of all foot vertices; the choice is data, remade at every
 // evaluation, and the point's position is differentiable). With y the contact point's height,
 // floor the target's rest floor, dxz its horizontal displacement from frame t to t + 1, R a
-// length (the target's arm radius, as the other terms use) and s the speed weight:
+// length (the target's arm radius, as the other terms use), s the speed weight and b the
+// below-the-floor weight:
 //   feet = sum over planted (foot, t) of (s |dxz|^2 + (y - floor)^2) / (C R^2)
-//        + mean over all (foot, t) of relu(floor - y)^2 / R^2
+//        + b mean over all (foot, t) of relu(floor - y)^2 / R^2
 // C the number of planted entries (the first sum is 0 without any). The first part is the
 // metric's skating (squared) and "on the floor"; the second its floor penetration. A slide of
-// a few millimetres per frame is as visible as a centimetre of height, hence s.
+// a few millimetres per frame is as visible as a centimetre of height, hence s; where the two
+// planted feet cannot both reach the floor (legs the residuals do not fit), b decides how much
+// of the compromise goes below it.
 //
 // Legend: T frames, J = 22 joints, P sampled foot points (both feet), K influences per point.
 
@@ -48,7 +51,7 @@ using FootContacts = std::array<std::vector<uint8_t>, kFeet>;
 // The term above for world transforms [T, J, 3, 4]; a scalar, differentiable in the transforms.
 template <typename T>
 Tensor<T> foot_penalty(const FootPoints<T>& feet, const FootContacts& planted, const Tensor<T>& transforms, double R,
-                       double speed_weight = 1);
+                       double speed_weight = 1, double below_weight = 1);
 
 // The source's planted frames from its world transforms [T, J, 3, 4] (data, no gradient).
 template <typename T>

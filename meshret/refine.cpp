@@ -172,7 +172,7 @@ RefineTerms<T> refine_objective(const RefineProblem<T>& pr, const RefineTargets<
   };
   out.smooth = frames >= 3 ? ag::add(mean_square(bend(residual)), mean_square(ag::mul_scalar(bend(lift), T(lift_cm / R))))
                            : Tensor<T>::scalar(0);
-  out.feet = w.feet != 0 ? foot_penalty(*pr.feet, t.planted, transforms, R, o.foot_speed) : Tensor<T>::scalar(0);
+  out.feet = w.feet != 0 ? foot_penalty(*pr.feet, t.planted, transforms, R, o.foot_speed, o.foot_below) : Tensor<T>::scalar(0);
   const std::pair<const Tensor<T>*, double> weighted[] = {
       {&out.dmi, w.dmi},   {&out.contact, w.contact}, {&out.penetration, w.penetration}, {&out.ee, w.ee},
       {&out.pose, w.pose}, {&out.spine, w.spine},     {&out.size, w.size},               {&out.smooth, w.smooth},

@@ -74,6 +74,7 @@ struct RefineOptions {
   double frame_time = 1.0 / 30;  // of the windows (retarget refines at 30 fps)
   FootContactOptions foot_contact;  // when the source's foot is planted
   double foot_speed = 10;           // the feet term's speed weight (foot_penalty)
+  double foot_below = 10;           // and its below-the-floor weight (README "Refinement")
   RefineWeights weights;
 };
 

@@ -95,6 +95,7 @@ torso and head; interaction targets that ask for penetration are replaced by sur
                           diameters in the source (default 1)
   --foot-speed X          in the feet term, a planted foot's squared slide per frame weighs X
                           times its squared height above the floor (default 10)
+  --foot-below X          ... and a foot's squared depth below the floor X times (default 10)
 )";
 
 const std::string kRetargetHelp = std::string(
@@ -233,7 +234,7 @@ int run_train_command(int argc, char** argv) {
 }
 
 const std::set<std::string> kRefineFlags{"refine",       "refine-lr", "refine-weights",
-                                          "contact-gate", "dmi-band",  "foot-speed", "leg-step"};
+                                          "contact-gate", "dmi-band",  "foot-speed", "foot-below", "leg-step"};
 
 std::set<std::string> with_refine_flags(std::set<std::string> flags) {
   flags.insert(kRefineFlags.begin(), kRefineFlags.end());
@@ -254,6 +255,8 @@ RetargetOptions retarget_options(const Args& args, int fallback) {
   AG_CHECK(r.dmi_band >= 0, "--dmi-band must be 0 or more, got ", r.dmi_band);
   r.leg_step = args.number("leg-step", r.leg_step);
   AG_CHECK(r.leg_step > 0, "--leg-step must be positive, got ", r.leg_step);
+  r.foot_below = args.number("foot-below", r.foot_below);
+  AG_CHECK(r.foot_below >= 0, "--foot-below must be 0 or more, got ", r.foot_below);
   r.foot_speed = args.number("foot-speed", r.foot_speed);
   AG_CHECK(r.foot_speed >= 0, "--foot-speed must be 0 or more, got ", r.foot_speed);
   if (args.has("refine-weights")) {

@@ -133,6 +133,12 @@ TEST_CASE("foot term: zero for a planted foot held on the floor, the known squar
   // Sunk 2 cm: 4 / R^2 for the planted height and 4 / R^2 below the floor.
   CHECK(foot_penalty(feet, planted, transforms_at(root_path(c, Eigen::RowVector3d::Zero(), {0, -2, 0})), R).item() ==
         doctest::Approx(8 / (R * R)).epsilon(1e-9));
+  // ... with the below-the-floor part weighed 10 times: 4 / R^2 + 10 x 4 / R^2.
+  CHECK(foot_penalty(feet, planted, transforms_at(root_path(c, Eigen::RowVector3d::Zero(), {0, -2, 0})), R, 1, 10)
+            .item() == doctest::Approx(44 / (R * R)).epsilon(1e-9));
+  // ... and the slide weighed 5 times: 5 x 9 / R^2.
+  CHECK(foot_penalty(feet, planted, transforms_at(root_path(c, {3, 0, 0})), R, 5).item() ==
+        doctest::Approx(45 / (R * R)).epsilon(1e-9));
   // Raised 2 cm and not planted: nothing to pay; planted: 4 / R^2.
   FootContacts free;
   for (auto& p : free) p.assign(kT - 1, 0);
