@@ -62,6 +62,11 @@ const PeerCase& peer_case() {
     // One folder per process: ctest runs each test case as its own process, two at a time, and
     // a shared folder was rebuilt under a running neighbour (a flaky failure).
     o.out = tmp("peers_data_" + std::to_string(getpid()));
+    // ... removed when the process ends, so that runs do not pile folders up in the build tree.
+    static const struct RemoveAtExit {
+      std::string dir;
+      ~RemoveAtExit() { fs::remove_all(dir); }
+    } remove_at_exit{o.out};
     o.characters = 2;
     o.clips = 2;
     o.seed = 7;
