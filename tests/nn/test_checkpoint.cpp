@@ -1,7 +1,13 @@
 // Checkpoints: bit-exact round trips, and rejection of truncated, corrupted and mismatched files.
 #include <doctest/doctest.h>
 
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -149,4 +155,37 @@ TEST_CASE("a failed write leaves the previous checkpoint intact") {
   CHECK_THROWS_WITH_AS(save_checkpoint(temp_path("no/such/dir/x.ckpt"), a.save()), doctest::Contains("cannot create"),
                        ag::Error);
   CHECK(read_bytes(path) == before);
+}
+
+TEST_CASE("a write cut short by a file-size limit (disk full) fails clearly and keeps the previous checkpoint") {
+  Trained a;
+  const std::string path = temp_path("limited.ckpt");
+  save_checkpoint(path, a.save());
+  const std::vector<uint8_t> before = read_bytes(path);
+  REQUIRE(before.size() > 1000);
+  // In a child process (the limit is per process): at most half the checkpoint may be written.
+  const pid_t child = fork();
+  REQUIRE(child >= 0);
+  if (child == 0) {
+    std::signal(SIGXFSZ, SIG_IGN);  // a short write returns EFBIG instead of killing the process
+    const rlimit limit{before.size() / 2, before.size() / 2};
+    if (setrlimit(RLIMIT_FSIZE, &limit) != 0) _exit(3);
+    try {
+      save_checkpoint(path, a.save());
+    } catch (const ag::Error& e) {
+      const std::string what = e.what();
+      _exit(what.find("writing failed") != std::string::npos && what.find("File too large") != std::string::npos &&
+                    what.find("the previous file, if any, is unchanged") != std::string::npos
+                ? 0
+                : 2);
+    }
+    _exit(1);  // the write succeeded past the limit
+  }
+  int status = 0;
+  REQUIRE(waitpid(child, &status, 0) == child);
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 0);  // 1: no error, 2: an unclear one, 3: no limit set
+  CHECK(read_bytes(path) == before);
+  for (const auto& entry : std::filesystem::directory_iterator(MESHRET_TEST_TMP))
+    CHECK(entry.path().filename().string().rfind("limited.ckpt.tmp", 0) == std::string::npos);  // nothing half-written left
 }
