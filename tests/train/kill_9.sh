@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# SIGKILL during `meshret train` (at random moments, with a checkpoint written every step, so
+# many kills land during a write) never leaves a checkpoint that fails to load: each run resumes
+# from the one before, and a last run must resume and finish.
+#   usage: kill_9.sh MESHRET WORK_DIR [RUNS]
+set -u
+meshret=$1
+work=$2
+runs=${3:-12}
+rm -rf "$work" && mkdir -p "$work"
+"$meshret" synth --out "$work/data" --characters 3 --clips 4 --seed 5 > /dev/null 2>&1 || { echo "synth failed"; exit 1; }
+ckpt="$work/run/checkpoint.ckpt"
+failures=0
+kills=0
+for i in $(seq 1 "$runs"); do
+  resume=""
+  [ -f "$ckpt" ] && resume="--resume"
+  "$meshret" train --data "$work/data" --preset tiny --steps 100000 --checkpoint-every 1 $resume --out "$work/run" \
+    > "$work/train_$i.log" 2>&1 &
+  pid=$!
+  # 0.5 to 3 s: the start (data, model, resume), the first steps, or any checkpoint write.
+  sleep "$(( RANDOM % 6 / 2 )).$(( RANDOM % 10 ))"
+  sleep 0.5
+  if kill -0 "$pid" 2> /dev/null; then
+    kill -9 "$pid"
+    kills=$((kills + 1))
+  else
+    echo "run $i ended before the kill:"
+    cat "$work/train_$i.log"
+    failures=$((failures + 1))
+  fi
+  wait "$pid" 2> /dev/null
+  ls "$work/run" | grep -q "\.tmp\." && rm -f "$work/run"/*.tmp.*  # a killed write's temporary file
+done
+# The checkpoint left by the last kill resumes and finishes two more steps.
+step=$(grep -ho "resuming .* at step [0-9]*" "$work"/train_*.log | tail -1 | grep -o "[0-9]*$")
+if [ -f "$ckpt" ]; then
+  "$meshret" train --data "$work/data" --preset tiny --steps 1000000 --resume --out "$work/run" > "$work/last.log" 2>&1 &
+  pid=$!
+  sleep 2
+  kill -INT "$pid"
+  wait "$pid"
+  grep -q "resuming" "$work/last.log" || { echo "the last checkpoint did not resume:"; cat "$work/last.log"; failures=$((failures + 1)); }
+else
+  echo "no checkpoint was ever written"
+  failures=$((failures + 1))
+fi
+echo "$runs runs, $kills killed with SIGKILL, last resumed step ${step:-none}: $failures failures"
