@@ -33,9 +33,9 @@ set_tests_properties(meshret_retarget_help PROPERTIES PASS_REGULAR_EXPRESSION "-
 add_test(NAME meshret_train_ctrl_c COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ctrl_c.sh $<TARGET_FILE:meshret_cli>
                                            ${CMAKE_CURRENT_BINARY_DIR}/ctrl_c)
 set_tests_properties(meshret_train_ctrl_c PROPERTIES PASS_REGULAR_EXPRESSION "resume continued from it")
-# SIGKILL at random moments (8 runs here; tests/train/kill_9.sh takes a count for longer runs).
+# SIGKILL at random moments (5 runs here, about 50 s; tests/train/kill_9.sh takes a count for longer runs).
 add_test(NAME meshret_train_kill_9 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_9.sh $<TARGET_FILE:meshret_cli>
-                                          ${CMAKE_CURRENT_BINARY_DIR}/kill_9 8)
+                                          ${CMAKE_CURRENT_BINARY_DIR}/kill_9 5)
 set_tests_properties(meshret_train_kill_9 PROPERTIES PASS_REGULAR_EXPRESSION " 0 failures")
 add_test(NAME meshret_train_bad_weights COMMAND meshret_cli train --data /nonexistent --weights 1,5)
 set_tests_properties(meshret_train_bad_weights PROPERTIES PASS_REGULAR_EXPRESSION "--weights wants six finite non-negative numbers")

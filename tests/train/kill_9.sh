@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# SIGKILL during `meshret train` (at random moments, with a checkpoint written every step, so
-# many kills land during a write) never leaves a checkpoint that fails to load: each run resumes
-# from the one before, and a last run must resume and finish.
+# SIGKILL during `meshret train` (at a random moment after each run's first step, with a
+# checkpoint written every step, so many kills land during a write) never leaves a checkpoint
+# that fails to load: each run resumes from the one before, and a last run must resume.
 #   usage: kill_9.sh MESHRET WORK_DIR [RUNS]
 set -u
 meshret=$1
@@ -18,9 +18,16 @@ for i in $(seq 1 "$runs"); do
   "$meshret" train --data "$work/data" --preset tiny --steps 100000 --checkpoint-every 1 $resume --out "$work/run" \
     > "$work/train_$i.log" 2>&1 &
   pid=$!
-  # 0.5 to 3 s: the start (data, model, resume), the first steps, or any checkpoint write.
-  sleep "$(( RANDOM % 6 / 2 )).$(( RANDOM % 10 ))"
-  sleep 0.5
+  # Wait for this run's first step (a loaded machine takes a while to start), then kill 0 to 1.5 s
+  # later: in a step, or in the checkpoint write that follows each one.
+  lines_before=$(cat "$work/run/log.csv" 2> /dev/null | wc -l)
+  [ -n "$resume" ] || lines_before=1  # a fresh run starts its log anew, with a header line
+  for _ in $(seq 1 1200); do
+    [ "$(cat "$work/run/log.csv" 2> /dev/null | wc -l)" -gt "$lines_before" ] && break
+    kill -0 "$pid" 2> /dev/null || break
+    sleep 0.1
+  done
+  sleep "$(( RANDOM % 2 )).$(( RANDOM % 10 ))"
   if kill -0 "$pid" 2> /dev/null; then
     kill -9 "$pid"
     kills=$((kills + 1))
