@@ -23,25 +23,11 @@ FootPoints<T> make_foot_points(const geo::Character& c, int points_per_foot) {
     out.vertices.insert(out.vertices.end(), taken.begin(), taken.end());
     if (f == 0) out.left_count = int(taken.size());
   }
-  const int64_t P = out.size(), J = c.W.cols();
-  Eigen::MatrixX3d points(P, 3);
-  int64_t K = 1;
-  for (int64_t i = 0; i < P; ++i) {
-    points.row(i) = c.V.row(out.vertices[i]);
-    K = std::max<int64_t>(K, (c.W.row(out.vertices[i]).array() > 0).count());
-  }
-  // Influences: every joint with a nonzero weight, padded with zero weights (as make_rig).
-  std::vector<int64_t> idx(P * K, 0);
-  std::vector<T> w(P * K, T(0));
-  for (int64_t i = 0; i < P; ++i) {
-    int64_t k = 0;
-    for (int64_t j = 0; j < J; ++j)
-      if (c.W(out.vertices[i], j) > 0) idx[i * K + k] = j, w[i * K + k] = T(c.W(out.vertices[i], j)), ++k;
-  }
-  out.rest_points = tensor_of<T>(points);
-  out.rest_joints = tensor_of<T>(c.rest_joints);
-  out.joints = ag::Index(ag::Shape{P, K}, idx);
-  out.weights = Tensor<T>::from_values({P, K}, w);
+  SkinnedPoints<T> skin = skinned_points<T>(c, out.vertices);
+  out.rest_points = skin.rest_points;
+  out.rest_joints = skin.rest_joints;
+  out.joints = skin.joints;
+  out.weights = skin.weights;
   return out;
 }
 

@@ -97,25 +97,11 @@ PenetrationQueries<T> make_penetration_queries(const geo::Character& c, const Pe
   }
   AG_CHECK(!q.vertices.empty(), "make_penetration_queries: character ", c.name,
            " has no arm vertices outside the shoulder junction");
-  const int64_t Q = q.size(), J = c.W.cols();
-  Eigen::MatrixX3d points(Q, 3);
-  int64_t K = 1;
-  for (int64_t i = 0; i < Q; ++i) {
-    points.row(i) = c.V.row(q.vertices[i]);
-    K = std::max<int64_t>(K, (c.W.row(q.vertices[i]).array() > 0).count());
-  }
-  // Influences: every joint with a nonzero weight, padded with zero weights (as make_rig).
-  std::vector<int64_t> idx(Q * K, 0);
-  std::vector<T> w(Q * K, T(0));
-  for (int64_t i = 0; i < Q; ++i) {
-    int64_t k = 0;
-    for (int64_t j = 0; j < J; ++j)
-      if (c.W(q.vertices[i], j) > 0) idx[i * K + k] = j, w[i * K + k] = T(c.W(q.vertices[i], j)), ++k;
-  }
-  q.rest_points = tensor_of<T>(points);
-  q.rest_joints = tensor_of<T>(c.rest_joints);
-  q.joints = ag::Index(ag::Shape{Q, K}, idx);
-  q.weights = Tensor<T>::from_values({Q, K}, w);
+  SkinnedPoints<T> skin = skinned_points<T>(c, q.vertices);
+  q.rest_points = skin.rest_points;
+  q.rest_joints = skin.rest_joints;
+  q.joints = skin.joints;
+  q.weights = skin.weights;
   return q;
 }
 

@@ -126,6 +126,26 @@ Tensor<T> joint_rotations(const Tensor<T>& transforms, const std::vector<int64_t
 }
 
 template <typename T>
+SkinnedPoints<T> skinned_points(const geo::Character& c, const std::vector<int>& vertices) {
+  const int64_t P = int64_t(vertices.size()), J = c.W.cols();
+  Eigen::MatrixX3d points(P, 3);
+  int64_t K = 1;
+  for (int64_t i = 0; i < P; ++i) {
+    points.row(i) = c.V.row(vertices[i]);
+    K = std::max<int64_t>(K, (c.W.row(vertices[i]).array() > 0).count());
+  }
+  std::vector<int64_t> idx(P * K, 0);
+  std::vector<T> w(P * K, T(0));
+  for (int64_t i = 0; i < P; ++i) {
+    int64_t k = 0;
+    for (int64_t j = 0; j < J; ++j)
+      if (c.W(vertices[i], j) > 0) idx[i * K + k] = j, w[i * K + k] = T(c.W(vertices[i], j)), ++k;
+  }
+  return {tensor_of<T>(points), tensor_of<T>(c.rest_joints), ag::Index(ag::Shape{P, K}, idx),
+          Tensor<T>::from_values({P, K}, w)};
+}
+
+template <typename T>
 Tensor<T> end_effector_rotations(const Tensor<T>& transforms) {
   return joint_rotations(transforms, end_effector_joints());
 }
@@ -138,6 +158,7 @@ Tensor<T> end_effector_rotations(const Tensor<T>& transforms) {
   template Tensor<T> pose_skeleton(const Rig<T>&, const Tensor<T>&, const Tensor<T>&);                 \
   template PosedSensors<T> pose_sensors(const Rig<T>&, const Tensor<T>&);                              \
   template Tensor<T> end_effector_rotations(const Tensor<T>&);                                         \
+  template SkinnedPoints<T> skinned_points<T>(const geo::Character&, const std::vector<int>&);         \
   template Tensor<T> joint_rotations(const Tensor<T>&, const std::vector<int64_t>&);
 MESHRET_INSTANTIATE(float)
 MESHRET_INSTANTIATE(double)

@@ -30,6 +30,18 @@ Tensor<T> quaternions_to_matrices(const Eigen::MatrixX4d& Q, const std::vector<i
 template <typename T>
 Tensor<T> tensor_of(const Eigen::MatrixXd& m);
 
+// Mesh vertices ready for differentiable skinning (ag::skin): their rest positions and every
+// nonzero influence, padded with zero weights to the most any of them has (K).
+template <typename T>
+struct SkinnedPoints {
+  Tensor<T> rest_points;  // [P, 3]
+  Tensor<T> rest_joints;  // [J, 3] rest world joint positions
+  ag::Index joints;       // [P, K] influence joints
+  Tensor<T> weights;      // [P, K] influence weights (zero where padded)
+};
+template <typename T>
+SkinnedPoints<T> skinned_points(const geo::Character& c, const std::vector<int>& vertices);
+
 // What a character's skeleton and sensors need for differentiable posing, as tensors.
 template <typename T>
 struct Rig {
