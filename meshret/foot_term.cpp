@@ -23,11 +23,7 @@ FootPoints<T> make_foot_points(const geo::Character& c, int points_per_foot) {
     out.vertices.insert(out.vertices.end(), taken.begin(), taken.end());
     if (f == 0) out.left_count = int(taken.size());
   }
-  SkinnedPoints<T> skin = skinned_points<T>(c, out.vertices);
-  out.rest_points = skin.rest_points;
-  out.rest_joints = skin.rest_joints;
-  out.joints = skin.joints;
-  out.weights = skin.weights;
+  static_cast<SkinnedPoints<T>&>(out) = skinned_points<T>(c, out.vertices);
   return out;
 }
 

@@ -23,6 +23,7 @@
 #include "autograd/kinematics.h"
 #include "geometry/character.h"
 #include "meshret/feet.h"
+#include "meshret/posing.h"
 
 namespace meshret {
 
@@ -30,14 +31,10 @@ using ag::Tensor;
 
 // The sampled foot points of a character, ready to be skinned: the left foot's first.
 template <typename T>
-struct FootPoints {
+struct FootPoints : SkinnedPoints<T> {  // rest_points [P, 3], joints and weights [P, K]
   std::vector<int> vertices;  // P: rows of the character's V
   int left_count = 0;
   double floor_y = 0;         // the character's rest floor
-  Tensor<T> rest_points;      // [P, 3]
-  Tensor<T> rest_joints;      // [J, 3]
-  ag::Index joints;           // [P, K] influence joints (every nonzero weight, padded)
-  Tensor<T> weights;          // [P, K] (zero where padded)
   int size() const { return int(vertices.size()); }
 };
 // At most points_per_foot per foot, by farthest-point sampling of the foot's vertices (even in

@@ -97,11 +97,7 @@ PenetrationQueries<T> make_penetration_queries(const geo::Character& c, const Pe
   }
   AG_CHECK(!q.vertices.empty(), "make_penetration_queries: character ", c.name,
            " has no arm vertices outside the shoulder junction");
-  SkinnedPoints<T> skin = skinned_points<T>(c, q.vertices);
-  q.rest_points = skin.rest_points;
-  q.rest_joints = skin.rest_joints;
-  q.joints = skin.joints;
-  q.weights = skin.weights;
+  static_cast<SkinnedPoints<T>&>(q) = skinned_points<T>(c, q.vertices);
   return q;
 }
 

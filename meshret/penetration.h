@@ -26,6 +26,7 @@
 
 #include "autograd/kinematics.h"
 #include "geometry/character.h"
+#include "meshret/posing.h"
 
 namespace meshret {
 
@@ -61,13 +62,9 @@ std::vector<int> farthest_point_sample(const Eigen::MatrixX3d& V, const std::vec
 
 // The query points of a character: rest positions and skinning influences, as tensors.
 template <typename T>
-struct PenetrationQueries {
+struct PenetrationQueries : SkinnedPoints<T> {  // rest_points [Q, 3], joints and weights [Q, K]
   std::vector<int> vertices;  // Q: rows of the character's V, the left arm's first
   int left_count = 0;         // how many of them belong to the left arm
-  Tensor<T> rest_points;      // [Q, 3]
-  Tensor<T> rest_joints;      // [J, 3] rest world joint positions
-  ag::Index joints;           // [Q, K] influence joints (every nonzero weight, padded)
-  Tensor<T> weights;          // [Q, K] influence weights (zero where padded)
   int size() const { return int(vertices.size()); }
 };
 template <typename T>

@@ -249,16 +249,16 @@ RetargetOptions retarget_options(const Args& args, int fallback) {
   RefineOptions& r = o.refine_options;
   r.lr = args.number("refine-lr", r.lr);
   AG_CHECK(r.lr > 0, "--refine-lr must be positive, got ", r.lr);
-  r.contact_gate = args.number("contact-gate", r.contact_gate);
-  AG_CHECK(r.contact_gate >= 0, "--contact-gate must be 0 or more, got ", r.contact_gate);
-  r.dmi_band = args.number("dmi-band", r.dmi_band);
-  AG_CHECK(r.dmi_band >= 0, "--dmi-band must be 0 or more, got ", r.dmi_band);
+  const auto at_least_zero = [&](const char* flag, double& value) {
+    value = args.number(flag, value);
+    AG_CHECK(value >= 0, "--", flag, " must be 0 or more, got ", value);
+  };
+  at_least_zero("contact-gate", r.contact_gate);
+  at_least_zero("dmi-band", r.dmi_band);
+  at_least_zero("foot-below", r.foot_below);
+  at_least_zero("foot-speed", r.foot_speed);
   r.leg_step = args.number("leg-step", r.leg_step);
   AG_CHECK(r.leg_step > 0, "--leg-step must be positive, got ", r.leg_step);
-  r.foot_below = args.number("foot-below", r.foot_below);
-  AG_CHECK(r.foot_below >= 0, "--foot-below must be 0 or more, got ", r.foot_below);
-  r.foot_speed = args.number("foot-speed", r.foot_speed);
-  AG_CHECK(r.foot_speed >= 0, "--foot-speed must be 0 or more, got ", r.foot_speed);
   if (args.has("refine-weights")) {
     RefineWeights& w = r.weights;
     const std::string text = args.get("refine-weights");
