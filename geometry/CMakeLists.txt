@@ -1,5 +1,6 @@
 # geometry/: rotations, skeletons, kinematics, skinning, file formats, rays, inside tests.
-# Depends on Eigen only, plus zlib (npz deflate), tinyobjloader (OBJ) and tinygltf (glTF).
+# Depends on Eigen only, plus zlib (npz deflate), tinyobjloader (OBJ), tinygltf (glTF) and
+# assimp (FBX; Debian's libassimp-dev, found through its CMake package).
 add_library(geometry STATIC
   rotation.cpp
   skeleton.cpp
@@ -25,6 +26,10 @@ add_library(geometry STATIC
   segment_axes.cpp
   mirror.cpp
   closest_point.cpp
+  joint_map.cpp
+  assimp_scene.cpp
+  character_fbx.cpp
+  motion_fbx.cpp
 )
 target_include_directories(geometry PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(geometry PUBLIC Eigen3::Eigen)
@@ -37,3 +42,6 @@ set_source_files_properties(ray_triangle.cpp PROPERTIES COMPILE_OPTIONS "-ffp-co
 find_package(tinyobjloader REQUIRED)
 find_package(TinyGLTF REQUIRED)
 target_link_libraries(geometry PRIVATE tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF)
+# assimp reads FBX (character_fbx, motion_fbx); only geometry's .cpp files include it.
+find_package(assimp REQUIRED)
+target_link_libraries(geometry PRIVATE assimp::assimp)

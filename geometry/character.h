@@ -52,6 +52,7 @@ struct Character {
   std::vector<int> joints_without_vertices;  // dominate no vertex
   bool partial_mesh = false;                 // the mesh does not cover the body (e.g. XBot.npz)
   std::vector<std::string> warnings;
+  std::string assumed;  // what the loader took for up, facing and units, and from where
 
   int vertex_count() const { return static_cast<int>(V.rows()); }
   int face_count() const { return static_cast<int>(F.rows()); }

@@ -3,30 +3,98 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdlib>
+#include <sstream>
 
 namespace geo {
+
+bool parse_axis(const std::string& text, Eigen::Vector3d& axis) {
+  std::string t = text;
+  double sign = 1;
+  if (!t.empty() && (t[0] == '+' || t[0] == '-')) {
+    sign = t[0] == '-' ? -1 : 1;
+    t = t.substr(1);
+  }
+  if (t.size() != 1) return false;
+  const char c = char(std::toupper(static_cast<unsigned char>(t[0])));
+  if (c < 'X' || c > 'Z') return false;
+  axis = Eigen::Vector3d::Zero();
+  axis[c - 'X'] = sign;
+  return true;
+}
+
+bool parse_units(const std::string& text, double& cm) {
+  static const std::pair<const char*, double> named[] = {{"cm", 1.0}, {"m", 100.0}, {"mm", 0.1},
+                                                         {"dm", 10.0}, {"in", 2.54}, {"ft", 30.48}};
+  for (const auto& [name, value] : named)
+    if (text == name) return cm = value, true;
+  char* end = nullptr;
+  const double x = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != 0 || !(x > 0) || !std::isfinite(x)) return false;
+  cm = x;
+  return true;
+}
+
+namespace {
+
+std::string axis_name(const Eigen::Vector3d& v) {
+  int k = 0;
+  v.cwiseAbs().maxCoeff(&k);
+  char buf[64];
+  if (std::abs(std::abs(v[k]) - 1) < 1e-6)
+    std::snprintf(buf, sizeof buf, "%c%c", v[k] < 0 ? '-' : '+', char('X' + k));
+  else
+    std::snprintf(buf, sizeof buf, "(%.2f %.2f %.2f)", v.x(), v.y(), v.z());
+  return buf;
+}
+
+}  // namespace
 
 void to_rest_convention(Character& c, const ConventionOptions& o, std::vector<std::string>& warnings) {
   const std::string& src = c.source.empty() ? c.name : c.source;
   Eigen::MatrixX3d P = rest_joint_positions(c.skeleton);
-  // Rotation into Y up, +X left.
+  std::ostringstream assumed;
+  // Rotation into Y up, +X left (facing +Z).
   Eigen::Vector3d up = (P.row(Head) - P.row(Hips)).transpose();
   Eigen::Vector3d across = (P.row(LeftArm) - P.row(RightArm)).transpose();
-  if (up.norm() > 0 && across.norm() > 0) {
+  Eigen::Vector3d given_up, given_forward;
+  const bool have_up = !o.up.empty() && parse_axis(o.up, given_up);
+  const bool have_forward = !o.forward.empty() && parse_axis(o.forward, given_forward);
+  if (!o.up.empty() && !have_up) warnings.push_back(src + ": up axis '" + o.up + "' is not one of +X..-Z; ignored");
+  if (!o.forward.empty() && !have_forward)
+    warnings.push_back(src + ": forward axis '" + o.forward + "' is not one of +X..-Z; ignored");
+  if (have_up) up = given_up;
+  if (up.norm() > 0 && (across.norm() > 0 || have_forward)) {
     up.normalize();
+    if (have_forward) {
+      Eigen::Vector3d f = given_forward - given_forward.dot(up) * up;
+      if (f.norm() < 1e-6) {
+        warnings.push_back(src + ": forward " + o.forward + " is along the up axis; facing found from the arms instead");
+      } else {
+        across = up.cross(f.normalized());  // left = up x forward
+        // Arms that point the other way mean the named facing is behind the character.
+        const Eigen::Vector3d arms = (P.row(LeftArm) - P.row(RightArm)).transpose();
+        if (arms.norm() > 0 && arms.normalized().dot(across) < -0.5)
+          warnings.push_back(src + ": the given forward " + o.forward +
+                             " has the character's left arm on its right: is the facing (or the joint naming) mirrored?");
+      }
+    }
     across = (across - across.dot(up) * up).normalized();
     Eigen::Matrix3d R;  // rows: the new axes in old coordinates
     R.row(0) = across.transpose();
     R.row(1) = up.transpose();
     R.row(2) = across.cross(up).transpose();
+    assumed << "up " << axis_name(up) << (have_up ? " (given)" : " (Hips->Head)") << ", facing "
+            << axis_name(across.cross(up)) << (have_forward ? " (given)" : " (from the arms)");
     const double angle = std::acos(std::clamp((R.trace() - 1.0) / 2.0, -1.0, 1.0)) * 180.0 / M_PI;
     if (angle > o.axis_tolerance_deg) {
       c.V = (c.V * R.transpose()).eval();
       c.skeleton.offsets = (c.skeleton.offsets * R.transpose()).eval();
       P = rest_joint_positions(c.skeleton);
-      warnings.push_back(src + ": rotated by " + std::to_string(angle) +
-                         " degrees into the Y-up, +Z-facing convention (up from Hips->Head, left from the arms)");
+      warnings.push_back(src + ": rotated by " + std::to_string(angle) + " degrees into the Y-up, +Z-facing convention (" +
+                         assumed.str() + ")");
     }
   }
   // Units.
@@ -38,7 +106,11 @@ void to_rest_convention(Character& c, const ConventionOptions& o, std::vector<st
       scale = 100.0;
       warnings.push_back(src + ": the mesh is " + std::to_string(h) + " units tall; taken as metres and scaled to cm");
     }
+    assumed << "; units " << (scale == 100.0 ? "m" : "cm") << " (from the height, " << h << " units)";
+  } else {
+    assumed << "; " << scale << " cm per unit (given)";
   }
+  c.assumed = assumed.str();
   if (scale != 1.0) {
     c.V *= scale;
     c.skeleton.offsets *= scale;

@@ -1,14 +1,18 @@
-// Bring a character read from a general file (OBJ, glTF) into the project's rest convention:
-// Y up, facing +Z (+X is the character's left), centimetres, lowest vertex at y = 0 and the
-// Hips joint at x = z = 0. R2ET npz files are already in it and are not passed through here.
+// Bring a character read from a general file (OBJ, glTF, FBX) into the project's rest
+// convention: Y up, facing +Z (+X is the character's left), centimetres, lowest vertex at y = 0
+// and the Hips joint at x = z = 0. R2ET npz files are already in it and are not passed through.
 //
-// Up is taken from Hips -> Head, across from RightArm -> LeftArm; when these are more than
-// axis_tolerance_deg off +Y and +X, the character is rotated (a warning says by how much).
-// A mesh whose height is below meters_below (units) is taken to be in metres and scaled by 100
-// (with a warning), unless unit_scale is given.
+// Up is taken from Hips -> Head, across from RightArm -> LeftArm (so the facing is
+// across x up); when these are more than axis_tolerance_deg off +Y and +X, the character is
+// rotated (a warning says by how much). `up` and `forward` override them: axes of the file's
+// coordinates ("+Y", "-Z", ...), the one not given still found from the skeleton. A mesh whose
+// height is below meters_below (units) is taken to be in metres and scaled by 100 (with a
+// warning), unless unit_scale (cm per file unit) is given.
 #pragma once
 
 #include "geometry/character.h"
+
+#include <Eigen/Core>
 
 #include <string>
 #include <vector>
@@ -16,13 +20,20 @@
 namespace geo {
 
 struct ConventionOptions {
-  double unit_scale = 0.0;    // 0: automatic (metres -> cm when the mesh is shorter than meters_below)
+  double unit_scale = 0.0;    // cm per unit; 0: automatic (metres -> cm when shorter than meters_below)
   double meters_below = 10.0;
   double axis_tolerance_deg = 1.0;
   bool warn_if_not_t_pose = true;  // arms more than 20 degrees off horizontal
+  std::string up, forward;         // "+X" .. "-Z" in the file's coordinates; empty: from the skeleton
 };
 
-// Needs c.V and c.skeleton (22 joints); c.W may be empty. Appends warnings prefixed with source.
+// "+X", "-z", "Y" -> a unit axis; false when `text` names none.
+bool parse_axis(const std::string& text, Eigen::Vector3d& axis);
+// "cm", "m", "mm", "in", "ft" or a number (cm per unit) -> cm per unit; false when neither.
+bool parse_units(const std::string& text, double& cm_per_unit);
+
+// Needs c.V and c.skeleton (22 joints); c.W may be empty. Appends warnings prefixed with source
+// and sets c.assumed (what was taken for up, facing and units, and from where).
 void to_rest_convention(Character& c, const ConventionOptions& options, std::vector<std::string>& warnings);
 
 }  // namespace geo

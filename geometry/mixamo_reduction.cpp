@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "geometry/forward_kinematics.h"
+#include "geometry/joint_map.h"
 #include "geometry/rotation.h"
 
 namespace geo {
@@ -15,45 +16,18 @@ MixamoReductionResult reduce_to_mixamo(const BvhFile& bvh, const std::string& na
   const auto& names22 = mixamo_joint_names();
   const auto& parents22 = mixamo_parents();
   const int J = bvh.joint_count();
-  std::vector<int> kept(J, -1);  // BVH joint -> 22 index
-  std::vector<int> src(kMixamoJoints, -1);
-  for (int j = 0; j < J; ++j) {
-    const std::string& raw = bvh.joints[j].name;
-    std::string n = strip_joint_prefix(raw);
-    if (auto it = options.name_map.find(raw); it != options.name_map.end())
-      n = it->second;
-    else if (auto it2 = options.name_map.find(n); it2 != options.name_map.end())
-      n = it2->second;
-    for (int k = 0; k < kMixamoJoints; ++k) {
-      if (n != names22[k]) continue;
-      if (src[k] >= 0) {
-        res.error = name + ": joints '" + bvh.joints[src[k]].name + "' and '" + raw + "' both map to " + names22[k];
-        return res;
-      }
-      src[k] = j;
-      kept[j] = k;
-    }
-  }
-  std::string missing;
-  for (int k = 0; k < kMixamoJoints; ++k)
-    if (src[k] < 0) missing += (missing.empty() ? "" : ", ") + names22[k];
-  if (!missing.empty()) {
-    res.error = name + ": joint(s) of the 22-joint Mixamo skeleton not found: " + missing +
-                " (names are matched after stripping a 'mixamorig:' style prefix; pass a joint-name map for others)";
+  std::vector<std::string> names;
+  for (const BvhJoint& j : bvh.joints) names.push_back(j.name);
+  const JointMatch match = match_mixamo_joints(names, bvh.parents(), options.name_map, name);
+  if (!match.ok()) {
+    res.error = match.error;
     return res;
   }
-  // Each kept joint's nearest kept BVH ancestor must be its parent in the 22-joint tree.
-  for (int k = 0; k < kMixamoJoints; ++k) {
-    int a = bvh.joints[src[k]].parent;
-    while (a >= 0 && kept[a] < 0) a = bvh.joints[a].parent;
-    const int got = a >= 0 ? kept[a] : -1;
-    if (got != parents22[k]) {
-      res.error = name + ": joint '" + bvh.joints[src[k]].name + "' hangs under " +
-                  (got >= 0 ? "'" + names22[got] + "'" : std::string("no kept joint")) + ", expected " +
-                  (parents22[k] >= 0 ? "'" + names22[parents22[k]] + "'" : std::string("the root"));
-      return res;
-    }
-  }
+  if (!match.guessed.empty())
+    res.warnings.push_back(name + ": joint names taken as " + match.guessed +
+                           " names (a guessed joint map; `meshret inspect` prints it)");
+  const std::vector<int>& kept = match.kept;  // BVH joint -> 22 index
+  const std::vector<int>& src = match.joint_of;
   const int dropped = J - kMixamoJoints;
   if (dropped > 0) {
     // Dropped joints that lie between kept ones (not leaves like fingers) are worth telling.

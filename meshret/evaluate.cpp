@@ -1,18 +1,46 @@
 #include "meshret/evaluate.h"
 
+#include <cctype>
 #include <cmath>
+#include <filesystem>
 
 #include "geometry/bvh_file.h"
 #include "geometry/forward_kinematics.h"
+#include "geometry/motion_fbx.h"
 #include "geometry/resample.h"
 #include "geometry/rotation.h"
 
 namespace meshret {
 
-geo::MixamoClip load_clip(const std::string& path, std::vector<std::string>* warnings) {
-  const geo::BvhReadResult read = geo::read_bvh(path);
+namespace {
+
+std::string lower_extension(const std::string& path) {
+  std::string e = std::filesystem::path(path).extension().string();
+  for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return e;
+}
+
+}  // namespace
+
+bool is_motion_file(const std::string& path) {
+  const std::string e = lower_extension(path);
+  return e == ".bvh" || e == ".fbx" || e == ".dae";
+}
+
+geo::MixamoClip load_clip(const std::string& path, std::vector<std::string>* warnings,
+                          const geo::JointNameMap& joint_map) {
+  geo::BvhReadResult read;
+  if (lower_extension(path) == ".bvh") {
+    read = geo::read_bvh(path);
+  } else {
+    geo::FbxMotionOptions o;
+    o.joint_map = joint_map;
+    read = geo::read_fbx_motion(path, o);
+  }
   AG_CHECK(read.ok(), read.error);
-  const geo::MixamoReductionResult reduced = geo::reduce_to_mixamo(read.bvh, path);
+  geo::MixamoReductionOptions ro;
+  ro.name_map = joint_map;
+  const geo::MixamoReductionResult reduced = geo::reduce_to_mixamo(read.bvh, path, ro);
   AG_CHECK(reduced.ok(), reduced.error);
   if (warnings) {
     warnings->insert(warnings->end(), read.warnings.begin(), read.warnings.end());

@@ -6,14 +6,20 @@
 #include <optional>
 #include <string>
 
+#include "geometry/joint_map.h"
 #include "geometry/mixamo_reduction.h"
 #include "meshret/feet.h"
 #include "meshret/metrics.h"
 
 namespace meshret {
 
-// Reads a BVH and reduces it to the 22 joints; fails with the file's message.
-geo::MixamoClip load_clip(const std::string& path, std::vector<std::string>* warnings = nullptr);
+// Reads a motion file (BVH; FBX or another format assimp reads, by its extension) and reduces it
+// to the 22 joints, through the joint map (empty: Mixamo names, else a guessed convention);
+// fails with the file's message.
+geo::MixamoClip load_clip(const std::string& path, std::vector<std::string>* warnings = nullptr,
+                          const geo::JointNameMap& joint_map = {});
+// True for the extensions load_clip reads: .bvh, .fbx, .dae (any case).
+bool is_motion_file(const std::string& path);
 // Resamples to `fps` (slerp of rotations, linear root); exact every-k-th-frame where the rates divide.
 geo::MixamoClip resample_clip(const geo::MixamoClip& clip, double fps);
 

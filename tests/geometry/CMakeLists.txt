@@ -16,10 +16,13 @@ add_executable(test_geometry
   test_mirror.cpp
   test_closest_point.cpp
   test_image.cpp
+  test_character_fbx.cpp
+  test_joint_map.cpp
 )
 find_package(TinyGLTF REQUIRED)
-# tinygltf only to write glTF test assets; the loaders under test live in geometry.
-target_link_libraries(test_geometry PRIVATE test_main geometry TinyGLTF::TinyGLTF)
+find_package(assimp REQUIRED)
+# tinygltf and assimp only to write glTF and FBX test assets; the loaders under test live in geometry.
+target_link_libraries(test_geometry PRIVATE test_main geometry TinyGLTF::TinyGLTF assimp::assimp)
 target_compile_definitions(test_geometry PRIVATE
   MESHRET_SHARED_DATA="${MESHRET_SHARED_DATA}"
   MESHRET_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}"
