@@ -27,6 +27,7 @@ add_library(geometry STATIC
   mirror.cpp
   closest_point.cpp
   joint_map.cpp
+  rest_pose.cpp
   assimp_scene.cpp
   character_fbx.cpp
   motion_fbx.cpp

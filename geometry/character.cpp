@@ -1,5 +1,8 @@
 #include "geometry/character.h"
 
+#include "geometry/forward_kinematics.h"
+#include "geometry/skinning.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -175,6 +178,25 @@ std::string finalize_character(Character& c, const CharacterCheckOptions& opt) {
          "; the file does not hold a closed body surface");
   }
   return {};
+}
+
+void to_t_pose(Character& c, std::vector<std::string>& warnings, double tolerance_deg) {
+  const RestPoseChange change = t_pose_change(c.skeleton, tolerance_deg);
+  if (!change.active() || c.W.rows() != c.V.rows() || c.W.cols() != kMixamoJoints) return;
+  Matrix3dList R;
+  Eigen::MatrixX3d P;
+  forward_kinematics(c.skeleton, change_pose(change), c.skeleton.offsets.row(0), R, P);
+  c.V = linear_blend_skinning(c.V, c.W, rest_joint_positions(c.skeleton), R, P);
+  c.skeleton = t_pose_skeleton(change);
+  c.rest_change = change;
+  const std::string& src = c.source.empty() ? c.name : c.source;
+  warnings.push_back(src + ": the rest pose is not a T-pose (an arm bone " + std::to_string(change.max_angle_deg) +
+                     " degrees off horizontal): the arms were posed into the T-pose and the rest mesh re-skinned; "
+                     "output clips are written back on the file's own rest pose");
+  // Skinning may lift the lowest vertex (a hand that hung lowest): the floor stays at y = 0.
+  const double floor = c.V.col(1).minCoeff();
+  c.V.col(1).array() -= floor;
+  c.skeleton.offsets(0, 1) -= floor;
 }
 
 }  // namespace geo

@@ -10,6 +10,7 @@
 // the segment with the largest summed weight over its three vertices, and to that segment's part.
 #pragma once
 
+#include "geometry/rest_pose.h"
 #include "geometry/skeleton.h"
 
 #include <Eigen/Core>
@@ -53,6 +54,7 @@ struct Character {
   bool partial_mesh = false;                 // the mesh does not cover the body (e.g. XBot.npz)
   std::vector<std::string> warnings;
   std::string assumed;  // what the loader took for up, facing and units, and from where
+  RestPoseChange rest_change;  // how the file's rest pose was turned into the T-pose (if it was)
 
   int vertex_count() const { return static_cast<int>(V.rows()); }
   int face_count() const { return static_cast<int>(F.rows()); }
@@ -80,5 +82,12 @@ struct CharacterLoadResult {
 // derived data; records defects as warnings (prefixed with c.source). Returns an error message
 // (empty when the character is usable).
 std::string finalize_character(Character& c, const CharacterCheckOptions& options = {});
+
+// A character whose arms are off the T-pose (an A-pose) is posed into it: the arm chains are
+// rotated to horizontal (rest_pose.h), the rest mesh re-derived by skinning with that pose, the
+// skeleton replaced by the posed one and the change kept in c.rest_change (so that output can be
+// written back on the file's rig). Needs V, W and the skeleton in the project's axes; a warning
+// says by how much.
+void to_t_pose(Character& c, std::vector<std::string>& warnings, double tolerance_deg = kTPoseToleranceDeg);
 
 }  // namespace geo

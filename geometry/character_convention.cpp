@@ -120,7 +120,7 @@ void to_rest_convention(Character& c, const ConventionOptions& o, std::vector<st
   const Eigen::RowVector3d shift(-P(Hips, 0), -c.V.col(1).minCoeff(), -P(Hips, 2));
   c.V.rowwise() += shift;
   c.skeleton.offsets.row(0) += shift;
-  if (o.warn_if_not_t_pose) {
+  if (o.warn_if_not_t_pose && !o.t_pose) {
     for (int side = 0; side < 2; ++side) {
       const int a = side ? RightArm : LeftArm, hnd = side ? RightHand : LeftHand;
       const Eigen::Vector3d d = (P.row(hnd) - P.row(a)).transpose();

@@ -23,7 +23,8 @@ struct ConventionOptions {
   double unit_scale = 0.0;    // cm per unit; 0: automatic (metres -> cm when shorter than meters_below)
   double meters_below = 10.0;
   double axis_tolerance_deg = 1.0;
-  bool warn_if_not_t_pose = true;  // arms more than 20 degrees off horizontal
+  bool warn_if_not_t_pose = true;  // arms more than 20 degrees off horizontal (when not converted)
+  bool t_pose = true;  // the loaders convert A-poses into the T-pose (to_t_pose, character.h)
   std::string up, forward;         // "+X" .. "-Z" in the file's coordinates; empty: from the skeleton
 };
 

@@ -173,9 +173,18 @@ CharacterLoadResult load_character_fbx(const std::string& path, const FbxCharact
   if (unit > 0) conv.unit_scale = 1.0;  // already in cm
   to_rest_convention(c, conv, c.warnings);
   c.assumed = describe_units_and_axes(f, unit, use_axes) + "; then " + c.assumed;
+  if (options.convention.t_pose) to_t_pose(c, c.warnings);
   if (std::string e = finalize_character(c, options.check); !e.empty()) return res.error = e, res;
   res.warnings = c.warnings;
   return res;
+}
+
+std::string fbx_node_names(const std::string& path, std::vector<std::string>& names) {
+  AssimpFile f;
+  if (std::string e = read_assimp_file(path, f); !e.empty()) return e;
+  names.clear();
+  for (const AssimpNode& n : f.nodes) names.push_back(n.name);
+  return {};
 }
 
 }  // namespace geo

@@ -35,4 +35,7 @@ struct FbxCharacterOptions {
 
 CharacterLoadResult load_character_fbx(const std::string& path, const FbxCharacterOptions& options = {});
 
+// The names of the file's nodes (for the joint-map guesser); an error naming the file, if any.
+std::string fbx_node_names(const std::string& path, std::vector<std::string>& names);
+
 }  // namespace geo

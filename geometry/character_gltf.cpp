@@ -170,7 +170,7 @@ CharacterLoadResult load_character_gltf(const std::string& path, const GltfChara
   const auto& names = mixamo_joint_names();
   std::map<int, int> node22;  // node -> 22 index
   for (size_t n = 0; n < m.nodes.size(); ++n) {
-    const std::string s = strip_joint_prefix(m.nodes[n].name);
+    const std::string s = mapped_joint_name(m.nodes[n].name, options.joint_map);
     for (int k = 0; k < kMixamoJoints; ++k)
       if (s == names[k]) {
         if (std::find(sk.joints.begin(), sk.joints.end(), static_cast<int>(n)) == sk.joints.end()) continue;
@@ -322,6 +322,7 @@ CharacterLoadResult load_character_gltf(const std::string& path, const GltfChara
   for (size_t i = 0; i < F.size(); ++i) c.F.row(i) = F[i].transpose();
 
   to_rest_convention(c, options.convention, c.warnings);
+  if (options.convention.t_pose) to_t_pose(c, c.warnings);
   if (std::string e = finalize_character(c, options.check); !e.empty()) return res.error = e, res;
   res.warnings = c.warnings;
   return res;

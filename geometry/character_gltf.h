@@ -2,7 +2,7 @@
 //
 // Takes the first skin that a mesh node uses, and every mesh node skinned by it (primitives in
 // TRIANGLES mode; POSITION, JOINTS_n and WEIGHTS_n sets). The skin's joint nodes are matched to
-// the 22 joints by name (after strip_joint_prefix); weights on other joints (fingers, head
+// the 22 joints by name (through the joint map, else after strip_joint_prefix); weights on other joints (fingers, head
 // tops, twist bones) are moved to their nearest ancestor among the 22. The rest pose is the bind
 // pose: joint j sits at the translation of inverse(inverseBindMatrix_j), in the mesh's space,
 // where the unskinned POSITIONs also live (glTF ignores a skinned mesh node's own transform).
@@ -12,6 +12,7 @@
 
 #include "geometry/character.h"
 #include "geometry/character_convention.h"
+#include "geometry/joint_map.h"
 
 #include <string>
 
@@ -20,6 +21,7 @@ namespace geo {
 struct GltfCharacterOptions {
   ConventionOptions convention;
   CharacterCheckOptions check;
+  JointNameMap joint_map;  // node name -> one of the 22 (joint_map.h); empty: Mixamo names
 };
 
 CharacterLoadResult load_character_gltf(const std::string& path, const GltfCharacterOptions& options = {});

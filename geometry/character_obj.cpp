@@ -123,6 +123,7 @@ CharacterLoadResult load_character_obj(const std::string& path, const ObjCharact
     c.W = bone_distance_weights(c.V, rest_joint_positions(c.skeleton), options.bone_weights);
     c.warnings.push_back(path + ": no skinning weights given; derived from distances to the bones (approximate)");
   }
+  if (options.convention.t_pose) to_t_pose(c, c.warnings);
   if (std::string e = finalize_character(c, options.check); !e.empty()) return res.error = e, res;
   res.warnings = c.warnings;
   return res;

@@ -8,6 +8,7 @@
 #include "geometry/forward_kinematics.h"
 #include "geometry/motion_fbx.h"
 #include "geometry/resample.h"
+#include "geometry/rest_pose.h"
 #include "geometry/rotation.h"
 
 namespace meshret {
@@ -46,7 +47,14 @@ geo::MixamoClip load_clip(const std::string& path, std::vector<std::string>* war
     warnings->insert(warnings->end(), read.warnings.begin(), read.warnings.end());
     warnings->insert(warnings->end(), reduced.warnings.begin(), reduced.warnings.end());
   }
-  return reduced.clip;
+  // A clip recorded on an A-posed rig measures its rotations from that rest pose; the method's
+  // characters are in the T-pose, so the clip is re-expressed from the T rest (world poses kept).
+  const geo::RestPoseChange change = geo::t_pose_change(reduced.clip.skeleton);
+  if (!change.active()) return reduced.clip;
+  if (warnings)
+    warnings->push_back(path + ": the clip's rest pose is not a T-pose (an arm bone " + std::to_string(change.max_angle_deg) +
+                        " degrees off); its rotations are re-expressed from the T-pose");
+  return geo::clip_to_t_pose(reduced.clip, change);
 }
 
 geo::MixamoClip resample_clip(const geo::MixamoClip& clip, double fps) {

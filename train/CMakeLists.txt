@@ -11,6 +11,7 @@ add_library(train STATIC
   evaluation.cpp
   peer_outputs.cpp
   commands.cpp
+  character_flags.cpp
   pictures.cpp
   self_check.cpp
   synth_command.cpp

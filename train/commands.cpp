@@ -11,6 +11,7 @@
 #include "geometry/bvh_file.h"
 #include "synth/dataset.h"
 #include "train/args.h"
+#include "train/character_flags.h"
 #include "train/evaluation.h"
 #include "train/pictures.h"
 #include "train/retarget.h"
@@ -109,21 +110,29 @@ options:
   --model CKPT            a training checkpoint (required for --method model)
   --method model|copy     model (default) or the Copy baseline (rotations copied, root scaled
                           by the hip heights)
-  --source, --target      character files (.npz, .glb/.gltf, .obj)
-  --motion IN.bvh         the source clip, any BVH with the Mixamo joints
+  --source, --target      character files (.npz, .glb/.gltf, .obj, .fbx)
+  --motion IN.bvh         the source clip: a BVH or an FBX animation (with or without a skin)
   --out OUT.bvh           the result (written atomically)
-)") + kRefineHelp + R"(
+)") + kRefineHelp + "\n" + kCharacterFlagsHelp + R"(  --source-joint-map, --source-units, --source-up, --source-forward
+                          the same for the source character (the map also for the motion;
+                          without one, --joint-map); the others apply to the target
+
 example:
   meshret retarget --model runs/meshret/checkpoint.ckpt --source a.npz --target b.npz \
       --motion clap.bvh --out clap_on_b.bvh
 )";
 
-const char* kInspectHelp = R"(usage: meshret inspect FILE [--json]
+const std::string kInspectHelp = std::string(R"(usage: meshret inspect FILE [--json] [options]
 
-Says what meshret makes of a character (.npz, .glb/.gltf, .obj) or a motion (.bvh): joints,
-frames and frame time, height and hip height, vertex and triangle counts, valid sensors out of
-288 and the arm radius, and every warning, so that you see at once whether a file is usable.
-)";
+Says what meshret makes of a character (.npz, .glb/.gltf, .obj, .fbx) or a motion (.bvh, or the
+animation of an .fbx): joints, frames and frame time, height and hip height, vertex and triangle
+counts, valid sensors out of 288 and the arm radius, what was assumed about units and axes, and
+every warning, so that you see at once whether a file is usable. For a BVH or FBX whose joints
+are not named as Mixamo's it prints a guessed joint map (Rigify, Unreal mannequin, SMPL) and the
+joints it could not map.
+
+  --joint-map-out FILE    write the guessed joint map to FILE (to edit, then pass as --joint-map)
+)") + kCharacterFlagsHelp;
 
 const std::string kEvalHelp = std::string(R"(usage: meshret eval --data DIR [--model CKPT] [options]
 
@@ -283,15 +292,19 @@ RetargetOptions retarget_options(const Args& args, int fallback) {
 
 int run_retarget_command(int argc, char** argv) {
   return guarded("retarget", [&] {
-    Args args(argc, argv, 1, with_refine_flags({"model", "source", "target", "motion", "out", "method"}), {});
+    std::set<std::string> flags = with_refine_flags({"model", "source", "target", "motion", "out", "method"});
+    for (const char* prefix : {"", "source-"})
+      for (const std::string& f : character_flags(prefix)) flags.insert(f);
+    Args args(argc, argv, 1, flags, {});
     if (args.help()) return std::cout << kRetargetHelp, 0;
     RetargetOptions ro = retarget_options(args, RefineOptions{}.iterations);
     ro.progress = true;
     const std::string method = args.get("method", "model");
     AG_CHECK(method == "model" || method == "copy", "--method must be model or copy, got '", method, "'");
-    const data::CharacterData a = data::load_character(args.required("source"));
-    const data::CharacterData b = data::load_character(args.required("target"));
-    geo::MixamoClip input = load_clip(args.required("motion"));
+    const data::CharacterReadOptions source_read = source_read_options(args);
+    const data::CharacterData a = data::load_character(args.required("source"), source_read);
+    const data::CharacterData b = data::load_character(args.required("target"), character_read_options(args));
+    geo::MixamoClip input = load_clip(args.required("motion"), nullptr, source_read.joint_map);
     input.skeleton = a.character.skeleton;
     const auto start = std::chrono::steady_clock::now();
     geo::MixamoClip result;
@@ -306,8 +319,11 @@ int run_retarget_command(int argc, char** argv) {
       result = retarget_clip(a, b, input, ro);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const std::string out = args.required("out");
+    // A target that was A-posed in its file gets the clip back on that rest pose, so that the
+    // BVH plays on the user's own rig.
+    const geo::MixamoClip written = geo::clip_to_file_rest(result, b.character.rest_change);
     const std::string error =
-        geo::write_bvh(out, geo::make_bvh(b.character.skeleton, result.Q, result.root, input.frame_time));
+        geo::write_bvh(out, geo::make_bvh(written.skeleton, written.Q, written.root, input.frame_time));
     AG_CHECK(error.empty(), error);
     std::cout << "wrote " << out << ": " << result.frame_count() << " frames on " << b.name << "'s skeleton (" << method
               << (ro.refine ? " + " + std::to_string(ro.refine) + " refinement steps" : std::string())
@@ -321,11 +337,16 @@ int run_inspect_command(int argc, char** argv) {
     if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h"))
       return std::cout << kInspectHelp, argc < 2 ? 2 : 0;
     const std::string path = argv[1];
-    const bool json = argc > 2 && !std::strcmp(argv[2], "--json");
+    std::set<std::string> flags = character_flags();
+    flags.insert("joint-map-out");
+    const Args args(argc, argv, 2, flags, {"json"});
+    const bool json = args.has("json");
+    const data::CharacterReadOptions read_options = character_read_options(args);
+    if (!json) print_joint_map_guess(path, args.get("joint-map-out"), std::cout);
     if (fs::path(path).extension() == ".bvh") {
       const geo::BvhReadResult read = geo::read_bvh(path);
       AG_CHECK(read.ok(), read.error);
-      const geo::MixamoReductionResult reduced = geo::reduce_to_mixamo(read.bvh, path);
+      const geo::MixamoReductionResult reduced = geo::reduce_to_mixamo(read.bvh, path, {read_options.joint_map});
       std::vector<std::string> warnings = read.warnings;
       warnings.insert(warnings.end(), reduced.warnings.begin(), reduced.warnings.end());
       if (json) {
@@ -341,7 +362,8 @@ int run_inspect_command(int argc, char** argv) {
       }
       return reduced.ok() ? 0 : 1;
     }
-    const geo::CharacterLoadResult r = data::read_character_file(path);
+    if (!json) print_fbx_animation(path, read_options.joint_map, std::cout);
+    const geo::CharacterLoadResult r = data::read_character_file(path, read_options);
     AG_CHECK(r.ok(), r.error);
     const geo::Character& ch = r.character;
     const SensorSet sensors = derive_sensors(ch);
@@ -368,6 +390,7 @@ int run_inspect_command(int argc, char** argv) {
                 << "  height " << ch.height << " cm, hip height " << ch.hip_height << " cm\n"
                 << "  sensors: " << sensors.valid_count() << " of 288 valid, arm radius " << sensors.arm_radius
                 << " cm\n";
+      if (!ch.assumed.empty()) std::cout << "  " << ch.assumed << "\n";
       for (const std::string& w : warnings) std::cout << "  warning: " << w << "\n";
     }
     return ch.partial_mesh ? 1 : 0;

@@ -4,8 +4,8 @@
 // 30 fps, 6-D rotations).
 //
 // Layout (the synthetic datasets of `meshret synth` and ../shared/data/mixamo both fit):
-//   DIR/characters/[any/sub/folders/]NAME.{npz,glb,gltf,obj}   (OBJ: NAME.weights beside it)
-//   DIR/motions/CHARACTER/CLIP.bvh                              the clips, by performer
+//   DIR/characters/[any/sub/folders/]NAME.{npz,glb,gltf,obj,fbx}   (OBJ: NAME.weights beside it)
+//   DIR/motions/CHARACTER/CLIP.{bvh,fbx}                            the clips, by performer
 //   DIR/ground_truth/SOURCE__TARGET/CLIP.bvh                    optional: CLIP retargeted to TARGET
 //   DIR/manifest.json                                           optional: "split" of characters/clips
 // A character or clip that cannot be used is skipped with the reason in `skipped`.
@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "geometry/character_convention.h"
+#include "geometry/joint_map.h"
 #include "geometry/mixamo_reduction.h"
 #include "meshret/posing.h"
 
@@ -57,11 +59,20 @@ struct LoadOptions {
 // Loads and checks every character and clip; fails only when nothing usable is left.
 Dataset load_dataset(const std::string& dir, const LoadOptions& options = {}, std::ostream* log = nullptr);
 
-// A character file read by its extension (npz, glb/gltf, obj), with the loader's warnings; fails
-// on an unknown extension.
-geo::CharacterLoadResult read_character_file(const std::string& path);
+// How to read a character file that is not in the Mixamo conventions (the --joint-map, --units,
+// --up and --forward flags); the defaults read Mixamo-like files.
+struct CharacterReadOptions {
+  geo::JointNameMap joint_map;        // glTF and FBX (npz and OBJ files carry the 22 names)
+  geo::ConventionOptions convention;  // glTF, FBX and OBJ
+};
+
+// A character file read by its extension (npz, glb/gltf, obj, fbx/dae through assimp), with the
+// loader's warnings; fails on an unknown extension.
+geo::CharacterLoadResult read_character_file(const std::string& path, const CharacterReadOptions& options = {});
 // The same, checked for use (no partial mesh, a valid arm sensor), with its sensors and rig.
-CharacterData load_character(const std::string& path);
+CharacterData load_character(const std::string& path, const CharacterReadOptions& options = {});
+// True for the extensions read_character_file reads.
+bool is_character_file(const std::string& path);
 
 // 6-D rotations [T, 22, 6] of a clip.
 Tensor<float> clip_rot6d(const geo::MixamoClip& clip);

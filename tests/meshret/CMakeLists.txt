@@ -7,6 +7,7 @@ add_executable(test_meshret
   test_penetration.cpp
   test_refine.cpp
   test_feet.cpp
+  test_rest_pose.cpp
 )
 target_link_libraries(test_meshret PRIVATE meshret synth gradcheck test_main)
 target_compile_definitions(test_meshret PRIVATE

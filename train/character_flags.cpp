@@ -1,0 +1,117 @@
+#include "train/character_flags.h"
+
+#include <filesystem>
+#include <fstream>
+#include <ostream>
+#include <sstream>
+
+#include "autograd/check.h"
+#include "geometry/bvh_file.h"
+#include "geometry/character_fbx.h"
+#include "geometry/mixamo_reduction.h"
+#include "geometry/motion_fbx.h"
+
+namespace meshret::cli {
+
+namespace fs = std::filesystem;
+
+const char* kCharacterFlagsHelp = R"(your own character or motion (FBX, glTF, BVH whose joints are not named as Mixamo's, A-pose,
+metres, another facing):
+  --joint-map FILE        '<your joint> <Mixamo joint>' per line (`meshret inspect FILE` prints a
+                          guess to start from); without one, Mixamo names, then the Rigify,
+                          Unreal mannequin and SMPL conventions are tried
+  --units U               cm, m, mm, in, ft or cm per unit (default: the file's UnitScaleFactor
+                          for FBX, else metres when the mesh is under 10 units tall)
+  --up AXIS, --forward AXIS
+                          the character's up and facing axes in the file (+X, -X, +Y, -Y, +Z,
+                          -Z; default: the file's axes for FBX, then Hips->Head and the arms)
+)";
+
+std::set<std::string> character_flags(const std::string& prefix) {
+  return {prefix + "joint-map", prefix + "units", prefix + "up", prefix + "forward"};
+}
+
+data::CharacterReadOptions character_read_options(const Args& args, const std::string& prefix) {
+  data::CharacterReadOptions o;
+  if (args.has(prefix + "joint-map")) {
+    const std::string e = geo::read_joint_name_map(args.get(prefix + "joint-map"), o.joint_map);
+    AG_CHECK(e.empty(), "--", prefix, "joint-map: ", e);
+  }
+  if (args.has(prefix + "units")) {
+    AG_CHECK(geo::parse_units(args.get(prefix + "units"), o.convention.unit_scale), "--", prefix,
+             "units wants cm, m, mm, dm, in, ft or a positive number of cm per unit, not '", args.get(prefix + "units"), "'");
+  }
+  for (const char* axis : {"up", "forward"}) {
+    const std::string flag = prefix + axis;
+    if (!args.has(flag)) continue;
+    Eigen::Vector3d v;
+    AG_CHECK(geo::parse_axis(args.get(flag), v), "--", flag, " wants one of +X, -X, +Y, -Y, +Z, -Z, not '",
+             args.get(flag), "'");
+    (std::string(axis) == "up" ? o.convention.up : o.convention.forward) = args.get(flag);
+  }
+  return o;
+}
+
+data::CharacterReadOptions source_read_options(const Args& args) {
+  data::CharacterReadOptions o = character_read_options(args, "source-");
+  if (o.joint_map.empty()) o.joint_map = character_read_options(args).joint_map;
+  return o;
+}
+
+void print_joint_map_guess(const std::string& file, const std::string& out, std::ostream& os) {
+  std::vector<std::string> names;
+  std::string ext = fs::path(file).extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".bvh") {
+    const geo::BvhReadResult r = geo::read_bvh(file);
+    if (!r.ok()) return;
+    for (const geo::BvhJoint& j : r.bvh.joints) names.push_back(j.name);
+  } else if (ext == ".fbx" || ext == ".dae") {
+    if (!geo::fbx_node_names(file, names).empty()) return;
+  } else {
+    return;
+  }
+  const geo::JointMapGuess g = geo::guess_joint_map(names);
+  if (g.convention == "mixamo" && g.missing.empty() && out.empty()) return;
+  const std::string text = geo::format_joint_map(g, file);
+  if (!out.empty()) {
+    std::ofstream f(out);
+    f << text;
+    AG_CHECK(f.good(), out, ": cannot write the joint map");
+    os << "  joint map (" << (g.convention.empty() ? "no known convention" : g.convention + " names") << ") written to "
+       << out << "\n";
+  } else {
+    os << "  joint map guessed from the names (" << (g.convention.empty() ? "no known convention" : g.convention)
+       << "); save it with --joint-map-out FILE, edit, pass with --joint-map FILE:\n";
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) os << "    " << line << "\n";
+  }
+  if (!g.missing.empty()) {
+    os << "  joints not found (" << g.missing.size() << " of 22):";
+    for (const std::string& m : g.missing) os << " " << m;
+    os << "\n";
+  }
+}
+
+void print_fbx_animation(const std::string& file, const geo::JointNameMap& joint_map, std::ostream& os) {
+  std::string ext = fs::path(file).extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (ext != ".fbx" && ext != ".dae") return;
+  geo::FbxMotionOptions o;
+  o.joint_map = joint_map;
+  const geo::BvhReadResult r = geo::read_fbx_motion(file, o);
+  if (!r.ok()) {
+    os << file << ": no usable animation (" << r.error << ")\n";
+    return;
+  }
+  geo::MixamoReductionOptions ro;
+  ro.name_map = joint_map;
+  const geo::MixamoReductionResult reduced = geo::reduce_to_mixamo(r.bvh, file, ro);
+  os << file << ": motion, " << r.bvh.joint_count() << " joints, " << r.bvh.frame_count() << " frames at "
+     << r.bvh.frame_time << " s (" << 1 / r.bvh.frame_time << " fps)\n"
+     << "  22-joint Mixamo reduction: " << (reduced.ok() ? "ok" : reduced.error) << "\n";
+  for (const std::string& w : r.warnings) os << "  " << (w.find(": assumed") != std::string::npos ? "" : "warning: ") << w << "\n";
+  for (const std::string& w : reduced.warnings) os << "  warning: " << w << "\n";
+}
+
+}  // namespace meshret::cli
