@@ -55,6 +55,7 @@ struct Character {
   std::vector<std::string> warnings;
   std::string assumed;  // what the loader took for up, facing and units, and from where
   RestPoseChange rest_change;  // how the file's rest pose was turned into the T-pose (if it was)
+  std::vector<std::string> file_joint_names;  // 22 or empty: the file's own names of the 22 joints
 
   int vertex_count() const { return static_cast<int>(V.rows()); }
   int face_count() const { return static_cast<int>(F.rows()); }

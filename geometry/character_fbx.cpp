@@ -74,6 +74,7 @@ CharacterLoadResult load_character_fbx(const std::string& path, const FbxCharact
     c.warnings.push_back(path + ": joint names taken as " + match.guessed +
                          " names (a guessed joint map; `meshret inspect` prints it to save and edit)");
 
+  for (int k = 0; k < kMixamoJoints; ++k) c.file_joint_names.push_back(names[size_t(match.joint_of[size_t(k)])]);
   // Rest joints: the bind pose (a joint without a bone of its own rides on its nearest bone
   // ancestor).
   Eigen::MatrixX3d P(kMixamoJoints, 3);
@@ -172,7 +173,9 @@ CharacterLoadResult load_character_fbx(const std::string& path, const FbxCharact
   ConventionOptions conv = co;
   if (unit > 0) conv.unit_scale = 1.0;  // already in cm
   to_rest_convention(c, conv, c.warnings);
-  c.assumed = describe_units_and_axes(f, unit, use_axes) + "; then " + c.assumed;
+  // The convention's own note ends with the units it was given (1 cm per unit: converted above).
+  const std::string axes_note = unit > 0 ? c.assumed.substr(0, c.assumed.find("; ")) : c.assumed;
+  c.assumed = describe_units_and_axes(f, unit, use_axes) + "; checked on the skeleton: " + axes_note;
   if (options.convention.t_pose) to_t_pose(c, c.warnings);
   if (std::string e = finalize_character(c, options.check); !e.empty()) return res.error = e, res;
   res.warnings = c.warnings;

@@ -192,6 +192,7 @@ CharacterLoadResult load_character_gltf(const std::string& path, const GltfChara
     return res.error = path + ": " + skin_name + " lacks joint(s) " + missing +
                        " of the 22-joint Mixamo skeleton (matched by node name after stripping a 'mixamorig:' prefix)",
            res;
+  for (int k = 0; k < kMixamoJoints; ++k) c.file_joint_names.push_back(m.nodes[size_t(node_of[k])].name);
   std::vector<int> joint22(sk.joints.size(), -1);
   int folded = 0;
   for (size_t i = 0; i < sk.joints.size(); ++i) {

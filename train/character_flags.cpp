@@ -93,16 +93,19 @@ void print_joint_map_guess(const std::string& file, const std::string& out, std:
   }
 }
 
-void print_fbx_animation(const std::string& file, const geo::JointNameMap& joint_map, std::ostream& os) {
+bool print_fbx_animation(const std::string& file, const geo::JointNameMap& joint_map, std::ostream& os) {
   std::string ext = fs::path(file).extension().string();
   for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  if (ext != ".fbx" && ext != ".dae") return;
+  if (ext != ".fbx" && ext != ".dae") return false;
   geo::FbxMotionOptions o;
   o.joint_map = joint_map;
   const geo::BvhReadResult r = geo::read_fbx_motion(file, o);
   if (!r.ok()) {
-    os << file << ": no usable animation (" << r.error << ")\n";
-    return;
+    if (r.error.find(": no animation") != std::string::npos)
+      os << file << ": no animation in it\n";
+    else
+      os << file << ": no usable animation (" << r.error << ")\n";
+    return false;
   }
   geo::MixamoReductionOptions ro;
   ro.name_map = joint_map;
@@ -112,6 +115,7 @@ void print_fbx_animation(const std::string& file, const geo::JointNameMap& joint
      << "  22-joint Mixamo reduction: " << (reduced.ok() ? "ok" : reduced.error) << "\n";
   for (const std::string& w : r.warnings) os << "  " << (w.find(": assumed") != std::string::npos ? "" : "warning: ") << w << "\n";
   for (const std::string& w : reduced.warnings) os << "  warning: " << w << "\n";
+  return reduced.ok();
 }
 
 }  // namespace meshret::cli

@@ -319,9 +319,10 @@ int run_retarget_command(int argc, char** argv) {
       result = retarget_clip(a, b, input, ro);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const std::string out = args.required("out");
-    // A target that was A-posed in its file gets the clip back on that rest pose, so that the
-    // BVH plays on the user's own rig.
-    const geo::MixamoClip written = geo::clip_to_file_rest(result, b.character.rest_change);
+    // A target that was A-posed in its file gets the clip back on that rest pose, and the
+    // joints their names in the file, so that the BVH plays on the user's own rig.
+    geo::MixamoClip written = geo::clip_to_file_rest(result, b.character.rest_change);
+    if (b.character.file_joint_names.size() == 22) written.skeleton.names = b.character.file_joint_names;
     const std::string error =
         geo::write_bvh(out, geo::make_bvh(written.skeleton, written.Q, written.root, input.frame_time));
     AG_CHECK(error.empty(), error);
@@ -362,8 +363,9 @@ int run_inspect_command(int argc, char** argv) {
       }
       return reduced.ok() ? 0 : 1;
     }
-    if (!json) print_fbx_animation(path, read_options.joint_map, std::cout);
+    const bool motion = !json && print_fbx_animation(path, read_options.joint_map, std::cout);
     const geo::CharacterLoadResult r = data::read_character_file(path, read_options);
+    if (!r.ok() && motion) return std::cout << "  no character in it (" << r.error << ")\n", 0;
     AG_CHECK(r.ok(), r.error);
     const geo::Character& ch = r.character;
     const SensorSet sensors = derive_sensors(ch);

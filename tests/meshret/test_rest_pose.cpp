@@ -16,6 +16,7 @@
 #include "meshret/metrics.h"
 #include "meshret/sensors.h"
 #include "synth/character_generator.h"
+#include "tests/geometry/a_pose.h"
 
 using namespace geo;
 
@@ -29,25 +30,10 @@ geo::Character generated(uint64_t seed, synth::BodyType type) {
   return g.character;
 }
 
-// The character posed with its arms lowered by `degrees` (upper arms about the forward axis),
-// as a new character whose rest pose that is: an A-pose.
 geo::Character a_posed(const geo::Character& t, double degrees) {
-  Eigen::MatrixX4d Q = identity_rotations(1, kMixamoJoints);
-  const double a = degrees * M_PI / 180;
-  Q.row(LeftArm) = quat_to_row(Eigen::Quaterniond(Eigen::AngleAxisd(-a, Eigen::Vector3d::UnitZ()))).transpose();
-  Q.row(RightArm) = quat_to_row(Eigen::Quaterniond(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()))).transpose();
-  Matrix3dList R;
-  Eigen::MatrixX3d P;
-  forward_kinematics(t.skeleton, Q, t.skeleton.offsets.row(0), R, P);
-  geo::Character c = t;
-  c.V = linear_blend_skinning(t.V, t.W, t.rest_joints, R, P);
-  Eigen::MatrixX3d off(kMixamoJoints, 3);
-  for (int k = 0; k < kMixamoJoints; ++k)
-    off.row(k) = P.row(k) - (mixamo_parents()[size_t(k)] >= 0 ? Eigen::RowVector3d(P.row(mixamo_parents()[size_t(k)]))
-                                                               : Eigen::RowVector3d::Zero());
-  c.skeleton = make_mixamo_skeleton(off);
-  c.warnings.clear();
-  REQUIRE(finalize_character(c).empty());
+  std::string error;
+  const geo::Character c = geo_test::a_posed(t, degrees, &error);
+  REQUIRE_MESSAGE(error.empty(), error);
   return c;
 }
 

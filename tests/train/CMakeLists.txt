@@ -13,10 +13,13 @@ add_test(NAME meshret_train_missing_data COMMAND meshret_cli train --data /nonex
 set_tests_properties(meshret_train_missing_data PROPERTIES PASS_REGULAR_EXPRESSION "/nonexistent: not a folder")
 
 add_executable(test_train test_end_to_end.cpp test_retarget_real.cpp test_eval_peers.cpp test_refine_clip.cpp
-                          test_pictures.cpp)
-target_link_libraries(test_train PRIVATE train test_main)
+                          test_pictures.cpp test_fbx_cli.cpp)
+find_package(assimp REQUIRED)
+# assimp only to write the FBX test files (tests/geometry/fbx_synth.h).
+target_link_libraries(test_train PRIVATE train test_main assimp::assimp)
 target_compile_definitions(test_train PRIVATE MESHRET_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}"
                                               MESHRET_SHARED_DATA="${MESHRET_SHARED_DATA}")
+target_include_directories(test_train PRIVATE ${PROJECT_SOURCE_DIR}/tests/geometry)
 doctest_discover_tests(test_train)
 add_test(NAME meshret_retarget_bad_refine COMMAND meshret_cli retarget --method copy --refine -3)
 set_tests_properties(meshret_retarget_bad_refine PROPERTIES PASS_REGULAR_EXPRESSION "--refine wants a number of steps")

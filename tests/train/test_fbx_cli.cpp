@@ -1,0 +1,110 @@
+// `meshret inspect` and `meshret retarget` on the user's own files: FBX characters and motions,
+// a rig with Unreal mannequin names in an A-pose, in metres, Z up (issue 16).
+#include <doctest/doctest.h>
+
+#include <Eigen/Geometry>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <random>
+#include <sstream>
+
+#include "geometry/bvh_file.h"
+#include "geometry/joint_map.h"
+#include "geometry/mixamo_reduction.h"
+#include "tests/geometry/a_pose.h"
+#include "tests/geometry/fbx_synth.h"
+#include "tests/geometry/synth_character.h"
+#include "train/commands.h"
+
+using namespace geo;
+
+namespace {
+
+// Runs a command with argv, returning its exit code and what it printed on stdout.
+int run(int (*command)(int, char**), std::vector<std::string> args, std::string& out) {
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  std::ostringstream captured;
+  std::streambuf* old = std::cout.rdbuf(captured.rdbuf());
+  const int rc = command(int(argv.size()), argv.data());
+  std::cout.rdbuf(old);
+  out = captured.str();
+  return rc;
+}
+
+const std::map<std::string, std::string> kUnreal = {
+    {"Hips", "pelvis"},          {"Spine", "spine_01"},          {"Spine1", "spine_02"},     {"Spine2", "spine_03"},
+    {"Neck", "neck_01"},         {"Head", "head"},               {"LeftUpLeg", "thigh_l"},   {"LeftLeg", "calf_l"},
+    {"LeftFoot", "foot_l"},      {"LeftToeBase", "ball_l"},      {"RightUpLeg", "thigh_r"},  {"RightLeg", "calf_r"},
+    {"RightFoot", "foot_r"},     {"RightToeBase", "ball_r"},     {"LeftShoulder", "clavicle_l"},
+    {"LeftArm", "upperarm_l"},   {"LeftForeArm", "lowerarm_l"},  {"LeftHand", "hand_l"},
+    {"RightShoulder", "clavicle_r"}, {"RightArm", "upperarm_r"}, {"RightForeArm", "lowerarm_r"},
+    {"RightHand", "hand_r"}};
+
+}  // namespace
+
+TEST_CASE("inspect and retarget an A-posed FBX rig with Unreal names, in metres and Z up") {
+  Character t = geo_test::synth_character();
+  REQUIRE(finalize_character(t).empty());
+  std::string error;
+  const Character a = geo_test::a_posed(t, 40, &error);
+  REQUIRE_MESSAGE(error.empty(), error);
+  geo_test::FbxSynthOptions rig;
+  rig.prefix = "";
+  rig.rename = kUnreal;
+  rig.unit_scale_factor = 100;
+  rig.axes = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  rig.up_axis = 2, rig.front_axis = 1, rig.front_sign = -1;
+  const std::string target = geo_test::write_synth_fbx(a, rig, "user_rig.fbx");
+  REQUIRE(!target.empty());
+
+  // The source: the T-posed character with a Mixamo-named take.
+  MixamoClip clip;
+  clip.skeleton = t.skeleton;
+  clip.Q = identity_rotations(4, 22);
+  clip.root = t.skeleton.offsets.row(0).replicate(4, 1);
+  std::mt19937 rng(4);
+  std::normal_distribution<double> n(0, 0.3);
+  for (int64_t i = 0; i < clip.Q.rows(); ++i) {
+    const Eigen::Vector3d aa(n(rng), n(rng), n(rng));
+    clip.Q.row(i) = quat_to_row(Eigen::Quaterniond(Eigen::AngleAxisd(aa.norm(), aa.normalized()))).transpose();
+  }
+  geo_test::FbxSynthOptions src;
+  src.clip = &clip;
+  const std::string source = geo_test::write_synth_fbx(t, src, "source_take.fbx");
+
+  std::string out;
+  const std::string map_file = geo_test::tmp_path("user_rig.map");
+  REQUIRE(run(meshret::cli::run_inspect_command, {"inspect", target, "--joint-map-out", map_file}, out) == 0);
+  CHECK(out.find("joint map (unreal names) written to") != std::string::npos);
+  CHECK(out.find("character, 22 joints") != std::string::npos);
+  CHECK(out.find("not a T-pose") != std::string::npos);
+  CHECK(out.find("100 cm per unit (the file's UnitScaleFactor)") != std::string::npos);
+  JointNameMap map;
+  REQUIRE(read_joint_name_map(map_file, map).empty());
+  CHECK(map.at("lowerarm_l") == "LeftForeArm");
+  REQUIRE(run(meshret::cli::run_inspect_command, {"inspect", target}, out) == 0);
+  CHECK(out.find("    upperarm_r RightArm") != std::string::npos);  // the printed map
+
+  // A map that misses a joint: the error lists it.
+  const std::string bad_map = geo_test::tmp_path("bad.map");
+  std::ofstream(bad_map) << "pelvis Hips\n";
+  CHECK(run(meshret::cli::run_inspect_command, {"inspect", target, "--joint-map", bad_map}, out) == 1);
+
+  const std::string result = geo_test::tmp_path("take_on_user_rig.bvh");
+  REQUIRE(run(meshret::cli::run_retarget_command,
+              {"retarget", "--method", "copy", "--refine", "0", "--source", source, "--target", target, "--motion",
+               source, "--joint-map", map_file, "--out", result},
+              out) == 0);
+  const BvhReadResult r = read_bvh(result);
+  REQUIRE_MESSAGE(r.ok(), r.error);
+  CHECK(r.bvh.frame_count() == 4);
+  CHECK(r.bvh.joints[0].name == "pelvis");  // the rig's own names
+  // Written on the rig's own (A-pose) rest: the upper arm's OFFSET child points 40 degrees down.
+  const MixamoReductionResult red = reduce_to_mixamo(r.bvh, result, {map});
+  REQUIRE_MESSAGE(red.ok(), red.error);
+  const Eigen::Vector3d fore = red.clip.skeleton.offsets.row(LeftForeArm).transpose();
+  CHECK(std::asin(fore.normalized().y()) * 180 / M_PI == doctest::Approx(-40).epsilon(0.01));
+}
