@@ -31,6 +31,11 @@ std::set<std::string> character_flags(const std::string& prefix) {
   return {prefix + "joint-map", prefix + "units", prefix + "up", prefix + "forward"};
 }
 
+std::set<std::string> with_character_flags(std::set<std::string> flags) {
+  for (const std::string& f : character_flags()) flags.insert(f);
+  return flags;
+}
+
 data::CharacterReadOptions character_read_options(const Args& args, const std::string& prefix) {
   data::CharacterReadOptions o;
   if (args.has(prefix + "joint-map")) {

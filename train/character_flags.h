@@ -14,6 +14,8 @@ namespace meshret::cli {
 
 // The flag names with `prefix` ("" or "source-"): joint-map, units, up, forward.
 std::set<std::string> character_flags(const std::string& prefix = "");
+// `flags` with character_flags() added.
+std::set<std::string> with_character_flags(std::set<std::string> flags);
 // Reads them; a bad value fails naming the flag.
 data::CharacterReadOptions character_read_options(const Args& args, const std::string& prefix = "");
 

@@ -36,8 +36,8 @@ int guarded(const char* command, F body) {
 
 const char* kTrainHelp = R"(usage: meshret train --data DIR [options]
 
-Trains MeshRet on a dataset folder: characters (R2ET .npz, glTF .glb/.gltf, or OBJ with a
-NAME.weights file beside it) under DIR/characters/, BVH clips under DIR/motions/CHARACTER/, and
+Trains MeshRet on a dataset folder: characters (R2ET .npz, glTF .glb/.gltf, FBX, or OBJ with a
+NAME.weights file beside it) under DIR/characters/, BVH or FBX clips under DIR/motions/CHARACTER/, and
 an optional DIR/manifest.json whose "split" names the training characters and clips (without
 one, everything trains). The recipe of the authors' released code: each step a batch of
 independent samples (a random 30-frame window of a random clip at 30 fps and a target character,
@@ -72,6 +72,9 @@ options:
   --no-mirror             no left-right mirroring (by default half of the windows are mirrored:
                           Left and Right joints swapped, the motion reflected through the
                           character's left-right plane, so contacts of one hand teach the other)
+  --joint-map, --units, --up, --forward
+                          for every character file (and the map for the clips) of DIR, as in
+                          `meshret retarget --help`
 
 example:
   meshret synth --out data/synth && meshret train --data data/synth --preset tiny --steps 300
@@ -165,6 +168,10 @@ options:
   --json FILE             also write every row and the means per split and method as JSON
   --out DIR               also write the retargeted BVH files (Copy and the model)
 
+  --joint-map, --units, --up, --forward
+                          for every character file (and the map for the clips) of DIR, as in
+                          `meshret retarget --help`
+
 With --refine N, every triple also gets the rows Copy+refine (and MeshRet+refine with a model).
 )") + kRefineHelp;
 
@@ -197,8 +204,8 @@ options:
 int run_train_command(int argc, char** argv) {
   return guarded("train", [&] {
     Args args(argc, argv, 1,
-              {"data", "preset", "steps", "batch", "lr", "seed", "out", "checkpoint-every", "split", "weights",
-               "warmup", "self-fraction", "head", "disc-every", "disc-margin"},
+              with_character_flags({"data", "preset", "steps", "batch", "lr", "seed", "out", "checkpoint-every", "split",
+                                    "weights", "warmup", "self-fraction", "head", "disc-every", "disc-margin"}),
               {"resume", "no-adversarial", "no-mirror", "shared-sample"});
     if (args.help()) return std::cout << kTrainHelp, 0;
     TrainOptions o;
@@ -235,7 +242,8 @@ int run_train_command(int argc, char** argv) {
     AG_CHECK(o.steps > 0 && o.batch > 0 && o.lr > 0 && o.warmup >= 0,
              "--steps, --batch and --lr must be positive, --warmup not negative");
     AG_CHECK(o.self_fraction >= 0 && o.self_fraction <= 1, "--self-fraction must be in [0, 1], got ", o.self_fraction);
-    const data::Dataset d = data::load_dataset(args.required("data"), {.split_file = args.get("split")}, &std::cout);
+    const data::Dataset d = data::load_dataset(
+        args.required("data"), {.split_file = args.get("split"), .read = character_read_options(args)}, &std::cout);
     const TrainResult r = train(d, o, std::cout);
     std::cout << "generator loss " << r.first_loss << " (first step) -> " << r.last_loss << " (mean of the last 10)\n";
     return r.interrupted ? 130 : 0;
@@ -401,7 +409,8 @@ int run_inspect_command(int argc, char** argv) {
 
 int run_eval_command(int argc, char** argv) {
   return guarded("eval", [&] {
-    Args args(argc, argv, 1, with_refine_flags({"model", "data", "split", "split-file", "frames", "csv", "json", "out"}),
+    Args args(argc, argv, 1,
+              with_character_flags(with_refine_flags({"model", "data", "split", "split-file", "frames", "csv", "json", "out"})),
               {});
     if (args.help()) return std::cout << kEvalHelp, 0;
     EvalOptions o;
@@ -410,8 +419,8 @@ int run_eval_command(int argc, char** argv) {
     AG_CHECK(o.split == "test" || o.split == "train" || o.split == "all", "--split must be test, train or all");
     o.max_frames = int(args.integer("frames", 0));
     o.out_dir = args.get("out");
-    const data::Dataset d =
-        data::load_dataset(args.required("data"), {.split_file = args.get("split-file")}, &std::cout);
+    const data::Dataset d = data::load_dataset(
+        args.required("data"), {.split_file = args.get("split-file"), .read = character_read_options(args)}, &std::cout);
     LoadedModel m;
     if (args.has("model")) m = load_model(args.get("model"));
     const std::vector<EvalRow> rows = evaluate_dataset(d, m.model.get(), o, std::cout);

@@ -115,7 +115,7 @@ Dataset load_dataset(const std::string& dir, const LoadOptions& options, std::os
     const std::string name = f.stem().string();
     if (d.find_character(name) >= 0) continue;  // the same character in two split folders
     try {
-      d.characters.push_back(load_character(f.string()));
+      d.characters.push_back(load_character(f.string(), options.read));
       if (log) *log << "  character " << name << ": " << d.characters.back().sensors.valid_count() << "/288 sensors\n";
     } catch (const std::exception& e) {
       d.skipped.push_back(e.what());
@@ -143,7 +143,7 @@ Dataset load_dataset(const std::string& dir, const LoadOptions& options, std::os
           c.file = f.string();
           c.name = f.stem().string();
           c.character = index;
-          c.clip = resample_clip(load_clip(c.file), options.fps);
+          c.clip = resample_clip(load_clip(c.file, nullptr, options.read.joint_map), options.fps);
           AG_CHECK(c.clip.frame_count() >= options.min_frames, c.file, ": ", c.clip.frame_count(),
                    " frames at 30 fps, fewer than ", options.min_frames);
           c.q6 = clip_rot6d(c.clip);

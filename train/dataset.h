@@ -50,21 +50,22 @@ struct Dataset {
   int find_character(const std::string& name) const;
 };
 
-struct LoadOptions {
-  int min_frames = 8;  // shorter clips are skipped
-  double fps = 30;
-  std::string split_file;  // a JSON file with a "split" object (as in manifest.json); overrides it
-};
-
-// Loads and checks every character and clip; fails only when nothing usable is left.
-Dataset load_dataset(const std::string& dir, const LoadOptions& options = {}, std::ostream* log = nullptr);
-
 // How to read a character file that is not in the Mixamo conventions (the --joint-map, --units,
 // --up and --forward flags); the defaults read Mixamo-like files.
 struct CharacterReadOptions {
   geo::JointNameMap joint_map;        // glTF and FBX (npz and OBJ files carry the 22 names)
   geo::ConventionOptions convention;  // glTF, FBX and OBJ
 };
+
+struct LoadOptions {
+  int min_frames = 8;  // shorter clips are skipped
+  double fps = 30;
+  std::string split_file;  // a JSON file with a "split" object (as in manifest.json); overrides it
+  CharacterReadOptions read;  // every character file; its joint map also for the clips
+};
+
+// Loads and checks every character and clip; fails only when nothing usable is left.
+Dataset load_dataset(const std::string& dir, const LoadOptions& options = {}, std::ostream* log = nullptr);
 
 // A character file read by its extension (npz, glb/gltf, obj, fbx/dae through assimp), with the
 // loader's warnings; fails on an unknown extension.

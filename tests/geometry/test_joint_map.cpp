@@ -104,7 +104,7 @@ TEST_CASE("joint-map guesser: Mixamo, Rigify (metarig and DEF- bones), Unreal (U
   CHECK(text.find("# missing: LeftForeArm") != std::string::npos);
 }
 
-TEST_CASE("joint-map files: a printed guess reads back; a BVH with Rigify names is reduced through the guess") {
+TEST_CASE("joint-map files: a printed guess reads back, and a BVH with Rigify names is reduced through the guess") {
   const JointMapGuess g = guess_joint_map(smpl_names(true));
   const std::string path = geo_test::tmp_path("smpl.map");
   std::ofstream(path) << format_joint_map(g, "smpl.fbx");
