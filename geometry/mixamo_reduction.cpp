@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <fstream>
-#include <sstream>
 
 #include "geometry/forward_kinematics.h"
 #include "geometry/joint_map.h"
@@ -109,11 +108,16 @@ std::string read_joint_name_map(const std::string& path, std::map<std::string, s
     if (!line.empty() && line.back() == '\r') line.pop_back();
     const size_t hash = line.find('#');
     if (hash != std::string::npos) line = line.substr(0, hash);
-    std::istringstream ss(line);
-    std::string a, b, extra;
-    if (!(ss >> a)) continue;
-    if (!(ss >> b)) return path + ":" + std::to_string(ln) + ": expected 'source_name target_name'";
-    if (ss >> extra) return path + ":" + std::to_string(ln) + ": unexpected '" + extra + "' after the two names";
+    // The last word is the Mixamo joint; everything before it is the file's joint name, which
+    // may hold spaces (3ds Max Biped's "Bip01 L UpperArm").
+    const size_t end = line.find_last_not_of(" \t");
+    if (end == std::string::npos) continue;
+    const size_t split = line.find_last_of(" \t", end);
+    const size_t first = line.find_first_not_of(" \t");
+    if (split == std::string::npos || split < first)
+      return path + ":" + std::to_string(ln) + ": expected 'source_name target_name'";
+    const std::string b = line.substr(split + 1, end - split);
+    const std::string a = line.substr(first, line.find_last_not_of(" \t", split) - first + 1);
     bool known = false;
     for (const auto& n : names22) known |= (n == b);
     if (!known) return path + ":" + std::to_string(ln) + ": '" + b + "' is not one of the 22 Mixamo joints";

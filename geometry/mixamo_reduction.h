@@ -54,7 +54,9 @@ struct MixamoReductionResult {
 MixamoReductionResult reduce_to_mixamo(const BvhFile& bvh, const std::string& name,
                                        const MixamoReductionOptions& options = {});
 
-// Reads "source_name target_name" pairs, one per line, '#' comments; error names file and line.
+// Reads "source_name target_name" pairs, one per line, '#' comments; the target is the last word
+// (one of the 22), the source everything before it (so it may hold spaces); error names file and
+// line.
 std::string read_joint_name_map(const std::string& path, std::map<std::string, std::string>& map);
 
 }  // namespace geo

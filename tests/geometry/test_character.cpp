@@ -1,4 +1,6 @@
 #include "geometry/character.h"
+#include "geometry/character_convention.h"
+#include <Eigen/Geometry>
 #include "geometry/character_npz.h"
 #include "geometry/forward_kinematics.h"
 #include "geometry/npz.h"
@@ -179,4 +181,43 @@ TEST_CASE("npz character loader bad input: missing arrays, wrong shapes, bad ind
     f << "this is not a zip file at all, really not";
   }
   CHECK(load_character_npz(junk).error.find("junk.npz") != std::string::npos);
+}
+
+TEST_CASE("rest convention on rotated and rescaled characters: found from the skeleton, or as given") {
+  Character src = geo_test::synth_character();
+  REQUIRE(finalize_character(src).empty());
+  // The character facing -Z (turned half round about Y) and in metres; then facing +X.
+  for (const double turn : {M_PI, M_PI / 2}) {
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    Character moved = src;
+    moved.V = (src.V * R.transpose() * 0.01).eval();
+    moved.skeleton.offsets = (src.skeleton.offsets * R.transpose() * 0.01).eval();
+    const Eigen::RowVector3d shift(-src.rest_joints(Hips, 0), -src.floor_y, -src.rest_joints(Hips, 2));
+    const std::string facing = turn == M_PI ? "-Z" : "+X";
+    for (const bool given : {false, true}) {
+      Character c = moved;
+      ConventionOptions o;
+      if (given) {
+        o.forward = facing;
+        o.up = "+Y";
+        REQUIRE(parse_units("m", o.unit_scale));
+      }
+      std::vector<std::string> warnings;
+      to_rest_convention(c, o, warnings);
+      CHECK((c.V - (src.V.rowwise() + shift)).cwiseAbs().maxCoeff() < 1e-9);
+      CHECK(c.assumed.find("facing " + facing + (given ? " (given)" : " (from the arms)")) != std::string::npos);
+      CHECK(c.assumed.find(given ? "100 cm per unit (given)" : "units m (from the height") != std::string::npos);
+    }
+  }
+  double cm = 0;
+  Eigen::Vector3d axis;
+  CHECK(parse_units("ft", cm));
+  CHECK(cm == doctest::Approx(30.48));
+  CHECK(parse_units("2.5", cm));
+  CHECK_FALSE(parse_units("parsec", cm));
+  CHECK_FALSE(parse_units("-1", cm));
+  CHECK(parse_axis("-z", axis));
+  CHECK(axis == Eigen::Vector3d(0, 0, -1));
+  CHECK_FALSE(parse_axis("+W", axis));
+  CHECK_FALSE(parse_axis("XY", axis));
 }

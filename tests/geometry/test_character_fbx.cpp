@@ -6,6 +6,7 @@
 #include "geometry/mixamo_reduction.h"
 
 #include "fbx_synth.h"
+#include "random_clip.h"
 #include "synth_character.h"
 #include "test_util.h"
 
@@ -24,32 +25,8 @@ Character synth() {
   return c;
 }
 
-// A clip of `frames` random poses on c's skeleton, the root walking.
-MixamoClip random_clip(const Character& c, int frames, unsigned seed = 3) {
-  MixamoClip clip;
-  clip.skeleton = c.skeleton;
-  clip.frame_time = 1.0 / 30;
-  clip.Q.resize(int64_t(frames) * 22, 4);
-  clip.root.resize(frames, 3);
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> n(0, 0.4);
-  for (int t = 0; t < frames; ++t) {
-    for (int k = 0; k < 22; ++k) {
-      const Eigen::Vector3d aa(n(rng), n(rng), n(rng));
-      clip.Q.row(int64_t(t) * 22 + k) =
-          quat_to_row(Eigen::Quaterniond(Eigen::AngleAxisd(aa.norm(), aa.normalized()))).transpose();
-    }
-    clip.root.row(t) = c.skeleton.offsets.row(0) + Eigen::RowVector3d(2.0 * t, 0.5 * t, -1.0 * t);
-  }
-  return clip;
-}
-
-Eigen::MatrixX3d joints_of(const MixamoClip& clip) {
-  Matrix3dList R;
-  Eigen::MatrixX3d P;
-  forward_kinematics(clip.skeleton, clip.Q, clip.root, R, P);
-  return P;
-}
+MixamoClip random_clip(const Character& c, int frames) { return geo_test::random_clip(c.skeleton, frames); }
+using geo_test::joints_of;
 
 MixamoClip fbx_clip(const std::string& path, const FbxMotionOptions& o = {}) {
   const BvhReadResult r = read_fbx_motion(path, o);
@@ -289,4 +266,32 @@ TEST_CASE("assimp 5.2's binary FBX writer: its files are unreadable (assimp issu
   } else {
     CHECK(r.error.find("synth_binary.fbx: assimp cannot read it") != std::string::npos);
   }
+}
+
+TEST_CASE("a binary FBX 7.4 from Blender 3.4 (a skeleton and a take, no skin) plays as Blender's own BVH of the take") {
+  // Made by tools/blender_mixamo_fbx.py from a `meshret synth` character: 'mixamorig:' bones,
+  // Blender's "Armature" node (Z up -> Y up and the 100x scale live there, UnitScaleFactor is 1),
+  // '_end' leaf bones, 6 frames of random poses. The BVH is Blender's export of the same take,
+  // in Blender's frame (metres, Z up).
+  const std::string fbx = std::string(MESHRET_TEST_ASSETS) + "/blender_take_noskin.fbx";
+  const std::string bvh = std::string(MESHRET_TEST_ASSETS) + "/blender_take.bvh";
+  const BvhReadResult f = read_fbx_motion(fbx);
+  REQUIRE_MESSAGE(f.ok(), f.error);
+  CHECK(has(f.warnings, "rest pose: the node transforms (no skin)"));
+  CHECK(f.bvh.joint_count() == 27);  // the 22 and 5 leaf bones
+  CHECK(f.bvh.frame_time == doctest::Approx(1.0 / 30));
+  const MixamoReductionResult a = reduce_to_mixamo(f.bvh, fbx);
+  REQUIRE_MESSAGE(a.ok(), a.error);
+  const BvhReadResult b = read_bvh(bvh);
+  REQUIRE_MESSAGE(b.ok(), b.error);
+  const MixamoReductionResult c = reduce_to_mixamo(b.bvh, bvh);
+  REQUIRE_MESSAGE(c.ok(), c.error);
+  REQUIRE(a.clip.frame_count() == 6);
+  REQUIRE(c.clip.frame_count() == 6);
+  const Eigen::MatrixX3d P = joints_of(a.clip), Q = joints_of(c.clip);
+  double worst = 0;
+  for (Eigen::Index i = 0; i < P.rows(); ++i)  // Blender's metres, Z up -> cm, Y up
+    worst = std::max(worst, (P.row(i) - 100 * Eigen::RowVector3d(Q(i, 0), Q(i, 2), -Q(i, 1))).norm());
+  CHECK(worst < 1e-3);  // cm; the character is 121 cm tall
+  CHECK(P.col(1).maxCoeff() > 100);  // really in cm
 }

@@ -111,6 +111,15 @@ TEST_CASE("joint-map files: a printed guess reads back, and a BVH with Rigify na
   JointNameMap m;
   REQUIRE(read_joint_name_map(path, m).empty());
   CHECK(m == g.map);
+  // Names with spaces (3ds Max Biped): the last word is the Mixamo joint.
+  std::ofstream(path) << "Bip01 L UpperArm   LeftArm  # a comment\n  Bip01 Pelvis\tHips\n";
+  JointNameMap biped;
+  REQUIRE(read_joint_name_map(path, biped).empty());
+  CHECK(biped.at("Bip01 L UpperArm") == "LeftArm");
+  CHECK(biped.at("Bip01 Pelvis") == "Hips");
+  std::ofstream(path) << "Bip01 Pelvis\n";
+  const std::string e = read_joint_name_map(path, biped);
+  CHECK(e.find("smpl.map:1: 'Pelvis' is not one of the 22 Mixamo joints") != std::string::npos);
 
   // The synthetic 65-joint Mixamo BVH renamed to Rigify's DEF- names (fingers keep theirs).
   geo_test::SynthOptions so;

@@ -17,6 +17,7 @@
 #include "meshret/sensors.h"
 #include "synth/character_generator.h"
 #include "tests/geometry/a_pose.h"
+#include "tests/geometry/random_clip.h"
 
 using namespace geo;
 
@@ -38,29 +39,9 @@ geo::Character a_posed(const geo::Character& t, double degrees) {
 }
 
 MixamoClip random_clip(const geo::Character& c, int frames) {
-  MixamoClip clip;
-  clip.skeleton = c.skeleton;
-  clip.Q.resize(int64_t(frames) * 22, 4);
-  clip.root.resize(frames, 3);
-  std::mt19937 rng(9);
-  std::normal_distribution<double> n(0, 0.35);
-  for (int t = 0; t < frames; ++t) {
-    for (int k = 0; k < 22; ++k) {
-      const Eigen::Vector3d aa(n(rng), n(rng), n(rng));
-      clip.Q.row(int64_t(t) * 22 + k) =
-          quat_to_row(Eigen::Quaterniond(Eigen::AngleAxisd(aa.norm(), aa.normalized()))).transpose();
-    }
-    clip.root.row(t) = c.skeleton.offsets.row(0) + Eigen::RowVector3d(1.5 * t, 0, 0.5 * t);
-  }
-  return clip;
+  return geo_test::random_clip(c.skeleton, frames, 9, 0.35, Eigen::RowVector3d(1.5, 0, 0.5));
 }
-
-Eigen::MatrixX3d joints_of(const MixamoClip& clip) {
-  Matrix3dList R;
-  Eigen::MatrixX3d P;
-  forward_kinematics(clip.skeleton, clip.Q, clip.root, R, P);
-  return P;
-}
+using geo_test::joints_of;
 
 }  // namespace
 

@@ -7,7 +7,6 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <random>
 #include <sstream>
 
 #include "geometry/bvh_file.h"
@@ -15,6 +14,7 @@
 #include "geometry/mixamo_reduction.h"
 #include "tests/geometry/a_pose.h"
 #include "tests/geometry/fbx_synth.h"
+#include "tests/geometry/random_clip.h"
 #include "tests/geometry/synth_character.h"
 #include "train/commands.h"
 
@@ -61,16 +61,7 @@ TEST_CASE("inspect and retarget an A-posed FBX rig with Unreal names, in metres 
   REQUIRE(!target.empty());
 
   // The source: the T-posed character with a Mixamo-named take.
-  MixamoClip clip;
-  clip.skeleton = t.skeleton;
-  clip.Q = identity_rotations(4, 22);
-  clip.root = t.skeleton.offsets.row(0).replicate(4, 1);
-  std::mt19937 rng(4);
-  std::normal_distribution<double> n(0, 0.3);
-  for (int64_t i = 0; i < clip.Q.rows(); ++i) {
-    const Eigen::Vector3d aa(n(rng), n(rng), n(rng));
-    clip.Q.row(i) = quat_to_row(Eigen::Quaterniond(Eigen::AngleAxisd(aa.norm(), aa.normalized()))).transpose();
-  }
+  const MixamoClip clip = geo_test::random_clip(t.skeleton, 4, 4, 0.3, Eigen::RowVector3d::Zero());
   geo_test::FbxSynthOptions src;
   src.clip = &clip;
   const std::string source = geo_test::write_synth_fbx(t, src, "source_take.fbx");
