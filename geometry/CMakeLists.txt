@@ -20,7 +20,11 @@ add_library(geometry STATIC
   weights_file.cpp
   image.cpp
   character_obj.cpp
+  gltf_scene.cpp
   character_gltf.cpp
+  motion_gltf.cpp
+  gltf_writer.cpp
+  atomic_file.cpp
   resample.cpp
   segment_axes.cpp
   mirror.cpp

@@ -1,5 +1,6 @@
 #include "geometry/bvh_file.h"
 
+#include "geometry/atomic_file.h"
 #include "geometry/forward_kinematics.h"
 
 #include <algorithm>
@@ -389,23 +390,7 @@ std::string write_bvh(const std::string& path, const BvhFile& bvh, const BvhWrit
     return path + ": motion has " + std::to_string(bvh.motion.cols()) + " columns, the hierarchy " +
            std::to_string(bvh.channel_count()) + " channels";
   if (!bvh.motion.allFinite()) return path + ": motion holds non-finite values";
-  const std::string text = write_bvh_text(bvh, options);
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return tmp + ": cannot open for writing";
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      return tmp + ": write failed";
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    return path + ": cannot rename the temporary file into place";
-  }
-  return {};
+  return write_file_atomically(path, write_bvh_text(bvh, options));
 }
 
 void bvh_pose(const BvhFile& bvh, Eigen::MatrixX4d& Q, Eigen::MatrixX3d& L) {

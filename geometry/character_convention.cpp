@@ -7,27 +7,49 @@
 
 namespace geo {
 
+namespace {
+
+// The signed coordinate axis closest to v (v non-zero).
+Eigen::Vector3d nearest_axis(const Eigen::Vector3d& v) {
+  Eigen::Index k;
+  v.cwiseAbs().maxCoeff(&k);
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();
+  a[k] = v[k] > 0 ? 1 : -1;
+  return a;
+}
+
+}  // namespace
+
+Eigen::Matrix3d convention_rotation(const Eigen::MatrixX3d& P) {
+  const Eigen::Vector3d up = (P.row(Head) - P.row(Hips)).transpose();
+  const Eigen::Vector3d across = (P.row(LeftArm) - P.row(RightArm)).transpose();
+  if (up.norm() == 0 || across.norm() == 0) return Eigen::Matrix3d::Identity();
+  // Files differ from the convention by a change of axes (Z up, facing -Y, ...), not by a few
+  // degrees: a real character's head is forward of its hips (Ortiz leans 5 degrees), and
+  // rotating that upright would lean the whole character back. So up and across are snapped to
+  // the nearest coordinate axes.
+  const Eigen::Vector3d up_axis = nearest_axis(up);
+  const Eigen::Vector3d flat = across - across.dot(up_axis) * up_axis;
+  if (flat.norm() < 1e-9 * across.norm()) return Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d across_axis = nearest_axis(flat);
+  Eigen::Matrix3d R;  // rows: the new axes in old coordinates
+  R.row(0) = across_axis.transpose();
+  R.row(1) = up_axis.transpose();
+  R.row(2) = across_axis.cross(up_axis).transpose();
+  return R;
+}
+
 void to_rest_convention(Character& c, const ConventionOptions& o, std::vector<std::string>& warnings) {
   const std::string& src = c.source.empty() ? c.name : c.source;
   Eigen::MatrixX3d P = rest_joint_positions(c.skeleton);
-  // Rotation into Y up, +X left.
-  Eigen::Vector3d up = (P.row(Head) - P.row(Hips)).transpose();
-  Eigen::Vector3d across = (P.row(LeftArm) - P.row(RightArm)).transpose();
-  if (up.norm() > 0 && across.norm() > 0) {
-    up.normalize();
-    across = (across - across.dot(up) * up).normalized();
-    Eigen::Matrix3d R;  // rows: the new axes in old coordinates
-    R.row(0) = across.transpose();
-    R.row(1) = up.transpose();
-    R.row(2) = across.cross(up).transpose();
+  const Eigen::Matrix3d R = convention_rotation(P);
+  if (!R.isIdentity()) {
     const double angle = std::acos(std::clamp((R.trace() - 1.0) / 2.0, -1.0, 1.0)) * 180.0 / M_PI;
-    if (angle > o.axis_tolerance_deg) {
-      c.V = (c.V * R.transpose()).eval();
-      c.skeleton.offsets = (c.skeleton.offsets * R.transpose()).eval();
-      P = rest_joint_positions(c.skeleton);
-      warnings.push_back(src + ": rotated by " + std::to_string(angle) +
-                         " degrees into the Y-up, +Z-facing convention (up from Hips->Head, left from the arms)");
-    }
+    c.V = (c.V * R.transpose()).eval();
+    c.skeleton.offsets = (c.skeleton.offsets * R.transpose()).eval();
+    P = rest_joint_positions(c.skeleton);
+    warnings.push_back(src + ": rotated by " + std::to_string(angle) +
+                       " degrees into the Y-up, +Z-facing convention (up from Hips->Head, left from the arms)");
   }
   // Units.
   const double h = c.V.col(1).maxCoeff() - c.V.col(1).minCoeff();

@@ -1,132 +1,21 @@
 #include "geometry/character_gltf.h"
 
-#include <tiny_gltf.h>
-
-#include <Eigen/Geometry>
-
 #include <cmath>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <map>
 
+#include "geometry/gltf_scene.h"
+
 namespace geo {
-
-namespace {
-
-// Images are never needed: skip decoding them.
-bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) {
-  return true;
-}
-
-struct AccessorReader {
-  const tinygltf::Model& m;
-  const std::string& path;
-  std::string error;
-
-  // Reads accessor `index` as count x comps doubles (normalised integers scaled to [0, 1]).
-  bool read(int index, const char* what, int want_type, Eigen::MatrixXd& out) {
-    const std::string where = path + ": accessor " + std::to_string(index) + " (" + what + ")";
-    if (index < 0 || index >= static_cast<int>(m.accessors.size())) return fail(where + " does not exist");
-    const tinygltf::Accessor& a = m.accessors[index];
-    if (a.type != want_type) return fail(where + " has type " + std::to_string(a.type) + ", expected " + std::to_string(want_type));
-    const int comps = tinygltf::GetNumComponentsInType(a.type);
-    const int csize = tinygltf::GetComponentSizeInBytes(a.componentType);
-    if (comps <= 0 || csize <= 0) return fail(where + " has an unsupported component type");
-    if (a.sparse.isSparse) return fail(where + " is sparse (not supported)");
-    if (a.bufferView < 0) {  // all zeros
-      if (a.count > 100000000) return fail(where + ": implausible count " + std::to_string(a.count));
-      out.setZero(a.count, comps);
-      return true;
-    }
-    if (a.bufferView >= static_cast<int>(m.bufferViews.size())) return fail(where + " refers to a missing bufferView");
-    const tinygltf::BufferView& bv = m.bufferViews[a.bufferView];
-    if (bv.buffer < 0 || bv.buffer >= static_cast<int>(m.buffers.size())) return fail(where + " refers to a missing buffer");
-    const std::vector<unsigned char>& data = m.buffers[bv.buffer].data;
-    // The specification bounds byteStride by 252; a larger one from a corrupt file could make
-    // (count - 1) * stride below wrap around.
-    if (bv.byteStride > 252) return fail(where + ": byteStride " + std::to_string(bv.byteStride) + " exceeds 252");
-    const size_t stride = bv.byteStride ? bv.byteStride : static_cast<size_t>(comps * csize);
-    const size_t start = bv.byteOffset + a.byteOffset;
-    if (a.count > data.size() || bv.byteOffset > data.size() || a.byteOffset > data.size())
-      return fail(where + ": " + std::to_string(a.count) + " elements run past the end of its buffer (truncated file?)");
-    if (a.count > 0 && (start + (a.count - 1) * stride + comps * csize > data.size() ||
-                        a.byteOffset + (a.count - 1) * stride + comps * csize > bv.byteLength))
-      return fail(where + ": " + std::to_string(a.count) + " elements run past the end of its buffer (truncated file?)");
-    out.setZero(a.count, comps);
-    for (size_t i = 0; i < a.count; ++i)
-      for (int k = 0; k < comps; ++k) {
-        const unsigned char* p = data.data() + start + i * stride + k * csize;
-        double v = 0;
-        switch (a.componentType) {
-          case TINYGLTF_COMPONENT_TYPE_FLOAT: {
-            float f;
-            std::memcpy(&f, p, 4);
-            v = f;
-            break;
-          }
-          case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: v = *p / (a.normalized ? 255.0 : 1.0); break;
-          case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
-            uint16_t s;
-            std::memcpy(&s, p, 2);
-            v = s / (a.normalized ? 65535.0 : 1.0);
-            break;
-          }
-          case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
-            uint32_t s;
-            std::memcpy(&s, p, 4);
-            v = s;
-            break;
-          }
-          default: return fail(where + " has component type " + std::to_string(a.componentType) + ", not supported here");
-        }
-        if (!std::isfinite(v)) return fail(where + ": element " + std::to_string(i) + " is not finite");
-        out(i, k) = v;
-      }
-    return true;
-  }
-  bool fail(const std::string& e) {
-    error = e;
-    return false;
-  }
-};
-
-Eigen::Matrix4d node_local(const tinygltf::Node& n) {
-  Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
-  if (n.matrix.size() == 16) {
-    for (int c = 0; c < 4; ++c)
-      for (int r = 0; r < 4; ++r) M(r, c) = n.matrix[4 * c + r];  // column-major
-    return M;
-  }
-  Eigen::Affine3d A = Eigen::Affine3d::Identity();
-  if (n.translation.size() == 3) A.translate(Eigen::Vector3d(n.translation[0], n.translation[1], n.translation[2]));
-  if (n.rotation.size() == 4) A.rotate(Eigen::Quaterniond(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]).normalized());
-  if (n.scale.size() == 3) A.scale(Eigen::Vector3d(n.scale[0], n.scale[1], n.scale[2]));
-  return A.matrix();
-}
-
-}  // namespace
 
 CharacterLoadResult load_character_gltf(const std::string& path, const GltfCharacterOptions& options) {
   CharacterLoadResult res;
   Character& c = res.character;
   c.source = path;
   c.name = std::filesystem::path(path).stem().string();
-  std::ifstream probe(path, std::ios::binary);
-  if (!probe) return res.error = path + ": cannot open file", res;
-  char magic[4] = {0, 0, 0, 0};
-  probe.read(magic, 4);
-  const bool binary = std::memcmp(magic, "glTF", 4) == 0;
-  probe.close();
-
-  tinygltf::Model m;
-  tinygltf::TinyGLTF loader;
-  loader.SetImageLoader(skip_image, nullptr);
-  std::string err, warn;
-  const bool ok = binary ? loader.LoadBinaryFromFile(&m, &err, &warn, path) : loader.LoadASCIIFromFile(&m, &err, &warn, path);
-  while (!err.empty() && err.back() == '\n') err.pop_back();
-  if (!ok) return res.error = path + ": " + (err.empty() ? std::string("not a readable glTF file") : err), res;
-  if (!warn.empty()) c.warnings.push_back(path + ": " + warn);
+  GltfScene scene;
+  if (std::string e = read_gltf_scene(path, scene, c.warnings); !e.empty()) return res.error = e, res;
+  const tinygltf::Model& m = scene.model;
 
   // The skin and its mesh nodes.
   int skin = -1;
@@ -141,57 +30,13 @@ CharacterLoadResult load_character_gltf(const std::string& path, const GltfChara
     return res.error = path + ": no skinned mesh (no node has both a mesh and a skin): a character needs a skin", res;
   if (skin >= static_cast<int>(m.skins.size())) return res.error = path + ": node refers to missing skin " + std::to_string(skin), res;
   const tinygltf::Skin& sk = m.skins[skin];
-  const std::string skin_name = "skin " + std::to_string(skin) + (sk.name.empty() ? "" : " ('" + sk.name + "')");
-  if (sk.joints.empty()) return res.error = path + ": " + skin_name + " has no joints", res;
-
-  // Node parents and global transforms.
-  std::vector<int> parent(m.nodes.size(), -1);
-  for (size_t n = 0; n < m.nodes.size(); ++n)
-    for (int ch : m.nodes[n].children) {
-      if (ch < 0 || ch >= static_cast<int>(m.nodes.size())) return res.error = path + ": node " + std::to_string(n) + " has a missing child", res;
-      parent[ch] = static_cast<int>(n);
-    }
-  std::vector<Eigen::Matrix4d> global(m.nodes.size());
-  std::vector<char> done(m.nodes.size(), 0);
-  for (size_t n = 0; n < m.nodes.size(); ++n) {
-    std::vector<int> chain;
-    for (int k = static_cast<int>(n); k >= 0 && !done[k]; k = parent[k]) {
-      chain.push_back(k);
-      if (chain.size() > m.nodes.size()) return res.error = path + ": the node hierarchy has a cycle", res;
-    }
-    for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
-      const int k = *it;
-      global[k] = parent[k] >= 0 ? Eigen::Matrix4d(global[parent[k]] * node_local(m.nodes[k])) : node_local(m.nodes[k]);
-      done[k] = 1;
-    }
-  }
+  SkinJoints joints;
+  if (std::string e = match_skin_joints(scene, skin, joints, c.warnings); !e.empty()) return res.error = e, res;
+  const std::string& skin_name = joints.name;
+  const std::map<int, int>& node22 = joints.node22;
+  const std::vector<int>& parent = scene.parent;
 
   // Skin joint -> 22 index, folding other joints into their nearest 22 ancestor.
-  const auto& names = mixamo_joint_names();
-  std::map<int, int> node22;  // node -> 22 index
-  for (size_t n = 0; n < m.nodes.size(); ++n) {
-    const std::string s = strip_joint_prefix(m.nodes[n].name);
-    for (int k = 0; k < kMixamoJoints; ++k)
-      if (s == names[k]) {
-        if (std::find(sk.joints.begin(), sk.joints.end(), static_cast<int>(n)) == sk.joints.end()) continue;
-        node22[static_cast<int>(n)] = k;
-      }
-  }
-  std::vector<int> node_of(kMixamoJoints, -1);
-  for (auto [n, k] : node22) {
-    if (node_of[k] >= 0)
-      return res.error = path + ": " + skin_name + ": nodes '" + m.nodes[node_of[k]].name + "' and '" + m.nodes[n].name +
-                         "' both map to " + names[k],
-             res;
-    node_of[k] = n;
-  }
-  std::string missing;
-  for (int k = 0; k < kMixamoJoints; ++k)
-    if (node_of[k] < 0) missing += (missing.empty() ? "" : ", ") + names[k];
-  if (!missing.empty())
-    return res.error = path + ": " + skin_name + " lacks joint(s) " + missing +
-                       " of the 22-joint Mixamo skeleton (matched by node name after stripping a 'mixamorig:' prefix)",
-           res;
   std::vector<int> joint22(sk.joints.size(), -1);
   int folded = 0;
   for (size_t i = 0; i < sk.joints.size(); ++i) {
@@ -201,33 +46,14 @@ CharacterLoadResult load_character_gltf(const std::string& path, const GltfChara
       return res.error = path + ": " + skin_name + ": joint node '" + m.nodes[sk.joints[i]].name +
                          "' has no ancestor among the 22 joints",
              res;
-    joint22[i] = node22[n];
+    joint22[i] = node22.at(n);
     folded += n != sk.joints[i];
   }
   if (folded) c.warnings.push_back(path + ": weights of " + std::to_string(folded) + " extra skin joint(s) moved to their nearest of the 22 joints");
 
   // Bind pose.
   AccessorReader rd{m, path, {}};
-  std::vector<Eigen::Matrix4d> bind(sk.joints.size());
-  if (sk.inverseBindMatrices >= 0) {
-    Eigen::MatrixXd ibm;
-    if (!rd.read(sk.inverseBindMatrices, "inverseBindMatrices", TINYGLTF_TYPE_MAT4, ibm)) return res.error = rd.error, res;
-    if (ibm.rows() != static_cast<Eigen::Index>(sk.joints.size()))
-      return res.error = path + ": " + skin_name + " has " + std::to_string(sk.joints.size()) + " joints but " +
-                         std::to_string(ibm.rows()) + " inverse bind matrices",
-             res;
-    for (size_t i = 0; i < sk.joints.size(); ++i) {
-      Eigen::Matrix4d M;
-      for (int col = 0; col < 4; ++col)
-        for (int r = 0; r < 4; ++r) M(r, col) = ibm(i, 4 * col + r);
-      if (std::abs(M.determinant()) < 1e-12)
-        return res.error = path + ": " + skin_name + ": inverse bind matrix of joint '" + m.nodes[sk.joints[i]].name + "' is singular", res;
-      bind[i] = M.inverse();
-    }
-  } else {
-    for (size_t i = 0; i < sk.joints.size(); ++i) bind[i] = global[sk.joints[i]];
-    c.warnings.push_back(path + ": " + skin_name + " has no inverse bind matrices; the node pose is taken as the rest pose");
-  }
+  const std::vector<Eigen::Matrix4d>& bind = joints.bind;
   Eigen::MatrixX3d P(kMixamoJoints, 3);
   for (size_t i = 0; i < sk.joints.size(); ++i) {
     const auto it = node22.find(sk.joints[i]);

@@ -1,5 +1,7 @@
 #include "geometry/image.h"
 
+#include "geometry/atomic_file.h"
+
 #include <zlib.h>
 
 #include <Eigen/Geometry>
@@ -54,15 +56,7 @@ std::string write_png(const std::string& path, const Image& image) {
   chunk(png, "IHDR", header);
   chunk(png, "IDAT", packed);
   chunk(png, "IEND", {});
-  const std::string tmp = path + ".tmp";
-  FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) return path + ": cannot create " + tmp;
-  const bool ok = std::fwrite(png.data(), 1, png.size(), f) == png.size();
-  if (std::fclose(f) != 0 || !ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    return path + ": writing failed";
-  }
-  return "";
+  return write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
 }
 
 void draw_mesh(Image& image, const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const View& view,

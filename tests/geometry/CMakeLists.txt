@@ -16,6 +16,7 @@ add_executable(test_geometry
   test_mirror.cpp
   test_closest_point.cpp
   test_image.cpp
+  test_gltf_writer.cpp
 )
 find_package(TinyGLTF REQUIRED)
 # tinygltf only to write glTF test assets; the loaders under test live in geometry.
