@@ -1,15 +1,26 @@
 #include "meshret/evaluate.h"
 
 #include <cmath>
+#include <filesystem>
 
 #include "geometry/bvh_file.h"
 #include "geometry/forward_kinematics.h"
+#include "geometry/gltf_writer.h"
+#include "geometry/motion_gltf.h"
 #include "geometry/resample.h"
 #include "geometry/rotation.h"
 
 namespace meshret {
 
 geo::MixamoClip load_clip(const std::string& path, std::vector<std::string>* warnings) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext == ".glb" || ext == ".gltf") {
+    const geo::GltfMotionResult read = geo::load_motion_gltf(path);
+    AG_CHECK(read.ok(), read.error);
+    if (warnings) warnings->insert(warnings->end(), read.warnings.begin(), read.warnings.end());
+    return read.clip;
+  }
+  AG_CHECK(ext == ".bvh", path, ": not a motion file (expected .bvh, .glb or .gltf)");
   const geo::BvhReadResult read = geo::read_bvh(path);
   AG_CHECK(read.ok(), read.error);
   const geo::MixamoReductionResult reduced = geo::reduce_to_mixamo(read.bvh, path);
@@ -19,6 +30,19 @@ geo::MixamoClip load_clip(const std::string& path, std::vector<std::string>* war
     warnings->insert(warnings->end(), reduced.warnings.begin(), reduced.warnings.end());
   }
   return reduced.clip;
+}
+
+void write_clip(const std::string& path, const geo::Character& target, const geo::MixamoClip& clip) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  std::string error;
+  if (ext == ".bvh") {
+    error = geo::write_bvh(path, geo::make_bvh(target.skeleton, clip.Q, clip.root, clip.frame_time));
+  } else if (ext == ".glb" || ext == ".gltf") {
+    error = geo::write_gltf(path, target, &clip);
+  } else {
+    error = path + ": the output's extension must be .bvh, .glb or .gltf";
+  }
+  AG_CHECK(error.empty(), error);
 }
 
 geo::MixamoClip resample_clip(const geo::MixamoClip& clip, double fps) {

@@ -6,14 +6,19 @@
 #include <optional>
 #include <string>
 
+#include "geometry/character.h"
 #include "geometry/mixamo_reduction.h"
 #include "meshret/feet.h"
 #include "meshret/metrics.h"
 
 namespace meshret {
 
-// Reads a BVH and reduces it to the 22 joints; fails with the file's message.
+// Reads a motion: a BVH reduced to the 22 joints, or the animation of a skinned .glb/.gltf;
+// fails with the file's message.
 geo::MixamoClip load_clip(const std::string& path, std::vector<std::string>* warnings = nullptr);
+// Writes a clip on `target` by the extension: .bvh (the skeleton and motion) or .glb/.gltf (the
+// target's mesh and skin with the clip as its animation); fails with the file's message.
+void write_clip(const std::string& path, const geo::Character& target, const geo::MixamoClip& clip);
 // Resamples to `fps` (slerp of rotations, linear root); exact every-k-th-frame where the rates divide.
 geo::MixamoClip resample_clip(const geo::MixamoClip& clip, double fps);
 

@@ -99,10 +99,11 @@ torso and head; interaction targets that ask for penetration are replaced by sur
 )";
 
 const std::string kRetargetHelp = std::string(
-    R"(usage: meshret retarget --source CHAR --target CHAR --motion IN.bvh --out OUT.bvh [options]
+    R"(usage: meshret retarget --source CHAR --target CHAR --motion IN.bvh --out OUT.bvh|OUT.glb [options]
 
 Retargets a whole clip of any length from the source character to the target character and
-writes a BVH on the target's skeleton with the input's frame time. The model runs on 30 fps
+writes it with the input's frame time: a BVH on the target's skeleton, or a glTF file (.glb or
+.gltf) with the target's mesh and skin playing the clip, which any glTF viewer or Blender opens. The model runs on 30 fps
 windows with half-window overlap, blended (no seams). Reports frames per second.
 
 options:
@@ -110,8 +111,9 @@ options:
   --method model|copy     model (default) or the Copy baseline (rotations copied, root scaled
                           by the hip heights)
   --source, --target      character files (.npz, .glb/.gltf, .obj)
-  --motion IN.bvh         the source clip, any BVH with the Mixamo joints
-  --out OUT.bvh           the result (written atomically)
+  --motion IN.bvh         the source clip: any BVH with the Mixamo joints, or the animation of
+                          a skinned .glb/.gltf
+  --out OUT.bvh|OUT.glb   the result, by its extension: .bvh, .glb or .gltf (written atomically)
 )") + kRefineHelp + R"(
 example:
   meshret retarget --model runs/meshret/checkpoint.ckpt --source a.npz --target b.npz \
@@ -306,10 +308,10 @@ int run_retarget_command(int argc, char** argv) {
       result = retarget_clip(a, b, input, ro);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const std::string out = args.required("out");
-    const std::string error =
-        geo::write_bvh(out, geo::make_bvh(b.character.skeleton, result.Q, result.root, input.frame_time));
-    AG_CHECK(error.empty(), error);
-    std::cout << "wrote " << out << ": " << result.frame_count() << " frames on " << b.name << "'s skeleton (" << method
+    result.frame_time = input.frame_time;
+    write_clip(out, b.character, result);
+    std::cout << "wrote " << out << ": " << result.frame_count() << " frames on " << b.name << "'s "
+              << (fs::path(out).extension() == ".bvh" ? "skeleton" : "mesh") << " (" << method
               << (ro.refine ? " + " + std::to_string(ro.refine) + " refinement steps" : std::string())
               << ", " << result.frame_count() / std::max(seconds, 1e-9) << " frames/s)\n";
     return 0;

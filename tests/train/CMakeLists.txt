@@ -53,3 +53,10 @@ set_tests_properties(meshret_demo_help PROPERTIES PASS_REGULAR_EXPRESSION "Copy\
 add_test(NAME bench_torch_twin_matches_network
          COMMAND ${PROJECT_SOURCE_DIR}/bench/check_torch_twin.sh $<TARGET_FILE:bench_meshret>)
 set_tests_properties(bench_torch_twin_matches_network PROPERTIES SKIP_RETURN_CODE 77)
+
+# meshret's BVH and .glb output imported into Blender, the posed joints compared with the
+# project's forward kinematics (tools/blender_check.sh; skipped when blender is not installed).
+add_test(NAME blender_check
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tools/blender_check.sh $<TARGET_FILE:meshret_cli>
+                 $<TARGET_FILE:joint_positions> ${CMAKE_CURRENT_BINARY_DIR}/blender_check)
+set_tests_properties(blender_check PROPERTIES SKIP_RETURN_CODE 77 PASS_REGULAR_EXPRESSION "blender check: OK")
