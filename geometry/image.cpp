@@ -100,6 +100,37 @@ void draw_mesh(Image& image, const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& 
 
 namespace {
 
+void put_pixel(Image& image, int x, int y, const std::array<uint8_t, 3>& colour) {
+  if (x < 0 || y < 0 || x >= image.width || y >= image.height) return;
+  for (int k = 0; k < 3; ++k) image.rgb[(size_t(y) * image.width + x) * 3 + k] = colour[k];
+}
+
+}  // namespace
+
+void draw_line(Image& image, double x0, double y0, double x1, double y1, std::array<uint8_t, 3> colour) {
+  // One pixel per step along the longer axis (a DDA), so the line has no gaps.
+  const int steps = int(std::ceil(std::max(std::abs(x1 - x0), std::abs(y1 - y0))));
+  for (int i = 0; i <= steps; ++i) {
+    const double u = steps ? double(i) / steps : 0.0;
+    put_pixel(image, int(std::floor(x0 + u * (x1 - x0) + 0.5)), int(std::floor(y0 + u * (y1 - y0) + 0.5)), colour);
+  }
+}
+
+void fill_rect(Image& image, int x, int y, int w, int h, std::array<uint8_t, 3> colour) {
+  for (int py = std::max(0, y); py < std::min(image.height, y + h); ++py)
+    for (int px = std::max(0, x); px < std::min(image.width, x + w); ++px) put_pixel(image, px, py, colour);
+}
+
+void paste(Image& image, const Image& src, int x, int y) {
+  for (int sy = 0; sy < src.height; ++sy)
+    for (int sx = 0; sx < src.width; ++sx) {
+      const size_t at = (size_t(sy) * src.width + sx) * 3;
+      put_pixel(image, x + sx, y + sy, {src.rgb[at], src.rgb[at + 1], src.rgb[at + 2]});
+    }
+}
+
+namespace {
+
 // The font: per glyph its 7 rows from the top, '#' a set pixel.
 struct Glyph {
   char c;
@@ -186,10 +217,7 @@ int draw_text(Image& image, int x, int y, std::string_view text, int scale, std:
       for (int c = 0; c < kGlyphWidth; ++c) {
         if (g->rows[r][c] != '#') continue;
         for (int py = y + r * scale; py < y + (r + 1) * scale; ++py)
-          for (int px = gx + c * scale; px < gx + (c + 1) * scale; ++px) {
-            if (px < 0 || py < 0 || px >= image.width || py >= image.height) continue;
-            for (int k = 0; k < 3; ++k) image.rgb[(size_t(py) * image.width + px) * 3 + k] = colour[k];
-          }
+          for (int px = gx + c * scale; px < gx + (c + 1) * scale; ++px) put_pixel(image, px, py, colour);
       }
   }
   return text_width(text, scale);

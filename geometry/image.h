@@ -1,6 +1,7 @@
 // Pictures: an RGB image, a PNG writer (zlib), an orthographic front-view rasteriser of
-// triangle meshes (flat shading, z-buffer) and a small bitmap font for labels, for the pictures
-// of `meshret synth`, the demo and tools/refine_picture.
+// triangle meshes (flat shading, z-buffer), lines and rectangles for plots and a small bitmap
+// font for labels, for the pictures of `meshret synth`, the demo, `meshret render`, the training
+// loss plot and tools/refine_picture.
 //
 // Legend: V vertices, F triangles.  V  V x 3 (cm, Y up, the character facing +Z),  F  F x 3.
 #pragma once
@@ -35,6 +36,14 @@ struct View {
 // through the surface in front of them.
 void draw_mesh(Image& image, const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const View& view,
                const std::vector<std::array<uint8_t, 3>>& colors, bool depth_test = true);
+
+// Plain 2-D drawing for plots (pixels outside the image are clipped; the z-buffer is not
+// touched): a straight line through the centres of the pixels from (x0, y0) to (x1, y1), one
+// pixel wide; a filled rectangle [x, x + w) x [y, y + h); and a copy of `src` with its top-left
+// corner at (x, y).
+void draw_line(Image& image, double x0, double y0, double x1, double y1, std::array<uint8_t, 3> colour);
+void fill_rect(Image& image, int x, int y, int w, int h, std::array<uint8_t, 3> colour);
+void paste(Image& image, const Image& src, int x, int y);
 
 // Text in a 5 x 7 pixel bitmap font, each font pixel drawn as a scale x scale block. A glyph
 // advances kGlyphAdvance * scale pixels (its 5 columns and one of spacing); a line is

@@ -12,6 +12,8 @@ add_library(train STATIC
   peer_outputs.cpp
   commands.cpp
   pictures.cpp
+  loss_plot.cpp
+  render_command.cpp
   self_check.cpp
   synth_command.cpp
 )

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "train/commands.h"
+#include "train/render_command.h"
 #include "train/self_check.h"
 #include "train/synth_command.h"
 
@@ -24,6 +25,7 @@ commands:
   retarget     retarget a BVH clip from one character to another (a model, or --method copy)
   eval         the evaluation table of a model against Copy
   inspect      what meshret makes of a character or a motion file
+  render       a picture of a motion on a character: chosen frames, front and side
   synth        write a synthetic dataset: characters, contact-rich clips and their ground truth
 
 examples:
@@ -54,6 +56,7 @@ int main(int argc, char** argv) {
   if (command == "train") return meshret::cli::run_train_command(argc - 1, argv + 1);
   if (command == "retarget") return meshret::cli::run_retarget_command(argc - 1, argv + 1);
   if (command == "inspect") return meshret::cli::run_inspect_command(argc - 1, argv + 1);
+  if (command == "render") return meshret::cli::run_render_command(argc - 1, argv + 1);
   if (command == "eval") return meshret::cli::run_eval_command(argc - 1, argv + 1);
   if (command == "demo") return meshret::cli::run_demo_command(argc - 1, argv + 1);
   std::cerr << "meshret: unknown command '" << command << "'; meshret --help lists the commands\n";

@@ -62,72 +62,94 @@ std::vector<std::string> label_lines(const std::string& label) {
 
 }  // namespace
 
-geo::Image draw_panels(const std::vector<Panel>& panels, int height) {
+geo::Image draw_sheet(const std::vector<std::vector<Panel>>& rows, int height) {
   struct Laid {
     Eigen::MatrixX3d V;
     std::vector<int> inside;  // penetrating arm vertices, when marked
     std::vector<std::string> lines;
     double lo = 0, hi = 0;  // x range of the figure, cm
   };
-  std::vector<Laid> laid;
+  std::vector<std::vector<Laid>> laid(rows.size());
   double tallest = 1;
-  size_t most_lines = 0;
-  for (const Panel& p : panels) {
-    const geo::Character& c = *p.character;
-    const geo::MixamoClip clip = p.clip ? *p.clip : rest_clip(c);
-    const int frame = p.clip ? p.frame : 0;
-    Laid l;
-    l.V = p.clip ? posed_vertices(c, clip, frame) : c.V;
-    if (p.mark_penetration) l.inside = penetrating_arm_vertices(c, clip.Q, clip.root, frame);
-    l.lines = label_lines(p.label);
-    l.lo = l.V.col(0).minCoeff();
-    l.hi = l.V.col(0).maxCoeff();
-    tallest = std::max(tallest, l.V.col(1).maxCoeff() - std::min(0.0, l.V.col(1).minCoeff()));
-    most_lines = std::max(most_lines, l.lines.size());
-    laid.push_back(std::move(l));
+  std::vector<size_t> most_lines(rows.size(), 0);
+  size_t columns = 0;
+  for (size_t r = 0; r < rows.size(); ++r) {
+    columns = std::max(columns, rows[r].size());
+    for (const Panel& p : rows[r]) {
+      const geo::Character& c = *p.character;
+      const geo::MixamoClip clip = p.clip ? *p.clip : rest_clip(c);
+      const int frame = p.clip ? p.frame : 0;
+      Laid l;
+      l.V = p.clip ? posed_vertices(c, clip, frame) : c.V;
+      if (p.side) {
+        // Looking along -X: the picture's x is -z, the depth towards the viewer is x.
+        const Eigen::MatrixX3d front = l.V;
+        l.V.col(0) = -front.col(2);
+        l.V.col(2) = front.col(0);
+      }
+      if (p.mark_penetration) l.inside = penetrating_arm_vertices(c, clip.Q, clip.root, frame);
+      l.lines = label_lines(p.label);
+      l.lo = l.V.col(0).minCoeff();
+      l.hi = l.V.col(0).maxCoeff();
+      tallest = std::max(tallest, l.V.col(1).maxCoeff() - std::min(0.0, l.V.col(1).minCoeff()));
+      most_lines[r] = std::max(most_lines[r], l.lines.size());
+      laid[r].push_back(std::move(l));
+    }
   }
   // Figures at a common scale in `height` pixels; the text scaled with the picture (2 at 480).
+  // A column is as wide as its widest panel over the rows, so the rows line up.
   const double scale = 0.9 * height / tallest, margin = 0.05 * height;
   const int text = std::max(1, height / 240), line_step = (geo::kGlyphHeight + 3) * text;
-  const int band = most_lines ? int(most_lines) * line_step + 2 * text : 0;
-  std::vector<double> widths;
+  std::vector<double> widths(columns, 0.0);
+  for (const std::vector<Laid>& row : laid)
+    for (size_t k = 0; k < row.size(); ++k) {
+      widths[k] = std::max(widths[k], (row[k].hi - row[k].lo) * scale);
+      for (const std::string& line : row[k].lines) widths[k] = std::max(widths[k], double(geo::text_width(line, text)));
+    }
   double total_width = margin;
-  for (const Laid& l : laid) {
-    double w = (l.hi - l.lo) * scale;
-    for (const std::string& line : l.lines) w = std::max(w, double(geo::text_width(line, text)));
-    widths.push_back(w);
-    total_width += w + margin;
+  for (double w : widths) total_width += w + margin;
+  std::vector<int> bands(rows.size());
+  int total_height = 0;
+  for (size_t r = 0; r < rows.size(); ++r) {
+    bands[r] = most_lines[r] ? int(most_lines[r]) * line_step + 2 * text : 0;
+    total_height += bands[r] + height;
   }
-  geo::Image image(std::max(1, int(total_width)), band + height, {250, 250, 250});
-  double x = margin;
-  for (size_t i = 0; i < panels.size(); ++i) {
-    const geo::Character& c = *panels[i].character;
-    const Laid& l = laid[i];
-    std::vector<std::array<uint8_t, 3>> colours(c.face_count());
-    for (int f = 0; f < c.face_count(); ++f) colours[f] = part_colour(c.face_part[f]);
-    const double figure_x = x + (widths[i] - (l.hi - l.lo) * scale) / 2;
-    const geo::View view{scale, figure_x - l.lo * scale, band + 0.95 * height};
-    geo::draw_mesh(image, l.V, c.F, view, colours);
-    if (!l.inside.empty()) {
-      std::vector<bool> is_inside(size_t(c.V.rows()), false);
-      for (int v : l.inside) is_inside[size_t(v)] = true;
-      std::vector<int> marked;
-      for (int f = 0; f < c.face_count(); ++f)
-        if (is_inside[size_t(c.F(f, 0))] || is_inside[size_t(c.F(f, 1))] || is_inside[size_t(c.F(f, 2))])
-          marked.push_back(f);
-      Eigen::MatrixX3i F(Eigen::Index(marked.size()), 3);
-      for (size_t k = 0; k < marked.size(); ++k) F.row(Eigen::Index(k)) = c.F.row(marked[k]);
-      geo::draw_mesh(image, l.V, F, view, {kInsideColour}, false);
+  geo::Image image(std::max(1, int(total_width)), std::max(1, total_height), {250, 250, 250});
+  int top = 0;
+  for (size_t r = 0; r < rows.size(); ++r) {
+    double x = margin;
+    for (size_t i = 0; i < rows[r].size(); ++i) {
+      const geo::Character& c = *rows[r][i].character;
+      const Laid& l = laid[r][i];
+      std::vector<std::array<uint8_t, 3>> colours(c.face_count());
+      for (int f = 0; f < c.face_count(); ++f) colours[f] = part_colour(c.face_part[f]);
+      const double figure_x = x + (widths[i] - (l.hi - l.lo) * scale) / 2;
+      const geo::View view{scale, figure_x - l.lo * scale, top + bands[r] + 0.95 * height};
+      geo::draw_mesh(image, l.V, c.F, view, colours);
+      if (!l.inside.empty()) {
+        std::vector<bool> is_inside(size_t(c.V.rows()), false);
+        for (int v : l.inside) is_inside[size_t(v)] = true;
+        std::vector<int> marked;
+        for (int f = 0; f < c.face_count(); ++f)
+          if (is_inside[size_t(c.F(f, 0))] || is_inside[size_t(c.F(f, 1))] || is_inside[size_t(c.F(f, 2))])
+            marked.push_back(f);
+        Eigen::MatrixX3i F(Eigen::Index(marked.size()), 3);
+        for (size_t k = 0; k < marked.size(); ++k) F.row(Eigen::Index(k)) = c.F.row(marked[k]);
+        geo::draw_mesh(image, l.V, F, view, {kInsideColour}, false);
+      }
+      for (size_t k = 0; k < l.lines.size(); ++k) {
+        const int w = geo::text_width(l.lines[k], text);
+        const std::array<uint8_t, 3> ink{uint8_t(k ? 90 : 20), uint8_t(k ? 90 : 20), uint8_t(k ? 90 : 20)};
+        geo::draw_text(image, int(x + (widths[i] - w) / 2), top + 2 * text + int(k) * line_step, l.lines[k], text, ink);
+      }
+      x += widths[i] + margin;
     }
-    for (size_t k = 0; k < l.lines.size(); ++k) {
-      const int w = geo::text_width(l.lines[k], text);
-      const std::array<uint8_t, 3> ink{uint8_t(k ? 90 : 20), uint8_t(k ? 90 : 20), uint8_t(k ? 90 : 20)};
-      geo::draw_text(image, int(x + (widths[i] - w) / 2), 2 * text + int(k) * line_step, l.lines[k], text, ink);
-    }
-    x += widths[i] + margin;
+    top += bands[r] + height;
   }
   return image;
 }
+
+geo::Image draw_panels(const std::vector<Panel>& panels, int height) { return draw_sheet({panels}, height); }
 
 std::string render_panels(const std::string& path, const std::vector<Panel>& panels, int height) {
   return geo::write_png(path, draw_panels(panels, height));

@@ -1,7 +1,8 @@
 #pragma once
 // Pictures of characters, rest or posed, side by side (front view, coloured by body part: torso
 // grey, head beige, left arm blue, right arm green, legs dark grey), as PNG: the dataset pictures
-// of `meshret synth`, the demo's source / Copy / model / Copy+refine frame, tools/refine_picture.
+// of `meshret synth`, the demo's source / Copy / model / Copy+refine frame, the contact sheets of
+// `meshret render`, tools/refine_picture.
 
 #include <string>
 #include <vector>
@@ -22,6 +23,9 @@ struct Panel {
   // Paint red the arm triangles with a vertex inside the posed torso (penetration_percent's
   // test, meshret::penetrating_arm_vertices), drawn over the torso so that they show through it.
   bool mark_penetration = false;
+  // Seen from the character's left (+X towards the viewer, the character facing left in the
+  // picture) instead of from the front.
+  bool side = false;
 };
 
 // The panels left to right at a common scale: the figures `height` pixels high, the labels in a
@@ -29,6 +33,9 @@ struct Panel {
 geo::Image draw_panels(const std::vector<Panel>& panels, int height = 480);
 // The same as a PNG file; "" or an error.
 std::string render_panels(const std::string& path, const std::vector<Panel>& panels, int height = 480);
+// Rows of panels stacked top to bottom, at one scale, a column as wide as its widest panel in
+// any row (so frames line up); draw_panels is the one-row case.
+geo::Image draw_sheet(const std::vector<std::vector<Panel>>& rows, int height = 480);
 
 // DIR/pictures/characters.png (every character of a synthetic dataset in its rest pose) and
 // DIR/pictures/contact.png (a contact clip of the first character at its middle contact frame,

@@ -14,6 +14,7 @@
 #include "geometry/mirror.h"
 #include "nn/checkpoint.h"
 #include "nn/optim.h"
+#include "train/loss_plot.h"
 #include "train/progress.h"
 
 namespace meshret::cli {
@@ -196,6 +197,16 @@ TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& l
   AG_CHECK(csv, "train: cannot write ", csv_path);
   if (!o.resume) csv << "step,total,rec,dmi,adv,ee_velocity,spine,global_pose,discriminator,disc_updated,dmi_pairs\n";
   csv << std::setprecision(9);
+  // OUT/loss.png with every checkpoint. The picture is a convenience: a failure to draw it is
+  // reported once and never stops training.
+  const std::string plot_path = (fs::path(o.out) / "loss.png").string();
+  bool plot_failed = false;
+  auto checkpoint = [&]() {
+    save();
+    csv.flush();
+    if (std::string e = write_loss_plot(csv_path, plot_path); !e.empty() && !plot_failed)
+      log << "no loss plot: " << e << "\n", plot_failed = true;
+  };
   g_interrupted = false;
   auto previous_handler = std::signal(SIGINT, on_interrupt);
   ProgressBar bar(o.steps, "steps");
@@ -305,11 +316,10 @@ TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& l
            << " adv " << terms.adv.item();
       bar.update(step, text.str());
     }
-    if (o.checkpoint_every > 0 && step % o.checkpoint_every == 0) save();
+    if (o.checkpoint_every > 0 && step % o.checkpoint_every == 0) checkpoint();
   }
   std::signal(SIGINT, previous_handler);
-  csv.flush();
-  save();
+  checkpoint();
   if (o.progress) bar.finish();
   result.interrupted = g_interrupted;
   result.checkpoint = ckpt_path;

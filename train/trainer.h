@@ -11,7 +11,7 @@
 // still scores above disc_margin (the released rule: a discriminator that already wins is not
 // trained further). Every loss is logged to
 // OUT/log.csv; OUT/checkpoint.ckpt is written atomically every checkpoint_every steps, at the
-// end and on Ctrl-C. With mirror (the default), a step's windows are left-right mirrored with
+// end and on Ctrl-C, and OUT/loss.png (train/loss_plot.h) is redrawn with it. With mirror (the default), a step's windows are left-right mirrored with
 // probability 1/2 (geometry/mirror.h), so a right-hand contact trains the left hand's too.
 // With resume the run continues from it bit-exactly: the sampling generator,
 // both optimisers and the step are in the checkpoint, and dropout is reseeded from (seed, step).

@@ -124,3 +124,27 @@ TEST_CASE("write_png: a PNG signature and the image's size in its header") {
   CHECK(bytes[23] == 5);  // height
   CHECK_FALSE(write_png(path, Image(0, 0)).empty());
 }
+
+TEST_CASE("draw_line, fill_rect, paste: exactly the expected pixels, clipped at the edges") {
+  Image im(10, 8);
+  draw_line(im, 1, 2, 6, 2, kInk);  // horizontal: pixels 1..6 of row 2
+  CHECK(count_ink(im) == 6);
+  for (int x = 1; x <= 6; ++x) CHECK(is(im, x, 2, kInk));
+  draw_line(im, 0, 0, 7, 7, kInk);  // diagonal: one pixel per column, (2, 2) already set
+  CHECK(count_ink(im) == 6 + 8 - 1);
+  for (int k = 0; k < 8; ++k) CHECK(is(im, k, k, kInk));
+  Image clipped(4, 4);
+  draw_line(clipped, -5, 1, 10, 1, kInk);
+  CHECK(count_ink(clipped) == 4);
+  Image box(6, 6);
+  fill_rect(box, 4, -1, 5, 3, kInk);  // x 4..5, y 0..1 inside the image
+  CHECK(count_ink(box) == 4);
+  CHECK(is(box, 5, 1, kInk));
+  CHECK(is(box, 3, 1, kWhite));
+  Image dst(5, 5);
+  paste(dst, box, -3, 2);  // box's columns 3..5 land on 0..2, rows 0..2 on 2..4
+  CHECK(count_ink(dst) == 4);
+  CHECK(is(dst, 1, 2, kInk));
+  CHECK(is(dst, 2, 3, kInk));
+  CHECK(is(dst, 0, 2, kWhite));
+}

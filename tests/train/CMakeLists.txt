@@ -13,7 +13,7 @@ add_test(NAME meshret_train_missing_data COMMAND meshret_cli train --data /nonex
 set_tests_properties(meshret_train_missing_data PROPERTIES PASS_REGULAR_EXPRESSION "/nonexistent: not a folder")
 
 add_executable(test_train test_end_to_end.cpp test_retarget_real.cpp test_eval_peers.cpp test_refine_clip.cpp
-                          test_pictures.cpp)
+                          test_pictures.cpp test_loss_plot.cpp)
 target_link_libraries(test_train PRIVATE train test_main)
 target_compile_definitions(test_train PRIVATE MESHRET_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}"
                                               MESHRET_SHARED_DATA="${MESHRET_SHARED_DATA}")
@@ -45,6 +45,11 @@ add_test(NAME meshret_train_bad_self_fraction COMMAND meshret_cli train --data /
 set_tests_properties(meshret_train_bad_self_fraction PROPERTIES PASS_REGULAR_EXPRESSION "--self-fraction must be in \\[0, 1\\]")
 add_test(NAME meshret_train_bad_warmup COMMAND meshret_cli train --data /nonexistent --warmup -3)
 set_tests_properties(meshret_train_bad_warmup PROPERTIES PASS_REGULAR_EXPRESSION "--warmup not negative")
+add_test(NAME meshret_render_help COMMAND meshret_cli render --help)
+set_tests_properties(meshret_render_help PROPERTIES PASS_REGULAR_EXPRESSION "--frames a,b,c")
+add_test(NAME meshret_render_missing_character COMMAND meshret_cli render --character /nonexistent/c.npz
+                                                       --motion /nonexistent/m.bvh --out x.png)
+set_tests_properties(meshret_render_missing_character PROPERTIES PASS_REGULAR_EXPRESSION "/nonexistent/c.npz")
 add_test(NAME meshret_demo_help COMMAND meshret_cli demo --help)
 set_tests_properties(meshret_demo_help PROPERTIES PASS_REGULAR_EXPRESSION "Copy\\+refine")
 

@@ -11,6 +11,7 @@
 #include "nn/checkpoint.h"
 #include "synth/dataset.h"
 #include "train/evaluation.h"
+#include "train/loss_plot.h"
 #include "train/retarget.h"
 #include "train/trainer.h"
 
@@ -107,6 +108,11 @@ TEST_CASE("train, resume bit-exactly, retarget and evaluate") {
   rest.resume = true;
   const TrainResult resumed = train(d, rest, log);
   CHECK(resumed.steps_done == 6);
+  // The loss plot is redrawn with each checkpoint, from every row of log.csv, resumed ones too.
+  LossLog losses;
+  REQUIRE(read_loss_log((fs::path(tmp("e2e_resumed")) / "log.csv").string(), losses).empty());
+  CHECK(losses.steps.size() == 12);
+  CHECK(fs::file_size(fs::path(tmp("e2e_resumed")) / "loss.png") > 1000);
   CHECK(bytes(checkpoint_path(tmp("e2e_straight"))) == bytes(checkpoint_path(tmp("e2e_resumed"))));
   // Resuming with another sampling option would silently leave the uninterrupted sequence.
   TrainOptions other = options("e2e_resumed", 14);

@@ -8,6 +8,7 @@
 #include "synth/dataset.h"
 #include "train/dataset.h"
 #include "train/pictures.h"
+#include "train/render_command.h"
 
 using namespace meshret;
 using namespace meshret::cli;
@@ -81,4 +82,37 @@ TEST_CASE("panels: labels in a band above, penetrating arm vertices in red, data
   CHECK(labelled.width > plain.width);
   CHECK(dark_pixels(labelled, 22) > 50);
   CHECK(dark_pixels(plain, 22) == 0);
+}
+
+TEST_CASE("contact sheet: side views, rows at one scale with columns lined up, meshret render writes it") {
+  synth::DatasetOptions so;
+  so.out = tmp("sheet_data");
+  so.characters = 1;
+  so.clips = 1;
+  so.seed = 2;
+  so.ground_truth = false;
+  REQUIRE_MESSAGE(synth::write_dataset(so).ok(), "dataset");
+  const data::Dataset d = data::load_dataset(so.out);
+  const geo::Character& c = d.characters[0].character;
+  // At rest (a T-pose) the arms span the front view; seen from the side the figure is narrow.
+  const geo::Image front = draw_panels({{.character = &c}}, 240), side = draw_panels({{.character = &c, .side = true}}, 240);
+  CHECK(side.height == front.height);
+  CHECK(side.width * 2 < front.width);
+  // Two rows: the sheet is as wide as the wider row, the side panels centred under the front ones.
+  const geo::Image sheet = draw_sheet({{{.character = &c}, {.character = &c}}, {{.character = &c, .side = true}, {.character = &c, .side = true}}}, 240);
+  CHECK(sheet.height == 2 * 240);
+  CHECK(sheet.width == draw_panels({{.character = &c}, {.character = &c}}, 240).width);
+
+  const std::string motion = d.clips[0].file, out = tmp("sheet.png");
+  fs::remove(out);
+  std::vector<std::string> words{"render", "--character", d.characters[0].file, "--motion", motion, "--frames", "0,5",
+                                 "--height", "120", "--out", out};
+  std::vector<char*> argv;
+  for (std::string& w : words) argv.push_back(w.data());
+  CHECK(run_render_command(int(argv.size()), argv.data()) == 0);
+  CHECK(fs::file_size(out) > 1000);
+  words[6] = "0,100000";
+  argv.clear();
+  for (std::string& w : words) argv.push_back(w.data());
+  CHECK(run_render_command(int(argv.size()), argv.data()) == 1);
 }
