@@ -14,6 +14,7 @@ add_library(train STATIC
   pictures.cpp
   loss_plot.cpp
   render_command.cpp
+  frame_picture.cpp
   self_check.cpp
   synth_command.cpp
 )

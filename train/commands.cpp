@@ -12,7 +12,7 @@
 #include "synth/dataset.h"
 #include "train/args.h"
 #include "train/evaluation.h"
-#include "train/pictures.h"
+#include "train/frame_picture.h"
 #include "train/retarget.h"
 #include "train/trainer.h"
 
@@ -156,7 +156,9 @@ options:
   --frames N              evaluate the first N frames of each clip (default: all)
   --csv FILE              also write every row as CSV
   --json FILE             also write every row and the means per split and method as JSON
-  --out DIR               also write the retargeted BVH files (Copy and the model)
+  --out DIR               also write the retargeted BVH files (Copy and the model) and
+                          DIR/frame.png: the triple where Copy penetrates the most, at its
+                          worst frame, by every method, arm vertices inside the torso in red
 
 With --refine N, every triple also gets the rows Copy+refine (and MeshRet+refine with a model).
 )") + kRefineHelp;
@@ -395,6 +397,14 @@ int run_eval_command(int argc, char** argv) {
     print_table(rows, std::cout);
     if (args.has("csv")) write_csv(rows, args.get("csv"));
     if (args.has("json")) write_json(rows, args.get("json"));
+    if (!o.out_dir.empty() && !rows.empty()) {
+      const FramePicture picture =
+          write_frame_picture((fs::path(o.out_dir) / "frame.png").string(), d, rows, m.model.get(), o);
+      if (!picture.error.empty())
+        std::cerr << "meshret eval: no picture: " << picture.error << "\n";
+      else
+        std::cout << "picture " << picture.path << ": " << picture.description << "\n";
+    }
     return rows.empty() ? 1 : 0;
   });
 }
@@ -445,53 +455,12 @@ int run_demo_command(int argc, char** argv) {
     write_csv(rows, (fs::path(out) / "eval.csv").string());
     write_json(rows, (fs::path(out) / "eval.json").string());
 
-    // A picture of the held-out triple where Copy penetrates the most, at its worst frame (or,
-    // when Copy penetrates nowhere, of the triple where it loses the most contact, at the middle
-    // frame): source, Copy, the model, Copy+refine, the arm vertices inside the torso in red.
-    const EvalRow* worst = nullptr;
-    for (const EvalRow& row : rows)
-      if (row.method == "Copy" && (!worst || row.metrics.penetration > worst->metrics.penetration)) worst = &row;
-    const bool penetrates = worst && worst->metrics.penetration > 0;
-    if (!penetrates)
-      for (const EvalRow& row : rows)
-        if (row.method == "Copy" && row.metrics.contact > worst->metrics.contact) worst = &row;
-    std::string picture;
-    for (const data::ClipData& clip : d.clips)
-      if (worst && clip.name == worst->clip && d.characters[clip.character].name == worst->source) {
-        const data::CharacterData& a = d.characters[clip.character];
-        const data::CharacterData& b = d.characters[d.find_character(worst->target)];
-        geo::MixamoClip input = geo::clip_frames(clip.clip, 0, eo.max_frames);  // what the table measured
-        input.skeleton = a.character.skeleton;
-        const geo::MixamoClip copy = copy_retarget(input, a.character, b.character);
-        const geo::MixamoClip ours = retarget_with_model(*m.model, a, b, input);
-        const geo::MixamoClip refined = retarget_clip(a, b, input, eo.refine);
-        const std::vector<double> copy_inside = penetration_per_frame(b.character, copy.Q, copy.root);
-        const int frame = penetrates
-                              ? int(std::max_element(copy_inside.begin(), copy_inside.end()) - copy_inside.begin())
-                              : input.frame_count() / 2;
-        char inside[4][32];
-        const std::pair<const data::CharacterData*, const geo::MixamoClip*> shown[4] = {
-            {&a, &input}, {&b, &copy}, {&b, &ours}, {&b, &refined}};
-        for (int k = 0; k < 4; ++k)
-          std::snprintf(inside[k], sizeof inside[k], "%.1f%%",
-                        penetration_per_frame(shown[k].first->character, shown[k].second->Q,
-                                              shown[k].second->root)[size_t(frame)]);
-        const char* titles[4] = {"SOURCE", "COPY", "MESHRET", "COPY+REFINE"};
-        std::vector<Panel> panels;
-        for (int k = 0; k < 4; ++k)
-          panels.push_back({&shown[k].first->character, shown[k].second, frame,
-                            std::string(titles[k]) + "\n" + shown[k].first->name + "\n" + inside[k] + " INSIDE", true});
-        picture = (fs::path(out) / "frame.png").string();
-        const std::string error = render_panels(picture, panels);
-        if (!error.empty())
-          std::cerr << "meshret demo: no picture: " << error << "\n", picture.clear();
-        else
-          std::cout << "picture " << picture << ": " << worst->clip << " frame " << frame << ", " << a.name
-                    << " (source, " << inside[0] << " of the arm vertices inside the torso) | " << b.name
-                    << " by Copy (" << inside[1] << ") | by the model (" << inside[2] << ") | by Copy+refine ("
-                    << inside[3] << "); red: arm vertices inside the torso\n";
-        break;
-      }
+    // A picture of the held-out triple where Copy penetrates the most (train/frame_picture.h).
+    const FramePicture picture = write_frame_picture((fs::path(out) / "frame.png").string(), d, rows, m.model.get(), eo);
+    if (!picture.error.empty())
+      std::cerr << "meshret demo: no picture: " << picture.error << "\n";
+    else
+      std::cout << "picture " << picture.path << ": " << picture.description << "\n";
     const double minutes = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / 60;
     std::cout << "demo finished in " << minutes << " min: dataset " << so.out << ", checkpoint " << r.checkpoint
               << ", retargeted BVH files " << eo.out_dir << ", table " << (fs::path(out) / "eval.csv").string() << "\n";
