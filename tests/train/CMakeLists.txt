@@ -65,3 +65,10 @@ add_test(NAME blender_check
          COMMAND bash ${PROJECT_SOURCE_DIR}/tools/blender_check.sh $<TARGET_FILE:meshret_cli>
                  $<TARGET_FILE:joint_positions> ${CMAKE_CURRENT_BINARY_DIR}/blender_check)
 set_tests_properties(blender_check PROPERTIES SKIP_RETURN_CODE 77 PASS_REGULAR_EXPRESSION "blender check: OK")
+
+# meshret's .glb and .gltf output checked by the Khronos glTF validator (tools/validate_gltf.sh;
+# skipped without node and npm's gltf-validator).
+add_test(NAME gltf_validator
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tools/validate_gltf.sh $<TARGET_FILE:meshret_cli>
+                 ${CMAKE_CURRENT_BINARY_DIR}/gltf_validator)
+set_tests_properties(gltf_validator PROPERTIES SKIP_RETURN_CODE 77 PASS_REGULAR_EXPRESSION "glTF validation: OK")
