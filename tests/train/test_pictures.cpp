@@ -29,22 +29,28 @@ int dark_pixels(const geo::Image& im, int rows) {
   for (size_t i = 0; i < size_t(im.width) * rows; ++i) n += im.rgb[i * 3] < 60 && im.rgb[i * 3 + 1] < 60;
   return n;
 }
+// A synthetic dataset of `characters` characters and `clips` clips (seed 1) in the test folder.
+std::string small_dataset(const std::string& name, int characters, int clips, bool ground_truth) {
+  synth::DatasetOptions so;
+  so.out = tmp(name);
+  so.characters = characters;
+  so.clips = clips;
+  so.seed = 1;
+  so.ground_truth = ground_truth;
+  const synth::DatasetReport report = synth::write_dataset(so);
+  REQUIRE_MESSAGE(report.ok(), report.error);
+  return so.out;
+}
 }  // namespace
 
 TEST_CASE("panels: labels in a band above, penetrating arm vertices in red, dataset pictures still written") {
   // Two characters (thin Synth01, obese Synth02); clip 3 is hands_on_belly_003 by the thin one.
-  synth::DatasetOptions so;
-  so.out = tmp("pictures_data");
-  so.characters = 2;
-  so.clips = 3;
-  so.seed = 1;
-  const synth::DatasetReport report = synth::write_dataset(so);
-  REQUIRE_MESSAGE(report.ok(), report.error);
-  const std::vector<std::string> written = write_dataset_pictures(so.out);
+  const std::string dir = small_dataset("pictures_data", 2, 3, true);
+  const std::vector<std::string> written = write_dataset_pictures(dir);
   CHECK(written.size() == 2);
   for (const std::string& file : written) CHECK(fs::file_size(file) > 1000);
 
-  const data::Dataset d = data::load_dataset(so.out);
+  const data::Dataset d = data::load_dataset(dir);
   const data::ClipData* belly = nullptr;
   for (const data::ClipData& c : d.clips)
     if (c.name == "hands_on_belly_003") belly = &c;
@@ -85,14 +91,7 @@ TEST_CASE("panels: labels in a band above, penetrating arm vertices in red, data
 }
 
 TEST_CASE("contact sheet: side views, rows at one scale with columns lined up, meshret render writes it") {
-  synth::DatasetOptions so;
-  so.out = tmp("sheet_data");
-  so.characters = 1;
-  so.clips = 1;
-  so.seed = 2;
-  so.ground_truth = false;
-  REQUIRE_MESSAGE(synth::write_dataset(so).ok(), "dataset");
-  const data::Dataset d = data::load_dataset(so.out);
+  const data::Dataset d = data::load_dataset(small_dataset("sheet_data", 1, 1, false));
   const geo::Character& c = d.characters[0].character;
   // At rest (a T-pose) the arms span the front view; seen from the side the figure is narrow.
   const geo::Image front = draw_panels({{.character = &c}}, 240), side = draw_panels({{.character = &c, .side = true}}, 240);
