@@ -11,7 +11,9 @@
 namespace ag {
 namespace {
 
-// Rows of a tensor seen as [R, D] over its last axis.
+// Rows of a tensor seen as [R, D] over its last axis. Callers copy the fields into named
+// constants rather than a structured binding: clang before 16 cannot capture bindings in lambdas,
+// and the fuzz and ThreadSanitizer builds use clang 14.
 struct Rows {
   int64_t R, D;
 };
@@ -25,7 +27,8 @@ Rows rows_of(const Tensor<T>& x, const char* op) {
 template <typename T>
 Tensor<T> softmax_impl(OpKind kind, const Tensor<T>& x) {
   const bool log_form = kind == OpKind::log_softmax;
-  const auto [R, D] = rows_of(x, op_name(kind).data());
+  const Rows rows = rows_of(x, op_name(kind).data());
+  const int64_t R = rows.R, D = rows.D;
   Tensor<T> out = Tensor<T>::empty(x.shape());
   const T* px = x.data();
   T* y = out.data();
@@ -76,7 +79,8 @@ Tensor<T> log_softmax(const Tensor<T>& x) {
 
 template <typename T>
 Tensor<T> layer_norm(const Tensor<T>& x, const Tensor<T>& gamma, const Tensor<T>& beta, ScalarOf<T> eps) {
-  const auto [R, D] = rows_of(x, "layer_norm");
+  const Rows rows = rows_of(x, "layer_norm");
+  const int64_t R = rows.R, D = rows.D;
   AG_CHECK(gamma.shape() == Shape({D}) && beta.shape() == Shape({D}), "layer_norm: gamma ", gamma.shape(), " and beta ",
            beta.shape(), " must both be [", D, "] for input ", x.shape());
   Tensor<T> out = Tensor<T>::empty(x.shape());
@@ -135,7 +139,8 @@ Tensor<T> layer_norm(const Tensor<T>& x, const Tensor<T>& gamma, const Tensor<T>
 
 template <typename T>
 Tensor<T> linear(const Tensor<T>& x, const Tensor<T>& W, const Tensor<T>& b) {
-  const auto [R, I] = rows_of(x, "linear");
+  const Rows rows = rows_of(x, "linear");
+  const int64_t R = rows.R, I = rows.D;
   AG_CHECK(W.rank() == 2 && W.dim(1) == I, "linear: weight of shape ", W.shape(), " does not fit input ", x.shape(),
            " (expected [out, ", I, "])");
   const int64_t O = W.dim(0);

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 
 namespace geo {
@@ -108,22 +109,37 @@ Eigen::Matrix4d node_local(const tinygltf::Node& n) {
 }  // namespace
 
 CharacterLoadResult load_character_gltf(const std::string& path, const GltfCharacterOptions& options) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    CharacterLoadResult res;
+    res.character.source = path;
+    res.error = path + ": cannot open file";
+    return res;
+  }
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return load_character_gltf_bytes(bytes, path, options);
+}
+
+CharacterLoadResult load_character_gltf_bytes(const std::string& bytes, const std::string& path,
+                                              const GltfCharacterOptions& options) {
   CharacterLoadResult res;
   Character& c = res.character;
   c.source = path;
   c.name = std::filesystem::path(path).stem().string();
-  std::ifstream probe(path, std::ios::binary);
-  if (!probe) return res.error = path + ": cannot open file", res;
-  char magic[4] = {0, 0, 0, 0};
-  probe.read(magic, 4);
-  const bool binary = std::memcmp(magic, "glTF", 4) == 0;
-  probe.close();
+  if (bytes.empty()) return res.error = path + ": empty file", res;
+  // tinygltf takes the length as 32 bits.
+  if (bytes.size() > 0xffffffffu) return res.error = path + ": larger than 4 GiB, which glTF cannot address", res;
+  const bool binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
 
   tinygltf::Model m;
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(skip_image, nullptr);
   std::string err, warn;
-  const bool ok = binary ? loader.LoadBinaryFromFile(&m, &err, &warn, path) : loader.LoadASCIIFromFile(&m, &err, &warn, path);
+  // External buffers (uri "x.bin") are resolved against the file's folder, as LoadASCIIFromFile does.
+  const std::string base_dir = std::filesystem::path(path).parent_path().string();
+  const auto* data = reinterpret_cast<const unsigned char*>(bytes.data());
+  const bool ok = binary ? loader.LoadBinaryFromMemory(&m, &err, &warn, data, static_cast<unsigned>(bytes.size()), base_dir)
+                         : loader.LoadASCIIFromString(&m, &err, &warn, bytes.data(), static_cast<unsigned>(bytes.size()), base_dir);
   while (!err.empty() && err.back() == '\n') err.pop_back();
   if (!ok) return res.error = path + ": " + (err.empty() ? std::string("not a readable glTF file") : err), res;
   if (!warn.empty()) c.warnings.push_back(path + ": " + warn);
@@ -143,6 +159,13 @@ CharacterLoadResult load_character_gltf(const std::string& path, const GltfChara
   const tinygltf::Skin& sk = m.skins[skin];
   const std::string skin_name = "skin " + std::to_string(skin) + (sk.name.empty() ? "" : " ('" + sk.name + "')");
   if (sk.joints.empty()) return res.error = path + ": " + skin_name + " has no joints", res;
+  // tinygltf does not check node indices; every use of a joint below indexes m.nodes with it.
+  for (size_t i = 0; i < sk.joints.size(); ++i)
+    if (sk.joints[i] < 0 || sk.joints[i] >= static_cast<int>(m.nodes.size()))
+      return res.error = path + ": " + skin_name + ": joint " + std::to_string(i) + " is node " +
+                         std::to_string(sk.joints[i]) + ", which does not exist (the file has " +
+                         std::to_string(m.nodes.size()) + " nodes)",
+             res;
 
   // Node parents and global transforms.
   std::vector<int> parent(m.nodes.size(), -1);
@@ -291,6 +314,16 @@ CharacterLoadResult load_character_gltf(const std::string& path, const GltfChara
         W.push_back(w.row(v));
       }
       if (prim.indices >= 0) {
+        // The specification allows unsigned integers only; a float index (1e28, -1, 0.5) has no
+        // vertex to name.
+        if (prim.indices < static_cast<int>(m.accessors.size())) {
+          const int type = m.accessors[prim.indices].componentType;
+          if (type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+              type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+            return res.error = where + ": indices accessor " + std::to_string(prim.indices) + " has component type " +
+                               std::to_string(type) + "; glTF indices are unsigned integers (5121, 5123 or 5125)",
+                   res;
+        }
         Eigen::MatrixXd I;
         if (!rd.read(prim.indices, "indices", TINYGLTF_TYPE_SCALAR, I)) return res.error = rd.error, res;
         if (I.rows() % 3) return res.error = where + ": " + std::to_string(I.rows()) + " indices is not a multiple of 3", res;

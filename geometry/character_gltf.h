@@ -23,5 +23,9 @@ struct GltfCharacterOptions {
 };
 
 CharacterLoadResult load_character_gltf(const std::string& path, const GltfCharacterOptions& options = {});
+// The same from the file's bytes in memory; `path` names the file in messages, and its folder is
+// where external buffers ("uri": "NAME.bin") are looked for.
+CharacterLoadResult load_character_gltf_bytes(const std::string& bytes, const std::string& path,
+                                              const GltfCharacterOptions& options = {});
 
 }  // namespace geo

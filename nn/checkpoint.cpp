@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -169,6 +170,10 @@ Checkpoint load_checkpoint(const std::string& path) {
   std::ifstream file(path, std::ios::binary);
   AG_CHECK(file, "checkpoint ", path, ": cannot open the file");
   const std::vector<uint8_t> in((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  return read_checkpoint_bytes(in, path);
+}
+
+Checkpoint read_checkpoint_bytes(const std::vector<uint8_t>& in, const std::string& path) {
   Reader r{in, path};
   r.need(8, "the header");
   AG_CHECK(std::memcmp(in.data(), kMagic, 8) == 0, "checkpoint ", path,
@@ -199,6 +204,17 @@ Checkpoint load_checkpoint(const std::string& path) {
     for (int64_t& d : dims) {
       d = r.pod<int64_t>(what);
       AG_CHECK(d >= 0 && d < (int64_t(1) << 40), "checkpoint ", path, ": ", what, " has a bad dimension ", d);
+    }
+    // The element count must fit in what is left of the file before Shape::numel multiplies the
+    // dimensions out: six dimensions below 2^40 each overflow int64 otherwise.
+    if (std::find(dims.begin(), dims.end(), 0) == dims.end()) {
+      const uint64_t cap = (in.size() - r.at) / dtype_size(t.dtype);
+      uint64_t count = 1;
+      for (const int64_t d : dims) {
+        AG_CHECK(count <= cap / uint64_t(d), "checkpoint ", path, ": ", what, " has shape ", ag::Shape(dims),
+                 ", more elements than the ", in.size() - r.at, " bytes left in the file hold (truncated or corrupt)");
+        count *= uint64_t(d);
+      }
     }
     t.shape = ag::Shape(dims);
     const uint64_t nbytes = r.pod<uint64_t>(what);

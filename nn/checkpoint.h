@@ -62,6 +62,8 @@ inline constexpr uint32_t kCheckpointVersion = 1;
 void save_checkpoint(const std::string& path, const Checkpoint& ckpt);
 // Reads and validates the whole file (magic, version, sizes, every checksum) before returning.
 Checkpoint load_checkpoint(const std::string& path);
+// The same from the file's bytes in memory; `path` names the file in messages.
+Checkpoint read_checkpoint_bytes(const std::vector<uint8_t>& bytes, const std::string& path);
 
 // Every parameter of `module` as "<prefix><name>".
 template <typename T>

@@ -5,6 +5,7 @@ find_package(nlohmann_json REQUIRED)
 add_library(train STATIC
   args.cpp
   progress.cpp
+  split.cpp
   dataset.cpp
   trainer.cpp
   retarget.cpp

@@ -2,7 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
-#include <nlohmann/json.hpp>
+#include <iterator>
 #include <ostream>
 
 #include "geometry/character_gltf.h"
@@ -63,17 +63,6 @@ Tensor<float> clip_rot6d(const geo::MixamoClip& clip) {
   return matrix_to_rot6d(R);
 }
 
-namespace {
-
-std::vector<std::string> strings(const nlohmann::json& j, const char* key) {
-  std::vector<std::string> out;
-  if (j.contains(key))
-    for (const auto& v : j[key]) out.push_back(v.get<std::string>());
-  return out;
-}
-
-}  // namespace
-
 Dataset load_dataset(const std::string& dir, const LoadOptions& options, std::ostream* log) {
   AG_CHECK(fs::is_directory(dir), dir, ": not a folder");
   AG_CHECK(fs::is_directory(fs::path(dir) / "characters"), dir,
@@ -132,17 +121,11 @@ Dataset load_dataset(const std::string& dir, const LoadOptions& options, std::os
   const fs::path manifest = options.split_file.empty() ? fs::path(dir) / "manifest.json" : fs::path(options.split_file);
   AG_CHECK(options.split_file.empty() || fs::exists(manifest), options.split_file, ": no such split file");
   if (fs::exists(manifest)) {
-    try {
-      std::ifstream in(manifest);
-      const nlohmann::json j = nlohmann::json::parse(in);
-      if (j.contains("split")) {
-        const nlohmann::json& s = j["split"];
-        d.split = {strings(s, "train_characters"), strings(s, "test_characters"), strings(s, "train_clips"),
-                   strings(s, "test_clips")};
-      }
-    } catch (const std::exception& e) {
-      d.skipped.push_back(manifest.string() + ": unreadable (" + e.what() + "); no split used");
-    }
+    std::ifstream in(manifest, std::ios::binary);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const SplitReadResult r = read_split_json(text, manifest.string());
+    if (r.ok()) d.split = r.split;
+    else d.skipped.push_back(r.error + "; no split used");
   }
   if (log) {
     *log << "dataset " << dir << ": " << d.characters.size() << " characters, " << d.clips.size() << " clips";

@@ -16,6 +16,7 @@
 
 #include "geometry/mixamo_reduction.h"
 #include "meshret/posing.h"
+#include "train/split.h"
 
 namespace meshret::data {
 
@@ -32,11 +33,6 @@ struct ClipData {
   int character = -1;    // the performer, an index into Dataset::characters
   geo::MixamoClip clip;  // 22 joints at 30 fps, on the file's own offsets
   Tensor<float> q6;      // [T, 22, 6] local rotations
-};
-
-struct Split {
-  std::vector<std::string> train_characters, test_characters, train_clips, test_clips;
-  bool empty() const { return train_characters.empty() && test_characters.empty(); }
 };
 
 struct Dataset {

@@ -12,6 +12,7 @@ add_executable(test_geometry
   test_character_gltf.cpp
   test_resample.cpp
   test_loader_fuzz.cpp
+  test_fuzz_findings.cpp
   test_segment_axes.cpp
   test_mirror.cpp
   test_closest_point.cpp

@@ -189,3 +189,36 @@ TEST_CASE("a write cut short by a file-size limit (disk full) fails clearly and 
   for (const auto& entry : std::filesystem::directory_iterator(MESHRET_TEST_TMP))
     CHECK(entry.path().filename().string().rfind("limited.ckpt.tmp", 0) == std::string::npos);  // nothing half-written left
 }
+
+// fuzz_checkpoint, ten seconds in: six dimensions below the 2^40 limit each made Shape::numel
+// overflow int64 (UBSan: signed integer overflow) before the byte count was compared. This is
+// the smallest such file: one float tensor 'x' of shape [2^39 x 6], no data, no checksums.
+TEST_CASE("fuzz finding: a checkpoint tensor whose dimensions multiply past int64 is refused") {
+  std::vector<uint8_t> b;
+  auto pod = [&b](auto v) {
+    const auto* p = reinterpret_cast<const uint8_t*>(&v);
+    b.insert(b.end(), p, p + sizeof(v));
+  };
+  for (char c : std::string("MESHRETC")) b.push_back(uint8_t(c));
+  pod(uint32_t(1));  // version
+  pod(uint32_t(0));  // metadata entries
+  pod(uint64_t(1));  // tensors
+  pod(uint32_t(1));
+  b.push_back('x');
+  pod(uint8_t(0));  // f32
+  pod(uint8_t(6));  // rank
+  for (int i = 0; i < 6; ++i) pod(int64_t(1) << 39);
+  pod(uint64_t(0));  // byte count
+  pod(uint64_t(0));  // checksum
+  REQUIRE(b.size() == 95);
+  try {
+    (void)read_checkpoint_bytes(b, "huge.ckpt");
+    FAIL("the checkpoint was accepted");
+  } catch (const ag::Error& e) {
+    CHECK_MESSAGE(std::string(e.what()).find("checkpoint huge.ckpt: tensor 'x' has shape [549755813888, "
+                                             "549755813888, 549755813888, 549755813888, 549755813888, "
+                                             "549755813888], more elements than the 16 bytes left in the file hold") !=
+                      std::string::npos,
+                  e.what());
+  }
+}
