@@ -1,10 +1,12 @@
 #include "nn/checkpoint.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 
@@ -164,6 +166,26 @@ void save_checkpoint(const std::string& path, const Checkpoint& ckpt) {
     std::remove(tmp.c_str());
     ag::fail("checkpoint ", path, ": writing failed (", std::strerror(e), "); the previous file, if any, is unchanged");
   }
+}
+
+std::vector<std::string> remove_stale_checkpoint_temps(const std::string& path) {
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  const std::string prefix = target.filename().string() + ".tmp.";
+  std::vector<std::string> removed;
+  std::error_code ec;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string digits = name.substr(prefix.size());
+    if (digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const pid_t pid = static_cast<pid_t>(std::stol(digits));
+    // kill(pid, 0) probes without a signal: ESRCH means no such process (EPERM: one of another user).
+    const bool running = pid != ::getpid() && (::kill(pid, 0) == 0 || errno != ESRCH);
+    if (!running && fs::remove(e.path(), ec)) removed.push_back(e.path().string());
+  }
+  return removed;
 }
 
 Checkpoint load_checkpoint(const std::string& path) {

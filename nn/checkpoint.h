@@ -58,8 +58,14 @@ class Checkpoint {
 
 inline constexpr uint32_t kCheckpointVersion = 1;
 
-// Writes atomically; on failure the target is untouched and the temporary file removed.
+// Writes atomically (through PATH.tmp.PID in the same folder); on failure the target is untouched
+// and the temporary file removed.
 void save_checkpoint(const std::string& path, const Checkpoint& ckpt);
+// Removes the temporary files PATH.tmp.PID that writes of `path` killed before their rename (a
+// SIGKILL, a power cut) left behind: those of processes no longer running, and this process's
+// own (so call it while this process is not writing `path`, as the trainer does at its start).
+// A running process's file is kept: it may be writing it now. Returns the files removed.
+std::vector<std::string> remove_stale_checkpoint_temps(const std::string& path);
 // Reads and validates the whole file (magic, version, sizes, every checksum) before returning.
 Checkpoint load_checkpoint(const std::string& path);
 // The same from the file's bytes in memory; `path` names the file in messages.

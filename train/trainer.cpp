@@ -147,6 +147,9 @@ TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& l
   for (const double w : o.weights.values()) sampling_text << ' ' << w;
   const std::string sampling = sampling_text.str();
   const std::string ckpt_path = checkpoint_path(o.out), csv_path = (fs::path(o.out) / "log.csv").string();
+  // A run killed while writing its checkpoint leaves the temporary file of that write behind.
+  for (const std::string& f : nn::remove_stale_checkpoint_temps(ckpt_path))
+    log << "removed " << f << ", the unfinished checkpoint write of a run that was stopped\n";
   if (o.resume) {
     const nn::Checkpoint c = nn::load_checkpoint(ckpt_path);
     check_recipe(c, ckpt_path);

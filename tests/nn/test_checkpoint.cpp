@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -188,6 +189,46 @@ TEST_CASE("a write cut short by a file-size limit (disk full) fails clearly and 
   CHECK(read_bytes(path) == before);
   for (const auto& entry : std::filesystem::directory_iterator(MESHRET_TEST_TMP))
     CHECK(entry.path().filename().string().rfind("limited.ckpt.tmp", 0) == std::string::npos);  // nothing half-written left
+}
+
+TEST_CASE("stale temporary checkpoint files of stopped processes are removed, a running process's kept") {
+  const fs::path dir = temp_path("stale_temps");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string path = (dir / "run.ckpt").string();
+  // A process that has ended (reaped, so its PID names nobody) and one that runs until killed.
+  const pid_t gone = fork();
+  REQUIRE(gone >= 0);
+  if (gone == 0) _exit(0);
+  REQUIRE(waitpid(gone, nullptr, 0) == gone);
+  const pid_t alive = fork();
+  REQUIRE(alive >= 0);
+  if (alive == 0) {
+    pause();
+    _exit(0);
+  }
+  auto touch = [&](const std::string& name) { write_bytes((dir / name).string(), {1, 2, 3}); };
+  const std::string of_gone = "run.ckpt.tmp." + std::to_string(gone), of_alive = "run.ckpt.tmp." + std::to_string(alive),
+                    of_self = "run.ckpt.tmp." + std::to_string(getpid());
+  for (const std::string& name : {of_gone, of_alive, of_self, std::string("run.ckpt"), "run.ckpt.tmp.x1",
+                                  "other.ckpt.tmp." + std::to_string(gone)})
+    touch(name);
+  std::vector<std::string> removed = remove_stale_checkpoint_temps(path);
+  const bool again_empty = remove_stale_checkpoint_temps(path).empty();  // nothing more; the live one stays
+  kill(alive, SIGKILL);
+  waitpid(alive, nullptr, 0);
+  CHECK(again_empty);
+  std::sort(removed.begin(), removed.end());
+  std::vector<std::string> expected{(dir / of_gone).string(), (dir / of_self).string()};
+  std::sort(expected.begin(), expected.end());
+  CHECK(removed == expected);
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(dir)) left.push_back(e.path().filename().string());
+  std::sort(left.begin(), left.end());
+  std::vector<std::string> kept{of_alive, "run.ckpt", "run.ckpt.tmp.x1", "other.ckpt.tmp." + std::to_string(gone)};
+  std::sort(kept.begin(), kept.end());
+  CHECK(left == kept);
+  fs::remove_all(dir);
 }
 
 // fuzz_checkpoint, ten seconds in: six dimensions below the 2^40 limit each made Shape::numel

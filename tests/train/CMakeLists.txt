@@ -13,10 +13,11 @@ add_test(NAME meshret_train_missing_data COMMAND meshret_cli train --data /nonex
 set_tests_properties(meshret_train_missing_data PROPERTIES PASS_REGULAR_EXPRESSION "/nonexistent: not a folder")
 
 add_executable(test_train test_end_to_end.cpp test_retarget_real.cpp test_eval_peers.cpp test_refine_clip.cpp
-                          test_pictures.cpp)
+                          test_pictures.cpp test_split.cpp)
 target_link_libraries(test_train PRIVATE train test_main)
 target_compile_definitions(test_train PRIVATE MESHRET_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}"
-                                              MESHRET_SHARED_DATA="${MESHRET_SHARED_DATA}")
+                                              MESHRET_SHARED_DATA="${MESHRET_SHARED_DATA}"
+                                              MESHRET_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 doctest_discover_tests(test_train)
 add_test(NAME meshret_retarget_bad_refine COMMAND meshret_cli retarget --method copy --refine -3)
 set_tests_properties(meshret_retarget_bad_refine PROPERTIES PASS_REGULAR_EXPRESSION "--refine wants a number of steps")

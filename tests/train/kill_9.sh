@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # SIGKILL during `meshret train` (at a random moment after each run's first step, with a
 # checkpoint written every step, so many kills land during a write) never leaves a checkpoint
-# that fails to load: each run resumes from the one before, and a last run must resume.
+# that fails to load: each run resumes from the one before, and a last run must resume. The
+# temporary file a kill leaves in the middle of a write must be gone once the next run started.
 #   usage: kill_9.sh MESHRET WORK_DIR [RUNS]
 set -u
 meshret=$1
@@ -12,7 +13,18 @@ rm -rf "$work" && mkdir -p "$work"
 ckpt="$work/run/checkpoint.ckpt"
 failures=0
 kills=0
+temps=0
+# The temporary checkpoint files present now must be gone once the run that just started is in
+# its first step (the trainer removes those of processes that are gone).
+stale_files() { ls "$work/run" 2> /dev/null | grep "\.tmp\." ; }
+check_removed() {
+  for f in $1; do
+    temps=$((temps + 1))
+    [ -e "$work/run/$f" ] && { echo "$2 left the stale $f in place"; failures=$((failures + 1)); }
+  done
+}
 for i in $(seq 1 "$runs"); do
+  stale=$(stale_files)
   resume=""
   [ -f "$ckpt" ] && resume="--resume"
   "$meshret" train --data "$work/data" --preset tiny --steps 100000 --checkpoint-every 1 $resume --out "$work/run" \
@@ -27,6 +39,7 @@ for i in $(seq 1 "$runs"); do
     kill -0 "$pid" 2> /dev/null || break
     sleep 0.1
   done
+  check_removed "$stale" "run $i"
   sleep "$(( RANDOM % 2 )).$(( RANDOM % 10 ))"
   if kill -0 "$pid" 2> /dev/null; then
     kill -9 "$pid"
@@ -37,13 +50,19 @@ for i in $(seq 1 "$runs"); do
     failures=$((failures + 1))
   fi
   wait "$pid" 2> /dev/null
-  ls "$work/run" | grep -q "\.tmp\." && rm -f "$work/run"/*.tmp.*  # a killed write's temporary file
 done
 # The checkpoint left by the last kill resumes and finishes two more steps.
 step=$(grep -ho "resuming .* at step [0-9]*" "$work"/train_*.log | tail -1 | grep -o "[0-9]*$")
 if [ -f "$ckpt" ]; then
+  stale=$(stale_files)
   "$meshret" train --data "$work/data" --preset tiny --steps 1000000 --resume --out "$work/run" > "$work/last.log" 2>&1 &
   pid=$!
+  for _ in $(seq 1 1200); do  # the stale files go before the run says it resumes
+    grep -q "resuming" "$work/last.log" && break
+    kill -0 "$pid" 2> /dev/null || break
+    sleep 0.1
+  done
+  check_removed "$stale" "the last run"
   sleep 2
   kill -INT "$pid"
   wait "$pid"
@@ -52,4 +71,5 @@ else
   echo "no checkpoint was ever written"
   failures=$((failures + 1))
 fi
-echo "$runs runs, $kills killed with SIGKILL, last resumed step ${step:-none}: $failures failures"
+echo "$runs runs, $kills killed with SIGKILL, $temps temporary files left by kills (each removed by the next run)," \
+  "last resumed step ${step:-none}: $failures failures"
