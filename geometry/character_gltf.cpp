@@ -9,12 +9,24 @@
 namespace geo {
 
 CharacterLoadResult load_character_gltf(const std::string& path, const GltfCharacterOptions& options) {
+  std::string bytes;
+  if (!read_file_bytes(path, bytes)) {
+    CharacterLoadResult res;
+    res.character.source = path;
+    res.error = path + ": cannot open file";
+    return res;
+  }
+  return load_character_gltf_bytes(bytes, path, options);
+}
+
+CharacterLoadResult load_character_gltf_bytes(const std::string& bytes, const std::string& path,
+                                              const GltfCharacterOptions& options) {
   CharacterLoadResult res;
   Character& c = res.character;
   c.source = path;
   c.name = std::filesystem::path(path).stem().string();
   GltfScene scene;
-  if (std::string e = read_gltf_scene(path, scene, c.warnings); !e.empty()) return res.error = e, res;
+  if (std::string e = read_gltf_scene_bytes(bytes, path, scene, c.warnings); !e.empty()) return res.error = e, res;
   const tinygltf::Model& m = scene.model;
 
   // The skin and its mesh nodes.
@@ -117,6 +129,16 @@ CharacterLoadResult load_character_gltf(const std::string& path, const GltfChara
         W.push_back(w.row(v));
       }
       if (prim.indices >= 0) {
+        // The specification allows unsigned integers only; a float index (1e28, -1, 0.5) has no
+        // vertex to name.
+        if (prim.indices < static_cast<int>(m.accessors.size())) {
+          const int type = m.accessors[prim.indices].componentType;
+          if (type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+              type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+            return res.error = where + ": indices accessor " + std::to_string(prim.indices) + " has component type " +
+                               std::to_string(type) + "; glTF indices are unsigned integers (5121, 5123 or 5125)",
+                   res;
+        }
         Eigen::MatrixXd I;
         if (!rd.read(prim.indices, "indices", TINYGLTF_TYPE_SCALAR, I)) return res.error = rd.error, res;
         if (I.rows() % 3) return res.error = where + ": " + std::to_string(I.rows()) + " indices is not a multiple of 3", res;

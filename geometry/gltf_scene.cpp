@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "geometry/skeleton.h"
 
@@ -20,20 +22,36 @@ bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, in
 
 }  // namespace
 
+bool read_file_bytes(const std::string& path, std::string& bytes) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  return true;
+}
+
 std::string read_gltf_scene(const std::string& path, GltfScene& scene, std::vector<std::string>& warnings) {
+  std::string bytes;
+  if (!read_file_bytes(path, bytes)) return path + ": cannot open file";
+  return read_gltf_scene_bytes(bytes, path, scene, warnings);
+}
+
+std::string read_gltf_scene_bytes(const std::string& bytes, const std::string& path, GltfScene& scene,
+                                  std::vector<std::string>& warnings) {
   scene.path = path;
-  std::ifstream probe(path, std::ios::binary);
-  if (!probe) return path + ": cannot open file";
-  char magic[4] = {0, 0, 0, 0};
-  probe.read(magic, 4);
-  const bool binary = std::memcmp(magic, "glTF", 4) == 0;
-  probe.close();
+  if (bytes.empty()) return path + ": empty file";
+  // tinygltf takes the length as 32 bits.
+  if (bytes.size() > 0xffffffffu) return path + ": larger than 4 GiB, which glTF cannot address";
+  const bool binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
 
   tinygltf::Model& m = scene.model;
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(skip_image, nullptr);
   std::string err, warn;
-  const bool ok = binary ? loader.LoadBinaryFromFile(&m, &err, &warn, path) : loader.LoadASCIIFromFile(&m, &err, &warn, path);
+  // External buffers (uri "x.bin") are resolved against the file's folder, as LoadASCIIFromFile does.
+  const std::string base_dir = std::filesystem::path(path).parent_path().string();
+  const auto* data = reinterpret_cast<const unsigned char*>(bytes.data());
+  const bool ok = binary ? loader.LoadBinaryFromMemory(&m, &err, &warn, data, static_cast<unsigned>(bytes.size()), base_dir)
+                         : loader.LoadASCIIFromString(&m, &err, &warn, bytes.data(), static_cast<unsigned>(bytes.size()), base_dir);
   while (!err.empty() && err.back() == '\n') err.pop_back();
   if (!ok) return path + ": " + (err.empty() ? std::string("not a readable glTF file") : err);
   if (!warn.empty()) warnings.push_back(path + ": " + warn);
@@ -157,9 +175,11 @@ std::string match_skin_joints(const GltfScene& scene, int skin, SkinJoints& out,
   const tinygltf::Skin& sk = m.skins[skin];
   out.name = "skin " + std::to_string(skin) + (sk.name.empty() ? "" : " ('" + sk.name + "')");
   if (sk.joints.empty()) return path + ": " + out.name + " has no joints";
-  for (int n : sk.joints)
-    if (n < 0 || n >= static_cast<int>(m.nodes.size()))
-      return path + ": " + out.name + " refers to missing node " + std::to_string(n);
+  // tinygltf does not check node indices; every use of a joint below indexes m.nodes with it.
+  for (size_t i = 0; i < sk.joints.size(); ++i)
+    if (sk.joints[i] < 0 || sk.joints[i] >= static_cast<int>(m.nodes.size()))
+      return path + ": " + out.name + ": joint " + std::to_string(i) + " is node " + std::to_string(sk.joints[i]) +
+             ", which does not exist (the file has " + std::to_string(m.nodes.size()) + " nodes)";
   const auto& names = mixamo_joint_names();
   out.node22.clear();
   for (size_t n = 0; n < m.nodes.size(); ++n) {

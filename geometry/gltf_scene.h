@@ -23,6 +23,12 @@ struct GltfScene {
 
 // Reads .glb or .gltf (by the file's first bytes); "" or an error naming the file.
 std::string read_gltf_scene(const std::string& path, GltfScene& scene, std::vector<std::string>& warnings);
+// The same from the file's bytes in memory (the fuzz targets' way in); `path` names the file in
+// messages, and its folder is where external buffers ("uri": "NAME.bin") are looked for.
+std::string read_gltf_scene_bytes(const std::string& bytes, const std::string& path, GltfScene& scene,
+                                  std::vector<std::string>& warnings);
+// A whole file into `bytes`; false when it cannot be opened.
+bool read_file_bytes(const std::string& path, std::string& bytes);
 
 // A node's local transform from its matrix, or its translation, rotation and scale.
 Eigen::Matrix4d node_local(const tinygltf::Node& n);

@@ -121,9 +121,20 @@ std::string read_channels(const GltfScene& scene, const tinygltf::Animation& ani
 }  // namespace
 
 GltfMotionResult load_motion_gltf(const std::string& path, const GltfMotionOptions& options) {
+  std::string bytes;
+  if (!read_file_bytes(path, bytes)) {
+    GltfMotionResult res;
+    res.error = path + ": cannot open file";
+    return res;
+  }
+  return load_motion_gltf_bytes(bytes, path, options);
+}
+
+GltfMotionResult load_motion_gltf_bytes(const std::string& bytes, const std::string& path,
+                                        const GltfMotionOptions& options) {
   GltfMotionResult res;
   GltfScene scene;
-  if (std::string e = read_gltf_scene(path, scene, res.warnings); !e.empty()) return res.error = e, res;
+  if (std::string e = read_gltf_scene_bytes(bytes, path, scene, res.warnings); !e.empty()) return res.error = e, res;
   const tinygltf::Model& m = scene.model;
 
   // The skin: the first one a mesh node uses, else the first one.

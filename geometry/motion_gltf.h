@@ -35,5 +35,8 @@ struct GltfMotionResult {
 };
 
 GltfMotionResult load_motion_gltf(const std::string& path, const GltfMotionOptions& options = {});
+// The same from the file's bytes in memory; `path` names the file in messages.
+GltfMotionResult load_motion_gltf_bytes(const std::string& bytes, const std::string& path,
+                                        const GltfMotionOptions& options = {});
 
 }  // namespace geo

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -87,7 +88,9 @@ TEST_CASE("truncated and corrupted checkpoints are rejected with the offending p
 
   const std::string bad = temp_path("bad.ckpt");
   write_bytes(bad, std::vector<uint8_t>(good.begin(), good.begin() + long(good.size() / 2)));
-  CHECK_THROWS_WITH_AS(load_checkpoint(bad), doctest::Contains("bad.ckpt: truncated in tensor '"), ag::Error);
+  // Cut inside a tensor's data: its shape asks for more bytes than are left.
+  CHECK_THROWS_WITH_AS(load_checkpoint(bad), doctest::Contains("bytes left in the file hold (truncated or corrupt)"),
+                       ag::Error);
   write_bytes(bad, std::vector<uint8_t>(good.begin(), good.end() - 4));
   CHECK_THROWS_WITH_AS(load_checkpoint(bad), doctest::Contains("truncated in the final checksum"), ag::Error);
   write_bytes(bad, {});
@@ -188,4 +191,77 @@ TEST_CASE("a write cut short by a file-size limit (disk full) fails clearly and 
   CHECK(read_bytes(path) == before);
   for (const auto& entry : std::filesystem::directory_iterator(MESHRET_TEST_TMP))
     CHECK(entry.path().filename().string().rfind("limited.ckpt.tmp", 0) == std::string::npos);  // nothing half-written left
+}
+
+TEST_CASE("stale temporary checkpoint files of stopped processes are removed, a running process's kept") {
+  const fs::path dir = temp_path("stale_temps");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string path = (dir / "run.ckpt").string();
+  // A process that has ended (reaped, so its PID names nobody) and one that runs until killed.
+  const pid_t gone = fork();
+  REQUIRE(gone >= 0);
+  if (gone == 0) _exit(0);
+  REQUIRE(waitpid(gone, nullptr, 0) == gone);
+  const pid_t alive = fork();
+  REQUIRE(alive >= 0);
+  if (alive == 0) {
+    pause();
+    _exit(0);
+  }
+  auto touch = [&](const std::string& name) { write_bytes((dir / name).string(), {1, 2, 3}); };
+  const std::string of_gone = "run.ckpt.tmp." + std::to_string(gone), of_alive = "run.ckpt.tmp." + std::to_string(alive),
+                    of_self = "run.ckpt.tmp." + std::to_string(getpid());
+  for (const std::string& name : {of_gone, of_alive, of_self, std::string("run.ckpt"), std::string("run.ckpt.tmp.x1"),
+                                  "other.ckpt.tmp." + std::to_string(gone)})
+    touch(name);
+  std::vector<std::string> removed = remove_stale_checkpoint_temps(path);
+  const bool again_empty = remove_stale_checkpoint_temps(path).empty();  // nothing more; the live one stays
+  kill(alive, SIGKILL);
+  waitpid(alive, nullptr, 0);
+  CHECK(again_empty);
+  std::sort(removed.begin(), removed.end());
+  std::vector<std::string> expected{(dir / of_gone).string(), (dir / of_self).string()};
+  std::sort(expected.begin(), expected.end());
+  CHECK(removed == expected);
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(dir)) left.push_back(e.path().filename().string());
+  std::sort(left.begin(), left.end());
+  std::vector<std::string> kept{of_alive, "run.ckpt", "run.ckpt.tmp.x1", "other.ckpt.tmp." + std::to_string(gone)};
+  std::sort(kept.begin(), kept.end());
+  CHECK(left == kept);
+  fs::remove_all(dir);
+}
+
+// fuzz_checkpoint, ten seconds in: six dimensions below the 2^40 limit each made Shape::numel
+// overflow int64 (UBSan: signed integer overflow) before the byte count was compared. This is
+// the smallest such file: one float tensor 'x' of shape [2^39 x 6], no data, no checksums.
+TEST_CASE("fuzz finding: a checkpoint tensor whose dimensions multiply past int64 is refused") {
+  std::vector<uint8_t> b;
+  auto pod = [&b](auto v) {
+    const auto* p = reinterpret_cast<const uint8_t*>(&v);
+    b.insert(b.end(), p, p + sizeof(v));
+  };
+  for (char c : std::string("MESHRETC")) b.push_back(uint8_t(c));
+  pod(uint32_t(1));  // version
+  pod(uint32_t(0));  // metadata entries
+  pod(uint64_t(1));  // tensors
+  pod(uint32_t(1));
+  b.push_back('x');
+  pod(uint8_t(0));  // f32
+  pod(uint8_t(6));  // rank
+  for (int i = 0; i < 6; ++i) pod(int64_t(1) << 39);
+  pod(uint64_t(0));  // byte count
+  pod(uint64_t(0));  // checksum
+  REQUIRE(b.size() == 95);
+  try {
+    (void)read_checkpoint_bytes(b, "huge.ckpt");
+    FAIL("the checkpoint was accepted");
+  } catch (const ag::Error& e) {
+    CHECK_MESSAGE(std::string(e.what()).find("checkpoint huge.ckpt: tensor 'x' has shape [549755813888, "
+                                             "549755813888, 549755813888, 549755813888, 549755813888, "
+                                             "549755813888], more elements than the 16 bytes left in the file hold") !=
+                      std::string::npos,
+                  e.what());
+  }
 }
