@@ -18,4 +18,4 @@ add_executable(foot_survey foot_survey.cpp)
 target_link_libraries(foot_survey PRIVATE meshret)
 # World joint positions of a motion as JSON (tools/blender_check.sh compares Blender's with them).
 add_executable(joint_positions joint_positions.cpp)
-target_link_libraries(joint_positions PRIVATE meshret)
+target_link_libraries(joint_positions PRIVATE train)

@@ -1,9 +1,11 @@
 # Runs inside Blender (blender -b --factory-startup --python-exit-code 1 --python THIS -- ARGS):
 # imports a BVH and a glTF file written by meshret, prints each one's bones, frame range and
 # posed joint positions, and compares the positions with the project's own forward kinematics
-# (tools/joint_positions' JSON). Fails when any joint is further off than --tolerance heights.
+# (tools/joint_positions' JSON), and the skinned mesh Blender poses from the glTF file with the
+# project's skinning (every 20th vertex: the distance to the nearest vertex Blender shows, since
+# the importer may reorder vertices). Fails when anything is further off than --tolerance heights.
 #
-#   ARGS: --expected FILE.json --bvh FILE.bvh --glb FILE.glb [--tolerance 1e-3]
+#   ARGS: --expected FILE.json --expected-mesh FILE.json --bvh FILE.bvh --glb FILE.glb [--tolerance 1e-3]
 import argparse
 import builtins
 import json
@@ -31,9 +33,11 @@ args = argparse.ArgumentParser()
 args.add_argument("--expected", required=True)
 args.add_argument("--bvh", required=True)
 args.add_argument("--glb", required=True)
+args.add_argument("--expected-mesh", required=True)
 args.add_argument("--tolerance", type=float, default=1e-3)
 a = args.parse_args(sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else [])
 expected = json.load(open(a.expected))
+expected_mesh = json.load(open(a.expected_mesh))["vertices"]
 fps = 1.0 / expected["frame_time"]
 
 
@@ -84,6 +88,25 @@ for path in (a.bvh, a.glb):
                   f"expected {tuple(joints['LeftHand'])}")
     print(f"  largest joint difference {worst:.5f} cm = {worst / expected['height']:.2e} of the height ({worst_at})")
     worst_all = max(worst_all, worst / expected["height"])
+    if path == a.glb:
+        # The posed mesh: Blender's evaluated (skinned) vertices against the project's skinning.
+        meshes = [o for o in bpy.data.objects if o.type == "MESH"]
+        if len(meshes) != 1:
+            raise SystemExit(f"{path}: {len(meshes)} meshes imported, expected 1")
+        worst_vertex = 0.0
+        for frame, want in expected_mesh.items():
+            scene.frame_set(int(frame) + first)
+            evaluated = meshes[0].evaluated_get(bpy.context.evaluated_depsgraph_get())
+            mesh = evaluated.to_mesh()
+            got = numpy.array([tuple(meshes[0].matrix_world @ v.co) for v in mesh.vertices]) * cm_per_unit
+            evaluated.to_mesh_clear()
+            got = numpy.stack([got[:, 0], got[:, 2], -got[:, 1]], axis=1)
+            for w in numpy.array(want):
+                worst_vertex = max(worst_vertex, float(numpy.sqrt(((got - w) ** 2).sum(axis=1)).min()))
+        print(f"  posed mesh: {len(got)} vertices in Blender; every 20th of meshret's "
+              f"({len(want)}) at frames {', '.join(expected_mesh)}: largest distance {worst_vertex:.5f} cm = "
+              f"{worst_vertex / expected['height']:.2e} of the height")
+        worst_all = max(worst_all, worst_vertex / expected["height"])
 ok = worst_all <= a.tolerance
 print(f"blender check: {'OK' if ok else 'FAILED'}: largest difference {worst_all:.2e} of the height "
       f"(tolerance {a.tolerance:g})")

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Checks meshret's output in a real client: writes a retargeted clip as BVH and as .glb, imports
 # both into Blender (headless, tools/blender_check.py) and compares the posed joints Blender shows
-# with the project's own forward kinematics (within 1e-3 of the height).
+# with the project's own forward kinematics, and the skinned mesh Blender poses from the .glb with
+# the project's own skinning (within 1e-3 of the height).
 #
 #   tools/blender_check.sh MESHRET JOINT_POSITIONS WORK_DIR [SOURCE TARGET MOTION]
 # Without SOURCE TARGET MOTION a small synthetic dataset is made in WORK_DIR. Exits 77 (skipped)
@@ -29,6 +30,7 @@ for ext in bvh glb; do
 done
 frames=$("$joint_positions" "$work/out.bvh" 0 | sed 's/.*"frames": \([0-9]*\).*/\1/')
 "$joint_positions" "$work/out.bvh" 0 $((frames / 2)) $((frames - 1)) > "$work/expected.json"
+"$joint_positions" "$work/out.glb" --mesh "$work/out.glb" 0 $((frames / 2)) > "$work/expected_mesh.json"
 "$blender" -b --factory-startup --python-exit-code 1 --python "$here/blender_check.py" -- \
-  --expected "$work/expected.json" --bvh "$work/out.bvh" --glb "$work/out.glb" 2>&1 |
+  --expected "$work/expected.json" --expected-mesh "$work/expected_mesh.json" --bvh "$work/out.bvh" --glb "$work/out.glb" 2>&1 |
   grep -v -e "^$" -e "^Blender quit" -e "^Read prefs" -e "^Blender 3" -e "FutureWarning" -e "numpy.bool = bool"
