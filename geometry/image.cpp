@@ -1,5 +1,7 @@
 #include "geometry/image.h"
 
+#include "geometry/atomic_file.h"
+
 #include <zlib.h>
 
 #include <Eigen/Geometry>
@@ -54,15 +56,7 @@ std::string write_png(const std::string& path, const Image& image) {
   chunk(png, "IHDR", header);
   chunk(png, "IDAT", packed);
   chunk(png, "IEND", {});
-  const std::string tmp = path + ".tmp";
-  FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) return path + ": cannot create " + tmp;
-  const bool ok = std::fwrite(png.data(), 1, png.size(), f) == png.size();
-  if (std::fclose(f) != 0 || !ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    return path + ": writing failed";
-  }
-  return "";
+  return write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
 }
 
 void draw_mesh(Image& image, const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const View& view,
@@ -102,6 +96,37 @@ void draw_mesh(Image& image, const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& 
         for (int k = 0; k < 3; ++k) image.rgb[at * 3 + k] = uint8_t(std::min(255.0, c[k] * shade));
       }
   }
+}
+
+namespace {
+
+void put_pixel(Image& image, int x, int y, const std::array<uint8_t, 3>& colour) {
+  if (x < 0 || y < 0 || x >= image.width || y >= image.height) return;
+  for (int k = 0; k < 3; ++k) image.rgb[(size_t(y) * image.width + x) * 3 + k] = colour[k];
+}
+
+}  // namespace
+
+void draw_line(Image& image, double x0, double y0, double x1, double y1, std::array<uint8_t, 3> colour) {
+  // One pixel per step along the longer axis (a DDA), so the line has no gaps.
+  const int steps = int(std::ceil(std::max(std::abs(x1 - x0), std::abs(y1 - y0))));
+  for (int i = 0; i <= steps; ++i) {
+    const double u = steps ? double(i) / steps : 0.0;
+    put_pixel(image, int(std::floor(x0 + u * (x1 - x0) + 0.5)), int(std::floor(y0 + u * (y1 - y0) + 0.5)), colour);
+  }
+}
+
+void fill_rect(Image& image, int x, int y, int w, int h, std::array<uint8_t, 3> colour) {
+  for (int py = std::max(0, y); py < std::min(image.height, y + h); ++py)
+    for (int px = std::max(0, x); px < std::min(image.width, x + w); ++px) put_pixel(image, px, py, colour);
+}
+
+void paste(Image& image, const Image& src, int x, int y) {
+  for (int sy = 0; sy < src.height; ++sy)
+    for (int sx = 0; sx < src.width; ++sx) {
+      const size_t at = (size_t(sy) * src.width + sx) * 3;
+      put_pixel(image, x + sx, y + sy, {src.rgb[at], src.rgb[at + 1], src.rgb[at + 2]});
+    }
 }
 
 namespace {
@@ -192,10 +217,7 @@ int draw_text(Image& image, int x, int y, std::string_view text, int scale, std:
       for (int c = 0; c < kGlyphWidth; ++c) {
         if (g->rows[r][c] != '#') continue;
         for (int py = y + r * scale; py < y + (r + 1) * scale; ++py)
-          for (int px = gx + c * scale; px < gx + (c + 1) * scale; ++px) {
-            if (px < 0 || py < 0 || px >= image.width || py >= image.height) continue;
-            for (int k = 0; k < 3; ++k) image.rgb[(size_t(py) * image.width + px) * 3 + k] = colour[k];
-          }
+          for (int px = gx + c * scale; px < gx + (c + 1) * scale; ++px) put_pixel(image, px, py, colour);
       }
   }
   return text_width(text, scale);

@@ -6,7 +6,9 @@
 
 #include "geometry/bvh_file.h"
 #include "geometry/forward_kinematics.h"
+#include "geometry/gltf_writer.h"
 #include "geometry/motion_fbx.h"
+#include "geometry/motion_gltf.h"
 #include "geometry/resample.h"
 #include "geometry/rest_pose.h"
 #include "geometry/rotation.h"
@@ -21,6 +23,17 @@ std::string lower_extension(const std::string& path) {
   return e;
 }
 
+// A clip recorded on an A-posed rig measures its rotations from that rest pose; the method's
+// characters are in the T-pose, so the clip is re-expressed from the T rest (world poses kept).
+geo::MixamoClip from_t_pose(const geo::MixamoClip& clip, const std::string& path, std::vector<std::string>* warnings) {
+  const geo::RestPoseChange change = geo::t_pose_change(clip.skeleton);
+  if (!change.active()) return clip;
+  if (warnings)
+    warnings->push_back(path + ": the clip's rest pose is not a T-pose (an arm bone " + std::to_string(change.max_angle_deg) +
+                        " degrees off); its rotations are re-expressed from the T-pose");
+  return geo::clip_to_t_pose(clip, change);
+}
+
 }  // namespace
 
 bool is_motion_file(const std::string& path) {
@@ -30,8 +43,17 @@ bool is_motion_file(const std::string& path) {
 
 geo::MixamoClip load_clip(const std::string& path, std::vector<std::string>* warnings,
                           const geo::JointNameMap& joint_map) {
+  const std::string ext = lower_extension(path);
+  if (ext == ".glb" || ext == ".gltf") {
+    const geo::GltfMotionResult read = geo::load_motion_gltf(path);
+    AG_CHECK(read.ok(), read.error);
+    if (warnings) warnings->insert(warnings->end(), read.warnings.begin(), read.warnings.end());
+    return from_t_pose(read.clip, path, warnings);
+  }
+  AG_CHECK(ext == ".bvh" || ext == ".fbx" || ext == ".dae", path,
+           ": not a motion file (expected .bvh, .fbx, .glb or .gltf)");
   geo::BvhReadResult read;
-  if (lower_extension(path) == ".bvh") {
+  if (ext == ".bvh") {
     read = geo::read_bvh(path);
   } else {
     geo::FbxMotionOptions o;
@@ -47,14 +69,20 @@ geo::MixamoClip load_clip(const std::string& path, std::vector<std::string>* war
     warnings->insert(warnings->end(), read.warnings.begin(), read.warnings.end());
     warnings->insert(warnings->end(), reduced.warnings.begin(), reduced.warnings.end());
   }
-  // A clip recorded on an A-posed rig measures its rotations from that rest pose; the method's
-  // characters are in the T-pose, so the clip is re-expressed from the T rest (world poses kept).
-  const geo::RestPoseChange change = geo::t_pose_change(reduced.clip.skeleton);
-  if (!change.active()) return reduced.clip;
-  if (warnings)
-    warnings->push_back(path + ": the clip's rest pose is not a T-pose (an arm bone " + std::to_string(change.max_angle_deg) +
-                        " degrees off); its rotations are re-expressed from the T-pose");
-  return geo::clip_to_t_pose(reduced.clip, change);
+  return from_t_pose(reduced.clip, path, warnings);
+}
+
+void write_clip(const std::string& path, const geo::Character& target, const geo::MixamoClip& clip) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  std::string error;
+  if (ext == ".bvh") {
+    error = geo::write_bvh(path, geo::make_bvh(target.skeleton, clip.Q, clip.root, clip.frame_time));
+  } else if (ext == ".glb" || ext == ".gltf") {
+    error = geo::write_gltf(path, target, &clip);
+  } else {
+    error = path + ": the output's extension must be .bvh, .glb or .gltf";
+  }
+  AG_CHECK(error.empty(), error);
 }
 
 geo::MixamoClip resample_clip(const geo::MixamoClip& clip, double fps) {

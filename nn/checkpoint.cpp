@@ -1,9 +1,12 @@
 #include "nn/checkpoint.h"
 
+#include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 
@@ -165,10 +168,34 @@ void save_checkpoint(const std::string& path, const Checkpoint& ckpt) {
   }
 }
 
+std::vector<std::string> remove_stale_checkpoint_temps(const std::string& path) {
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  const std::string prefix = target.filename().string() + ".tmp.";
+  std::vector<std::string> removed;
+  std::error_code ec;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string digits = name.substr(prefix.size());
+    if (digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const pid_t pid = static_cast<pid_t>(std::stol(digits));
+    // kill(pid, 0) probes without a signal: ESRCH means no such process (EPERM: one of another user).
+    const bool running = pid != ::getpid() && (::kill(pid, 0) == 0 || errno != ESRCH);
+    if (!running && fs::remove(e.path(), ec)) removed.push_back(e.path().string());
+  }
+  return removed;
+}
+
 Checkpoint load_checkpoint(const std::string& path) {
   std::ifstream file(path, std::ios::binary);
   AG_CHECK(file, "checkpoint ", path, ": cannot open the file");
   const std::vector<uint8_t> in((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  return read_checkpoint_bytes(in, path);
+}
+
+Checkpoint read_checkpoint_bytes(const std::vector<uint8_t>& in, const std::string& path) {
   Reader r{in, path};
   r.need(8, "the header");
   AG_CHECK(std::memcmp(in.data(), kMagic, 8) == 0, "checkpoint ", path,
@@ -199,6 +226,17 @@ Checkpoint load_checkpoint(const std::string& path) {
     for (int64_t& d : dims) {
       d = r.pod<int64_t>(what);
       AG_CHECK(d >= 0 && d < (int64_t(1) << 40), "checkpoint ", path, ": ", what, " has a bad dimension ", d);
+    }
+    // The element count must fit in what is left of the file before Shape::numel multiplies the
+    // dimensions out: six dimensions below 2^40 each overflow int64 otherwise.
+    if (std::find(dims.begin(), dims.end(), 0) == dims.end()) {
+      const uint64_t cap = (in.size() - r.at) / dtype_size(t.dtype);
+      uint64_t count = 1;
+      for (const int64_t d : dims) {
+        AG_CHECK(count <= cap / uint64_t(d), "checkpoint ", path, ": ", what, " has shape ", ag::Shape(dims),
+                 ", more elements than the ", in.size() - r.at, " bytes left in the file hold (truncated or corrupt)");
+        count *= uint64_t(d);
+      }
     }
     t.shape = ag::Shape(dims);
     const uint64_t nbytes = r.pod<uint64_t>(what);

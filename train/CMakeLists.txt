@@ -5,6 +5,7 @@ find_package(nlohmann_json REQUIRED)
 add_library(train STATIC
   args.cpp
   progress.cpp
+  split.cpp
   dataset.cpp
   trainer.cpp
   retarget.cpp
@@ -13,6 +14,9 @@ add_library(train STATIC
   commands.cpp
   character_flags.cpp
   pictures.cpp
+  loss_plot.cpp
+  render_command.cpp
+  frame_picture.cpp
   self_check.cpp
   synth_command.cpp
 )

@@ -13,7 +13,7 @@
 #include "train/args.h"
 #include "train/character_flags.h"
 #include "train/evaluation.h"
-#include "train/pictures.h"
+#include "train/frame_picture.h"
 #include "train/retarget.h"
 #include "train/trainer.h"
 
@@ -103,10 +103,11 @@ torso and head; interaction targets that ask for penetration are replaced by sur
 )";
 
 const std::string kRetargetHelp = std::string(
-    R"(usage: meshret retarget --source CHAR --target CHAR --motion IN.bvh --out OUT.bvh [options]
+    R"(usage: meshret retarget --source CHAR --target CHAR --motion IN.bvh --out OUT.bvh|OUT.glb [options]
 
 Retargets a whole clip of any length from the source character to the target character and
-writes a BVH on the target's skeleton with the input's frame time. The model runs on 30 fps
+writes it with the input's frame time: a BVH on the target's skeleton, or a glTF file (.glb or
+.gltf) with the target's mesh and skin playing the clip, which any glTF viewer or Blender opens. The model runs on 30 fps
 windows with half-window overlap, blended (no seams). Reports frames per second.
 
 options:
@@ -114,8 +115,9 @@ options:
   --method model|copy     model (default) or the Copy baseline (rotations copied, root scaled
                           by the hip heights)
   --source, --target      character files (.npz, .glb/.gltf, .obj, .fbx)
-  --motion IN.bvh         the source clip: a BVH or an FBX animation (with or without a skin)
-  --out OUT.bvh           the result (written atomically)
+  --motion IN.bvh         the source clip: any BVH with the Mixamo joints, an FBX animation (with
+                          or without a skin), or the animation of a skinned .glb/.gltf
+  --out OUT.bvh|OUT.glb   the result, by its extension: .bvh, .glb or .gltf (written atomically)
 )") + kRefineHelp + "\n" + kCharacterFlagsHelp + R"(  --source-joint-map, --source-units, --source-up, --source-forward
                           the same for the source character (the map also for the motion;
                           without one, --joint-map); the others apply to the target
@@ -166,7 +168,9 @@ options:
   --frames N              evaluate the first N frames of each clip (default: all)
   --csv FILE              also write every row as CSV
   --json FILE             also write every row and the means per split and method as JSON
-  --out DIR               also write the retargeted BVH files (Copy and the model)
+  --out DIR               also write the retargeted BVH files (Copy and the model) and
+                          DIR/frame.png: the triple where Copy penetrates the most, at its
+                          worst frame, by every method, arm vertices inside the torso in red
 
   --joint-map, --units, --up, --forward
                           for every character file (and the map for the clips) of DIR, as in
@@ -327,14 +331,21 @@ int run_retarget_command(int argc, char** argv) {
       result = retarget_clip(a, b, input, ro);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const std::string out = args.required("out");
-    // A target that was A-posed in its file gets the clip back on that rest pose, and the
-    // joints their names in the file, so that the BVH plays on the user's own rig.
-    geo::MixamoClip written = geo::clip_to_file_rest(result, b.character.rest_change);
-    if (b.character.file_joint_names.size() == 22) written.skeleton.names = b.character.file_joint_names;
-    const std::string error =
-        geo::write_bvh(out, geo::make_bvh(written.skeleton, written.Q, written.root, input.frame_time));
-    AG_CHECK(error.empty(), error);
-    std::cout << "wrote " << out << ": " << result.frame_count() << " frames on " << b.name << "'s skeleton (" << method
+    result.frame_time = input.frame_time;
+    if (fs::path(out).extension() == ".bvh") {
+      // A target that was A-posed in its file gets the clip back on that rest pose, and the
+      // joints their names in the file, so that the BVH plays on the user's own rig. (A .glb
+      // carries the converted mesh and skin with the clip, which plays as it is.)
+      geo::MixamoClip written = geo::clip_to_file_rest(result, b.character.rest_change);
+      if (b.character.file_joint_names.size() == 22) written.skeleton.names = b.character.file_joint_names;
+      const std::string error =
+          geo::write_bvh(out, geo::make_bvh(written.skeleton, written.Q, written.root, written.frame_time));
+      AG_CHECK(error.empty(), error);
+    } else {
+      write_clip(out, b.character, result);
+    }
+    std::cout << "wrote " << out << ": " << result.frame_count() << " frames on " << b.name << "'s "
+              << (fs::path(out).extension() == ".bvh" ? "skeleton" : "mesh") << " (" << method
               << (ro.refine ? " + " + std::to_string(ro.refine) + " refinement steps" : std::string())
               << ", " << result.frame_count() / std::max(seconds, 1e-9) << " frames/s)\n";
     return 0;
@@ -427,6 +438,14 @@ int run_eval_command(int argc, char** argv) {
     print_table(rows, std::cout);
     if (args.has("csv")) write_csv(rows, args.get("csv"));
     if (args.has("json")) write_json(rows, args.get("json"));
+    if (!o.out_dir.empty() && !rows.empty()) {
+      const FramePicture picture =
+          write_frame_picture((fs::path(o.out_dir) / "frame.png").string(), d, rows, m.model.get(), o);
+      if (!picture.error.empty())
+        std::cerr << "meshret eval: no picture: " << picture.error << "\n";
+      else
+        std::cout << "picture " << picture.path << ": " << picture.description << "\n";
+    }
     return rows.empty() ? 1 : 0;
   });
 }
@@ -477,53 +496,12 @@ int run_demo_command(int argc, char** argv) {
     write_csv(rows, (fs::path(out) / "eval.csv").string());
     write_json(rows, (fs::path(out) / "eval.json").string());
 
-    // A picture of the held-out triple where Copy penetrates the most, at its worst frame (or,
-    // when Copy penetrates nowhere, of the triple where it loses the most contact, at the middle
-    // frame): source, Copy, the model, Copy+refine, the arm vertices inside the torso in red.
-    const EvalRow* worst = nullptr;
-    for (const EvalRow& row : rows)
-      if (row.method == "Copy" && (!worst || row.metrics.penetration > worst->metrics.penetration)) worst = &row;
-    const bool penetrates = worst && worst->metrics.penetration > 0;
-    if (!penetrates)
-      for (const EvalRow& row : rows)
-        if (row.method == "Copy" && row.metrics.contact > worst->metrics.contact) worst = &row;
-    std::string picture;
-    for (const data::ClipData& clip : d.clips)
-      if (worst && clip.name == worst->clip && d.characters[clip.character].name == worst->source) {
-        const data::CharacterData& a = d.characters[clip.character];
-        const data::CharacterData& b = d.characters[d.find_character(worst->target)];
-        geo::MixamoClip input = geo::clip_frames(clip.clip, 0, eo.max_frames);  // what the table measured
-        input.skeleton = a.character.skeleton;
-        const geo::MixamoClip copy = copy_retarget(input, a.character, b.character);
-        const geo::MixamoClip ours = retarget_with_model(*m.model, a, b, input);
-        const geo::MixamoClip refined = retarget_clip(a, b, input, eo.refine);
-        const std::vector<double> copy_inside = penetration_per_frame(b.character, copy.Q, copy.root);
-        const int frame = penetrates
-                              ? int(std::max_element(copy_inside.begin(), copy_inside.end()) - copy_inside.begin())
-                              : input.frame_count() / 2;
-        char inside[4][32];
-        const std::pair<const data::CharacterData*, const geo::MixamoClip*> shown[4] = {
-            {&a, &input}, {&b, &copy}, {&b, &ours}, {&b, &refined}};
-        for (int k = 0; k < 4; ++k)
-          std::snprintf(inside[k], sizeof inside[k], "%.1f%%",
-                        penetration_per_frame(shown[k].first->character, shown[k].second->Q,
-                                              shown[k].second->root)[size_t(frame)]);
-        const char* titles[4] = {"SOURCE", "COPY", "MESHRET", "COPY+REFINE"};
-        std::vector<Panel> panels;
-        for (int k = 0; k < 4; ++k)
-          panels.push_back({&shown[k].first->character, shown[k].second, frame,
-                            std::string(titles[k]) + "\n" + shown[k].first->name + "\n" + inside[k] + " INSIDE", true});
-        picture = (fs::path(out) / "frame.png").string();
-        const std::string error = render_panels(picture, panels);
-        if (!error.empty())
-          std::cerr << "meshret demo: no picture: " << error << "\n", picture.clear();
-        else
-          std::cout << "picture " << picture << ": " << worst->clip << " frame " << frame << ", " << a.name
-                    << " (source, " << inside[0] << " of the arm vertices inside the torso) | " << b.name
-                    << " by Copy (" << inside[1] << ") | by the model (" << inside[2] << ") | by Copy+refine ("
-                    << inside[3] << "); red: arm vertices inside the torso\n";
-        break;
-      }
+    // A picture of the held-out triple where Copy penetrates the most (train/frame_picture.h).
+    const FramePicture picture = write_frame_picture((fs::path(out) / "frame.png").string(), d, rows, m.model.get(), eo);
+    if (!picture.error.empty())
+      std::cerr << "meshret demo: no picture: " << picture.error << "\n";
+    else
+      std::cout << "picture " << picture.path << ": " << picture.description << "\n";
     const double minutes = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / 60;
     std::cout << "demo finished in " << minutes << " min: dataset " << so.out << ", checkpoint " << r.checkpoint
               << ", retargeted BVH files " << eo.out_dir << ", table " << (fs::path(out) / "eval.csv").string() << "\n";

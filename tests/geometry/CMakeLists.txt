@@ -12,10 +12,12 @@ add_executable(test_geometry
   test_character_gltf.cpp
   test_resample.cpp
   test_loader_fuzz.cpp
+  test_fuzz_findings.cpp
   test_segment_axes.cpp
   test_mirror.cpp
   test_closest_point.cpp
   test_image.cpp
+  test_gltf_writer.cpp
   test_character_fbx.cpp
   test_joint_map.cpp
 )

@@ -13,12 +13,13 @@ add_test(NAME meshret_train_missing_data COMMAND meshret_cli train --data /nonex
 set_tests_properties(meshret_train_missing_data PROPERTIES PASS_REGULAR_EXPRESSION "/nonexistent: not a folder")
 
 add_executable(test_train test_end_to_end.cpp test_retarget_real.cpp test_eval_peers.cpp test_refine_clip.cpp
-                          test_pictures.cpp test_fbx_cli.cpp)
+                          test_pictures.cpp test_loss_plot.cpp test_split.cpp test_fbx_cli.cpp)
 find_package(assimp REQUIRED)
 # assimp only to write the FBX test files (tests/geometry/fbx_synth.h).
 target_link_libraries(test_train PRIVATE train test_main assimp::assimp)
 target_compile_definitions(test_train PRIVATE MESHRET_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}"
-                                              MESHRET_SHARED_DATA="${MESHRET_SHARED_DATA}")
+                                              MESHRET_SHARED_DATA="${MESHRET_SHARED_DATA}"
+                                              MESHRET_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_include_directories(test_train PRIVATE ${PROJECT_SOURCE_DIR}/tests/geometry)
 doctest_discover_tests(test_train)
 add_test(NAME meshret_retarget_bad_refine COMMAND meshret_cli retarget --method copy --refine -3)
@@ -48,6 +49,11 @@ add_test(NAME meshret_train_bad_self_fraction COMMAND meshret_cli train --data /
 set_tests_properties(meshret_train_bad_self_fraction PROPERTIES PASS_REGULAR_EXPRESSION "--self-fraction must be in \\[0, 1\\]")
 add_test(NAME meshret_train_bad_warmup COMMAND meshret_cli train --data /nonexistent --warmup -3)
 set_tests_properties(meshret_train_bad_warmup PROPERTIES PASS_REGULAR_EXPRESSION "--warmup not negative")
+add_test(NAME meshret_render_help COMMAND meshret_cli render --help)
+set_tests_properties(meshret_render_help PROPERTIES PASS_REGULAR_EXPRESSION "--frames a,b,c")
+add_test(NAME meshret_render_missing_character COMMAND meshret_cli render --character /nonexistent/c.npz
+                                                       --motion /nonexistent/m.bvh --out x.png)
+set_tests_properties(meshret_render_missing_character PROPERTIES PASS_REGULAR_EXPRESSION "/nonexistent/c.npz")
 add_test(NAME meshret_demo_help COMMAND meshret_cli demo --help)
 set_tests_properties(meshret_demo_help PROPERTIES PASS_REGULAR_EXPRESSION "Copy\\+refine")
 
@@ -56,3 +62,17 @@ set_tests_properties(meshret_demo_help PROPERTIES PASS_REGULAR_EXPRESSION "Copy\
 add_test(NAME bench_torch_twin_matches_network
          COMMAND ${PROJECT_SOURCE_DIR}/bench/check_torch_twin.sh $<TARGET_FILE:bench_meshret>)
 set_tests_properties(bench_torch_twin_matches_network PROPERTIES SKIP_RETURN_CODE 77)
+
+# meshret's BVH and .glb output imported into Blender, the posed joints compared with the
+# project's forward kinematics (tools/blender_check.sh; skipped when blender is not installed).
+add_test(NAME blender_check
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tools/blender_check.sh $<TARGET_FILE:meshret_cli>
+                 $<TARGET_FILE:joint_positions> ${CMAKE_CURRENT_BINARY_DIR}/blender_check)
+set_tests_properties(blender_check PROPERTIES SKIP_RETURN_CODE 77 PASS_REGULAR_EXPRESSION "blender check: OK")
+
+# meshret's .glb and .gltf output checked by the Khronos glTF validator (tools/validate_gltf.sh;
+# skipped without node and npm's gltf-validator).
+add_test(NAME gltf_validator
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tools/validate_gltf.sh $<TARGET_FILE:meshret_cli>
+                 ${CMAKE_CURRENT_BINARY_DIR}/gltf_validator)
+set_tests_properties(gltf_validator PROPERTIES SKIP_RETURN_CODE 77 PASS_REGULAR_EXPRESSION "glTF validation: OK")
