@@ -146,7 +146,7 @@ GltfMotionResult load_motion_gltf_bytes(const std::string& bytes, const std::str
     }
   if (skin < 0) return res.error = path + ": no skin: a motion is read from the joints of a skin", res;
   SkinJoints joints;
-  if (std::string e = match_skin_joints(scene, skin, joints, res.warnings); !e.empty()) return res.error = e, res;
+  if (std::string e = match_skin_joints(scene, skin, options.joint_map, joints, res.warnings); !e.empty()) return res.error = e, res;
   const std::vector<int>& skin_nodes = m.skins[skin].joints;
   std::vector<Eigen::Matrix4d> bind(kMixamoJoints);
   for (int k = 0; k < kMixamoJoints; ++k)

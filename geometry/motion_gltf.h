@@ -16,12 +16,14 @@
 #include <string>
 #include <vector>
 
+#include "geometry/joint_map.h"
 #include "geometry/mixamo_reduction.h"
 
 namespace geo {
 
 struct GltfMotionOptions {
-  int animation = 0;  // which of the file's animations
+  int animation = 0;    // which of the file's animations
+  JointNameMap joint_map;  // the skin's joint names -> the 22 (joint_map.h); empty: Mixamo names
 };
 
 struct GltfMotionResult {

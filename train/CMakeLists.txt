@@ -12,6 +12,7 @@ add_library(train STATIC
   evaluation.cpp
   peer_outputs.cpp
   commands.cpp
+  character_flags.cpp
   pictures.cpp
   loss_plot.cpp
   render_command.cpp

@@ -11,6 +11,7 @@
 #include "geometry/bvh_file.h"
 #include "synth/dataset.h"
 #include "train/args.h"
+#include "train/character_flags.h"
 #include "train/evaluation.h"
 #include "train/frame_picture.h"
 #include "train/retarget.h"
@@ -35,8 +36,8 @@ int guarded(const char* command, F body) {
 
 const char* kTrainHelp = R"(usage: meshret train --data DIR [options]
 
-Trains MeshRet on a dataset folder: characters (R2ET .npz, glTF .glb/.gltf, or OBJ with a
-NAME.weights file beside it) under DIR/characters/, BVH clips under DIR/motions/CHARACTER/, and
+Trains MeshRet on a dataset folder: characters (R2ET .npz, glTF .glb/.gltf, FBX, or OBJ with a
+NAME.weights file beside it) under DIR/characters/, BVH or FBX clips under DIR/motions/CHARACTER/, and
 an optional DIR/manifest.json whose "split" names the training characters and clips (without
 one, everything trains). The recipe of the authors' released code: each step a batch of
 independent samples (a random 30-frame window of a random clip at 30 fps and a target character,
@@ -71,6 +72,9 @@ options:
   --no-mirror             no left-right mirroring (by default half of the windows are mirrored:
                           Left and Right joints swapped, the motion reflected through the
                           character's left-right plane, so contacts of one hand teach the other)
+  --joint-map, --units, --up, --forward
+                          for every character file (and the map for the clips) of DIR, as in
+                          `meshret retarget --help`
 
 example:
   meshret synth --out data/synth && meshret train --data data/synth --preset tiny --steps 300
@@ -110,22 +114,30 @@ options:
   --model CKPT            a training checkpoint (required for --method model)
   --method model|copy     model (default) or the Copy baseline (rotations copied, root scaled
                           by the hip heights)
-  --source, --target      character files (.npz, .glb/.gltf, .obj)
-  --motion IN.bvh         the source clip: any BVH with the Mixamo joints, or the animation of
-                          a skinned .glb/.gltf
+  --source, --target      character files (.npz, .glb/.gltf, .obj, .fbx)
+  --motion IN.bvh         the source clip: a BVH, an FBX animation (with or without a skin), or
+                          the animation of a skinned .glb/.gltf
   --out OUT.bvh|OUT.glb   the result, by its extension: .bvh, .glb or .gltf (written atomically)
-)") + kRefineHelp + R"(
+)") + kRefineHelp + "\n" + kCharacterFlagsHelp + R"(  --source-joint-map, --source-units, --source-up, --source-forward
+                          the same for the source character (the map also for the motion;
+                          without one, --joint-map); the others apply to the target
+
 example:
   meshret retarget --model runs/meshret/checkpoint.ckpt --source a.npz --target b.npz \
       --motion clap.bvh --out clap_on_b.bvh
 )";
 
-const char* kInspectHelp = R"(usage: meshret inspect FILE [--json]
+const std::string kInspectHelp = std::string(R"(usage: meshret inspect FILE [--json] [options]
 
-Says what meshret makes of a character (.npz, .glb/.gltf, .obj) or a motion (.bvh): joints,
-frames and frame time, height and hip height, vertex and triangle counts, valid sensors out of
-288 and the arm radius, and every warning, so that you see at once whether a file is usable.
-)";
+Says what meshret makes of a character (.npz, .glb/.gltf, .obj, .fbx) or a motion (.bvh, or the
+animation of an .fbx): joints, frames and frame time, height and hip height, vertex and triangle
+counts, valid sensors out of 288 and the arm radius, what was assumed about units and axes, and
+every warning, so that you see at once whether a file is usable. For a BVH or FBX whose joints
+are not named as Mixamo's it prints a guessed joint map (Rigify, Unreal mannequin, SMPL) and the
+joints it could not map.
+
+  --joint-map-out FILE    write the guessed joint map to FILE (to edit, then pass as --joint-map)
+)") + kCharacterFlagsHelp;
 
 const std::string kEvalHelp = std::string(R"(usage: meshret eval --data DIR [--model CKPT] [options]
 
@@ -160,6 +172,10 @@ options:
                           DIR/frame.png: the triple where Copy penetrates the most, at its
                           worst frame, by every method, arm vertices inside the torso in red
 
+  --joint-map, --units, --up, --forward
+                          for every character file (and the map for the clips) of DIR, as in
+                          `meshret retarget --help`
+
 With --refine N, every triple also gets the rows Copy+refine (and MeshRet+refine with a model).
 )") + kRefineHelp;
 
@@ -192,8 +208,8 @@ options:
 int run_train_command(int argc, char** argv) {
   return guarded("train", [&] {
     Args args(argc, argv, 1,
-              {"data", "preset", "steps", "batch", "lr", "seed", "out", "checkpoint-every", "split", "weights",
-               "warmup", "self-fraction", "head", "disc-every", "disc-margin"},
+              with_character_flags({"data", "preset", "steps", "batch", "lr", "seed", "out", "checkpoint-every", "split",
+                                    "weights", "warmup", "self-fraction", "head", "disc-every", "disc-margin"}),
               {"resume", "no-adversarial", "no-mirror", "shared-sample"});
     if (args.help()) return std::cout << kTrainHelp, 0;
     TrainOptions o;
@@ -230,7 +246,8 @@ int run_train_command(int argc, char** argv) {
     AG_CHECK(o.steps > 0 && o.batch > 0 && o.lr > 0 && o.warmup >= 0,
              "--steps, --batch and --lr must be positive, --warmup not negative");
     AG_CHECK(o.self_fraction >= 0 && o.self_fraction <= 1, "--self-fraction must be in [0, 1], got ", o.self_fraction);
-    const data::Dataset d = data::load_dataset(args.required("data"), {.split_file = args.get("split")}, &std::cout);
+    const data::Dataset d = data::load_dataset(
+        args.required("data"), {.split_file = args.get("split"), .read = character_read_options(args)}, &std::cout);
     const TrainResult r = train(d, o, std::cout);
     std::cout << "generator loss " << r.first_loss << " (first step) -> " << r.last_loss << " (mean of the last 10)\n";
     return r.interrupted ? 130 : 0;
@@ -287,15 +304,19 @@ RetargetOptions retarget_options(const Args& args, int fallback) {
 
 int run_retarget_command(int argc, char** argv) {
   return guarded("retarget", [&] {
-    Args args(argc, argv, 1, with_refine_flags({"model", "source", "target", "motion", "out", "method"}), {});
+    std::set<std::string> flags = with_refine_flags({"model", "source", "target", "motion", "out", "method"});
+    for (const char* prefix : {"", "source-"})
+      for (const std::string& f : character_flags(prefix)) flags.insert(f);
+    Args args(argc, argv, 1, flags, {});
     if (args.help()) return std::cout << kRetargetHelp, 0;
     RetargetOptions ro = retarget_options(args, RefineOptions{}.iterations);
     ro.progress = true;
     const std::string method = args.get("method", "model");
     AG_CHECK(method == "model" || method == "copy", "--method must be model or copy, got '", method, "'");
-    const data::CharacterData a = data::load_character(args.required("source"));
-    const data::CharacterData b = data::load_character(args.required("target"));
-    geo::MixamoClip input = load_clip(args.required("motion"));
+    const data::CharacterReadOptions source_read = source_read_options(args);
+    const data::CharacterData a = data::load_character(args.required("source"), source_read);
+    const data::CharacterData b = data::load_character(args.required("target"), character_read_options(args));
+    geo::MixamoClip input = load_clip(args.required("motion"), nullptr, source_read.joint_map);
     input.skeleton = a.character.skeleton;
     const auto start = std::chrono::steady_clock::now();
     geo::MixamoClip result;
@@ -311,9 +332,15 @@ int run_retarget_command(int argc, char** argv) {
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const std::string out = args.required("out");
     result.frame_time = input.frame_time;
-    write_clip(out, b.character, result);
+    // A BVH goes onto the user's own rig: a target that was A-posed in its file gets the clip back
+    // on that rest pose, and the joints their names in the file. A glTF file carries its own
+    // (T-posed) mesh and skin, so it plays as it is.
+    const bool bvh = fs::path(out).extension() == ".bvh";
+    geo::MixamoClip written = bvh ? geo::clip_to_file_rest(result, b.character.rest_change) : result;
+    if (bvh && b.character.file_joint_names.size() == 22) written.skeleton.names = b.character.file_joint_names;
+    write_clip(out, b.character, written);
     std::cout << "wrote " << out << ": " << result.frame_count() << " frames on " << b.name << "'s "
-              << (fs::path(out).extension() == ".bvh" ? "skeleton" : "mesh") << " (" << method
+              << (bvh ? "skeleton" : "mesh") << " (" << method
               << (ro.refine ? " + " + std::to_string(ro.refine) + " refinement steps" : std::string())
               << ", " << result.frame_count() / std::max(seconds, 1e-9) << " frames/s)\n";
     return 0;
@@ -325,11 +352,16 @@ int run_inspect_command(int argc, char** argv) {
     if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h"))
       return std::cout << kInspectHelp, argc < 2 ? 2 : 0;
     const std::string path = argv[1];
-    const bool json = argc > 2 && !std::strcmp(argv[2], "--json");
+    std::set<std::string> flags = character_flags();
+    flags.insert("joint-map-out");
+    const Args args(argc, argv, 2, flags, {"json"});
+    const bool json = args.has("json");
+    const data::CharacterReadOptions read_options = character_read_options(args);
+    if (!json) print_joint_map_guess(path, args.get("joint-map-out"), std::cout);
     if (fs::path(path).extension() == ".bvh") {
       const geo::BvhReadResult read = geo::read_bvh(path);
       AG_CHECK(read.ok(), read.error);
-      const geo::MixamoReductionResult reduced = geo::reduce_to_mixamo(read.bvh, path);
+      const geo::MixamoReductionResult reduced = geo::reduce_to_mixamo(read.bvh, path, {read_options.joint_map});
       std::vector<std::string> warnings = read.warnings;
       warnings.insert(warnings.end(), reduced.warnings.begin(), reduced.warnings.end());
       if (json) {
@@ -345,7 +377,9 @@ int run_inspect_command(int argc, char** argv) {
       }
       return reduced.ok() ? 0 : 1;
     }
-    const geo::CharacterLoadResult r = data::read_character_file(path);
+    const bool motion = !json && print_fbx_animation(path, read_options.joint_map, std::cout);
+    const geo::CharacterLoadResult r = data::read_character_file(path, read_options);
+    if (!r.ok() && motion) return std::cout << "  no character in it (" << r.error << ")\n", 0;
     AG_CHECK(r.ok(), r.error);
     const geo::Character& ch = r.character;
     const SensorSet sensors = derive_sensors(ch);
@@ -372,6 +406,7 @@ int run_inspect_command(int argc, char** argv) {
                 << "  height " << ch.height << " cm, hip height " << ch.hip_height << " cm\n"
                 << "  sensors: " << sensors.valid_count() << " of 288 valid, arm radius " << sensors.arm_radius
                 << " cm\n";
+      if (!ch.assumed.empty()) std::cout << "  " << ch.assumed << "\n";
       for (const std::string& w : warnings) std::cout << "  warning: " << w << "\n";
     }
     return ch.partial_mesh ? 1 : 0;
@@ -380,7 +415,8 @@ int run_inspect_command(int argc, char** argv) {
 
 int run_eval_command(int argc, char** argv) {
   return guarded("eval", [&] {
-    Args args(argc, argv, 1, with_refine_flags({"model", "data", "split", "split-file", "frames", "csv", "json", "out"}),
+    Args args(argc, argv, 1,
+              with_character_flags(with_refine_flags({"model", "data", "split", "split-file", "frames", "csv", "json", "out"})),
               {});
     if (args.help()) return std::cout << kEvalHelp, 0;
     EvalOptions o;
@@ -389,8 +425,8 @@ int run_eval_command(int argc, char** argv) {
     AG_CHECK(o.split == "test" || o.split == "train" || o.split == "all", "--split must be test, train or all");
     o.max_frames = int(args.integer("frames", 0));
     o.out_dir = args.get("out");
-    const data::Dataset d =
-        data::load_dataset(args.required("data"), {.split_file = args.get("split-file")}, &std::cout);
+    const data::Dataset d = data::load_dataset(
+        args.required("data"), {.split_file = args.get("split-file"), .read = character_read_options(args)}, &std::cout);
     LoadedModel m;
     if (args.has("model")) m = load_model(args.get("model"));
     const std::vector<EvalRow> rows = evaluate_dataset(d, m.model.get(), o, std::cout);
