@@ -59,30 +59,28 @@ Eigen::Vector3d nearest_axis(const Eigen::Vector3d& v) {
   return a;
 }
 
-// Rows: the convention's axes (left, up, facing) in old coordinates, from an up axis and an
-// across (left) direction snapped to the nearest axis orthogonal to it; identity if degenerate.
-Eigen::Matrix3d rotation_from(const Eigen::Vector3d& up_axis, const Eigen::Vector3d& across) {
+}  // namespace
+
+Eigen::Matrix3d convention_rotation(const Eigen::Vector3d& up, const Eigen::Vector3d& across) {
+  if (up.norm() == 0 || across.norm() == 0) return Eigen::Matrix3d::Identity();
+  // Files differ from the convention by a change of axes (Z up, facing -Y, ...), not by a few
+  // degrees: a real character's head is forward of its hips (Ortiz leans 5 degrees), and
+  // rotating that upright would lean the whole character back. So up and across are snapped to
+  // the nearest coordinate axes.
+  const Eigen::Vector3d up_axis = nearest_axis(up);
   const Eigen::Vector3d flat = across - across.dot(up_axis) * up_axis;
-  if (flat.norm() < 1e-9 * std::max(across.norm(), 1e-300)) return Eigen::Matrix3d::Identity();
+  if (flat.norm() < 1e-9 * across.norm()) return Eigen::Matrix3d::Identity();
   const Eigen::Vector3d across_axis = nearest_axis(flat);
-  Eigen::Matrix3d R;
+  Eigen::Matrix3d R;  // rows: the new axes in old coordinates
   R.row(0) = across_axis.transpose();
   R.row(1) = up_axis.transpose();
   R.row(2) = across_axis.cross(up_axis).transpose();
   return R;
 }
 
-}  // namespace
-
 Eigen::Matrix3d convention_rotation(const Eigen::MatrixX3d& P) {
-  const Eigen::Vector3d up = (P.row(Head) - P.row(Hips)).transpose();
-  const Eigen::Vector3d across = (P.row(LeftArm) - P.row(RightArm)).transpose();
-  if (up.norm() == 0 || across.norm() == 0) return Eigen::Matrix3d::Identity();
-  // Files differ from the convention by a change of axes (Z up, facing -Y, ...), not by a few
-  // degrees: a real character's head is forward of its hips (Ortiz leans 5 degrees), and
-  // rotating that upright would lean the whole character back. So up and across are snapped to
-  // the nearest coordinate axes.
-  return rotation_from(nearest_axis(up), across);
+  return convention_rotation(Eigen::Vector3d((P.row(Head) - P.row(Hips)).transpose()),
+                             Eigen::Vector3d((P.row(LeftArm) - P.row(RightArm)).transpose()));
 }
 
 void to_rest_convention(Character& c, const ConventionOptions& o, std::vector<std::string>& warnings) {
@@ -90,30 +88,31 @@ void to_rest_convention(Character& c, const ConventionOptions& o, std::vector<st
   Eigen::MatrixX3d P = rest_joint_positions(c.skeleton);
   std::ostringstream assumed;
   // Rotation into Y up, +X left (facing +Z).
-  const Eigen::Vector3d arms = (P.row(LeftArm) - P.row(RightArm)).transpose();
-  const Eigen::Vector3d head = (P.row(Head) - P.row(Hips)).transpose();
+  Eigen::Vector3d up = (P.row(Head) - P.row(Hips)).transpose();
+  Eigen::Vector3d across = (P.row(LeftArm) - P.row(RightArm)).transpose();
   Eigen::Vector3d given_up, given_forward;
   const bool have_up = !o.up.empty() && parse_axis(o.up, given_up);
-  bool have_forward = !o.forward.empty() && parse_axis(o.forward, given_forward);
+  const bool have_forward = !o.forward.empty() && parse_axis(o.forward, given_forward);
   if (!o.up.empty() && !have_up) warnings.push_back(src + ": up axis '" + o.up + "' is not one of +X..-Z; ignored");
   if (!o.forward.empty() && !have_forward)
     warnings.push_back(src + ": forward axis '" + o.forward + "' is not one of +X..-Z; ignored");
-  if ((have_up || head.norm() > 0) && (have_forward || arms.norm() > 0)) {
-    const Eigen::Vector3d up = have_up ? given_up : nearest_axis(head);
-    Eigen::Vector3d across = arms;
+  if (have_up) up = given_up;
+  if (up.norm() > 0 && (across.norm() > 0 || have_forward)) {
+    up.normalize();
     if (have_forward) {
-      if (std::abs(given_forward.dot(up)) > 0.5) {
+      Eigen::Vector3d f = given_forward - given_forward.dot(up) * up;
+      if (f.norm() < 1e-6) {
         warnings.push_back(src + ": forward " + o.forward + " is along the up axis; facing found from the arms instead");
-        have_forward = false;
       } else {
-        across = up.cross(given_forward);  // left = up x forward
+        across = up.cross(f.normalized());  // left = up x forward
         // Arms that point the other way mean the named facing is behind the character.
+        const Eigen::Vector3d arms = (P.row(LeftArm) - P.row(RightArm)).transpose();
         if (arms.norm() > 0 && arms.normalized().dot(across) < -0.5)
           warnings.push_back(src + ": the given forward " + o.forward +
                              " has the character's left arm on its right: is the facing (or the joint naming) mirrored?");
       }
     }
-    const Eigen::Matrix3d R = rotation_from(up, across);
+    const Eigen::Matrix3d R = convention_rotation(up, across);
     assumed << "up " << axis_name(R.row(1).transpose()) << (have_up ? " (given)" : " (Hips->Head)") << ", facing "
             << axis_name(R.row(2).transpose()) << (have_forward ? " (given)" : " (from the arms)");
     if (!R.isIdentity()) {

@@ -33,8 +33,11 @@ bool parse_axis(const std::string& text, Eigen::Vector3d& axis);
 // "cm", "m", "mm", "in", "ft" or a number (cm per unit) -> cm per unit; false when neither.
 bool parse_units(const std::string& text, double& cm_per_unit);
 
-// The rotation (rows: the convention's axes in the file's coordinates) from rest joint positions
-// (22 x 3); the identity when the directions are degenerate. motion_gltf uses it for animations.
+// The rotation into the convention (rows: its axes in the file's coordinates) from an up and an
+// across (left) direction, each snapped to the nearest coordinate axis; the identity when they
+// are degenerate. The second form takes them from rest joint positions (22 x 3), as motion_gltf
+// does for animations.
+Eigen::Matrix3d convention_rotation(const Eigen::Vector3d& up, const Eigen::Vector3d& across);
 Eigen::Matrix3d convention_rotation(const Eigen::MatrixX3d& rest_joints);
 
 // Needs c.V and c.skeleton (22 joints); c.W may be empty. Appends warnings prefixed with source

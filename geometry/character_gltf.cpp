@@ -43,14 +43,14 @@ CharacterLoadResult load_character_gltf_bytes(const std::string& bytes, const st
   if (skin >= static_cast<int>(m.skins.size())) return res.error = path + ": node refers to missing skin " + std::to_string(skin), res;
   const tinygltf::Skin& sk = m.skins[skin];
   SkinJoints joints;
-  if (std::string e = match_skin_joints(scene, skin, joints, c.warnings, options.joint_map); !e.empty())
+  if (std::string e = match_skin_joints(scene, skin, options.joint_map, joints, c.warnings); !e.empty())
     return res.error = e, res;
-  for (int k = 0; k < kMixamoJoints; ++k) c.file_joint_names.push_back(m.nodes[size_t(joints.node_of[size_t(k)])].name);
   const std::string& skin_name = joints.name;
   const std::map<int, int>& node22 = joints.node22;
   const std::vector<int>& parent = scene.parent;
 
   // Skin joint -> 22 index, folding other joints into their nearest 22 ancestor.
+  for (int k = 0; k < kMixamoJoints; ++k) c.file_joint_names.push_back(m.nodes[size_t(joints.node_of[k])].name);
   std::vector<int> joint22(sk.joints.size(), -1);
   int folded = 0;
   for (size_t i = 0; i < sk.joints.size(); ++i) {

@@ -169,8 +169,8 @@ bool AccessorReader::fail(const std::string& e) {
   return false;
 }
 
-std::string match_skin_joints(const GltfScene& scene, int skin, SkinJoints& out, std::vector<std::string>& warnings,
-                              const JointNameMap& joint_map) {
+std::string match_skin_joints(const GltfScene& scene, int skin, const JointNameMap& map, SkinJoints& out,
+                              std::vector<std::string>& warnings) {
   const tinygltf::Model& m = scene.model;
   const std::string& path = scene.path;
   const tinygltf::Skin& sk = m.skins[skin];
@@ -184,7 +184,7 @@ std::string match_skin_joints(const GltfScene& scene, int skin, SkinJoints& out,
   const auto& names = mixamo_joint_names();
   out.node22.clear();
   for (size_t n = 0; n < m.nodes.size(); ++n) {
-    const std::string s = mapped_joint_name(m.nodes[n].name, joint_map);
+    const std::string s = mapped_joint_name(m.nodes[n].name, map);
     for (int k = 0; k < kMixamoJoints; ++k)
       if (s == names[k]) {
         if (std::find(sk.joints.begin(), sk.joints.end(), static_cast<int>(n)) == sk.joints.end()) continue;

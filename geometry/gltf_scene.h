@@ -3,11 +3,11 @@
 // checks, and the matching of a skin's joint nodes to the 22 Mixamo joints. Internal to geometry/.
 #pragma once
 
-#include "geometry/joint_map.h"
-
 #include <tiny_gltf.h>
 
 #include <Eigen/Core>
+
+#include "geometry/joint_map.h"
 
 #include <map>
 #include <string>
@@ -47,8 +47,8 @@ struct AccessorReader {
   bool fail(const std::string& e);
 };
 
-// A skin's joints matched to the 22 by node name (through the joint map, else after
-// strip_joint_prefix).
+// A skin's joints matched to the 22 by node name (joint_map.h's mapped_joint_name: the map, else
+// the name after strip_joint_prefix).
 struct SkinJoints {
   std::string name;                   // "skin 0 ('Armature')", for messages
   std::map<int, int> node22;          // node -> index among the 22, for the skin joints that are
@@ -57,7 +57,7 @@ struct SkinJoints {
 };
 // "" or an error (a missing or doubled joint, a singular inverse bind matrix). Without inverse
 // bind matrices the nodes' own global transforms are the bind pose (with a warning).
-std::string match_skin_joints(const GltfScene& scene, int skin, SkinJoints& out, std::vector<std::string>& warnings,
-                              const JointNameMap& joint_map = {});
+std::string match_skin_joints(const GltfScene& scene, int skin, const JointNameMap& map, SkinJoints& out,
+                              std::vector<std::string>& warnings);
 
 }  // namespace geo

@@ -23,9 +23,46 @@ std::string lower_extension(const std::string& path) {
   return e;
 }
 
-// A clip recorded on an A-posed rig measures its rotations from that rest pose; the method's
-// characters are in the T-pose, so the clip is re-expressed from the T rest (world poses kept).
-geo::MixamoClip from_t_pose(const geo::MixamoClip& clip, const std::string& path, std::vector<std::string>* warnings) {
+}  // namespace
+
+bool is_motion_file(const std::string& path) {
+  const std::string e = lower_extension(path);
+  return e == ".bvh" || e == ".fbx" || e == ".dae" || e == ".glb" || e == ".gltf";
+}
+
+geo::MixamoClip load_clip(const std::string& path, std::vector<std::string>* warnings,
+                          const geo::JointNameMap& joint_map) {
+  const std::string ext = lower_extension(path);
+  geo::MixamoClip clip;
+  if (ext == ".glb" || ext == ".gltf") {
+    geo::GltfMotionOptions o;
+    o.joint_map = joint_map;
+    const geo::GltfMotionResult read = geo::load_motion_gltf(path, o);
+    AG_CHECK(read.ok(), read.error);
+    if (warnings) warnings->insert(warnings->end(), read.warnings.begin(), read.warnings.end());
+    clip = read.clip;
+  } else {
+    geo::BvhReadResult read;
+    if (ext == ".bvh") {
+      read = geo::read_bvh(path);
+    } else {
+      geo::FbxMotionOptions o;
+      o.joint_map = joint_map;
+      read = geo::read_fbx_motion(path, o);
+    }
+    AG_CHECK(read.ok(), read.error);
+    geo::MixamoReductionOptions ro;
+    ro.name_map = joint_map;
+    const geo::MixamoReductionResult reduced = geo::reduce_to_mixamo(read.bvh, path, ro);
+    AG_CHECK(reduced.ok(), reduced.error);
+    if (warnings) {
+      warnings->insert(warnings->end(), read.warnings.begin(), read.warnings.end());
+      warnings->insert(warnings->end(), reduced.warnings.begin(), reduced.warnings.end());
+    }
+    clip = reduced.clip;
+  }
+  // A clip recorded on an A-posed rig measures its rotations from that rest pose; the method's
+  // characters are in the T-pose, so the clip is re-expressed from the T rest (world poses kept).
   const geo::RestPoseChange change = geo::t_pose_change(clip.skeleton);
   if (!change.active()) return clip;
   if (warnings)
@@ -34,49 +71,11 @@ geo::MixamoClip from_t_pose(const geo::MixamoClip& clip, const std::string& path
   return geo::clip_to_t_pose(clip, change);
 }
 
-}  // namespace
-
-bool is_motion_file(const std::string& path) {
-  const std::string e = lower_extension(path);
-  return e == ".bvh" || e == ".fbx" || e == ".dae";
-}
-
-geo::MixamoClip load_clip(const std::string& path, std::vector<std::string>* warnings,
-                          const geo::JointNameMap& joint_map) {
-  const std::string ext = lower_extension(path);
-  if (ext == ".glb" || ext == ".gltf") {
-    const geo::GltfMotionResult read = geo::load_motion_gltf(path);
-    AG_CHECK(read.ok(), read.error);
-    if (warnings) warnings->insert(warnings->end(), read.warnings.begin(), read.warnings.end());
-    return from_t_pose(read.clip, path, warnings);
-  }
-  AG_CHECK(ext == ".bvh" || ext == ".fbx" || ext == ".dae", path,
-           ": not a motion file (expected .bvh, .fbx, .glb or .gltf)");
-  geo::BvhReadResult read;
-  if (ext == ".bvh") {
-    read = geo::read_bvh(path);
-  } else {
-    geo::FbxMotionOptions o;
-    o.joint_map = joint_map;
-    read = geo::read_fbx_motion(path, o);
-  }
-  AG_CHECK(read.ok(), read.error);
-  geo::MixamoReductionOptions ro;
-  ro.name_map = joint_map;
-  const geo::MixamoReductionResult reduced = geo::reduce_to_mixamo(read.bvh, path, ro);
-  AG_CHECK(reduced.ok(), reduced.error);
-  if (warnings) {
-    warnings->insert(warnings->end(), read.warnings.begin(), read.warnings.end());
-    warnings->insert(warnings->end(), reduced.warnings.begin(), reduced.warnings.end());
-  }
-  return from_t_pose(reduced.clip, path, warnings);
-}
-
 void write_clip(const std::string& path, const geo::Character& target, const geo::MixamoClip& clip) {
   const std::string ext = std::filesystem::path(path).extension().string();
   std::string error;
   if (ext == ".bvh") {
-    error = geo::write_bvh(path, geo::make_bvh(target.skeleton, clip.Q, clip.root, clip.frame_time));
+    error = geo::write_bvh(path, geo::make_bvh(clip.skeleton, clip.Q, clip.root, clip.frame_time));
   } else if (ext == ".glb" || ext == ".gltf") {
     error = geo::write_gltf(path, target, &clip);
   } else {

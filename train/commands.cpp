@@ -115,8 +115,8 @@ options:
   --method model|copy     model (default) or the Copy baseline (rotations copied, root scaled
                           by the hip heights)
   --source, --target      character files (.npz, .glb/.gltf, .obj, .fbx)
-  --motion IN.bvh         the source clip: any BVH with the Mixamo joints, an FBX animation (with
-                          or without a skin), or the animation of a skinned .glb/.gltf
+  --motion IN.bvh         the source clip: a BVH, an FBX animation (with or without a skin), or
+                          the animation of a skinned .glb/.gltf
   --out OUT.bvh|OUT.glb   the result, by its extension: .bvh, .glb or .gltf (written atomically)
 )") + kRefineHelp + "\n" + kCharacterFlagsHelp + R"(  --source-joint-map, --source-units, --source-up, --source-forward
                           the same for the source character (the map also for the motion;
@@ -332,20 +332,15 @@ int run_retarget_command(int argc, char** argv) {
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const std::string out = args.required("out");
     result.frame_time = input.frame_time;
-    if (fs::path(out).extension() == ".bvh") {
-      // A target that was A-posed in its file gets the clip back on that rest pose, and the
-      // joints their names in the file, so that the BVH plays on the user's own rig. (A .glb
-      // carries the converted mesh and skin with the clip, which plays as it is.)
-      geo::MixamoClip written = geo::clip_to_file_rest(result, b.character.rest_change);
-      if (b.character.file_joint_names.size() == 22) written.skeleton.names = b.character.file_joint_names;
-      const std::string error =
-          geo::write_bvh(out, geo::make_bvh(written.skeleton, written.Q, written.root, written.frame_time));
-      AG_CHECK(error.empty(), error);
-    } else {
-      write_clip(out, b.character, result);
-    }
+    // A BVH goes onto the user's own rig: a target that was A-posed in its file gets the clip back
+    // on that rest pose, and the joints their names in the file. A glTF file carries its own
+    // (T-posed) mesh and skin, so it plays as it is.
+    const bool bvh = fs::path(out).extension() == ".bvh";
+    geo::MixamoClip written = bvh ? geo::clip_to_file_rest(result, b.character.rest_change) : result;
+    if (bvh && b.character.file_joint_names.size() == 22) written.skeleton.names = b.character.file_joint_names;
+    write_clip(out, b.character, written);
     std::cout << "wrote " << out << ": " << result.frame_count() << " frames on " << b.name << "'s "
-              << (fs::path(out).extension() == ".bvh" ? "skeleton" : "mesh") << " (" << method
+              << (bvh ? "skeleton" : "mesh") << " (" << method
               << (ro.refine ? " + " + std::to_string(ro.refine) + " refinement steps" : std::string())
               << ", " << result.frame_count() / std::max(seconds, 1e-9) << " frames/s)\n";
     return 0;
