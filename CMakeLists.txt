@@ -18,6 +18,7 @@ option(MESHRET_NATIVE "Compile for this machine's CPU (-march=native)" ON)
 option(MESHRET_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(MESHRET_TESTS "Build the tests" ON)
 option(MESHRET_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)
+option(MESHRET_TSAN "Build with ThreadSanitizer (clang only, with its OpenMP runtime libomp)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED)
@@ -42,9 +43,18 @@ if(MESHRET_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+if(MESHRET_TSAN)
+  # GCC's libgomp is not instrumented, so TSan reports its barriers and thread reuse as races in
+  # every parallel region; clang's libomp is annotated for TSan through its Archer tool.
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "MESHRET_TSAN needs clang and libomp: configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-O1 -g -fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
 if(MESHRET_FUZZ)
   # Every library is instrumented for coverage and the sanitizers; only the fuzz targets link
-  # libFuzzer's main (-fsanitize=fuzzer in tests/fuzz). See tests/fuzz/README.md.
+  # libFuzzer's main (-fsanitize=fuzzer in tests/fuzz). README.md, "Sanitizers and fuzzing".
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "MESHRET_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
   endif()

@@ -3,7 +3,6 @@
 #include <signal.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -227,17 +226,17 @@ Checkpoint read_checkpoint_bytes(const std::vector<uint8_t>& in, const std::stri
       d = r.pod<int64_t>(what);
       AG_CHECK(d >= 0 && d < (int64_t(1) << 40), "checkpoint ", path, ": ", what, " has a bad dimension ", d);
     }
-    // The element count must fit in what is left of the file before Shape::numel multiplies the
-    // dimensions out: six dimensions below 2^40 each overflow int64 otherwise.
-    if (std::find(dims.begin(), dims.end(), 0) == dims.end()) {
-      const uint64_t cap = (in.size() - r.at) / dtype_size(t.dtype);
-      uint64_t count = 1;
-      for (const int64_t d : dims) {
-        AG_CHECK(count <= cap / uint64_t(d), "checkpoint ", path, ": ", what, " has shape ", ag::Shape(dims),
-                 ", more elements than the ", in.size() - r.at, " bytes left in the file hold (truncated or corrupt)");
+    // Shape::numel multiplies the dimensions out in order, so their product must not overflow
+    // int64 even where a later zero makes it empty ([2^39, 2^39, 0]); below 2^60 elements the
+    // byte count (8 bytes each at most) cannot wrap around either. A plausible count that the file
+    // does not hold is reported as truncation below.
+    uint64_t count = 1;
+    for (const int64_t d : dims)
+      if (d > 0) {
+        AG_CHECK(count <= (uint64_t(1) << 60) / uint64_t(d), "checkpoint ", path, ": ", what, " has shape ",
+                 ag::Shape(dims), ", whose element count overflows (corrupt file)");
         count *= uint64_t(d);
       }
-    }
     t.shape = ag::Shape(dims);
     const uint64_t nbytes = r.pod<uint64_t>(what);
     AG_CHECK(nbytes == uint64_t(t.shape.numel()) * dtype_size(t.dtype), "checkpoint ", path, ": ", what, " holds ",

@@ -210,7 +210,7 @@ TEST_CASE("stale temporary checkpoint files of stopped processes are removed, a 
   auto touch = [&](const std::string& name) { write_bytes((dir / name).string(), {1, 2, 3}); };
   const std::string of_gone = "run.ckpt.tmp." + std::to_string(gone), of_alive = "run.ckpt.tmp." + std::to_string(alive),
                     of_self = "run.ckpt.tmp." + std::to_string(getpid());
-  for (const std::string& name : {of_gone, of_alive, of_self, std::string("run.ckpt"), "run.ckpt.tmp.x1",
+  for (const std::string& name : std::vector<std::string>{of_gone, of_alive, of_self, "run.ckpt", "run.ckpt.tmp.x1",
                                   "other.ckpt.tmp." + std::to_string(gone)})
     touch(name);
   std::vector<std::string> removed = remove_stale_checkpoint_temps(path);
@@ -231,35 +231,54 @@ TEST_CASE("stale temporary checkpoint files of stopped processes are removed, a 
   fs::remove_all(dir);
 }
 
-// fuzz_checkpoint, ten seconds in: six dimensions below the 2^40 limit each made Shape::numel
-// overflow int64 (UBSan: signed integer overflow) before the byte count was compared. This is
-// the smallest such file: one float tensor 'x' of shape [2^39 x 6], no data, no checksums.
+// fuzz_checkpoint found these two: dimensions below the 2^40 limit each made Shape::numel
+// overflow int64 (UBSan: signed integer overflow) before the byte count was compared: six of
+// 2^39 (ten seconds in), then, after a first fix that skipped shapes with a zero, two large ones
+// before a zero (six minutes in). The files are the smallest such: one float tensor 'x', no data,
+// no checksums.
 TEST_CASE("fuzz finding: a checkpoint tensor whose dimensions multiply past int64 is refused") {
-  std::vector<uint8_t> b;
-  auto pod = [&b](auto v) {
-    const auto* p = reinterpret_cast<const uint8_t*>(&v);
-    b.insert(b.end(), p, p + sizeof(v));
+  auto file = [](const std::vector<int64_t>& dims) {
+    std::vector<uint8_t> b;
+    auto pod = [&b](auto v) {
+      const auto* p = reinterpret_cast<const uint8_t*>(&v);
+      b.insert(b.end(), p, p + sizeof(v));
+    };
+    for (char c : std::string("MESHRETC")) b.push_back(uint8_t(c));
+    pod(uint32_t(1));  // version
+    pod(uint32_t(0));  // metadata entries
+    pod(uint64_t(1));  // tensors
+    pod(uint32_t(1));
+    b.push_back('x');
+    pod(uint8_t(0));  // f32
+    pod(uint8_t(dims.size()));
+    for (int64_t d : dims) pod(d);
+    pod(uint64_t(0));  // byte count
+    pod(uint64_t(0));  // checksum
+    return b;
   };
-  for (char c : std::string("MESHRETC")) b.push_back(uint8_t(c));
-  pod(uint32_t(1));  // version
-  pod(uint32_t(0));  // metadata entries
-  pod(uint64_t(1));  // tensors
-  pod(uint32_t(1));
-  b.push_back('x');
-  pod(uint8_t(0));  // f32
-  pod(uint8_t(6));  // rank
-  for (int i = 0; i < 6; ++i) pod(int64_t(1) << 39);
-  pod(uint64_t(0));  // byte count
-  pod(uint64_t(0));  // checksum
-  REQUIRE(b.size() == 95);
-  try {
-    (void)read_checkpoint_bytes(b, "huge.ckpt");
-    FAIL("the checkpoint was accepted");
-  } catch (const ag::Error& e) {
-    CHECK_MESSAGE(std::string(e.what()).find("checkpoint huge.ckpt: tensor 'x' has shape [549755813888, "
-                                             "549755813888, 549755813888, 549755813888, 549755813888, "
-                                             "549755813888], more elements than the 16 bytes left in the file hold") !=
-                      std::string::npos,
-                  e.what());
-  }
+  auto error = [](const std::vector<uint8_t>& b) {
+    try {
+      (void)read_checkpoint_bytes(b, "huge.ckpt");
+    } catch (const ag::Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  const int64_t big = int64_t(1) << 39;
+  const std::vector<uint8_t> six = file({big, big, big, big, big, big});
+  REQUIRE(six.size() == 95);
+  CHECK(error(six) ==
+        "checkpoint huge.ckpt: tensor 'x' has shape [549755813888, 549755813888, 549755813888, 549755813888, "
+        "549755813888, 549755813888], whose element count overflows (corrupt file)");
+  // Not file({big, big, big, 0}): GCC 12.2 with AVX-512 (-march=native here) builds that vector
+  // as {big, big, big, big} at -O2 and -O3 (a compiler bug, reproduced in 15 lines outside the
+  // project), which would test another shape than the one named.
+  std::vector<int64_t> then_zero(3, big);
+  then_zero.push_back(0);
+  CHECK(error(file(then_zero)) ==
+        "checkpoint huge.ckpt: tensor 'x' has shape [549755813888, 549755813888, 549755813888, 0], whose element "
+        "count overflows (corrupt file)");
+  // Large but not overflowing: the file is too short for it.
+  CHECK(error(file({int64_t(1) << 20, int64_t(1) << 20})) ==
+        "checkpoint huge.ckpt: tensor 'x' holds 0 bytes, but shape [1048576, 1048576] of float32 needs 4398046511104");
 }
