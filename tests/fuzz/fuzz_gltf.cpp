@@ -1,7 +1,8 @@
-// libFuzzer target: the glTF/glb character loader, from bytes in memory. tinygltf itself is
+// libFuzzer target: the glTF/glb character loader and the glTF motion reader, from bytes in memory. tinygltf itself is
 // Debian's shared library, not instrumented: coverage counts the project's loader only, though
 // ASan still sees tinygltf's heap accesses through its allocator.
 #include "geometry/character_gltf.h"
+#include "geometry/motion_gltf.h"
 
 #include <cstdint>
 #include <cstdlib>
@@ -13,5 +14,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = "/nonexistent-meshret-fuzz/fuzz.glb";
   const geo::CharacterLoadResult r = geo::load_character_gltf_bytes(bytes, path);
   if (!r.ok() && r.error.rfind(path, 0) != 0) std::abort();  // the error must name the file
+  const geo::GltfMotionResult m = geo::load_motion_gltf_bytes(bytes, path);
+  if (!m.ok() && m.error.rfind(path, 0) != 0) std::abort();
+  if (m.ok() && (!m.clip.Q.allFinite() || !m.clip.root.allFinite())) std::abort();  // no silent bad numbers
   return 0;
 }

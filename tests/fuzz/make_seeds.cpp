@@ -6,6 +6,9 @@
 #include "geometry/bvh_file.h"
 #include "geometry/character_gltf.h"
 #include "geometry/character_obj.h"
+#include "geometry/forward_kinematics.h"
+#include "geometry/gltf_writer.h"
+#include "geometry/motion_gltf.h"
 #include "geometry/mixamo_reduction.h"
 #include "geometry/npz.h"
 #include "nn/checkpoint.h"
@@ -162,6 +165,18 @@ int main(int argc, char** argv) {
       const geo::CharacterLoadResult r = geo::load_character_gltf_bytes(gltf_bytes(c, binary), "seed.glb");
       expect(r.ok(), "gltf", r.error);
     }
+    // A character playing three frames, as `meshret retarget --out x.glb` writes it: the way into
+    // the glTF motion reader (motion_gltf), which fuzz_gltf runs on every input too.
+    geo::MixamoClip still;
+    still.skeleton = c.skeleton;
+    still.Q = geo::identity_rotations(3, 22);
+    still.root = c.rest_joints.row(0).replicate(3, 1);
+    still.root(2, 1) += 4;  // the hips rise: a translation channel that moves
+    if (std::string e = geo::write_gltf((tmp / "animated.glb").string(), c, &still); !e.empty())
+      throw std::runtime_error(e);
+    put(out / "gltf" / "animated.glb", slurp(tmp / "animated.glb"));
+    const geo::GltfMotionResult moving = geo::load_motion_gltf_bytes(slurp(tmp / "animated.glb"), "seed.glb");
+    expect(moving.ok() && moving.clip.frame_count() == 3, "gltf motion", moving.error);
 
     geo_test::SynthOptions mixamo;
     mixamo.frames = 2;
