@@ -183,13 +183,19 @@ std::string write_gltf(const std::string& path, const Character& c, const Mixamo
   std::vector<int> skin_joints(J);
   for (int j = 0; j < J; ++j) skin_joints[j] = j;
 
+  // Arrays of one object are spelled json::array(...): a braced list of a single json value is a
+  // copy of that value for some compilers (clang 14 made "buffers" an object), not an array.
+  const json primitive = {{"attributes", attributes}, {"indices", index_accessor}, {"mode", 4}};
+  const json skin = {{"joints", skin_joints},
+                     {"skeleton", 0},
+                     {"inverseBindMatrices", buf.accessor(inverse_binds, kFloat, "MAT4", 16, 0)}};
   json gltf = {
       {"asset", {{"version", "2.0"}, {"generator", "meshret"}}},
       {"scene", 0},
-      {"scenes", {{{"name", name}, {"nodes", {0, J}}}}},
+      {"scenes", json::array({json{{"name", name}, {"nodes", {0, J}}}})},
       {"nodes", nodes},
-      {"meshes", {{{"name", name}, {"primitives", {{{"attributes", attributes}, {"indices", index_accessor}, {"mode", 4}}}}}}},
-      {"skins", {{{"joints", skin_joints}, {"skeleton", 0}, {"inverseBindMatrices", buf.accessor(inverse_binds, kFloat, "MAT4", 16, 0)}}}},
+      {"meshes", json::array({json{{"name", name}, {"primitives", json::array({primitive})}}})},
+      {"skins", json::array({skin})},
   };
 
   if (clip) {
@@ -217,13 +223,13 @@ std::string write_gltf(const std::string& path, const Character& c, const Mixamo
     for (int t = 0; t < T; ++t)
       for (int k = 0; k < 3; ++k) root.push_back(float(clip->root(t, k) * s));
     channel(buf.accessor(root, kFloat, "VEC3", 3, 0), 0, "translation");
-    gltf["animations"] = {{{"name", options.animation_name}, {"samplers", samplers}, {"channels", channels}}};
+    gltf["animations"] = json::array({json{{"name", options.animation_name}, {"samplers", samplers}, {"channels", channels}}});
   }
   gltf["bufferViews"] = buf.views;
   gltf["accessors"] = buf.accessors;
   json buffer = {{"byteLength", buf.bin.size()}};
   if (ext == ".gltf") buffer["uri"] = "data:application/octet-stream;base64," + base64(buf.bin);
-  gltf["buffers"] = {buffer};
+  gltf["buffers"] = json::array({buffer});
   const std::string text = gltf.dump();
   return write_file_atomically(path, ext == ".glb" ? glb_bytes(text, buf.bin) : text);
 }

@@ -124,6 +124,9 @@ TEST_CASE("glTF writer: the file layout is valid glTF 2.0 (header, chunks, align
   CHECK(bin_at + 8 + u32(bin_at) == bytes.size());
   const nlohmann::json j = nlohmann::json::parse(bytes.substr(20, json_length));
   CHECK(j["asset"]["version"] == "2.0");
+  // One-element arrays stay arrays (a braced single json value is a copy for some compilers).
+  for (const char* key : {"scenes", "meshes", "skins", "animations", "buffers"}) CHECK_MESSAGE(j[key].is_array(), key);
+  CHECK(j["meshes"][0]["primitives"].is_array());
   for (const auto& v : j["bufferViews"]) CHECK(v["byteOffset"].get<size_t>() % 4 == 0);
   const auto& prim = j["meshes"][0]["primitives"][0];
   const auto& position = j["accessors"][prim["attributes"]["POSITION"].get<int>()];
