@@ -88,9 +88,7 @@ TEST_CASE("truncated and corrupted checkpoints are rejected with the offending p
 
   const std::string bad = temp_path("bad.ckpt");
   write_bytes(bad, std::vector<uint8_t>(good.begin(), good.begin() + long(good.size() / 2)));
-  // Cut inside a tensor's data: its shape asks for more bytes than are left.
-  CHECK_THROWS_WITH_AS(load_checkpoint(bad), doctest::Contains("bytes left in the file hold (truncated or corrupt)"),
-                       ag::Error);
+  CHECK_THROWS_WITH_AS(load_checkpoint(bad), doctest::Contains("bad.ckpt: truncated in tensor '"), ag::Error);
   write_bytes(bad, std::vector<uint8_t>(good.begin(), good.end() - 4));
   CHECK_THROWS_WITH_AS(load_checkpoint(bad), doctest::Contains("truncated in the final checksum"), ag::Error);
   write_bytes(bad, {});
