@@ -192,6 +192,8 @@ GltfMotionResult load_motion_gltf_bytes(const std::string& bytes, const std::str
   clip.root.resize(T, 3);
   Eigen::MatrixX3d world(Eigen::Index(T) * kMixamoJoints, 3);
 
+  std::vector<Eigen::Matrix4d> inverse_bind(kMixamoJoints);
+  for (int k = 0; k < kMixamoJoints; ++k) inverse_bind[k] = bind[k].inverse();  // once, not per frame
   std::vector<Trs> still(m.nodes.size());
   for (size_t n = 0; n < m.nodes.size(); ++n) still[n] = node_trs(m.nodes[n]);
   std::vector<Eigen::Matrix4d> local(m.nodes.size());
@@ -210,7 +212,7 @@ GltfMotionResult load_motion_gltf_bytes(const std::string& bytes, const std::str
     const std::vector<Eigen::Matrix4d> global = global_transforms(scene, local);
     Matrix3dList R(kMixamoJoints);
     for (int k = 0; k < kMixamoJoints; ++k) {
-      const Eigen::Matrix4d D = global[joints.node_of[k]] * bind[k].inverse();
+      const Eigen::Matrix4d D = global[joints.node_of[k]] * inverse_bind[k];
       double off = 0;
       R[k] = C * nearest_rotation(D.block<3, 3>(0, 0), off) * C.transpose();
       worst_scale = std::max(worst_scale, off);

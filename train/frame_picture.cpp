@@ -46,8 +46,8 @@ FramePicture write_frame_picture(const std::string& path, const data::Dataset& d
     result.description = worst->clip + " frame " + std::to_string(frame) + ": ";
     for (size_t k = 0; k < shown.size(); ++k) {
       char inside[32];
-      std::snprintf(inside, sizeof inside, "%.1f%%",
-                    penetration_per_frame(shown[k].who->character, shown[k].clip.Q, shown[k].clip.root)[size_t(frame)]);
+      const geo::MixamoClip one = geo::clip_frames(shown[k].clip, frame, 1);  // only the shown frame is measured
+      std::snprintf(inside, sizeof inside, "%.1f%%", penetration_per_frame(shown[k].who->character, one.Q, one.root)[0]);
       panels.push_back({&shown[k].who->character, &shown[k].clip, frame,
                         std::string(shown[k].title) + "\n" + shown[k].who->name + "\n" + inside + " INSIDE", true});
       result.description += std::string(k ? " | " : "") + shown[k].who->name + " by " + shown[k].title + " (" + inside + ")";

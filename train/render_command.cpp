@@ -86,11 +86,13 @@ int run_render_command(int argc, char** argv) {
     const std::vector<int> frames =
         args.has("frames") ? parse_frames(args.get("frames"), T)
                            : std::vector<int>{0, std::max(0, T / 3), std::max(0, 2 * T / 3), T - 1};
-    const std::vector<double> inside = penetration_per_frame(c, clip.Q, clip.root);
     std::vector<Panel> front, side;
     for (int f : frames) {
+      // Only the shown frames are measured: the inside test is the expensive part.
+      const geo::MixamoClip one = geo::clip_frames(clip, f, 1);
+      const double inside = penetration_per_frame(c, one.Q, one.root)[0];
       char label[96];
-      std::snprintf(label, sizeof label, "FRAME %d  %.2f S\n%.1f%% INSIDE", f, f * clip.frame_time, inside[size_t(f)]);
+      std::snprintf(label, sizeof label, "FRAME %d  %.2f S\n%.1f%% INSIDE", f, f * clip.frame_time, inside);
       front.push_back({&c, &clip, f, std::string(label) + "\nFRONT", true, false});
       side.push_back({&c, &clip, f, std::string(label) + "\nSIDE", true, true});
     }
