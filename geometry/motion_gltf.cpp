@@ -224,6 +224,14 @@ GltfMotionResult load_motion_gltf_bytes(const std::string& bytes, const std::str
       clip.Q.row(Eigen::Index(t) * kMixamoJoints + k) = quat_to_row(matrix_to_quat(L)).transpose();
     }
     clip.root.row(t) = world.row(Eigen::Index(t) * kMixamoJoints);
+    // Finite keys can still make no pose: a node scaled by 1e30 under another, a degenerate bind.
+    for (int k = 0; k < kMixamoJoints; ++k) {
+      const Eigen::Index row = Eigen::Index(t) * kMixamoJoints + k;
+      if (!clip.Q.row(row).allFinite() || !world.row(row).allFinite())
+        return res.error = where + ": frame " + std::to_string(t) + ": joint '" + m.nodes[joints.node_of[k]].name +
+                           "' has no finite rotation or position (its transforms overflow or collapse)",
+               res;
+    }
   }
   if (worst_scale > 1e-3)
     res.warnings.push_back(where + ": joints are scaled (by up to " + std::to_string(worst_scale * 100) +

@@ -14,6 +14,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = "/nonexistent-meshret-fuzz/fuzz.glb";
   const geo::CharacterLoadResult r = geo::load_character_gltf_bytes(bytes, path);
   if (!r.ok() && r.error.rfind(path, 0) != 0) std::abort();  // the error must name the file
+  if (r.ok() && (!r.character.V.allFinite() || !r.character.W.allFinite())) std::abort();
   const geo::GltfMotionResult m = geo::load_motion_gltf_bytes(bytes, path);
   if (!m.ok() && m.error.rfind(path, 0) != 0) std::abort();
   if (m.ok() && (!m.clip.Q.allFinite() || !m.clip.root.allFinite())) std::abort();  // no silent bad numbers

@@ -1,11 +1,14 @@
 // Regression tests for what the libFuzzer targets (tests/fuzz) found in the geometry loaders:
 // each case holds the smallest input that showed the fault, which crashed before its fix.
 #include "geometry/character_gltf.h"
+#include "geometry/gltf_writer.h"
+#include "geometry/motion_gltf.h"
 
 #include "gltf_synth.h"
 #include "synth_character.h"
 #include "test_util.h"
 
+#include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
 
 #include <cstring>
@@ -80,4 +83,33 @@ TEST_CASE("glTF finding: float triangle indices are refused, naming the accessor
   CHECK_MESSAGE(r.error.find("primitive 0: indices accessor " + std::to_string(acc) +
                              " has component type 5126; glTF indices are unsigned integers") != std::string::npos,
                 r.error);
+}
+
+// fuzz_gltf with the motion reader, its first minute: finite keys and node transforms whose
+// product is not (a joint scaled by about 1e38, under a degenerate bind) gave a clip of NaN
+// rotations that load_motion_gltf returned as a success.
+TEST_CASE("glTF finding: a motion whose transforms overflow is refused, naming the frame and the joint") {
+  Character c = geo_test::synth_character();
+  REQUIRE(finalize_character(c).empty());
+  MixamoClip clip;
+  clip.skeleton = c.skeleton;
+  clip.frame_time = 1.0 / 30.0;
+  clip.Q = Eigen::MatrixX4d::Zero(3 * 22, 4);
+  clip.Q.col(3).setOnes();
+  clip.root = c.rest_joints.row(0).replicate(3, 1);
+  const std::string path = geo_test::tmp_path("overflow.gltf");
+  REQUIRE(write_gltf(path, c, &clip).empty());
+  REQUIRE(load_motion_gltf(path).ok());
+  std::ifstream in(path);
+  nlohmann::json j = nlohmann::json::parse(in);
+  in.close();
+  // Spine and Spine1 each scaled by 1e200: their product, and every joint below, is infinite.
+  for (auto& node : j["nodes"])
+    if (node.value("name", "") == "Spine" || node.value("name", "") == "Spine1") node["scale"] = {1e200, 1e200, 1e200};
+  std::ofstream(path) << j.dump();
+  const GltfMotionResult m = load_motion_gltf(path);
+  CHECK_FALSE(m.ok());
+  CHECK_MESSAGE(m.error.find(path + ": animation 0") == 0, m.error);
+  CHECK_MESSAGE(m.error.find(": frame 0: joint '") != std::string::npos, m.error);
+  CHECK_MESSAGE(m.error.find("has no finite rotation or position") != std::string::npos, m.error);
 }
