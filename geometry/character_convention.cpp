@@ -131,7 +131,11 @@ void to_rest_convention(Character& c, const ConventionOptions& o, std::vector<st
     scale = 1.0;
     if (h < o.meters_below) {
       scale = 100.0;
-      warnings.push_back(src + ": the mesh is " + std::to_string(h) + " units tall; taken as metres and scaled to cm");
+      if (!o.format_in_metres)
+        warnings.push_back(src + ": the mesh is " + std::to_string(h) + " units tall; taken as metres and scaled to cm");
+    } else if (o.format_in_metres) {
+      warnings.push_back(src + ": the mesh is " + std::to_string(h) +
+                         " units tall, so its units are taken as cm, though the format's unit is the metre (--units sets them)");
     }
     assumed << "; units " << (scale == 100.0 ? "m" : "cm") << " (from the height, " << h << " units)";
   } else {

@@ -23,6 +23,9 @@ namespace geo {
 struct ConventionOptions {
   double unit_scale = 0.0;    // cm per unit; 0: automatic (metres -> cm when shorter than meters_below)
   double meters_below = 10.0;
+  // The format's own unit is the metre (glTF): metres are then found without a warning, and a
+  // file that is in cm by its height gets one instead.
+  bool format_in_metres = false;
   bool warn_if_not_t_pose = true;  // arms more than 20 degrees off horizontal (when not converted)
   bool t_pose = true;  // the loaders convert A-poses into the T-pose (to_t_pose, character.h)
   std::string up, forward;         // "+X" .. "-Z" in the file's coordinates; empty: from the skeleton

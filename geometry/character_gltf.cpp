@@ -19,6 +19,15 @@ CharacterLoadResult load_character_gltf(const std::string& path, const GltfChara
   return load_character_gltf_bytes(bytes, path, options);
 }
 
+std::string gltf_node_names(const std::string& path, std::vector<std::string>& names) {
+  GltfScene scene;
+  std::vector<std::string> warnings;
+  if (std::string e = read_gltf_scene(path, scene, warnings); !e.empty()) return e;
+  names.clear();
+  for (const tinygltf::Node& n : scene.model.nodes) names.push_back(n.name);
+  return "";
+}
+
 CharacterLoadResult load_character_gltf_bytes(const std::string& bytes, const std::string& path,
                                               const GltfCharacterOptions& options) {
   CharacterLoadResult res;
@@ -171,7 +180,9 @@ CharacterLoadResult load_character_gltf_bytes(const std::string& bytes, const st
   c.F.resize(F.size(), 3);
   for (size_t i = 0; i < F.size(); ++i) c.F.row(i) = F[i].transpose();
 
-  to_rest_convention(c, options.convention, c.warnings);
+  ConventionOptions convention = options.convention;
+  convention.format_in_metres = true;  // glTF's unit, by its specification
+  to_rest_convention(c, convention, c.warnings);
   if (options.convention.t_pose) to_t_pose(c, c.warnings);
   if (std::string e = finalize_character(c, options.check); !e.empty()) return res.error = e, res;
   res.warnings = c.warnings;

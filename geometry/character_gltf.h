@@ -15,6 +15,7 @@
 #include "geometry/joint_map.h"
 
 #include <string>
+#include <vector>
 
 namespace geo {
 
@@ -25,6 +26,8 @@ struct GltfCharacterOptions {
 };
 
 CharacterLoadResult load_character_gltf(const std::string& path, const GltfCharacterOptions& options = {});
+// The names of the file's nodes (for the joint-map guesser); an error naming the file, if any.
+std::string gltf_node_names(const std::string& path, std::vector<std::string>& names);
 // The same from the file's bytes in memory; `path` names the file in messages, and its folder is
 // where external buffers ("uri": "NAME.bin") are looked for.
 CharacterLoadResult load_character_gltf_bytes(const std::string& bytes, const std::string& path,

@@ -32,11 +32,10 @@ std::string get_matrix(const NpzReadResult& z, const std::string& path, const st
                " is not finite";
   return {};
 }
-}  // namespace
 
-CharacterLoadResult load_character_npz(const std::string& path, const NpzCharacterOptions& options) {
+// The character in an npz that has been read (z), named `path` in messages.
+CharacterLoadResult character_from_npz(const NpzReadResult& z, const std::string& path, const NpzCharacterOptions& options) {
   CharacterLoadResult res;
-  const NpzReadResult z = read_npz(path);
   if (!z.ok()) {
     res.error = z.error;
     return res;
@@ -100,6 +99,17 @@ CharacterLoadResult load_character_npz(const std::string& path, const NpzCharact
   if (std::string e = finalize_character(c, options.check); !e.empty()) return res.error = e, res;
   res.warnings = c.warnings;
   return res;
+}
+
+}  // namespace
+
+CharacterLoadResult load_character_npz(const std::string& path, const NpzCharacterOptions& options) {
+  return character_from_npz(read_npz(path), path, options);
+}
+
+CharacterLoadResult load_character_npz_bytes(const std::string& bytes, const std::string& path,
+                                             const NpzCharacterOptions& options) {
+  return character_from_npz(read_npz_bytes(bytes, path), path, options);
 }
 
 }  // namespace geo

@@ -19,5 +19,8 @@ struct NpzCharacterOptions {
 };
 
 CharacterLoadResult load_character_npz(const std::string& path, const NpzCharacterOptions& options = {});
+// The same from the file's bytes in memory (the fuzz target's way in); `path` names it in messages.
+CharacterLoadResult load_character_npz_bytes(const std::string& bytes, const std::string& path,
+                                             const NpzCharacterOptions& options = {});
 
 }  // namespace geo

@@ -8,8 +8,10 @@
 #include "autograd/check.h"
 #include "geometry/bvh_file.h"
 #include "geometry/character_fbx.h"
+#include "geometry/character_gltf.h"
 #include "geometry/mixamo_reduction.h"
 #include "geometry/motion_fbx.h"
+#include "geometry/motion_gltf.h"
 
 namespace meshret::cli {
 
@@ -73,6 +75,8 @@ void print_joint_map_guess(const std::string& file, const std::string& out, std:
     for (const geo::BvhJoint& j : r.bvh.joints) names.push_back(j.name);
   } else if (ext == ".fbx" || ext == ".dae") {
     if (!geo::fbx_node_names(file, names).empty()) return;
+  } else if (ext == ".glb" || ext == ".gltf") {
+    if (!geo::gltf_node_names(file, names).empty()) return;
   } else {
     return;
   }
@@ -98,9 +102,25 @@ void print_joint_map_guess(const std::string& file, const std::string& out, std:
   }
 }
 
-bool print_fbx_animation(const std::string& file, const geo::JointNameMap& joint_map, std::ostream& os) {
+bool print_file_animation(const std::string& file, const geo::JointNameMap& joint_map, std::ostream& os) {
   std::string ext = fs::path(file).extension().string();
   for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".glb" || ext == ".gltf") {
+    geo::GltfMotionOptions o;
+    o.joint_map = joint_map;
+    const geo::GltfMotionResult r = geo::load_motion_gltf(file, o);
+    if (!r.ok()) {
+      if (r.error.find("has 0 animation(s)") != std::string::npos)
+        os << file << ": no animation in it\n";
+      else
+        os << file << ": no usable animation (" << r.error << ")\n";
+      return false;
+    }
+    os << file << ": motion, " << r.clip.frame_count() << " frames at " << r.clip.frame_time << " s ("
+       << 1 / r.clip.frame_time << " fps) on the 22 joints\n";
+    for (const std::string& w : r.warnings) os << "  warning: " << w << "\n";
+    return true;
+  }
   if (ext != ".fbx" && ext != ".dae") return false;
   geo::FbxMotionOptions o;
   o.joint_map = joint_map;

@@ -31,8 +31,8 @@ extern const char* kCharacterFlagsHelp;
 // are Mixamo's already.
 void print_joint_map_guess(const std::string& file, const std::string& out, std::ostream& os);
 
-// For `inspect` on an FBX: its animation (frames, frame rate, whether it reduces to the 22
-// joints, warnings), or that it has none. True when it has a usable one.
-bool print_fbx_animation(const std::string& file, const geo::JointNameMap& joint_map, std::ostream& os);
+// For `inspect` on an FBX or glTF file: its animation (frames, frame rate, whether it reduces to
+// the 22 joints, warnings), or that it has none. True when it has a usable one.
+bool print_file_animation(const std::string& file, const geo::JointNameMap& joint_map, std::ostream& os);
 
 }  // namespace meshret::cli

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <iomanip>
 #include <iostream>
 #include <sstream>
 
@@ -22,6 +23,14 @@ namespace meshret::cli {
 namespace fs = std::filesystem;
 
 namespace {
+
+// "N frames/s", or how short the time was when it is too short to give a rate (plain Copy).
+std::string frame_rate(int frames, double seconds) {
+  if (seconds < 0.01) return "in under 0.01 s";
+  std::ostringstream s;
+  s << std::setprecision(3) << frames / seconds << " frames/s";
+  return s.str();
+}
 
 // Runs a command body, turning errors into a message and exit code 1.
 template <typename F>
@@ -130,11 +139,11 @@ example:
 const std::string kInspectHelp = std::string(R"(usage: meshret inspect FILE [--json] [options]
 
 Says what meshret makes of a character (.npz, .glb/.gltf, .obj, .fbx) or a motion (.bvh, or the
-animation of an .fbx): joints, frames and frame time, height and hip height, vertex and triangle
-counts, valid sensors out of 288 and the arm radius, what was assumed about units and axes, and
-every warning, so that you see at once whether a file is usable. For a BVH or FBX whose joints
-are not named as Mixamo's it prints a guessed joint map (Rigify, Unreal mannequin, SMPL) and the
-joints it could not map.
+animation of an .fbx, .glb or .gltf): joints, frames and frame time, height and hip height, vertex
+and triangle counts, valid sensors out of 288 and the arm radius, what was assumed about units and
+axes, and every warning, so that you see at once whether a file is usable. For a BVH, FBX or glTF
+file whose joints are not named as Mixamo's it prints a guessed joint map (Rigify, Unreal
+mannequin, SMPL) and the joints it could not map.
 
   --joint-map-out FILE    write the guessed joint map to FILE (to edit, then pass as --joint-map)
 )") + kCharacterFlagsHelp;
@@ -342,7 +351,7 @@ int run_retarget_command(int argc, char** argv) {
     std::cout << "wrote " << out << ": " << result.frame_count() << " frames on " << b.name << "'s "
               << (bvh ? "skeleton" : "mesh") << " (" << method
               << (ro.refine ? " + " + std::to_string(ro.refine) + " refinement steps" : std::string())
-              << ", " << result.frame_count() / std::max(seconds, 1e-9) << " frames/s)\n";
+              << ", " << frame_rate(result.frame_count(), seconds) << ")\n";
     return 0;
   });
 }
@@ -377,7 +386,7 @@ int run_inspect_command(int argc, char** argv) {
       }
       return reduced.ok() ? 0 : 1;
     }
-    const bool motion = !json && print_fbx_animation(path, read_options.joint_map, std::cout);
+    const bool motion = !json && print_file_animation(path, read_options.joint_map, std::cout);
     const geo::CharacterLoadResult r = data::read_character_file(path, read_options);
     if (!r.ok() && motion) return std::cout << "  no character in it (" << r.error << ")\n", 0;
     AG_CHECK(r.ok(), r.error);

@@ -209,6 +209,25 @@ TEST_CASE("rest convention on rotated and rescaled characters: found from the sk
       CHECK(c.assumed.find(given ? "100 cm per unit (given)" : "units m (from the height") != std::string::npos);
     }
   }
+  // A format whose unit is the metre (glTF): metres are silent, a file in cm by its height is not.
+  auto unit_warnings = [](const Character& c0) {
+    Character c = c0;
+    ConventionOptions o;
+    o.format_in_metres = true;
+    std::vector<std::string> warnings;
+    to_rest_convention(c, o, warnings);
+    int n = 0;
+    for (const std::string& w : warnings) n += w.find("units tall") != std::string::npos;
+    return std::make_pair(n, c.assumed);
+  };
+  Character metres = src;
+  metres.V *= 0.01;
+  metres.skeleton.offsets *= 0.01;
+  CHECK(unit_warnings(metres).first == 0);
+  CHECK(unit_warnings(metres).second.find("units m (from the height") != std::string::npos);
+  CHECK(unit_warnings(src).first == 1);
+  CHECK(unit_warnings(src).second.find("units cm (from the height") != std::string::npos);
+
   double cm = 0;
   Eigen::Vector3d axis;
   CHECK(parse_units("ft", cm));

@@ -14,7 +14,7 @@ using namespace geo;
 using geo_test::synth_model;
 using geo_test::write_model;
 
-TEST_CASE("glTF character: .gltf and .glb, metres to cm, prefixed names, extra joints folded") {
+TEST_CASE("glTF character: .gltf and .glb, metres to cm without a warning, prefixed names, extra joints folded") {
   Character src = geo_test::synth_character();
   REQUIRE(finalize_character(src).empty());
   for (bool binary : {false, true}) {
@@ -31,10 +31,11 @@ TEST_CASE("glTF character: .gltf and .glb, metres to cm, prefixed names, extra j
     for (int v : src.joint_vertices[LeftHand]) CHECK(c.W(v, LeftHand) == doctest::Approx(src.W(v, LeftHand)).epsilon(1e-5));
     bool metres = false, folded = false;
     for (const auto& w : r.warnings) {
-      metres |= w.find("taken as metres") != std::string::npos;
+      metres |= w.find("units tall") != std::string::npos;
       folded |= w.find("extra skin joint") != std::string::npos;
     }
-    CHECK(metres);
+    CHECK_FALSE(metres);  // glTF is in metres by its specification: nothing to warn about
+    CHECK(c.assumed.find("units m (from the height") != std::string::npos);
     CHECK(folded);
   }
 }

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "geometry/bvh_file.h"
+#include "geometry/gltf_writer.h"
 #include "geometry/joint_map.h"
 #include "geometry/mixamo_reduction.h"
 #include "tests/geometry/a_pose.h"
@@ -98,4 +99,31 @@ TEST_CASE("inspect and retarget an A-posed FBX rig with Unreal names, in metres 
   REQUIRE_MESSAGE(red.ok(), red.error);
   const Eigen::Vector3d fore = red.clip.skeleton.offsets.row(LeftForeArm).transpose();
   CHECK(std::asin(fore.normalized().y()) * 180 / M_PI == doctest::Approx(-40).epsilon(0.01));
+}
+
+TEST_CASE("inspect a glTF file: its animation, or that it has none; metres without a warning") {
+  Character t = geo_test::synth_character();
+  REQUIRE(finalize_character(t).empty());
+  const MixamoClip clip = geo_test::random_clip(t.skeleton, 4, 4, 0.3, t.rest_joints.row(0));
+  const std::string animated = geo_test::tmp_path("inspect_animated.glb"), still = geo_test::tmp_path("inspect_still.glb");
+  REQUIRE(write_gltf(animated, t, &clip).empty());
+  REQUIRE(write_gltf(still, t, nullptr).empty());
+  std::string out;
+  REQUIRE(run(meshret::cli::run_inspect_command, {"inspect", animated}, out) == 0);
+  CHECK_MESSAGE(out.find(animated + ": motion, 4 frames at 0.0333") != std::string::npos, out);
+  CHECK(out.find("character, 22 joints") != std::string::npos);
+  CHECK(out.find("units m (from the height") != std::string::npos);
+  CHECK_MESSAGE(out.find("warning") == std::string::npos, out);  // glTF is in metres: nothing to warn about
+  REQUIRE(run(meshret::cli::run_inspect_command, {"inspect", still}, out) == 0);
+  CHECK(out.find(still + ": no animation in it") != std::string::npos);
+  CHECK(out.find("character, 22 joints") != std::string::npos);
+
+  // Plain Copy takes microseconds: the rate is not printed as a meaningless huge number.
+  const std::string result = geo_test::tmp_path("inspect_copy.bvh");
+  REQUIRE(run(meshret::cli::run_retarget_command,
+              {"retarget", "--method", "copy", "--refine", "0", "--source", animated, "--target", still, "--motion",
+               animated, "--out", result},
+              out) == 0);
+  CHECK_MESSAGE(out.find("e+") == std::string::npos, out);
+  CHECK(out.find("wrote " + result + ": 4 frames") != std::string::npos);
 }
