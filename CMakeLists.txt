@@ -36,6 +36,19 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g -DNDEBUG")
 if(MESHRET_NATIVE AND CMAKE_BUILD_TYPE STREQUAL "Release")
   add_compile_options(-march=native)
+  # GCC 12.2 with AVX-512 miscompiles some small int64 vector constructions in its SLP vectorizer
+  # (tools/compiler_checks/gcc12_slp_avx512.cpp shows one): run that check with the build's own
+  # flags and, when it fails, build without that pass rather than with silently wrong numbers.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    try_run(MESHRET_SLP_RUN MESHRET_SLP_COMPILED ${CMAKE_BINARY_DIR}/compiler_checks
+            ${CMAKE_CURRENT_SOURCE_DIR}/tools/compiler_checks/gcc12_slp_avx512.cpp
+            COMPILE_DEFINITIONS -O3 -march=native -w)
+    if(MESHRET_SLP_COMPILED AND NOT MESHRET_SLP_RUN EQUAL 0)
+      message(STATUS "GCC ${CMAKE_CXX_COMPILER_VERSION} with -march=native miscompiles tools/compiler_checks/"
+                     "gcc12_slp_avx512.cpp: building with -fno-tree-slp-vectorize")
+      add_compile_options(-fno-tree-slp-vectorize)
+    endif()
+  endif()
 endif()
 if(MESHRET_SANITIZE)
   # -O1: at -O0 the paper-preset training-step test alone would take hours under the sanitizers.

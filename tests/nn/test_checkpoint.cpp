@@ -271,8 +271,9 @@ TEST_CASE("fuzz finding: a checkpoint tensor whose dimensions multiply past int6
         "checkpoint huge.ckpt: tensor 'x' has shape [549755813888, 549755813888, 549755813888, 549755813888, "
         "549755813888, 549755813888], whose element count overflows (corrupt file)");
   // Not file({big, big, big, 0}): GCC 12.2 with AVX-512 (-march=native here) builds that vector
-  // as {big, big, big, big} at -O2 and -O3 (a compiler bug, reproduced in 15 lines outside the
-  // project), which would test another shape than the one named.
+  // as {big, big, big, big} at -O2 and -O3 (a compiler bug: tools/compiler_checks/gcc12_slp_avx512.cpp,
+  // which the configure step runs to turn the faulty pass off), which would test another shape
+  // than the one named if the check were bypassed.
   std::vector<int64_t> then_zero(3, big);
   then_zero.push_back(0);
   CHECK(error(file(then_zero)) ==
