@@ -39,14 +39,23 @@ if(MESHRET_NATIVE AND CMAKE_BUILD_TYPE STREQUAL "Release")
   # GCC 12.2 with AVX-512 miscompiles some small int64 vector constructions in its SLP vectorizer
   # (tools/compiler_checks/gcc12_slp_avx512.cpp shows one): run that check with the build's own
   # flags and, when it fails, build without that pass rather than with silently wrong numbers.
+  # geometry/ and meshret/ lose up to a third of their speed without it (the penetration metric),
+  # so they keep it with 128-bit vectors preferred, when the same check passes that way.
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-    try_run(MESHRET_SLP_RUN MESHRET_SLP_COMPILED ${CMAKE_BINARY_DIR}/compiler_checks
-            ${CMAKE_CURRENT_SOURCE_DIR}/tools/compiler_checks/gcc12_slp_avx512.cpp
+    set(slp_check ${CMAKE_CURRENT_SOURCE_DIR}/tools/compiler_checks/gcc12_slp_avx512.cpp)
+    try_run(MESHRET_SLP_RUN MESHRET_SLP_COMPILED ${CMAKE_BINARY_DIR}/compiler_checks ${slp_check}
             COMPILE_DEFINITIONS -O3 -march=native -w)
     if(MESHRET_SLP_COMPILED AND NOT MESHRET_SLP_RUN EQUAL 0)
-      message(STATUS "GCC ${CMAKE_CXX_COMPILER_VERSION} with -march=native miscompiles tools/compiler_checks/"
-                     "gcc12_slp_avx512.cpp: building with -fno-tree-slp-vectorize")
       add_compile_options(-fno-tree-slp-vectorize)
+      try_run(MESHRET_SLP128_RUN MESHRET_SLP128_COMPILED ${CMAKE_BINARY_DIR}/compiler_checks ${slp_check}
+              COMPILE_DEFINITIONS -O3 -march=native -ftree-slp-vectorize -mprefer-vector-width=128 -w)
+      if(MESHRET_SLP128_COMPILED AND MESHRET_SLP128_RUN EQUAL 0)
+        set(MESHRET_SLP_SAFE_FLAGS -ftree-slp-vectorize -mprefer-vector-width=128)
+      endif()
+      list(JOIN MESHRET_SLP_SAFE_FLAGS " " safe_flags)
+      message(STATUS "GCC ${CMAKE_CXX_COMPILER_VERSION} with -march=native miscompiles tools/compiler_checks/"
+                     "gcc12_slp_avx512.cpp: building with -fno-tree-slp-vectorize (geometry/ and meshret/: "
+                     "${safe_flags})")
     endif()
   endif()
 endif()

@@ -50,3 +50,5 @@ target_link_libraries(geometry PRIVATE tinyobjloader::tinyobjloader TinyGLTF::Ti
 # assimp reads FBX (character_fbx, motion_fbx); only geometry's .cpp files include it.
 find_package(assimp REQUIRED)
 target_link_libraries(geometry PRIVATE assimp::assimp)
+# Empty unless the top-level compiler check turned GCC's SLP vectorizer off (CMakeLists.txt).
+target_compile_options(geometry PRIVATE ${MESHRET_SLP_SAFE_FLAGS})

@@ -15,3 +15,5 @@ add_library(meshret STATIC
 )
 target_include_directories(meshret PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(meshret PUBLIC autograd nn geometry)
+# Empty unless the top-level compiler check turned GCC's SLP vectorizer off (CMakeLists.txt).
+target_compile_options(meshret PRIVATE ${MESHRET_SLP_SAFE_FLAGS})
