@@ -15,6 +15,9 @@ if ! command -v "$blender" > /dev/null; then
   echo "skipped: $blender is not installed (apt-get install blender to run this check)"
   exit 77
 fi
+for tool in "$meshret" "$joint_positions"; do
+  [ -x "$tool" ] || { echo "blender check: $tool is not built (cmake --build BUILD --target meshret_cli joint_positions)"; exit 1; }
+done
 here=$(cd "$(dirname "$0")" && pwd)
 rm -rf "$work" && mkdir -p "$work"
 if [ $# -ge 6 ]; then
