@@ -1,6 +1,5 @@
 #include "train/character_flags.h"
 
-#include <filesystem>
 #include <fstream>
 #include <ostream>
 #include <sstream>
@@ -14,8 +13,6 @@
 #include "geometry/motion_gltf.h"
 
 namespace meshret::cli {
-
-namespace fs = std::filesystem;
 
 const char* kCharacterFlagsHelp = R"(your own character or motion (FBX, glTF, BVH whose joints are not named as Mixamo's, A-pose,
 metres, another facing):
@@ -67,8 +64,7 @@ data::CharacterReadOptions source_read_options(const Args& args) {
 
 void print_joint_map_guess(const std::string& file, const std::string& out, std::ostream& os) {
   std::vector<std::string> names;
-  std::string ext = fs::path(file).extension().string();
-  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  const std::string ext = data::lower_extension(file);
   if (ext == ".bvh") {
     const geo::BvhReadResult r = geo::read_bvh(file);
     if (!r.ok()) return;
@@ -102,20 +98,27 @@ void print_joint_map_guess(const std::string& file, const std::string& out, std:
   }
 }
 
+namespace {
+
+// Why `file` gives no motion: it has none (its reader's error contains `none_marker`), or the one
+// it has is not usable. False, for print_file_animation to return.
+bool print_no_animation(const std::string& file, const std::string& error, const char* none_marker, std::ostream& os) {
+  if (error.find(none_marker) != std::string::npos)
+    os << file << ": no animation in it\n";
+  else
+    os << file << ": no usable animation (" << error << ")\n";
+  return false;
+}
+
+}  // namespace
+
 bool print_file_animation(const std::string& file, const geo::JointNameMap& joint_map, std::ostream& os) {
-  std::string ext = fs::path(file).extension().string();
-  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  const std::string ext = data::lower_extension(file);
   if (ext == ".glb" || ext == ".gltf") {
     geo::GltfMotionOptions o;
     o.joint_map = joint_map;
     const geo::GltfMotionResult r = geo::load_motion_gltf(file, o);
-    if (!r.ok()) {
-      if (r.error.find("has 0 animation(s)") != std::string::npos)
-        os << file << ": no animation in it\n";
-      else
-        os << file << ": no usable animation (" << r.error << ")\n";
-      return false;
-    }
+    if (!r.ok()) return print_no_animation(file, r.error, "has 0 animation(s)", os);
     os << file << ": motion, " << r.clip.frame_count() << " frames at " << r.clip.frame_time << " s ("
        << 1 / r.clip.frame_time << " fps) on the 22 joints\n";
     for (const std::string& w : r.warnings) os << "  warning: " << w << "\n";
@@ -125,13 +128,7 @@ bool print_file_animation(const std::string& file, const geo::JointNameMap& join
   geo::FbxMotionOptions o;
   o.joint_map = joint_map;
   const geo::BvhReadResult r = geo::read_fbx_motion(file, o);
-  if (!r.ok()) {
-    if (r.error.find(": no animation") != std::string::npos)
-      os << file << ": no animation in it\n";
-    else
-      os << file << ": no usable animation (" << r.error << ")\n";
-    return false;
-  }
+  if (!r.ok()) return print_no_animation(file, r.error, ": no animation", os);
   geo::MixamoReductionOptions ro;
   ro.name_map = joint_map;
   const geo::MixamoReductionResult reduced = geo::reduce_to_mixamo(r.bvh, file, ro);

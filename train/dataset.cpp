@@ -23,15 +23,11 @@ int Dataset::find_character(const std::string& name) const {
   return -1;
 }
 
-namespace {
-
 std::string lower_extension(const std::string& path) {
   std::string e = fs::path(path).extension().string();
   for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
   return e;
 }
-
-}  // namespace
 
 bool is_character_file(const std::string& path) {
   const std::string e = lower_extension(path);

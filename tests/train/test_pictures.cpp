@@ -94,13 +94,19 @@ TEST_CASE("contact sheet: side views, rows at one scale with columns lined up, m
   const data::Dataset d = data::load_dataset(small_dataset("sheet_data", 1, 1, false));
   const geo::Character& c = d.characters[0].character;
   // At rest (a T-pose) the arms span the front view; seen from the side the figure is narrow.
-  const geo::Image front = draw_panels({{.character = &c}}, 240), side = draw_panels({{.character = &c, .side = true}}, 240);
+  auto panel = [&c](bool side) {
+    Panel p;
+    p.character = &c;
+    p.side = side;
+    return p;
+  };
+  const geo::Image front = draw_panels({panel(false)}, 240), side = draw_panels({panel(true)}, 240);
   CHECK(side.height == front.height);
   CHECK(side.width * 2 < front.width);
   // Two rows: the sheet is as wide as the wider row, the side panels centred under the front ones.
-  const geo::Image sheet = draw_sheet({{{.character = &c}, {.character = &c}}, {{.character = &c, .side = true}, {.character = &c, .side = true}}}, 240);
+  const geo::Image sheet = draw_sheet({{panel(false), panel(false)}, {panel(true), panel(true)}}, 240);
   CHECK(sheet.height == 2 * 240);
-  CHECK(sheet.width == draw_panels({{.character = &c}, {.character = &c}}, 240).width);
+  CHECK(sheet.width == draw_panels({panel(false), panel(false)}, 240).width);
 
   const std::string motion = d.clips[0].file, out = tmp("sheet.png");
   fs::remove(out);
