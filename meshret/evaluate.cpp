@@ -15,15 +15,11 @@
 
 namespace meshret {
 
-namespace {
-
 std::string lower_extension(const std::string& path) {
   std::string e = std::filesystem::path(path).extension().string();
   for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
   return e;
 }
-
-}  // namespace
 
 bool is_motion_file(const std::string& path) {
   const std::string e = lower_extension(path);

@@ -20,6 +20,8 @@ namespace meshret {
 // from the T-pose. Fails with the file's message.
 geo::MixamoClip load_clip(const std::string& path, std::vector<std::string>* warnings = nullptr,
                           const geo::JointNameMap& joint_map = {});
+// The file's extension in lower case (".FBX" -> ".fbx"), by which file formats are told apart.
+std::string lower_extension(const std::string& path);
 // True for the extensions load_clip reads: .bvh, .fbx, .dae, .glb, .gltf (any case).
 bool is_motion_file(const std::string& path);
 // Writes a clip on `target` by the extension: .bvh (the clip's skeleton and motion) or .glb/.gltf

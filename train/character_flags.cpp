@@ -11,6 +11,7 @@
 #include "geometry/mixamo_reduction.h"
 #include "geometry/motion_fbx.h"
 #include "geometry/motion_gltf.h"
+#include "meshret/evaluate.h"
 
 namespace meshret::cli {
 
@@ -64,7 +65,7 @@ data::CharacterReadOptions source_read_options(const Args& args) {
 
 void print_joint_map_guess(const std::string& file, const std::string& out, std::ostream& os) {
   std::vector<std::string> names;
-  const std::string ext = data::lower_extension(file);
+  const std::string ext = lower_extension(file);
   if (ext == ".bvh") {
     const geo::BvhReadResult r = geo::read_bvh(file);
     if (!r.ok()) return;
@@ -113,7 +114,7 @@ bool print_no_animation(const std::string& file, const std::string& error, const
 }  // namespace
 
 bool print_file_animation(const std::string& file, const geo::JointNameMap& joint_map, std::ostream& os) {
-  const std::string ext = data::lower_extension(file);
+  const std::string ext = lower_extension(file);
   if (ext == ".glb" || ext == ".gltf") {
     geo::GltfMotionOptions o;
     o.joint_map = joint_map;

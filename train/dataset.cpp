@@ -23,19 +23,14 @@ int Dataset::find_character(const std::string& name) const {
   return -1;
 }
 
-std::string lower_extension(const std::string& path) {
-  std::string e = fs::path(path).extension().string();
-  for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return e;
-}
 
 bool is_character_file(const std::string& path) {
-  const std::string e = lower_extension(path);
+  const std::string e = meshret::lower_extension(path);
   return e == ".npz" || e == ".glb" || e == ".gltf" || e == ".obj" || e == ".fbx" || e == ".dae";
 }
 
 geo::CharacterLoadResult read_character_file(const std::string& path, const CharacterReadOptions& options) {
-  const std::string ext = lower_extension(path);
+  const std::string ext = meshret::lower_extension(path);
   geo::CharacterLoadResult r;
   if (ext == ".npz") {
     r = geo::load_character_npz(path);

@@ -68,8 +68,6 @@ Dataset load_dataset(const std::string& dir, const LoadOptions& options = {}, st
 geo::CharacterLoadResult read_character_file(const std::string& path, const CharacterReadOptions& options = {});
 // The same, checked for use (no partial mesh, a valid arm sensor), with its sensors and rig.
 CharacterData load_character(const std::string& path, const CharacterReadOptions& options = {});
-// The file's extension in lower case (".FBX" -> ".fbx"), by which files are told apart.
-std::string lower_extension(const std::string& path);
 // True for the extensions read_character_file reads.
 bool is_character_file(const std::string& path);
 
