@@ -251,7 +251,8 @@ GeneratedCharacter generate_character(const CharacterParams& params, const Chara
     const int nF = int(F.rows());
     if (nF < opt.min_triangles || nF > opt.max_triangles) {
       last = std::to_string(nF) + " triangles at grid spacing " + std::to_string(h) + " cm";
-      h *= std::sqrt(double(nF) / opt.target_triangles);
+      // No triangles at all: the grid is coarser than the whole body; halve it (the ratio would be 0).
+      h *= nF > 0 ? std::sqrt(double(nF) / opt.target_triangles) : 0.5;
       continue;
     }
     const MeshTopology t = mesh_topology(V, F);

@@ -100,6 +100,20 @@ TEST_CASE("generated characters are one closed, manifold, outward-oriented genus
   }
 }
 
+TEST_CASE("a triangle budget too small for any body is an error that says so, not a zero grid spacing") {
+  // 20 to 80 triangles: the first grid is so coarse that it holds no surface at all. The retry
+  // used to scale the spacing by sqrt(0 / target) = 0, and the next grid size was int(inf) (UBSan).
+  CharacterBuildOptions tiny;
+  tiny.target_triangles = 40;
+  tiny.min_triangles = 20;
+  tiny.max_triangles = 80;
+  const GeneratedCharacter g = generate_character(random_character_params(3, BodyType::Average, "Tiny"), tiny);
+  REQUIRE_FALSE(g.ok());
+  INFO(g.error);
+  CHECK(g.error.find("no grid spacing gave one closed surface in range") != std::string::npos);
+  CHECK(g.error.find("grid spacing 0.000000") == std::string::npos);
+}
+
 TEST_CASE("generated bodies differ: heights and torso girth span the ranges") {
   // The obese torso is wider and deeper than the thin one at the belly.
   const geo::Character& thin = cached(0).character;
