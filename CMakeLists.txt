@@ -80,7 +80,9 @@ if(MESHRET_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "MESHRET_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
   endif()
-  add_compile_options(-g -O1 -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+  # -O2 rather than libFuzzer's usual -O1: 1.5 times the executions per second on the glTF
+  # target (its Eigen loops), the same on the others; the sanitizer checks are the same.
+  add_compile_options(-g -O2 -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
