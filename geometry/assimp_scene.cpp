@@ -8,6 +8,8 @@
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 
+#include "geometry/rotation.h"
+
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -136,7 +138,7 @@ std::string bind_pose(const AssimpFile& f, std::vector<Eigen::Matrix4d>& bind, s
         if (bn < 0)
           return f.path + ": mesh '" + m->mName.C_Str() + "': bone '" + ab->mName.C_Str() + "' has no node in the hierarchy";
         const Eigen::Matrix4d offset = to_eigen(ab->mOffsetMatrix);
-        if (!offset.allFinite() || std::abs(offset.determinant()) < 1e-12)
+        if (!invertible_transform(offset))
           return f.path + ": bone '" + ab->mName.C_Str() + "' has a singular or non-finite offset matrix";
         if (!bone[size_t(bn)]) bind[size_t(bn)] = f.nodes[n].global * offset.inverse();
         bone[size_t(bn)] = 1;

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iterator>
 
+#include "geometry/rotation.h"
 #include "geometry/skeleton.h"
 
 namespace geo {
@@ -217,8 +218,9 @@ std::string match_skin_joints(const GltfScene& scene, int skin, const JointNameM
       Eigen::Matrix4d M;
       for (int col = 0; col < 4; ++col)
         for (int r = 0; r < 4; ++r) M(r, col) = ibm(i, 4 * col + r);
-      if (std::abs(M.determinant()) < 1e-12)
-        return path + ": " + out.name + ": inverse bind matrix of joint '" + m.nodes[sk.joints[i]].name + "' is singular";
+      if (!invertible_transform(M))
+        return path + ": " + out.name + ": inverse bind matrix of joint '" + m.nodes[sk.joints[i]].name +
+               "' is singular (it flattens at least one direction)";
       out.bind[i] = M.inverse();
     }
   } else {

@@ -1,5 +1,7 @@
 #include "geometry/rotation.h"
 
+#include <Eigen/SVD>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -204,6 +206,13 @@ Eigen::Matrix3d rot6d_to_matrix(const Eigen::Matrix<double, 6, 1>& r) {
 
 double rotation_angle_between(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
   return matrix_to_axis_angle(A.transpose() * B).norm();
+}
+
+bool invertible_transform(const Eigen::Matrix4d& M) {
+  if (!M.allFinite()) return false;
+  const Eigen::Vector3d s = Eigen::JacobiSVD<Eigen::Matrix3d>(M.topLeftCorner<3, 3>()).singularValues();
+  if (!(s(0) > 0) || s(2) < 1e-9 * s(0)) return false;
+  return M.inverse().allFinite();
 }
 
 }  // namespace geo

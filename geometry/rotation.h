@@ -1,5 +1,5 @@
 // Rotations: quaternions, matrices, Euler angles (all six orders, intrinsic or extrinsic),
-// axis-angle, slerp and the 6-D representation. Plain double Eigen types.
+// axis-angle, slerp and the 6-D representation; whether a 4x4 transform inverts. Plain double Eigen types.
 //
 // Conventions
 //   Quaternions are Eigen::Quaterniond; where they are stored in arrays the row is (w, x, y, z).
@@ -77,5 +77,11 @@ inline Eigen::Vector4d quat_to_row(const Eigen::Quaterniond& q) {
 
 // Angle in radians between two rotations (0 .. pi).
 double rotation_angle_between(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B);
+
+// Whether a 4x4 transform (a bind or offset matrix from a file) can be inverted safely: finite,
+// an inverse that is finite, and a 3x3 part whose smallest singular value is at least 1e-9 of its
+// largest. The last test is free of scale: a determinant threshold (the cube of the scale) would
+// refuse a sound bind in millimetres and pass one flattened along a single axis.
+bool invertible_transform(const Eigen::Matrix4d& M);
 
 }  // namespace geo

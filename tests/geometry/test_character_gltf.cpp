@@ -82,6 +82,20 @@ TEST_CASE("glTF bad input: no skin, missing joint, out-of-range joint index, tru
   CHECK(r.error.find("vertex 5") != std::string::npos);
   CHECK(r.error.find("skin joint 40") != std::string::npos);
 
+  // An inverse bind matrix flattened along x to 1e-11: its determinant (1e-11) passed the old
+  // test |det| < 1e-12, yet it is singular for any purpose.
+  m = synth_model(src);
+  {
+    const tinygltf::Accessor& a = m.accessors[m.skins[0].inverseBindMatrices];
+    const tinygltf::BufferView& bv = m.bufferViews[a.bufferView];
+    const float flat = 1e-11f;
+    std::memcpy(m.buffers[0].data.data() + bv.byteOffset + a.byteOffset + LeftArm * 64, &flat, 4);  // M(0, 0)
+  }
+  r = load_character_gltf(write_model(m, "flat_bind.gltf", false));
+  CHECK_FALSE(r.ok());
+  CHECK(r.error.find("flat_bind.gltf") != std::string::npos);
+  CHECK(r.error.find("inverse bind matrix of joint 'mixamorig:LeftArm' is singular") != std::string::npos);
+
   // A byteStride so large that (count - 1) * stride wraps around.
   m = synth_model(src);
   m.bufferViews[m.accessors[m.meshes[0].primitives[0].attributes["POSITION"]].bufferView].byteStride =

@@ -135,3 +135,35 @@ TEST_CASE("6-D representation: round trip, Gram-Schmidt, degenerate input") {
   CHECK(std::abs(M.determinant() - 1.0) < 1e-12);
   CHECK(rot6d_to_matrix(Eigen::Matrix<double, 6, 1>::Zero()).allFinite());
 }
+
+TEST_CASE("invertible_transform: free of scale, refuses a flattened axis, NaN and a zero last row") {
+  Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
+  M.block<3, 3>(0, 0) = axis_rotation(Axis::Y, 0.7);
+  M.block<3, 1>(0, 3) = Eigen::Vector3d(3, -2, 40);
+  CHECK(invertible_transform(M));
+  // A sound bind in tiny units: determinant 1e-15, far below the old 1e-12 threshold.
+  Eigen::Matrix4d tiny = M;
+  tiny.block<3, 3>(0, 0) *= 1e-5;
+  CHECK(std::abs(tiny.determinant()) < 1e-12);
+  CHECK(invertible_transform(tiny));
+  // Uniformly huge: fine too.
+  Eigen::Matrix4d huge = M;
+  huge.block<3, 3>(0, 0) *= 1e30;
+  CHECK(invertible_transform(huge));
+  // One axis flattened to 1e-11 of the others: the determinant (1e-11) passed the old test.
+  Eigen::Matrix4d flat = M;
+  flat.col(0).head<3>() *= 1e-11;
+  CHECK(std::abs(flat.determinant()) > 1e-12);
+  CHECK_FALSE(invertible_transform(flat));
+  // 1e-8 of the others is still invertible (within the 1e-9 bound).
+  Eigen::Matrix4d thin = M;
+  thin.col(0).head<3>() *= 1e-8;
+  CHECK(invertible_transform(thin));
+  Eigen::Matrix4d nan = M;
+  nan(1, 2) = std::nan("");
+  CHECK_FALSE(invertible_transform(nan));
+  CHECK_FALSE(invertible_transform(Eigen::Matrix4d::Zero()));
+  Eigen::Matrix4d projective = M;  // a last row of zeros: the 4x4 has no inverse
+  projective.row(3).setZero();
+  CHECK_FALSE(invertible_transform(projective));
+}
