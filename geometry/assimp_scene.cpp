@@ -137,10 +137,10 @@ std::string bind_pose(const AssimpFile& f, std::vector<Eigen::Matrix4d>& bind, s
         const int bn = f.find(ab->mName.C_Str());
         if (bn < 0)
           return f.path + ": mesh '" + m->mName.C_Str() + "': bone '" + ab->mName.C_Str() + "' has no node in the hierarchy";
-        const Eigen::Matrix4d offset = to_eigen(ab->mOffsetMatrix);
-        if (!invertible_transform(offset))
+        const std::optional<Eigen::Matrix4d> offset_inverse = safe_inverse(to_eigen(ab->mOffsetMatrix));
+        if (!offset_inverse)
           return f.path + ": bone '" + ab->mName.C_Str() + "' has a singular or non-finite offset matrix";
-        if (!bone[size_t(bn)]) bind[size_t(bn)] = f.nodes[n].global * offset.inverse();
+        if (!bone[size_t(bn)]) bind[size_t(bn)] = f.nodes[n].global * *offset_inverse;
         bone[size_t(bn)] = 1;
       }
     }

@@ -218,10 +218,11 @@ std::string match_skin_joints(const GltfScene& scene, int skin, const JointNameM
       Eigen::Matrix4d M;
       for (int col = 0; col < 4; ++col)
         for (int r = 0; r < 4; ++r) M(r, col) = ibm(i, 4 * col + r);
-      if (!invertible_transform(M))
+      const std::optional<Eigen::Matrix4d> bind = safe_inverse(M);
+      if (!bind)
         return path + ": " + out.name + ": inverse bind matrix of joint '" + m.nodes[sk.joints[i]].name +
                "' is singular (it flattens at least one direction)";
-      out.bind[i] = M.inverse();
+      out.bind[i] = *bind;
     }
   } else {
     for (size_t i = 0; i < sk.joints.size(); ++i) out.bind[i] = scene.global[sk.joints[i]];

@@ -208,11 +208,13 @@ double rotation_angle_between(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B
   return matrix_to_axis_angle(A.transpose() * B).norm();
 }
 
-bool invertible_transform(const Eigen::Matrix4d& M) {
-  if (!M.allFinite()) return false;
+std::optional<Eigen::Matrix4d> safe_inverse(const Eigen::Matrix4d& M) {
+  if (!M.allFinite()) return std::nullopt;
   const Eigen::Vector3d s = Eigen::JacobiSVD<Eigen::Matrix3d>(M.topLeftCorner<3, 3>()).singularValues();
-  if (!(s(0) > 0) || s(2) < 1e-9 * s(0)) return false;
-  return M.inverse().allFinite();
+  if (!(s(0) > 0) || s(2) < 1e-9 * s(0)) return std::nullopt;
+  Eigen::Matrix4d inverse = M.inverse();
+  if (!inverse.allFinite()) return std::nullopt;
+  return inverse;
 }
 
 }  // namespace geo

@@ -14,6 +14,7 @@
 #include <Eigen/Geometry>
 
 #include <array>
+#include <optional>
 #include <string>
 
 namespace geo {
@@ -78,10 +79,11 @@ inline Eigen::Vector4d quat_to_row(const Eigen::Quaterniond& q) {
 // Angle in radians between two rotations (0 .. pi).
 double rotation_angle_between(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B);
 
-// Whether a 4x4 transform (a bind or offset matrix from a file) can be inverted safely: finite,
-// an inverse that is finite, and a 3x3 part whose smallest singular value is at least 1e-9 of its
-// largest. The last test is free of scale: a determinant threshold (the cube of the scale) would
-// refuse a sound bind in millimetres and pass one flattened along a single axis.
-bool invertible_transform(const Eigen::Matrix4d& M);
+// The inverse of a 4x4 transform read from a file (a bind or offset matrix), or nothing when it
+// cannot be inverted safely: the entries and the inverse must be finite, and the 3x3 part's
+// smallest singular value at least 1e-9 of its largest. That test is free of scale: a determinant
+// threshold (the cube of the scale) would refuse a sound bind in millimetres and pass one
+// flattened along a single axis.
+std::optional<Eigen::Matrix4d> safe_inverse(const Eigen::Matrix4d& M);
 
 }  // namespace geo

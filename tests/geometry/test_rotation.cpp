@@ -136,34 +136,36 @@ TEST_CASE("6-D representation: round trip, Gram-Schmidt, degenerate input") {
   CHECK(rot6d_to_matrix(Eigen::Matrix<double, 6, 1>::Zero()).allFinite());
 }
 
-TEST_CASE("invertible_transform: free of scale, refuses a flattened axis, NaN and a zero last row") {
+TEST_CASE("safe_inverse: free of scale, refuses a flattened axis, NaN and a zero last row") {
   Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
   M.block<3, 3>(0, 0) = axis_rotation(Axis::Y, 0.7);
   M.block<3, 1>(0, 3) = Eigen::Vector3d(3, -2, 40);
-  CHECK(invertible_transform(M));
+  REQUIRE(safe_inverse(M));
+  CHECK((*safe_inverse(M) * M - Eigen::Matrix4d::Identity()).norm() < 1e-12);
   // A sound bind in tiny units: determinant 1e-15, far below the old 1e-12 threshold.
   Eigen::Matrix4d tiny = M;
   tiny.block<3, 3>(0, 0) *= 1e-5;
   CHECK(std::abs(tiny.determinant()) < 1e-12);
-  CHECK(invertible_transform(tiny));
+  REQUIRE(safe_inverse(tiny));
+  CHECK((*safe_inverse(tiny) * tiny - Eigen::Matrix4d::Identity()).norm() < 1e-9);
   // Uniformly huge: fine too.
   Eigen::Matrix4d huge = M;
   huge.block<3, 3>(0, 0) *= 1e30;
-  CHECK(invertible_transform(huge));
+  CHECK(safe_inverse(huge));
   // One axis flattened to 1e-11 of the others: the determinant (1e-11) passed the old test.
   Eigen::Matrix4d flat = M;
   flat.col(0).head<3>() *= 1e-11;
   CHECK(std::abs(flat.determinant()) > 1e-12);
-  CHECK_FALSE(invertible_transform(flat));
+  CHECK_FALSE(safe_inverse(flat));
   // 1e-8 of the others is still invertible (within the 1e-9 bound).
   Eigen::Matrix4d thin = M;
   thin.col(0).head<3>() *= 1e-8;
-  CHECK(invertible_transform(thin));
+  CHECK(safe_inverse(thin));
   Eigen::Matrix4d nan = M;
   nan(1, 2) = std::nan("");
-  CHECK_FALSE(invertible_transform(nan));
-  CHECK_FALSE(invertible_transform(Eigen::Matrix4d::Zero()));
+  CHECK_FALSE(safe_inverse(nan));
+  CHECK_FALSE(safe_inverse(Eigen::Matrix4d::Zero()));
   Eigen::Matrix4d projective = M;  // a last row of zeros: the 4x4 has no inverse
   projective.row(3).setZero();
-  CHECK_FALSE(invertible_transform(projective));
+  CHECK_FALSE(safe_inverse(projective));
 }
