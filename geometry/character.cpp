@@ -186,17 +186,30 @@ void to_t_pose(Character& c, std::vector<std::string>& warnings, double toleranc
   Matrix3dList R;
   Eigen::MatrixX3d P;
   forward_kinematics(c.skeleton, change_pose(change), c.skeleton.offsets.row(0), R, P);
+  c.rest_change = change;
+  c.rest_change.file_vertices = c.V;
   c.V = linear_blend_skinning(c.V, c.W, rest_joint_positions(c.skeleton), R, P);
   c.skeleton = t_pose_skeleton(change);
-  c.rest_change = change;
   const std::string& src = c.source.empty() ? c.name : c.source;
   warnings.push_back(src + ": the rest pose is not a T-pose (an arm bone " + std::to_string(change.max_angle_deg) +
                      " degrees off horizontal): the arms were posed into the T-pose and the rest mesh re-skinned; "
-                     "output clips are written back on the file's own rest pose");
+                     "output is written back on the file's own rest pose");
   // Skinning may lift the lowest vertex (a hand that hung lowest): the floor stays at y = 0.
   const double floor = c.V.col(1).minCoeff();
   c.V.col(1).array() -= floor;
   c.skeleton.offsets(0, 1) -= floor;
+}
+
+Character character_as_in_file(const Character& c) {
+  Character out = c;
+  if (c.rest_change.active()) {
+    out.V = c.rest_change.file_vertices;
+    out.skeleton = c.rest_change.file_skeleton;
+    out.rest_joints = rest_joint_positions(out.skeleton);
+    out.rest_change = {};
+  }
+  if (c.file_joint_names.size() == size_t(kMixamoJoints)) out.skeleton.names = c.file_joint_names;
+  return out;
 }
 
 }  // namespace geo

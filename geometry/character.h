@@ -91,4 +91,10 @@ std::string finalize_character(Character& c, const CharacterCheckOptions& option
 // says by how much.
 void to_t_pose(Character& c, std::vector<std::string>& warnings, double tolerance_deg = kTPoseToleranceDeg);
 
+// The character as its file holds it, for output only: the rest mesh and skeleton from before
+// to_t_pose (when it changed them) and the file's own joint names (when the loader kept them).
+// The labels derived from weights and faces still hold; height, floor and sensors-to-be are the
+// T-pose's. The method itself (sensors, losses) wants the T-posed character, never this one.
+Character character_as_in_file(const Character& c);
+
 }  // namespace geo

@@ -28,6 +28,7 @@ namespace geo {
 struct RestPoseChange {
   std::vector<Eigen::Matrix3d> world;  // J: D_j; empty when the rest pose was kept
   Skeleton file_skeleton;              // the rest skeleton before the change (project units, axes)
+  Eigen::MatrixX3d file_vertices;      // the rest mesh before the change (to_t_pose sets it)
   double max_angle_deg = 0;            // the largest arm rotation of the change
   bool active() const { return !world.empty(); }
 };

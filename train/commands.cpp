@@ -341,13 +341,13 @@ int run_retarget_command(int argc, char** argv) {
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const std::string out = args.required("out");
     result.frame_time = input.frame_time;
-    // A BVH goes onto the user's own rig: a target that was A-posed in its file gets the clip back
-    // on that rest pose, and the joints their names in the file. A glTF file carries its own
-    // (T-posed) mesh and skin, so it plays as it is.
+    // The result goes onto the user's own rig: a target that was A-posed in its file gets the clip
+    // back on that rest pose (and a glTF file that rest mesh), and the joints their names in the file.
     const bool bvh = fs::path(out).extension() == ".bvh";
-    geo::MixamoClip written = bvh ? geo::clip_to_file_rest(result, b.character.rest_change) : result;
-    if (bvh && b.character.file_joint_names.size() == 22) written.skeleton.names = b.character.file_joint_names;
-    write_clip(out, b.character, written);
+    const geo::Character own = geo::character_as_in_file(b.character);
+    geo::MixamoClip written = geo::clip_to_file_rest(result, b.character.rest_change);
+    written.skeleton.names = own.skeleton.names;
+    write_clip(out, own, written);
     std::cout << "wrote " << out << ": " << result.frame_count() << " frames on " << b.name << "'s "
               << (bvh ? "skeleton" : "mesh") << " (" << method
               << (ro.refine ? " + " + std::to_string(ro.refine) + " refinement steps" : std::string())

@@ -10,9 +10,11 @@
 #include <sstream>
 
 #include "geometry/bvh_file.h"
+#include "geometry/character_gltf.h"
 #include "geometry/gltf_writer.h"
 #include "geometry/joint_map.h"
 #include "geometry/mixamo_reduction.h"
+#include "meshret/evaluate.h"
 #include "tests/geometry/a_pose.h"
 #include "tests/geometry/fbx_synth.h"
 #include "tests/geometry/random_clip.h"
@@ -99,6 +101,30 @@ TEST_CASE("inspect and retarget an A-posed FBX rig with Unreal names, in metres 
   REQUIRE_MESSAGE(red.ok(), red.error);
   const Eigen::Vector3d fore = red.clip.skeleton.offsets.row(LeftForeArm).transpose();
   CHECK(std::asin(fore.normalized().y()) * 180 / M_PI == doctest::Approx(-40).epsilon(0.01));
+
+  // The same as a .glb: the rig's own A-posed rest mesh and names, playing the same motion.
+  const std::string glb = geo_test::tmp_path("take_on_user_rig.glb");
+  REQUIRE(run(meshret::cli::run_retarget_command,
+              {"retarget", "--method", "copy", "--refine", "0", "--source", source, "--target", target, "--motion",
+               source, "--joint-map", map_file, "--out", glb},
+              out) == 0);
+  GltfCharacterOptions as_is;
+  as_is.joint_map = map;
+  as_is.convention.t_pose = false;  // read the rest pose the file holds
+  const CharacterLoadResult written = load_character_gltf(glb, as_is);
+  REQUIRE_MESSAGE(written.ok(), written.error);
+  CHECK(written.character.file_joint_names[LeftForeArm] == "lowerarm_l");
+  const Eigen::Vector3d glb_fore = written.character.skeleton.offsets.row(LeftForeArm).transpose();
+  CHECK(std::asin(glb_fore.normalized().y()) * 180 / M_PI == doctest::Approx(-40).epsilon(0.01));
+  // The A-posed mesh, not the T-posed one: its arm span is the A-pose's.
+  const auto span = [](const Character& c) { return c.V.col(0).maxCoeff() - c.V.col(0).minCoeff(); };
+  MESSAGE("arm span: written " << span(written.character) << ", A-pose " << span(a) << ", T-pose " << span(t));
+  CHECK(span(written.character) == doctest::Approx(span(a)).epsilon(0.01));
+  CHECK(span(written.character) < 0.9 * span(t));
+  // Its animation: the BVH's motion, joint for joint in the world.
+  const MixamoClip from_glb = meshret::load_clip(glb, nullptr, map), from_bvh = meshret::load_clip(result, nullptr, map);
+  REQUIRE(from_glb.frame_count() == from_bvh.frame_count());
+  CHECK((geo_test::joints_of(from_glb) - geo_test::joints_of(from_bvh)).cwiseAbs().maxCoeff() < 0.05);
 }
 
 TEST_CASE("inspect a glTF file: its animation, or that it has none; metres without a warning") {
