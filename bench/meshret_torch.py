@@ -8,8 +8,9 @@ The shapes (widths, layers, the six interaction groups' observation sensors K an
 four geometry regions' sensors) come from the C++ network itself, so this reference follows the
 network as it changes. The layers are the same: per group a per-sensor and a per-frame block
 PointNet (nn/block_pointnet.h) with masked max-pools, four geometry block PointNets, the
-motion MLP, post-norm Transformer encoder and decoder (GELU or ReLU, dropout as configured) with
-the alignment mask, the linear head. Inputs are random with the real shapes, masks all valid.
+motion MLP, with extra_inputs (paper) the end-effector velocity and root rotation MLPs added to
+the DMI tokens, post-norm Transformer encoder and decoder (GELU or ReLU, dropout as configured)
+with the alignment mask, the linear head. Inputs are random with the real shapes, masks all valid.
 
 Passes, as bench_meshret --network times them: "forward" in eval mode under torch.no_grad();
 "training step" in train mode: forward, the mean of the squared output, backward into every
@@ -71,6 +72,18 @@ class BlockPointNet(tnn.Module):
         return self.out(x)
 
 
+def norm_mlp(widths, dropout):
+    """nn::NormMLP (torchvision.ops.MLP with LayerNorm): Linear, LayerNorm, ReLU, Dropout per
+    hidden layer; the last Linear, Dropout."""
+    layers = []
+    for k in range(len(widths) - 1):
+        layers.append(tnn.Linear(widths[k], widths[k + 1]))
+        if k + 2 < len(widths):
+            layers += [tnn.LayerNorm(widths[k + 1]), tnn.ReLU()]
+        layers.append(tnn.Dropout(dropout))
+    return tnn.Sequential(*layers)
+
+
 def sinusoidal(length, d):
     pe = torch.zeros(length, d)
     pos = torch.arange(length, dtype=torch.float64).unsqueeze(1)
@@ -103,6 +116,9 @@ class MeshRet(tnn.Module):
                                               enable_nested_tensor=False)
         self.decoder = tnn.TransformerDecoder(tnn.TransformerDecoderLayer(**kw), s["decoder_layers"])
         self.head = tnn.Linear(d, 22 * 6)
+        if s.get("extra_inputs"):
+            self.ee_velocity = norm_mlp([s["end_effector_sensors"] * 3, d, d], s["dropout"])
+            self.root_rotation = norm_mlp([6, d, d], s["dropout"])
 
     def geometry_token(self, features, bones):
         pooled = []
@@ -121,6 +137,8 @@ class MeshRet(tnn.Module):
             per_sensor = ps(feats, x["valid"][g])
             groups.append(pf(per_sensor, x["valid"][g].any(dim=-1)))
         dmi = self.dmi_proj(torch.cat(groups, dim=-1)).reshape(B, T, d)
+        if self.s.get("extra_inputs"):
+            dmi = dmi + self.ee_velocity(x["ee"].flatten(-2)) + self.root_rotation(x["q"][:, :, 0])
         pe = sinusoidal(T + 1, d)
         enc_in = torch.cat([self.geometry_token(x["geo_target"], x["geo_bones"]), dmi], dim=1) + pe
         motion = self.motion(x["q"].reshape(B, T, 22 * 6))
@@ -147,6 +165,7 @@ def inputs(s, B, gen):
     x["geo_source"] = [torch.randn(B, S, s["geometry_features"], generator=gen) for S in s["regions"]]
     x["geo_target"] = [torch.randn(B, S, s["geometry_features"], generator=gen) for S in s["regions"]]
     x["geo_bones"] = [torch.randint(0, 22, (B, S), generator=gen) for S in s["regions"]]
+    x["ee"] = torch.randn(B, T, s["end_effector_sensors"], 3, generator=gen)
     return x
 
 

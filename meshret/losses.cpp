@@ -60,10 +60,7 @@ std::vector<int64_t> end_effector_sensors(const std::vector<int>& bones, const s
            " sensors, masks of ", valid_a.size(), " and ", valid_b.size());
   std::vector<int64_t> out;
   for (int64_t s = 0; s < int64_t(bones.size()); ++s) {
-    const int b = bones[s];
-    const bool end = b == geo::LeftHand || b == geo::RightHand || b == geo::LeftLeg || b == geo::RightLeg ||
-                     b == geo::Head;
-    if (end && valid_a[s] && valid_b[s]) out.push_back(s);
+    if (is_end_effector_bone(bones[s]) && valid_a[s] && valid_b[s]) out.push_back(s);
   }
   return out;
 }
@@ -127,6 +124,9 @@ void prepare_sample(const Sample<T>& s, const DmiLayout& layout, PreparedSample<
       p.d_source[g] = pair_vectors(posed_a, p.pairs.groups[g]);
       features[g] = pair_features(p.d_source[g], s.source->height);
     }
+    p.in.ee_velocity_source = end_effector_velocity_input(p.sensors_a, ag::reshape(s.root_source, {N, 3}),
+                                                          s.rig_source->sensor_bones, s.rig_source->valid, B,
+                                                          s.source->height);
   }
   p.in.q_source = s.q_source;
   p.in.d_source = features;
@@ -165,7 +165,7 @@ template <typename T>
 void prepare_batch(const std::vector<Sample<T>>& batch, const DmiLayout& layout, PreparedBatch<T>& out) {
   AG_CHECK(!batch.empty(), "prepare_batch: no samples");
   out.samples.clear();
-  std::vector<Tensor<T>> q, geometry_source, geometry_target;
+  std::vector<Tensor<T>> q, geometry_source, geometry_target, ee_velocity;
   std::array<std::vector<Tensor<T>>, kGroups> features;
   std::array<std::vector<const GroupPairs*>, kGroups> pairs;
   std::vector<const ag::Mask*> valid_source, valid_target;
@@ -176,6 +176,7 @@ void prepare_batch(const std::vector<Sample<T>>& batch, const DmiLayout& layout,
     q.push_back(p.in.q_source);
     geometry_source.push_back(p.in.geometry_source);
     geometry_target.push_back(p.in.geometry_target);
+    ee_velocity.push_back(p.in.ee_velocity_source);
     valid_source.push_back(&p.in.valid_source);
     valid_target.push_back(&p.in.valid_target);
     for (int g = 0; g < kGroups; ++g) features[g].push_back(p.in.d_source[g]), pairs[g].push_back(&p.pairs.groups[g]);
@@ -190,6 +191,7 @@ void prepare_batch(const std::vector<Sample<T>>& batch, const DmiLayout& layout,
   out.in.geometry_target = ag::concat(geometry_target, 0);
   out.in.valid_source = concat_masks(valid_source);
   out.in.valid_target = concat_masks(valid_target);
+  out.in.ee_velocity_source = ag::concat(ee_velocity, 0);
 }
 
 template <typename T>
@@ -197,6 +199,19 @@ Tensor<T> predict(MeshRetModel<T>& model, const Sample<T>& s) {
   PreparedSample<T> p;
   prepare_sample(s, model.layout(), p);
   return model.forward(p.in);
+}
+
+template <typename T>
+Tensor<T> end_effector_velocity_input(const Tensor<T>& p, const Tensor<T>& root, const std::vector<int>& sensor_bones,
+                                      const std::vector<uint8_t>& valid, int64_t B, double height) {
+  const std::vector<int64_t> sensors = end_effector_input_sensors(sensor_bones);
+  const int64_t frames = p.dim(0) / std::max<int64_t>(B, 1), E = int64_t(sensors.size());
+  if (frames < 2) return Tensor<T>::zeros({B, frames, E, 3});
+  const Tensor<T> v = sensor_velocities(p, root, sensors, B, height);  // [B, T - 1, E, 3]
+  std::vector<uint8_t> keep(static_cast<size_t>(E));
+  for (int64_t e = 0; e < E; ++e) keep[size_t(e)] = valid[size_t(sensors[size_t(e)])];
+  const Tensor<T> padded = ag::concat<T>({v, ag::slice(v, 1, frames - 2, frames - 1)}, 1);
+  return ag::where(ag::Mask(ag::Shape{1, 1, E, 1}, keep), padded, Tensor<T>::zeros({1}));
 }
 
 namespace {
@@ -304,6 +319,8 @@ LossTerms<T> generator_loss(MeshRetModel<T>& model, nn::TemporalDiscriminator<T>
   template Tensor<T> loss_ee(const Tensor<T>&, const Tensor<T>&);                                            \
   template Tensor<T> sensor_velocities(const Tensor<T>&, const Tensor<T>&, const std::vector<int64_t>&,      \
                                        int64_t, double);                                                     \
+  template Tensor<T> end_effector_velocity_input(const Tensor<T>&, const Tensor<T>&, const std::vector<int>&, \
+                                                 const std::vector<uint8_t>&, int64_t, double);              \
   template Tensor<T> softplus(const Tensor<T>&);                                                             \
   template Tensor<T> loss_adv_generator(const Tensor<T>&);                                                   \
   template Tensor<T> loss_adv_discriminator(const Tensor<T>&, const Tensor<T>&);                             \

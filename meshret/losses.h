@@ -52,6 +52,14 @@ template <typename T>
 Tensor<T> sensor_velocities(const Tensor<T>& p, const Tensor<T>& root, const std::vector<int64_t>& sensors, int64_t B,
                             double height);
 
+// The extra model input of the released code (ModelConfig::extra_inputs): the velocities of every
+// sensor on the end-effector bones (end_effector_input_sensors) as sensor_velocities gives them,
+// the last frame's repeated so that there is one per frame, and 0 where the sensor is invalid:
+// p [B T, S, 3], root [B T, 3] -> [B, T, E, 3] (zeros for one-frame windows). Data, no gradient.
+template <typename T>
+Tensor<T> end_effector_velocity_input(const Tensor<T>& p, const Tensor<T>& root, const std::vector<int>& sensor_bones,
+                                      const std::vector<uint8_t>& valid, int64_t B, double height);
+
 // The standard GAN loss on discriminator logits (any shape, e.g. [B, T] per frame): the
 // generator's mean softplus(-fake), the discriminator's mean softplus(-real) + mean softplus(fake).
 template <typename T>

@@ -93,6 +93,18 @@ Tensor<T> with_relative_root(const Tensor<T>& q) {
   return Tensor<T>::from_values(q.shape(), v);
 }
 
+bool is_end_effector_bone(int joint) {
+  return joint == geo::LeftHand || joint == geo::RightHand || joint == geo::LeftLeg || joint == geo::RightLeg ||
+         joint == geo::Head;
+}
+
+std::vector<int64_t> end_effector_input_sensors(const std::vector<int>& sensor_bones) {
+  std::vector<int64_t> out;
+  for (int64_t s = 0; s < int64_t(sensor_bones.size()); ++s)
+    if (is_end_effector_bone(sensor_bones[size_t(s)])) out.push_back(s);
+  return out;
+}
+
 template <typename T>
 MeshRetModel<T>::MeshRetModel(const ModelConfig& c, const std::vector<SensorCoord>& coords, ag::Rng& rng)
     : config_(c),
@@ -130,6 +142,18 @@ MeshRetModel<T>::MeshRetModel(const ModelConfig& c, const std::vector<SensorCoor
   this->register_module("encoder", &encoder_);
   this->register_module("decoder", &decoder_);
   this->register_module("head", &head_);
+  if (c.extra_inputs) {
+    std::vector<int> bones;
+    for (const SensorCoord& sc : coords) bones.push_back(sc.bone);
+    ee_sensor_count_ = int64_t(end_effector_input_sensors(bones).size());
+    AG_CHECK(ee_sensor_count_ > 0, "MeshRetModel: no sensor on the end-effector bones for the extra inputs");
+    ee_velocity_input_ = std::make_unique<nn::NormMLP<T>>(
+        std::vector<int64_t>{ee_sensor_count_ * 3, c.d_model, c.d_model}, c.dropout, rng);
+    root_rotation_input_ =
+        std::make_unique<nn::NormMLP<T>>(std::vector<int64_t>{6, c.d_model, c.d_model}, c.dropout, rng);
+    this->register_module("extra.ee_velocity", ee_velocity_input_.get());
+    this->register_module("extra.root_rotation", root_rotation_input_.get());
+  }
   if (c.head == "residual") {
     // A small head: the untrained model stays close to the Copy baseline.
     for (int64_t i = 0; i < head_.weight.numel(); ++i) head_.weight.data()[i] *= T(0.01);
@@ -214,12 +238,22 @@ Tensor<T> MeshRetModel<T>::forward(const ModelInput<T>& in) {
            "MeshRetModel: source rotations of shape ", in.q_source.shape(), ", expected [B, T, 22, 6]");
   const int64_t B = in.q_source.dim(0), frames = in.q_source.dim(1), d = config_.d_model;
   const Tensor<T> positions = nn::sinusoidal_encoding<T>(frames + 1, d);
+  const Tensor<T> q_relative = with_relative_root(in.q_source);
   // Encoder: the target's geometry token, then the source's interaction field frame by frame.
-  const Tensor<T> enc_in = ag::add(
-      ag::concat<T>({encode_geometry(in.geometry_target, in.valid_target), encode_dmi(in, B, frames)}, 1), positions);
+  Tensor<T> frame_tokens = encode_dmi(in, B, frames);
+  if (config_.extra_inputs) {
+    const int64_t E = ee_sensor_count_;
+    AG_CHECK(in.ee_velocity_source.shape() == ag::Shape({B, frames, E, 3}),
+             "MeshRetModel: end-effector velocities of shape ", in.ee_velocity_source.shape(), ", expected [", B, ", ",
+             frames, ", ", E, ", 3]");
+    frame_tokens = ag::add(frame_tokens, ee_velocity_input_->forward(ag::reshape(in.ee_velocity_source, {B, frames, E * 3})));
+    frame_tokens = ag::add(frame_tokens,
+                           root_rotation_input_->forward(ag::reshape(ag::slice(q_relative, 2, 0, 1), {B, frames, 6})));
+  }
+  const Tensor<T> enc_in =
+      ag::add(ag::concat<T>({encode_geometry(in.geometry_target, in.valid_target), frame_tokens}, 1), positions);
   // Decoder: the source's geometry token, then its motion frame by frame.
-  const Tensor<T> motion =
-      motion_encoder_.forward(ag::reshape(with_relative_root(in.q_source), {B, frames, kJoints * 6}));
+  const Tensor<T> motion = motion_encoder_.forward(ag::reshape(q_relative, {B, frames, kJoints * 6}));
   const Tensor<T> dec_in =
       ag::add(ag::concat<T>({encode_geometry(in.geometry_source, in.valid_source), motion}, 1), positions);
   const Tensor<T> memory = encoder_.forward(enc_in);

@@ -11,6 +11,8 @@
 //   Motion encoder: an MLP over the source's 6-D rotations, one token a frame, with the root
 //     rotation taken relative to the window's first frame (as released: the window's facing
 //     does not matter).
+//   With extra_inputs (the released code's): each frame's DMI token also gets NormMLPs of the
+//     source's end-effector sensor velocities [E x 3] and of its relative root rotation [6].
 //   Transformer encoder over [H^g_B, H^f_A(1..T)]; decoder over [H^g_A, Motion(Q_A)(1..T)] with
 //   cross-attention under the alignment mask; its last T outputs go through a linear head:
 //   Q^_B = head(.) ("absolute", the released code's) or Q_A + head(.) ("residual", whose head
@@ -52,6 +54,11 @@ Tensor<T> pair_features(const Tensor<T>& d, double height);
 template <typename T>
 Tensor<T> with_relative_root(const Tensor<T>& q);
 
+// The end-effector bones of the released code (hands, shins, head), and the sensors on them
+// (indices into sensor_bones, one per sensor), valid or not: the sensors of the extra input.
+bool is_end_effector_bone(int joint);
+std::vector<int64_t> end_effector_input_sensors(const std::vector<int>& sensor_bones);
+
 template <typename T>
 struct ModelInput {
   Tensor<T> q_source;                          // [B, T, J, 6]
@@ -59,6 +66,9 @@ struct ModelInput {
   const DmiPairs* pairs = nullptr;             // selected on the source; valid is M_src
   Tensor<T> geometry_source, geometry_target;  // [B, S, 14]
   ag::Mask valid_source, valid_target;         // [B, S]
+  // [B, T, E, 3]: the source's end_effector_input_sensors' velocities (losses.h,
+  // end_effector_velocity_input); read only with extra_inputs.
+  Tensor<T> ee_velocity_source;
 };
 
 template <typename T>
@@ -87,6 +97,8 @@ class MeshRetModel : public nn::Module<T> {
   nn::TransformerEncoder<T> encoder_;
   nn::TransformerDecoder<T> decoder_;
   nn::Linear<T> head_;
+  int64_t ee_sensor_count_ = 0;                                         // E
+  std::unique_ptr<nn::NormMLP<T>> ee_velocity_input_, root_rotation_input_;  // with extra_inputs
 };
 
 }  // namespace meshret

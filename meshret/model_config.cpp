@@ -23,9 +23,12 @@ std::vector<int64_t> parse_list(const std::string& text) {
 }  // namespace
 
 ModelConfig ModelConfig::from_preset(const std::string& name) {
-  ModelConfig c;  // the defaults are the paper's
+  ModelConfig c;  // the defaults are the paper's, but for extra_inputs (off, as older checkpoints were made)
   c.preset = name;
-  if (name == "paper") return c;
+  if (name == "paper") {
+    c.extra_inputs = true;
+    return c;
+  }
   if (name == "small") {
     c.d_model = 128, c.heads = 4, c.ff = 512, c.encoder_layers = 3, c.decoder_layers = 3;
     c.dmi_frame_widths = {16, 32, 64, 128}, c.geometry_widths = {16, 32, 64, 128};
@@ -50,7 +53,7 @@ std::string ModelConfig::describe() const {
      << " dmi_sensor_widths=" << list(dmi_sensor_widths) << " dmi_frame_widths=" << list(dmi_frame_widths)
      << " geometry_widths=" << list(geometry_widths) << " bone_embedding=" << bone_embedding << " window=" << window << " pairs_per_part=" << pairs_per_part
      << " head=" << head << " discriminator_channels=" << list(discriminator_channels)
-     << " recompute_dmi=" << (recompute_dmi ? 1 : 0);
+     << " recompute_dmi=" << (recompute_dmi ? 1 : 0) << " extra_inputs=" << (extra_inputs ? 1 : 0);
   return os.str();
 }
 
@@ -98,6 +101,9 @@ ModelConfig ModelConfig::from_description(const std::string& text) {
       else if (key == "recompute_dmi") {
         AG_CHECK(value == "0" || value == "1", "model configuration: recompute_dmi=", value, " (expected 0 or 1)");
         c.recompute_dmi = value == "1";
+      } else if (key == "extra_inputs") {
+        AG_CHECK(value == "0" || value == "1", "model configuration: extra_inputs=", value, " (expected 0 or 1)");
+        c.extra_inputs = value == "1";
       }
       else
         ag::fail("model configuration: unknown key '", key, "'");

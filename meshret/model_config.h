@@ -33,6 +33,11 @@ struct ModelConfig {
   // GPU steps, not a few hundred.
   std::string head = "residual";
   std::vector<int64_t> discriminator_channels{16, 32, 64, 64};  // per-frame Conv1d stack widths (the released)
+  // The released code's extra encoder inputs: MLPs of the source's end-effector sensor velocities
+  // and of its root rotation (relative to the window's first frame), added to each frame's DMI
+  // token. On in `paper`; off in `small` and `tiny`, whose measured recipe predates them, and in
+  // checkpoints whose description does not name them.
+  bool extra_inputs = false;
   // Recompute the DMI encoder's per-sensor and per-frame PointNets in the backward instead of
   // keeping their intermediate tensors (ag::checkpoint): the same gradients for less memory and
   // one more forward of those nets. README, "Numbers measured here", has both sides.

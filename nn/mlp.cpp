@@ -25,6 +25,32 @@ Tensor<T> MLP<T>::forward(const Tensor<T>& x) const {
 }
 
 template <typename T>
+NormMLP<T>::NormMLP(const std::vector<int64_t>& widths, double dropout, ag::Rng& rng) {
+  AG_CHECK(widths.size() >= 2, "NormMLP: needs at least an input and an output width, got ", widths.size(), " widths");
+  for (size_t i = 0; i + 1 < widths.size(); ++i) {
+    layers_.push_back(std::make_unique<Linear<T>>(widths[i], widths[i + 1], rng));
+    this->register_module(std::to_string(i), layers_.back().get());
+    if (i + 2 < widths.size()) {
+      norms_.push_back(std::make_unique<LayerNorm<T>>(widths[i + 1]));
+      this->register_module("norm" + std::to_string(i), norms_.back().get());
+    }
+    dropouts_.push_back(std::make_unique<Dropout<T>>(dropout));
+    this->register_module("dropout" + std::to_string(i), dropouts_.back().get());
+  }
+}
+
+template <typename T>
+Tensor<T> NormMLP<T>::forward(const Tensor<T>& x) {
+  Tensor<T> h = x;
+  for (size_t i = 0; i < layers_.size(); ++i) {
+    h = layers_[i]->forward(h);
+    if (i < norms_.size()) h = activate(norms_[i]->forward(h), Activation::relu);
+    h = dropouts_[i]->forward(h);
+  }
+  return h;
+}
+
+template <typename T>
 PointNet<T>::PointNet(int64_t in, int64_t width, int depth, ag::Rng& rng, Activation activation)
     : mlp_(
           [&] {
@@ -71,6 +97,7 @@ Tensor<T> PointNet<T>::forward(const Tensor<T>& points, const ag::Mask* valid) c
 
 #define NN_INSTANTIATE(T)     \
   template class MLP<T>;      \
+  template class NormMLP<T>;  \
   template class PointNet<T>; \
   template Tensor<T> masked_max_pool(const Tensor<T>&, const ag::Mask&);
 NN_INSTANTIATE(float)

@@ -25,6 +25,21 @@ class MLP : public Module<T> {
   bool activate_last_;
 };
 
+// The released code's MLP (torchvision.ops.MLP with LayerNorm): widths {I, h1, .., D}; every layer
+// but the last is Linear -> LayerNorm -> ReLU -> Dropout, the last Linear -> Dropout. Children
+// are named "0", "1", ... (the linear layers), "norm0", ... and "dropout0", ...
+template <typename T>
+class NormMLP : public Module<T> {
+ public:
+  NormMLP(const std::vector<int64_t>& widths, double dropout, ag::Rng& rng);
+  Tensor<T> forward(const Tensor<T>& x);
+
+ private:
+  std::vector<std::unique_ptr<Linear<T>>> layers_;
+  std::vector<std::unique_ptr<LayerNorm<T>>> norms_;
+  std::vector<std::unique_ptr<Dropout<T>>> dropouts_;
+};
+
 // PointNet without T-Net: a shared per-point MLP (`depth` layers of width `width`, activation
 // after each) and a max-pool over the points: [.., P, I] -> [.., width]. With a validity mask
 // [.., P] (1 = valid) invalid points never win the max, and a set with no valid point pools to

@@ -63,6 +63,9 @@ options:
   --shared-sample         one clip and one target for all of a step's windows (the first recipe)
   --head KIND             residual (default: Copy plus a small correction, so an untrained
                           model is Copy) or absolute (the released code's; needs far more steps)
+  --extra-inputs 0|1      the released code's extra encoder inputs, MLPs of the source's
+                          end-effector sensor velocities and root rotation added to each frame's
+                          DMI token (default: on for paper, off for small and tiny)
   --lr X                  Adam learning rate (default 1e-4)
   --seed S                seed of initialisation, sampling and dropout (default 1)
   --out RUNDIR            where the checkpoint and log go (default runs/meshret)
@@ -218,7 +221,8 @@ int run_train_command(int argc, char** argv) {
   return guarded("train", [&] {
     Args args(argc, argv, 1,
               with_character_flags({"data", "preset", "steps", "batch", "lr", "seed", "out", "checkpoint-every", "split",
-                                    "weights", "warmup", "self-fraction", "head", "disc-every", "disc-margin"}),
+                                    "weights", "warmup", "self-fraction", "head", "extra-inputs", "disc-every",
+                                    "disc-margin"}),
               {"resume", "no-adversarial", "no-mirror", "shared-sample"});
     if (args.help()) return std::cout << kTrainHelp, 0;
     TrainOptions o;
@@ -236,6 +240,11 @@ int run_train_command(int argc, char** argv) {
     o.mirror = !args.has("no-mirror");
     o.shared_sample = args.has("shared-sample");
     o.head = args.get("head", o.head);
+    if (args.has("extra-inputs")) {
+      const std::string v = args.get("extra-inputs");
+      AG_CHECK(v == "0" || v == "1", "--extra-inputs wants 0 or 1, not '", v, "'");
+      o.extra_inputs = v == "1";
+    }
     o.disc_every = int(args.integer("disc-every", o.disc_every));
     o.disc_margin = args.number("disc-margin", o.disc_margin);
     if (args.has("weights")) {

@@ -129,6 +129,7 @@ LoadedModel load_model(const std::string& path) {
 TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& log) {
   ModelConfig config = ModelConfig::from_preset(o.preset);
   if (!o.head.empty()) config.head = o.head;
+  if (o.extra_inputs >= 0) config.extra_inputs = o.extra_inputs == 1;
   config.check();
   const TrainingSet set = training_set(d, config.window);
   fs::create_directories(o.out);
@@ -154,7 +155,10 @@ TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& l
   if (o.resume) {
     const nn::Checkpoint c = nn::load_checkpoint(ckpt_path);
     check_recipe(c, ckpt_path);
-    AG_CHECK(c.metadata.count("config") && c.metadata.at("config") == config.describe(), "train --resume: ", ckpt_path,
+    // Read back and described again: a checkpoint written before a key existed (extra_inputs) holds its default.
+    AG_CHECK(c.metadata.count("config") &&
+                 ModelConfig::from_description(c.metadata.at("config")).describe() == config.describe(),
+             "train --resume: ", ckpt_path,
              " was trained with another configuration (", c.metadata.count("config") ? c.metadata.at("config") : "none",
              ")");
     AG_CHECK(!c.metadata.count("sampling") || c.metadata.at("sampling") == sampling, "train --resume: ", ckpt_path,

@@ -256,7 +256,13 @@ TEST_CASE("a model configuration reads back from its description") {
   for (const std::string& name : ModelConfig::preset_names()) {
     const ModelConfig c = ModelConfig::from_preset(name);
     CHECK(ModelConfig::from_description(c.describe()).describe() == c.describe());
+    CHECK(c.extra_inputs == (name == "paper"));
   }
+  // A description from before extra_inputs existed reads as without them.
+  CHECK_FALSE(ModelConfig::from_description("preset=paper d_model=256").extra_inputs);
+  CHECK(ModelConfig::from_description("preset=small extra_inputs=1").extra_inputs);
+  CHECK_THROWS_WITH_AS(ModelConfig::from_description("extra_inputs=yes"), doctest::Contains("extra_inputs=yes"),
+                       ag::Error);
   CHECK_THROWS_WITH_AS(ModelConfig::from_description("d_model=abc"), doctest::Contains("bad value 'abc' for d_model"),
                        ag::Error);
   CHECK_THROWS_WITH_AS(ModelConfig::from_description("colour=red"), doctest::Contains("unknown key 'colour'"),
@@ -345,7 +351,7 @@ TEST_CASE("spine and end-effector velocity losses by hand") {
   v[geo::LeftHand * 6] = 5;    // not a spine joint
   CHECK(loss_spine(Td::from_values(a.shape(), v), a).item() == doctest::Approx(9.0 / 36));
   // Two sensors over 3 frames; the first moves 2 a frame along x, the root 1 a frame: relative
-  // velocity (1, 0, 0), over the height 10 -> 0.1. The second stays with the root: -0.1.
+  // velocity (1, 0, 0), over the height 10 -> 0.1. The second moves with the root: 0.
   const Td p = Td::from_values({3, 2, 3}, {0, 0, 0, 0, 0, 0, 2, 0, 0, 1, 0, 0, 4, 0, 0, 2, 0, 0});
   const Td root = Td::from_values({3, 3}, {0, 0, 0, 1, 0, 0, 2, 0, 0});
   const std::vector<double> vel = sensor_velocities(p, root, {0, 1}, 1, 10.0).to_vector();
@@ -355,6 +361,84 @@ TEST_CASE("spine and end-effector velocity losses by hand") {
   // The end-effector sensors: hands, shins and head, valid on both.
   const std::vector<int> bones{geo::LeftHand, geo::Spine, geo::Head, geo::LeftLeg, geo::RightFoot};
   CHECK(end_effector_sensors(bones, {1, 1, 1, 1, 1}, {1, 1, 0, 1, 1}) == std::vector<int64_t>{0, 3});
+  // The extra input: every sensor on those bones, valid or not.
+  CHECK(end_effector_input_sensors(bones) == std::vector<int64_t>{0, 2, 3});
+}
+
+TEST_CASE("the end-effector velocity input by hand: one per frame, the last repeated, 0 where invalid") {
+  using Td = Tensor<double>;
+  // Three sensors (a hand, the spine, the head) over 3 frames, the root still. The hand moves
+  // 2 then 4 along y, the head 3 along z then stays; over the height 10. The head is invalid
+  // in the second call.
+  const std::vector<int> bones{geo::LeftHand, geo::Spine, geo::Head};
+  std::vector<double> pv(3 * 3 * 3, 0.0);
+  const double hand_y[3] = {0, 2, 6}, head_z[3] = {1, 4, 4};
+  for (int t = 0; t < 3; ++t) pv[size_t(t * 9 + 0 * 3 + 1)] = hand_y[t], pv[size_t(t * 9 + 2 * 3 + 2)] = head_z[t];
+  const Td p = Td::from_values({3, 3, 3}, pv), root = Td::zeros({3, 3});
+  const Td all = end_effector_velocity_input(p, root, bones, {1, 1, 1}, 1, 10.0);
+  REQUIRE(all.shape() == ag::Shape({1, 3, 2, 3}));  // [B, T, E = hand and head, 3]
+  const std::vector<double> expected{0, 0.2, 0, 0, 0, 0.3,   // frame 0: x1 - x0
+                                     0, 0.4, 0, 0, 0, 0,     // frame 1: x2 - x1
+                                     0, 0.4, 0, 0, 0, 0};    // frame 2: frame 1's, repeated
+  const std::vector<double> got = all.to_vector();
+  for (size_t k = 0; k < got.size(); ++k) CHECK(got[k] == doctest::Approx(expected[k]));
+  const std::vector<double> head_invalid = end_effector_velocity_input(p, root, bones, {1, 1, 0}, 1, 10.0).to_vector();
+  CHECK(head_invalid[5] == 0);
+  CHECK(head_invalid[1] == doctest::Approx(0.2));
+  // One frame: no velocity to take, zeros of the right shape.
+  const Td one = end_effector_velocity_input(Td::zeros({1, 3, 3}), Td::zeros({1, 3}), bones, {1, 1, 1}, 1, 10.0);
+  CHECK(one.shape() == ag::Shape({1, 1, 2, 3}));
+}
+
+TEST_CASE("the extra inputs (paper preset's): their gradients check, and the output depends on them") {
+  World<double> w(1.0, 1.4);
+  ag::Rng rng(12);
+  ModelConfig config = ModelConfig::from_preset("tiny");
+  config.extra_inputs = true;
+  config.pairs_per_part = 2;
+  std::vector<SensorCoord> coords;  // l = 0.5 and phi in {0, pi}, as in the whole-loss check above
+  for (const SensorCoord& c : default_sensor_coords())
+    if (c.l == 0.5 && (c.phi == 0 || std::abs(c.phi - M_PI) < 1e-12)) coords.push_back(c);
+  w.sensors_source = derive_sensors(w.source, coords);
+  w.sensors_target = derive_sensors(w.target, coords);
+  w.rig_source = make_rig<double>(w.source, w.sensors_source);
+  w.rig_target = make_rig<double>(w.target, w.sensors_target);
+  MeshRetModel<double> model(config, coords, rng);
+  CHECK(model.parameter("extra.ee_velocity.0.weight").shape() == ag::Shape({32, 5 * 2 * 3}));  // 5 bones x 2 sensors
+  CHECK(model.parameter("extra.root_rotation.0.weight").shape() == ag::Shape({32, 6}));
+  Sample<double> s = w.sample(rng, 1, 4);
+  for (int64_t i = 0; i < 4; ++i) s.root_source.data()[i * 3] = 3.0 * double(i);  // the root walks along x
+  PreparedSample<double> prepared;
+  prepare_sample(s, model.layout(), prepared);
+  REQUIRE(prepared.in.ee_velocity_source.shape() == ag::Shape({1, 4, 10, 3}));
+  model.eval();
+  const std::vector<double> base = model.forward(prepared.in).to_vector();
+  Tensor<double> still = Tensor<double>::zeros(prepared.in.ee_velocity_source.shape());
+  std::swap(prepared.in.ee_velocity_source, still);
+  CHECK(model.forward(prepared.in).to_vector() != base);  // the velocities reach the output
+  std::swap(prepared.in.ee_velocity_source, still);
+  // Without the extra inputs a model ignores the field.
+  ModelConfig plain_config = config;
+  plain_config.extra_inputs = false;
+  ag::Rng rng2(12);
+  MeshRetModel<double> plain(plain_config, coords, rng2);
+  CHECK(plain.parameter_count() < model.parameter_count());
+  // The gradient of the loss through the extra MLPs, in train mode (dropout of the tiny preset: 0).
+  model.train();
+  for (int64_t i = 0; i < model.parameter("head.weight").numel(); ++i) model.parameter("head.weight").data()[i] *= 30;
+  std::vector<std::pair<std::string, Tensor<double>*>> params;
+  for (auto& p : model.named_parameters())
+    if (p.first.rfind("extra.", 0) == 0) params.push_back(p);
+  REQUIRE(params.size() == 12);  // per MLP: two linear layers and a LayerNorm, weight and bias each
+  std::vector<Tensor<double>> values;
+  for (auto& [name, p] : params) values.push_back(*p);
+  auto f = [&](const std::vector<Tensor<double>>& x) {
+    for (size_t k = 0; k < params.size(); ++k) *params[k].second = x[k];
+    return generator_loss<double>(model, nullptr, {s}).total;
+  };
+  auto result = ag::testing::gradcheck(f, values, {.step = 1e-6, .tolerance = 1e-5, .max_elements = 4});
+  INFO(result.message, " (input ", params[std::max(0, result.worst_input)].first, ")");
+  CHECK(result.ok);
 }
 
 TEST_CASE("a batch of independent samples: each term is the mean over the samples' windows") {

@@ -62,6 +62,30 @@ TEST_CASE("gradcheck Linear, LayerNorm, Embedding, Dropout, MLP") {
   }
 }
 
+TEST_CASE("gradcheck NormMLP (Linear, LayerNorm, ReLU, dropout), in eval and in train mode") {
+  ag::Rng rng(11);
+  NormMLP<double> mlp({5, 7, 3}, 0.25, rng);
+  CHECK(mlp.named_parameters().size() == 6);  // two linear layers and one LayerNorm, each weight and bias
+  mlp.eval();
+  CHECK_LAYER(mlp, {rnd({4, 5}, rng)}, [&](const Ts& x) { return mlp.forward(x[0]); });
+  // Train mode: reseeded before every evaluation, the same dropout masks each time.
+  mlp.train();
+  const T x = rnd({2, 3, 5}, rng);
+  CHECK_LAYER(mlp, {x}, [&](const Ts& in) {
+    mlp.reseed(3);
+    return mlp.forward(in[0]);
+  });
+  // Dropout is on in train mode (some outputs zeroed, p = 0.25 over 18 values) and off in eval mode.
+  mlp.reseed(3);
+  const std::vector<double> trained = mlp.forward(x).to_vector();
+  mlp.eval();
+  const std::vector<double> evaluated = mlp.forward(x).to_vector();
+  CHECK(trained != evaluated);
+  int zeros = 0;
+  for (double v : trained) zeros += v == 0;
+  CHECK(zeros > 0);
+}
+
 TEST_CASE("gradcheck PointNet and the masked max-pool") {
   ag::Rng rng(2);
   PointNet<double> pn(4, 6, 3, rng, Activation::gelu);  // gelu: no kinks for the finite differences
