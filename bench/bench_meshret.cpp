@@ -47,12 +47,6 @@ Tensor<float> random_rotations(ag::Rng& rng, int64_t B, int64_t T) {
   }
   return q;
 }
-// E: the sensors of the extra end-effector input (ModelConfig::extra_inputs).
-int64_t end_effector_count(const std::vector<SensorCoord>& coords) {
-  std::vector<int> bones;
-  for (const SensorCoord& c : coords) bones.push_back(c.bone);
-  return int64_t(end_effector_input_sensors(bones).size());
-}
 std::string json_list(const std::vector<int64_t>& v) {
   std::string s = "[";
   for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
@@ -80,7 +74,7 @@ void print_shapes(const std::string& preset) {
   std::printf("],\n \"regions\": [");
   for (int r = 0; r < 4; ++r) std::printf("%s%zu", r ? ", " : "", model.region_sensors()[r].size());
   std::printf("],\n \"extra_inputs\": %s, \"end_effector_sensors\": %lld}\n", c.extra_inputs ? "true" : "false",
-              (long long)end_effector_count(default_sensor_coords()));
+              (long long)model.end_effector_sensor_count());
 }
 
 // The network alone on random inputs of its real shapes (all pairs and sensors valid).
@@ -111,7 +105,7 @@ void time_network(const std::string& preset, int64_t B, int repeats, int recompu
   in.geometry_source = random({B, S, kGeometryFeatures});
   in.geometry_target = random({B, S, kGeometryFeatures});
   in.valid_source = in.valid_target = ag::Mask(ag::Shape{B, S}, std::vector<uint8_t>(B * S, 1));
-  in.ee_velocity_source = random({B, T, end_effector_count(coords), 3});
+  in.ee_velocity_source = random({B, T, model.end_effector_sensor_count(), 3});
   std::printf("# meshret %d OpenMP threads, parameters %lld, DMI nets %s\n", omp_get_max_threads(),
               (long long)model.parameter_count(), c.recompute_dmi ? "recomputed" : "kept");
   model.eval();

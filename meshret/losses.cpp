@@ -59,9 +59,8 @@ std::vector<int64_t> end_effector_sensors(const std::vector<int>& bones, const s
   AG_CHECK(valid_a.size() == bones.size() && valid_b.size() == bones.size(), "end_effector_sensors: ", bones.size(),
            " sensors, masks of ", valid_a.size(), " and ", valid_b.size());
   std::vector<int64_t> out;
-  for (int64_t s = 0; s < int64_t(bones.size()); ++s) {
-    if (is_end_effector_bone(bones[s]) && valid_a[s] && valid_b[s]) out.push_back(s);
-  }
+  for (const int64_t s : end_effector_input_sensors(bones))
+    if (valid_a[size_t(s)] && valid_b[size_t(s)]) out.push_back(s);
   return out;
 }
 

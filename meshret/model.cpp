@@ -142,10 +142,10 @@ MeshRetModel<T>::MeshRetModel(const ModelConfig& c, const std::vector<SensorCoor
   this->register_module("encoder", &encoder_);
   this->register_module("decoder", &decoder_);
   this->register_module("head", &head_);
+  std::vector<int> bones;
+  for (const SensorCoord& sc : coords) bones.push_back(sc.bone);
+  ee_sensor_count_ = int64_t(end_effector_input_sensors(bones).size());
   if (c.extra_inputs) {
-    std::vector<int> bones;
-    for (const SensorCoord& sc : coords) bones.push_back(sc.bone);
-    ee_sensor_count_ = int64_t(end_effector_input_sensors(bones).size());
     AG_CHECK(ee_sensor_count_ > 0, "MeshRetModel: no sensor on the end-effector bones for the extra inputs");
     ee_velocity_input_ = std::make_unique<nn::NormMLP<T>>(
         std::vector<int64_t>{ee_sensor_count_ * 3, c.d_model, c.d_model}, c.dropout, rng);

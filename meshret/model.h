@@ -81,6 +81,8 @@ class MeshRetModel : public nn::Module<T> {
   const DmiLayout& layout() const { return layout_; }
   // The sensors (indices into the coordinates) of the geometry encoders' regions: body, head, arms, legs.
   const std::array<std::vector<int64_t>, 4>& region_sensors() const { return region_sensors_; }
+  // E: the sensors of the end-effector velocity input (read only with extra_inputs).
+  int64_t end_effector_sensor_count() const { return ee_sensor_count_; }
 
  private:
   Tensor<T> encode_dmi(const ModelInput<T>& in, int64_t B, int64_t frames);
@@ -97,7 +99,7 @@ class MeshRetModel : public nn::Module<T> {
   nn::TransformerEncoder<T> encoder_;
   nn::TransformerDecoder<T> decoder_;
   nn::Linear<T> head_;
-  int64_t ee_sensor_count_ = 0;                                         // E
+  int64_t ee_sensor_count_ = 0;                                              // E
   std::unique_ptr<nn::NormMLP<T>> ee_velocity_input_, root_rotation_input_;  // with extra_inputs
 };
 
