@@ -149,4 +149,14 @@ RetargetMetrics evaluate_retarget(const Subject& a, const Subject& b, const geo:
   return m;
 }
 
+double local_shift(const geo::Character& character, const geo::MixamoClip& a, const geo::MixamoClip& b) {
+  AG_CHECK(a.frame_count() == b.frame_count(), "local_shift: the clips have ", a.frame_count(), " and ",
+           b.frame_count(), " frames");
+  geo::Matrix3dList R;
+  Eigen::MatrixX3d P_a, P_b;
+  geo::forward_kinematics(character.skeleton, a.Q, a.root, R, P_a);
+  geo::forward_kinematics(character.skeleton, b.Q, b.root, R, P_b);
+  return mse_local(P_a, P_b, character.height);
+}
+
 }  // namespace meshret

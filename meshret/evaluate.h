@@ -38,6 +38,11 @@ struct Subject {
 
 struct RetargetMetrics {
   double mse = NAN, mse_local = NAN;  // against the ground truth (NaN without one)
+  // Root-relative MSE against Copy's result on the same target (local_shift): how far a method
+  // moves the joints away from Copy. Where no ground truth exists (the validation split's
+  // training characters) it stands in for the MSE cost, since Mixamo's ground truth is Copy-like.
+  // NaN where there is no Copy result to compare with (a peer's file).
+  double shift_local = NAN;
   double contact = 0;                 // the paper's contact metric (paper_contact_error)
   int64_t contact_pairs = 0;          // its close pairs
   double contact_2r = 0;              // "contact 2R" (contact_error with the arm radii)
@@ -60,5 +65,9 @@ RetargetMetrics evaluate_retarget(const Subject& source_subject, const Subject& 
                                   const geo::MixamoClip& source, const geo::MixamoClip& result,
                                   const geo::MixamoClip* ground_truth, int pairs_per_part = 20,
                                   std::optional<double> source_penetration = std::nullopt);
+
+// mse_local between two clips played on one character's skeleton (their root translations do
+// not matter): both are posed by forward kinematics on `character`.
+double local_shift(const geo::Character& character, const geo::MixamoClip& a, const geo::MixamoClip& b);
 
 }  // namespace meshret

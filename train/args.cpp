@@ -1,5 +1,7 @@
 #include "train/args.h"
 
+#include <sstream>
+
 #include "autograd/check.h"
 
 namespace meshret::cli {
@@ -54,6 +56,14 @@ double Args::number(const std::string& name, double fallback) const {
   } catch (const std::exception&) {
   }
   ag::fail("--", name, " needs a number, got '", get(name), "'");
+}
+
+std::vector<std::string> Args::list(const std::string& name) const {
+  std::vector<std::string> items;
+  std::stringstream in(get(name));
+  for (std::string item; std::getline(in, item, ',');)
+    if (!item.empty()) items.push_back(item);
+  return items;
 }
 
 }  // namespace meshret::cli

@@ -4,6 +4,7 @@
 #include <map>
 #include <set>
 #include <string>
+#include <vector>
 
 namespace meshret::cli {
 
@@ -16,6 +17,8 @@ class Args {
   std::string required(const std::string& name) const;  // fails naming the flag when absent
   long long integer(const std::string& name, long long fallback) const;
   double number(const std::string& name, double fallback) const;
+  // "a,b,c" as {a, b, c} (empty items dropped); empty when the flag is absent.
+  std::vector<std::string> list(const std::string& name) const;
   bool help() const { return help_; }
 
  private:

@@ -112,6 +112,9 @@ torso and head; interaction targets that ask for penetration are replaced by sur
   --foot-speed X          in the feet term, a planted foot's squared slide per frame weighs X
                           times its squared height above the floor (default 10)
   --foot-below X          ... and a foot's squared depth below the floor X times (default 10)
+  --refine-guard 0|1       1: a window whose penetration metric grows by more than 0.25
+                          points is refined again without the dmi and contact terms, and kept
+                          as it started if that does not help either (default 0)
 )";
 
 const std::string kRetargetHelp = std::string(
@@ -177,6 +180,13 @@ options:
   --model CKPT            a training checkpoint (without one, Copy only)
   --split test|train|all  which triples (default test: unseen character or motion)
   --split-file FILE       the split (default DIR/manifest.json)
+  --targets A,B,...       instead of --split: every clip onto each of these characters, with or
+                          without a ground truth (the MSE columns only where there is one); for
+                          characters no Mixamo clip exists for, such as ../shared/data/mixamo's
+                          Castle_Guard, Man and Mutant
+  --sources A,B,...       only the clips these characters perform
+  --clips C,D,...         only these clips
+  --by split|target       the means per split (default) or per target character
   --frames N              evaluate the first N frames of each clip (default: all)
   --csv FILE              also write every row as CSV
   --json FILE             also write every row and the means per split and method as JSON
@@ -189,6 +199,9 @@ options:
                           `meshret retarget --help`
 
 With --refine N, every triple also gets the rows Copy+refine (and MeshRet+refine with a model).
+"shift" is the root-relative MSE against Copy's result (0 for Copy): how far a method moves the
+joints from Copy, which stands in for the MSE where there is no ground truth. Below the means, a
+second table gives every method's means over Copy's on the same triples.
 )") + kRefineHelp;
 
 const char* kDemoHelp = R"(usage: meshret demo [--out DIR] [--steps N] [--seed S]
@@ -272,8 +285,8 @@ int run_train_command(int argc, char** argv) {
   });
 }
 
-const std::set<std::string> kRefineFlags{"refine",       "refine-lr", "refine-weights",
-                                          "contact-gate", "dmi-band",  "foot-speed", "foot-below", "leg-step"};
+const std::set<std::string> kRefineFlags{"refine",     "refine-lr",  "refine-weights", "contact-gate", "dmi-band",
+                                          "foot-speed", "foot-below", "leg-step",       "refine-guard"};
 
 std::set<std::string> with_refine_flags(std::set<std::string> flags) {
   flags.insert(kRefineFlags.begin(), kRefineFlags.end());
@@ -296,6 +309,9 @@ RetargetOptions retarget_options(const Args& args, int fallback) {
   at_least_zero("dmi-band", r.dmi_band);
   at_least_zero("foot-below", r.foot_below);
   at_least_zero("foot-speed", r.foot_speed);
+  const long long guard = args.integer("refine-guard", o.guard ? 1 : 0);
+  AG_CHECK(guard == 0 || guard == 1, "--refine-guard must be 0 or 1, got ", guard);
+  o.guard = guard == 1;
   r.leg_step = args.number("leg-step", r.leg_step);
   AG_CHECK(r.leg_step > 0, "--leg-step must be positive, got ", r.leg_step);
   if (args.has("refine-weights")) {
@@ -434,7 +450,8 @@ int run_inspect_command(int argc, char** argv) {
 int run_eval_command(int argc, char** argv) {
   return guarded("eval", [&] {
     Args args(argc, argv, 1,
-              with_character_flags(with_refine_flags({"model", "data", "split", "split-file", "frames", "csv", "json", "out"})),
+              with_character_flags(with_refine_flags({"model", "data", "split", "split-file", "frames", "csv", "json", "out",
+                                                      "targets", "sources", "clips", "by"})),
               {});
     if (args.help()) return std::cout << kEvalHelp, 0;
     EvalOptions o;
@@ -443,12 +460,18 @@ int run_eval_command(int argc, char** argv) {
     AG_CHECK(o.split == "test" || o.split == "train" || o.split == "all", "--split must be test, train or all");
     o.max_frames = int(args.integer("frames", 0));
     o.out_dir = args.get("out");
+    o.targets = args.list("targets");
+    o.sources = args.list("sources");
+    o.clips = args.list("clips");
+    o.group = args.get("by", "split");
+    AG_CHECK(o.group == "split" || o.group == "target", "--by must be split or target, got '", o.group, "'");
+    AG_CHECK(!(args.has("targets") && args.has("split")), "--targets and --split choose the triples in two ways: give one");
     const data::Dataset d = data::load_dataset(
         args.required("data"), {.split_file = args.get("split-file"), .read = character_read_options(args)}, &std::cout);
     LoadedModel m;
     if (args.has("model")) m = load_model(args.get("model"));
     const std::vector<EvalRow> rows = evaluate_dataset(d, m.model.get(), o, std::cout);
-    print_table(rows, std::cout);
+    print_table(rows, std::cout, o.group);
     if (args.has("csv")) write_csv(rows, args.get("csv"));
     if (args.has("json")) write_json(rows, args.get("json"));
     if (!o.out_dir.empty() && !rows.empty()) {

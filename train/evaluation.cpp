@@ -1,6 +1,7 @@
 #include "train/evaluation.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -52,10 +53,11 @@ void write_file_atomically(const std::string& path, const std::string& text) {
 }
 
 // The averaged metrics (the pair counts are summed instead).
-constexpr int kMeans = 11;
+constexpr int kMeans = 12;
 std::array<double*, kMeans> averaged(RetargetMetrics& m) {
   return {&m.mse,
           &m.mse_local,
+          &m.shift_local,
           &m.contact,
           &m.contact_2r,
           &m.contact_2r_height,
@@ -74,29 +76,64 @@ std::string method_label(const std::vector<EvalRow>& rows, const std::string& me
   return method;
 }
 
-void print_means(const std::vector<EvalRow>& rows, std::ostream& out) {
+void print_means(const std::vector<EvalRow>& rows, const std::string& group, std::ostream& out) {
   size_t width = 10;
   for (const EvalRow& r : rows) width = std::max(width, r.method.size() + 3);
-  out << std::left << std::setw(30) << "split" << std::setw(int(width)) << "method" << std::right << std::setw(7)
-      << "clips" << std::setw(11) << "MSE" << std::setw(11) << "MSE local" << std::setw(9) << "contact" << std::setw(7)
-      << "close" << std::setw(12) << "contact 2R" << std::setw(8) << "pen %" << std::setw(10) << "source %" << std::setw(9)
-      << "skate" << std::setw(10) << "floor" << "\n";
+  out << std::left << std::setw(30) << group << std::setw(int(width)) << "method" << std::right << std::setw(7)
+      << "clips" << std::setw(11) << "MSE" << std::setw(11) << "MSE local" << std::setw(11) << "shift" << std::setw(9)
+      << "contact" << std::setw(7) << "close" << std::setw(12) << "contact 2R" << std::setw(8) << "pen %"
+      << std::setw(10) << "source %" << std::setw(9) << "skate" << std::setw(10) << "floor" << "\n";
   out << std::fixed;
-  for (const MethodMean& mean : method_means(rows)) {
+  for (const MethodMean& mean : method_means(rows, group)) {
     const RetargetMetrics& m = mean.metrics;
     out << std::left << std::setw(30) << mean.split << std::setw(int(width)) << method_label(rows, mean.method)
         << std::right << std::setw(7) << mean.rows << std::setprecision(5) << std::setw(11) << m.mse << std::setw(11)
-        << m.mse_local << std::setprecision(3) << std::setw(9) << m.contact << std::setw(7) << m.contact_pairs
-        << std::setw(12) << m.contact_2r << std::setprecision(2) << std::setw(8) << m.penetration << std::setw(10)
-        << m.source_penetration << std::setprecision(4) << std::setw(9) << m.foot_skating << std::setprecision(5)
-        << std::setw(10) << m.floor_penetration << "\n";
+        << m.mse_local << std::setw(11) << m.shift_local << std::setprecision(3) << std::setw(9) << m.contact
+        << std::setw(7) << m.contact_pairs << std::setw(12) << m.contact_2r << std::setprecision(2) << std::setw(8)
+        << m.penetration << std::setw(10) << m.source_penetration << std::setprecision(4) << std::setw(9)
+        << m.foot_skating << std::setprecision(5) << std::setw(10) << m.floor_penetration << "\n";
   }
   out.unsetf(std::ios::fixed);
+}
+
+// Each method's means over Copy's on the same rows, per group: the numbers the goals are stated in.
+void print_ratios(const std::vector<EvalRow>& rows, const std::string& group, std::ostream& out) {
+  const std::vector<MethodMean> means = method_means(rows, group);
+  std::map<std::string, const RetargetMetrics*> copy;  // per group
+  for (const MethodMean& m : means)
+    if (m.method == "Copy") copy[m.split] = &m.metrics;
+  bool header = false;
+  const auto ratio = [](double a, double b) { return b > 0 ? a / b : NAN; };
+  for (const MethodMean& mean : means) {
+    if (mean.method == "Copy" || !copy.count(mean.split)) continue;
+    if (!header) {
+      out << "\nagainst Copy on the same triples (each mean over Copy's):\n"
+          << std::left << std::setw(30) << group << std::setw(18) << "method" << std::right << std::setw(11)
+          << "MSE local" << std::setw(9) << "contact" << std::setw(12) << "contact 2R" << std::setw(8) << "pen"
+          << std::setw(9) << "skate" << std::setw(9) << "floor" << "\n";
+      header = true;
+    }
+    const RetargetMetrics &m = mean.metrics, &c = *copy.at(mean.split);
+    const auto cell = [&](int w, double v) {
+      std::ostringstream text;
+      text << std::fixed << std::setprecision(2) << v << "x";
+      out << std::setw(w) << (std::isnan(v) ? std::string("-") : text.str());
+    };
+    out << std::left << std::setw(30) << mean.split << std::setw(18) << method_label(rows, mean.method) << std::right;
+    cell(11, ratio(m.mse_local, c.mse_local));
+    cell(9, ratio(m.contact, c.contact));
+    cell(12, ratio(m.contact_2r, c.contact_2r));
+    cell(8, ratio(m.penetration, c.penetration));
+    cell(9, ratio(m.foot_skating, c.foot_skating));
+    cell(9, ratio(m.floor_penetration, c.floor_penetration));
+    out << "\n";
+  }
 }
 
 nlohmann::json metrics_json(const RetargetMetrics& m) {
   return {{"mse", m.mse},
           {"mse_local", m.mse_local},
+          {"shift_local", m.shift_local},
           {"contact", m.contact},
           {"contact_pairs", m.contact_pairs},
           {"contact_2r", m.contact_2r},
@@ -150,17 +187,31 @@ std::vector<EvalRow> evaluate_dataset(const data::Dataset& d, MeshRetModel<float
     int clip, target;
     std::string gt_file;
   };
+  const bool listed = !o.targets.empty();
+  for (const std::vector<std::string>* names : {&o.targets, &o.sources})
+    for (const std::string& name : *names)
+      AG_CHECK(d.find_character(name) >= 0, "eval: no character '", name, "' in ", d.dir);
+  for (const std::string& name : o.clips) {
+    bool found = false;
+    for (const data::ClipData& c : d.clips) found = found || c.name == name;
+    AG_CHECK(found, "eval: no clip '", name, "' in ", d.dir);
+  }
   std::vector<Job> jobs;
   for (size_t c = 0; c < d.clips.size(); ++c)
     for (size_t t = 0; t < d.characters.size(); ++t) {
       const data::ClipData& clip = d.clips[c];
       if (int(t) == clip.character) continue;
       const std::string a = d.characters[clip.character].name, b = d.characters[t].name;
-      if (!split_wanted(o.split, split_of(d, b, clip.name))) continue;
+      if (!o.sources.empty() && !contains(o.sources, a)) continue;
+      if (!o.clips.empty() && !contains(o.clips, clip.name)) continue;
+      if (listed ? !contains(o.targets, b) : !split_wanted(o.split, split_of(d, b, clip.name))) continue;
       const std::string gt = ground_truth_file(d, a, b, clip.name);
-      if (!gt.empty()) jobs.push_back({int(c), int(t), gt});
+      if (listed || !gt.empty()) jobs.push_back({int(c), int(t), gt});
     }
-  log << "evaluating " << jobs.size() << " source/target/clip triples (" << o.split << " split)\n";
+  if (listed)
+    log << "evaluating " << jobs.size() << " source/target/clip triples (every clip onto the listed targets)\n";
+  else
+    log << "evaluating " << jobs.size() << " source/target/clip triples (" << o.split << " split)\n";
   std::vector<EvalRow> rows;
   ProgressBar bar(int64_t(jobs.size()), "clips");
   int64_t done = 0;
@@ -168,15 +219,20 @@ std::vector<EvalRow> evaluate_dataset(const data::Dataset& d, MeshRetModel<float
     const data::ClipData& clip = d.clips[job.clip];
     const data::CharacterData &a = d.characters[clip.character], &b = d.characters[job.target];
     geo::MixamoClip truth;
-    try {
-      truth = resample_clip(load_clip(job.gt_file), 30);
-    } catch (const std::exception& e) {
-      log << "  skipped " << job.gt_file << ": " << e.what() << "\n";
-      continue;
+    bool has_truth = !job.gt_file.empty();
+    if (has_truth) {
+      try {
+        truth = resample_clip(load_clip(job.gt_file), 30);
+      } catch (const std::exception& e) {
+        log << "  skipped " << job.gt_file << ": " << e.what() << "\n";
+        continue;
+      }
+      // Not the same motion frame for frame (compared before --frames cuts both): no ground
+      // truth, and without listed targets no row.
+      has_truth = truth.frame_count() == clip.clip.frame_count();
+      if (!has_truth && !listed) continue;
+      if (has_truth) truth = truncated(truth, o.max_frames);
     }
-    // Not the same motion frame for frame (compared before --frames cuts both).
-    if (truth.frame_count() != clip.clip.frame_count()) continue;
-    truth = truncated(truth, o.max_frames);
     geo::MixamoClip input = truncated(clip.clip, o.max_frames);
     input.skeleton = a.character.skeleton;  // the input plays on its character
     const std::string split = split_of(d, b.name, clip.name);
@@ -192,8 +248,9 @@ std::vector<EvalRow> evaluate_dataset(const data::Dataset& d, MeshRetModel<float
     std::optional<double> source_penetration;
     for (auto& [method, result] : results) {
       EvalRow row{method, a.name, b.name, clip.name, split, {}};
-      row.metrics = evaluate_retarget({&a.character, &a.sensors}, {&b.character, &b.sensors}, input, result, &truth, 20,
-                                      source_penetration);
+      row.metrics = evaluate_retarget({&a.character, &a.sensors}, {&b.character, &b.sensors}, input, result,
+                                      has_truth ? &truth : nullptr, 20, source_penetration);
+      row.metrics.shift_local = local_shift(b.character, result, results.front().second);
       row.frames = input.frame_count();
       source_penetration = row.metrics.source_penetration;
       rows.push_back(row);
@@ -215,7 +272,12 @@ std::vector<EvalRow> evaluate_dataset(const data::Dataset& d, MeshRetModel<float
   for (const std::string& s : search.skipped) log << "  skipped peer " << s << "\n";
   int outside = 0;
   for (const PeerOutput& peer : search.peers) {
-    if (!split_wanted(o.split, split_of(d, peer.target, peer.clip))) {
+    // A peer's source may be a character the dataset lacks; --sources keeps only the listed ones.
+    const bool filtered_out = (listed && !contains(o.targets, peer.target)) ||
+                              (!o.sources.empty() && !contains(o.sources, peer.source)) ||
+                              (!o.clips.empty() && !contains(o.clips, peer.clip));
+    if (filtered_out) continue;
+    if (!listed && !split_wanted(o.split, split_of(d, peer.target, peer.clip))) {
       ++outside;
       continue;
     }
@@ -230,29 +292,42 @@ std::vector<EvalRow> evaluate_dataset(const data::Dataset& d, MeshRetModel<float
   return rows;
 }
 
-std::vector<MethodMean> method_means(const std::vector<EvalRow>& rows) {
-  // Keyed (overall?, split, method): the overall means come last.
-  std::map<std::tuple<bool, std::string, std::string>, MethodMean> sums;
+std::vector<MethodMean> method_means(const std::vector<EvalRow>& rows, const std::string& group) {
+  AG_CHECK(group == "split" || group == "target", "eval: the means are taken per split or per target, not '", group, "'");
+  // Keyed (overall?, group, method): the overall means come last. Each metric is averaged over
+  // the rows that have it (not NaN): the MSE needs a ground truth, the shift a Copy row.
+  struct Sum {
+    MethodMean mean;
+    std::array<int, kMeans> counted{};
+  };
+  std::map<std::tuple<bool, std::string, std::string>, Sum> sums;
   for (const EvalRow& r : rows)
-    for (const std::string& split : {r.split, std::string(kOverall)}) {
-      MethodMean& s = sums[{split == kOverall, split, r.method}];
+    for (const std::string& key : {group == "split" ? r.split : r.target, std::string(kOverall)}) {
+      Sum& sum = sums[{key == kOverall, key, r.method}];
+      MethodMean& s = sum.mean;
       if (s.rows == 0) {
-        s.split = split;
+        s.split = key;
         s.method = r.method;
         for (double* v : averaged(s.metrics)) *v = 0;
       }
       RetargetMetrics m = r.metrics;
       const auto from = averaged(m);
       const auto to = averaged(s.metrics);
-      for (int k = 0; k < kMeans; ++k) *to[k] += *from[k];
+      for (int k = 0; k < kMeans; ++k)
+        if (!std::isnan(*from[k])) *to[k] += *from[k], ++sum.counted[size_t(k)];
       s.metrics.contact_pairs += m.contact_pairs;
       s.metrics.contact_2r_pairs += m.contact_2r_pairs;
       s.metrics.foot_contact_frames += m.foot_contact_frames;
       ++s.rows;
     }
   std::vector<MethodMean> out;
-  for (auto& [key, s] : sums) {
-    for (double* v : averaged(s.metrics)) *v /= s.rows;
+  for (auto& [key, sum] : sums) {
+    MethodMean& s = sum.mean;
+    const auto values = averaged(s.metrics);
+    for (int k = 0; k < kMeans; ++k) {
+      const int n = sum.counted[size_t(k)];
+      *values[k] = n > 0 ? *values[k] / n : NAN;
+    }
     out.push_back(s);
   }
   return out;
@@ -274,8 +349,9 @@ std::vector<EvalRow> rows_on_common_pairs(const std::vector<EvalRow>& rows) {
   return out;
 }
 
-void print_table(const std::vector<EvalRow>& rows, std::ostream& out) {
-  print_means(rows, out);
+void print_table(const std::vector<EvalRow>& rows, std::ostream& out, const std::string& group) {
+  print_means(rows, group, out);
+  print_ratios(rows, group, out);
   const std::vector<EvalRow> common = rows_on_common_pairs(rows);
   if (common.size() != rows.size()) {
     std::set<std::pair<std::string, std::string>> pairs;
@@ -285,7 +361,7 @@ void print_table(const std::vector<EvalRow>& rows, std::ostream& out) {
     if (common.empty())
       out << "  (none)\n";
     else
-      print_means(common, out);
+      print_means(common, group, out);
   }
   std::vector<const EvalRow*> against_truth;
   for (const EvalRow& r : rows)
@@ -302,13 +378,13 @@ void print_table(const std::vector<EvalRow>& rows, std::ostream& out) {
 
 void write_csv(const std::vector<EvalRow>& rows, const std::string& path) {
   std::ostringstream f;
-  f << "method,source,target,clip,split,mse,mse_local,contact,contact_pairs,contact_2r,contact_2r_height,contact_2r_"
+  f << "method,source,target,clip,split,mse,mse_local,shift_local,contact,contact_pairs,contact_2r,contact_2r_height,contact_2r_"
        "pairs,penetration,source_penetration,foot_skating,foot_skating_left,foot_skating_right,foot_contact_frames,floor_"
        "penetration,frames,source_in_dataset,reference\n";
   for (const EvalRow& r : rows) {
     const RetargetMetrics& m = r.metrics;
     f << r.method << ',' << r.source << ',' << r.target << ',' << r.clip << ',' << r.split << ',' << m.mse << ','
-      << m.mse_local << ',' << m.contact << ',' << m.contact_pairs << ',' << m.contact_2r << ',' << m.contact_2r_height
+      << m.mse_local << ',' << m.shift_local << ',' << m.contact << ',' << m.contact_pairs << ',' << m.contact_2r << ',' << m.contact_2r_height
       << ',' << m.contact_2r_pairs << ',' << m.penetration
       << ',' << m.source_penetration << ',' << m.foot_skating << ',' << m.foot_skating_per_foot[0] << ','
       << m.foot_skating_per_foot[1] << ',' << m.foot_contact_frames << ',' << m.floor_penetration << ',' << r.frames << ',' << (r.source_in_dataset ? 1 : 0) << ',' << r.reference
@@ -318,7 +394,7 @@ void write_csv(const std::vector<EvalRow>& rows, const std::string& path) {
 }
 
 void write_json(const std::vector<EvalRow>& rows, const std::string& path) {
-  nlohmann::json j = {{"format", "meshret-eval"}, {"version", 3}};
+  nlohmann::json j = {{"format", "meshret-eval"}, {"version", 4}};
   nlohmann::json& out_rows = j["rows"] = nlohmann::json::array();
   for (const EvalRow& r : rows) {
     nlohmann::json row = {{"method", r.method}, {"source", r.source},      {"source_in_dataset", r.source_in_dataset},

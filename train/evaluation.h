@@ -34,6 +34,11 @@ struct EvalRow {
 
 struct EvalOptions {
   std::string split = "test";  // test (unseen character or motion), train, or all
+  // With targets: every clip (of `sources`, of `clips`, when given) onto each of these characters,
+  // with a ground truth where the dataset has one and without one elsewhere (MSE left out there);
+  // the split is not consulted. Without: the triples of `split` that have a ground truth.
+  std::vector<std::string> targets, sources, clips;
+  std::string group = "split";  // what the means are taken over: "split" or "target"
   int max_frames = 0;          // 0: whole clips
   std::string out_dir;         // when set, the retargeted BVH files are written there
   bool peers = true;           // also the rows of DIR/peers/METHOD/*.bvh
@@ -53,19 +58,23 @@ bool split_wanted(const std::string& option, const std::string& split);
 std::string ground_truth_file(const data::Dataset& d, const std::string& a, const std::string& b,
                               const std::string& clip);
 
-// The mean of each metric over a split's rows of one method ("mean of all" for every split).
+// The mean of each metric over a group's rows of one method ("mean of all" for every group); the
+// group is the row's split or, with group "target", its target character. Each metric is
+// averaged over the rows that have it: the MSE over those with a ground truth (NaN when none has).
 struct MethodMean {
   std::string split, method;
   int rows = 0;
   RetargetMetrics metrics;  // means; contact_pairs is the sum
 };
-std::vector<MethodMean> method_means(const std::vector<EvalRow>& rows);
+std::vector<MethodMean> method_means(const std::vector<EvalRow>& rows, const std::string& group = "split");
 // The rows whose (target, clip) pair every method in `rows` has.
 std::vector<EvalRow> rows_on_common_pairs(const std::vector<EvalRow>& rows);
 
 // The aligned text table with per-split and overall means per method, the same on the common
 // pairs when methods cover different pairs, and footnotes for rows measured against the ground truth.
-void print_table(const std::vector<EvalRow>& rows, std::ostream& out);
+// Then, per group and method, each metric's mean over the Copy mean of the same rows (ratios
+// against Copy on the same triples).
+void print_table(const std::vector<EvalRow>& rows, std::ostream& out, const std::string& group = "split");
 // Every row (CSV), or every row and the means (JSON: "rows", "means", "common_pairs",
 // "common_means"); both written to a temporary file, then renamed over `path`.
 void write_csv(const std::vector<EvalRow>& rows, const std::string& path);

@@ -8,6 +8,7 @@
 #include "geometry/rotation.h"
 #include "meshret/evaluate.h"
 #include "meshret/losses.h"
+#include "meshret/metrics.h"
 #include "train/progress.h"
 
 namespace meshret::cli {
@@ -94,6 +95,28 @@ geo::MixamoClip finish_clip(const Tensor<float>& q6, const std::vector<double>& 
   return back;
 }
 
+// The penetration metric (% of arm vertices inside the torso) of one window on the target:
+// rotations q [1, W, 22, 6] at frames [first, first + W) of the 30 fps clip, the root raised by
+// lift [W] (undefined: not raised).
+double window_penetration(const Tensor<float>& q, const Tensor<float>& lift, const geo::MixamoClip& clip30,
+                          int64_t first, int64_t W, const data::CharacterData& source,
+                          const data::CharacterData& target) {
+  const int64_t T = clip30.frame_count();
+  const double scale = target.character.hip_height / source.character.hip_height;
+  Eigen::MatrixX4d Q(W * 22, 4);
+  Eigen::MatrixX3d root(W, 3);
+  for (int64_t t = 0; t < W; ++t) {
+    root.row(t) = clip30.root.row(std::min(T - 1, first + t)) * scale;
+    if (lift.defined()) root(t, 1) += lift.data()[t];
+  }
+  for (int64_t i = 0; i < W * 22; ++i) {
+    Eigen::Matrix<double, 6, 1> r;
+    for (int k = 0; k < 6; ++k) r[k] = q.data()[i * 6 + k];
+    Q.row(i) = geo::quat_to_row(geo::matrix_to_quat(geo::rot6d_to_matrix(r))).transpose();
+  }
+  return penetration_percent(target.character, Q, root);
+}
+
 Sample<float> sample_of(const data::CharacterData& source, const data::CharacterData& target) {
   Sample<float> s;
   s.source = &source.character, s.target = &target.character, s.rig_source = &source.rig, s.rig_target = &target.rig;
@@ -138,6 +161,7 @@ geo::MixamoClip retarget_clip(const data::CharacterData& source, const data::Cha
     std::unique_ptr<ProgressBar> bar;
     if (o.progress) bar = std::make_unique<ProgressBar>(T, "frames");
     const Tensor<float> start = q;
+    int64_t guard_windows = 0, guard_refined_again = 0, guard_kept_start = 0;
     // Per frame the 132 rotation values and the root lift, blended together.
     const Tensor<float> refined = blend_windows(
         T, o.window,
@@ -149,11 +173,39 @@ geo::MixamoClip retarget_clip(const data::CharacterData& source, const data::Cha
           prepare_sample(s, layout, prepared);
           RefineProblem<float> problem{&s,        &prepared, &source.sensors, &target.sensors, &queries,
                                        &obstacle, window_of(start, first, W), &feet};
-          const RefineResult<float> r = refine_window(problem, ro);
+          RefineResult<float> r = refine_window(problem, ro);
+          if (o.guard) {
+            // The penetration metric may not grow: where pulling the source's contacts in pushed
+            // the arms into the body (thin targets, README "Refinement"), the window is refined
+            // again without the interaction terms, and where that penetrates more than the start
+            // too, the start is kept.
+            const double before = window_penetration(problem.q_start, {}, clip, first, W, source, target);
+            const auto penetration_of = [&](const RefineResult<float>& x) {
+              return window_penetration(x.q, x.root_lift, clip, first, W, source, target);
+            };
+            double after = penetration_of(r);
+            ++guard_windows;
+            if (after > before + o.guard_tolerance) {
+              RefineOptions without = ro;
+              without.weights.dmi = without.weights.contact = 0;
+              const RefineResult<float> r2 = refine_window(problem, without);
+              const double after2 = penetration_of(r2);
+              ++guard_refined_again;
+              if (after2 < after) r = r2, after = after2;
+              if (after > before + o.guard_tolerance) {
+                r = RefineResult<float>{problem.q_start, Tensor<float>::zeros({W})};
+                ++guard_kept_start;
+              }
+            }
+          }
           return ag::concat<float>({ag::reshape(r.q, {W, kValues}), ag::reshape(r.root_lift, {W, 1})}, 1);
         },
         bar.get(), kValues + 1);
     if (bar) bar->finish();
+    if (o.guard_log && guard_refined_again > 0)
+      *o.guard_log << "refinement guard: " << guard_refined_again << " of " << guard_windows
+                   << " windows refined again without the interaction terms, " << guard_kept_start
+                   << " kept as they started\n";
     q = ag::reshape(ag::slice(refined, 1, 0, kValues), {T, 22, 6});
     root_lift.resize(size_t(T));
     for (int64_t t = 0; t < T; ++t) root_lift[size_t(t)] = refined.data()[t * (kValues + 1) + kValues];

@@ -5,6 +5,8 @@
 // weights (so there are no seams), turned back into rotations, and resampled to the input's frame
 // time. The target's root is the source's scaled by the hip heights.
 
+#include <iosfwd>
+
 #include "meshret/model.h"
 #include "meshret/refine.h"
 #include "train/dataset.h"
@@ -16,6 +18,12 @@ struct RetargetOptions {
   int refine = 0;                        // refinement iterations per window (0: none)
   RefineOptions refine_options;          // its weights and settings (iterations are `refine`)
   int window = 30;                       // frames per refinement window (the model uses its own)
+  // The penetration guard: a refined window whose penetration metric exceeds its start's by more
+  // than guard_tolerance (percentage points) is refined again without the dmi and contact terms,
+  // and kept as it started where that does not bring it within the tolerance either.
+  bool guard = false;
+  double guard_tolerance = 0.25;
+  std::ostream* guard_log = nullptr;  // where to say how often the guard acted (null: nowhere)
   bool progress = false;                 // a progress bar over the refinement's windows
 };
 

@@ -14,6 +14,7 @@
 #include "geometry/mixamo_reduction.h"
 #include "geometry/skinning.h"
 #include "geometry/winding_number.h"
+#include "meshret/evaluate.h"
 #include "meshret/metrics.h"
 #include "tests/geometry/synth_character.h"
 
@@ -278,4 +279,31 @@ TEST_CASE("Copy keeps the rotations and scales the root by the hip heights") {
   CHECK(out.Q == clip.Q);
   CHECK(out.root(1, 1) == doctest::Approx(20));
   CHECK(out.skeleton.offsets == b.skeleton.offsets);
+}
+
+TEST_CASE("local_shift: zero for the same pose anywhere, and a half turn about the root by hand") {
+  geo::Character c = geo_test::synth_character();
+  REQUIRE(geo::finalize_character(c).empty());
+  const int T = 2;
+  geo::MixamoClip a;
+  a.skeleton = c.skeleton;
+  a.Q = Eigen::MatrixX4d::Zero(T * 22, 4);
+  a.Q.col(0).setOnes();
+  a.root = Eigen::MatrixX3d::Zero(T, 3);
+  for (int t = 0; t < T; ++t) a.root.row(t) = c.skeleton.offsets.row(0);
+  CHECK(local_shift(c, a, a) == 0);
+  geo::MixamoClip moved = a;
+  moved.root.col(0).array() += 37;  // the root's translation does not count
+  CHECK(local_shift(c, moved, a) == doctest::Approx(0.0).epsilon(1e-12));
+  // Frame 1's hips turned half about y: every joint p relative to the root goes to (-x, y, -z),
+  // a squared distance of 4 (x^2 + z^2); frame 0 is unchanged.
+  geo::MixamoClip turned = a;
+  turned.Q.row(22) = Eigen::RowVector4d(0, 0, 1, 0);
+  double sum = 0;
+  for (int j = 0; j < 22; ++j) {
+    const Eigen::RowVector3d p = c.rest_joints.row(j) - c.rest_joints.row(0);
+    sum += 4 * (p.x() * p.x() + p.z() * p.z());
+  }
+  CHECK(local_shift(c, turned, a) == doctest::Approx(sum / (T * 22 * 3) / (c.height * c.height)));
+  CHECK_THROWS_WITH_AS(local_shift(c, a, geo::clip_frames(a, 0, 1)), doctest::Contains("2 and 1 frames"), ag::Error);
 }

@@ -238,6 +238,25 @@ TEST_CASE("eval peers: an unknown target, a file not named for a peer and a malf
   CHECK(peers == 2);
 }
 
+TEST_CASE("eval peers: --targets, --sources and --clips choose the peer rows too") {
+  const PeerCase& c = peer_case();
+  EvalOptions o;
+  o.max_frames = 20;
+  o.targets = {c.d.characters[c.b].name};
+  o.sources = {c.d.characters[c.a].name};  // not the peer whose source is the unknown Ghost
+  std::ostringstream log;
+  std::vector<std::string> methods;
+  for (const EvalRow& r : evaluate_dataset(c.d, nullptr, o, log)) {
+    CHECK(r.source == o.sources[0]);
+    CHECK(r.target == o.targets[0]);
+    if (r.method != "Copy") methods.push_back(r.method);
+  }
+  CHECK(methods == std::vector<std::string>{"ZYX60"});
+  o.sources.clear();
+  o.clips = {c.d.clips[1].name};
+  for (const EvalRow& r : evaluate_dataset(c.d, nullptr, o, log)) CHECK(r.clip == c.d.clips[1].name);
+}
+
 TEST_CASE("eval json: every row and the means, read back") {
   const Evaluated& e = evaluated();
   const std::string path = tmp("peers_eval.json");

@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include <filesystem>
+#include <sstream>
 
 #include "meshret/evaluate.h"
 #include "synth/character_generator.h"
@@ -68,4 +69,45 @@ TEST_CASE("refinement takes Copy's hands out of an obese belly and keeps them on
     CHECK(mr.contact <= mc.contact + 0.01);  // the contact is kept
     CHECK(mr.contact_2r <= mc.contact_2r + 0.05);
   }
+}
+
+TEST_CASE("the refinement guard: a window that penetrates more than its start is redone or kept as it started") {
+  const data::CharacterData thin = generated(synth::BodyType::Thin, 100, "GuardThin");
+  const data::CharacterData obese = generated(synth::BodyType::Obese, 101, "GuardObese");
+  synth::ClipSpec spec;
+  spec.name = "hands_on_belly";
+  spec.kind = synth::ClipKind::HandsOnBelly;
+  spec.seed = 3;
+  spec.duration = 1.5;
+  const synth::AnchorRig rig(obese.character);
+  const synth::Clip performed = synth::perform_clip(spec, rig);
+  REQUIRE(performed.reached);
+  geo::MixamoClip input;
+  input.skeleton = obese.character.skeleton;
+  input.Q = performed.Q;
+  input.root = performed.root;
+  const geo::MixamoClip copy = copy_retarget(input, obese.character, thin.character);
+  cli::RetargetOptions o;
+  o.refine = 5;
+  o.guard = true;
+  std::ostringstream log;
+  o.guard_log = &log;
+  // 45 frames: two windows of 30 (starts 0 and 15). A tolerance no window can meet: each is
+  // redone, then kept as it started, so the result is Copy's rotations and root.
+  o.guard_tolerance = -1e9;
+  const geo::MixamoClip kept = cli::retarget_clip(obese, thin, input, o);
+  CHECK((kept.Q - copy.Q).cwiseAbs().maxCoeff() < 1e-5);
+  CHECK((kept.root - copy.root).cwiseAbs().maxCoeff() < 1e-4);
+  INFO(log.str());
+  CHECK(log.str().find("refinement guard: 2 of 2 windows refined again without the interaction terms, 2 kept as they "
+                       "started") != std::string::npos);
+  // A tolerance every window meets: the guard never acts, and the result is the unguarded one.
+  o.guard_tolerance = 1e9;
+  std::ostringstream quiet;
+  o.guard_log = &quiet;
+  const geo::MixamoClip guarded = cli::retarget_clip(obese, thin, input, o);
+  o.guard = false;
+  const geo::MixamoClip unguarded = cli::retarget_clip(obese, thin, input, o);
+  CHECK(guarded.Q == unguarded.Q);
+  CHECK(quiet.str().empty());
 }
