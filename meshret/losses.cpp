@@ -234,6 +234,19 @@ LossTerms<T> sample_terms(const Tensor<T>& q_pred, const PreparedSample<T>& p, c
   out.dmi = loss_dmi(p.d_source, d_pred, target_pairs, B);
   out.global_pose = loss_ee(joint_rotations(transforms_b, global_pose_joints()),
                             joint_rotations(p.transforms_a, global_pose_joints()));
+  if (s.q_teacher.defined()) {
+    AG_CHECK(s.q_teacher.shape() == q_pred.shape(), "prediction_loss: a teacher of shape ", s.q_teacher.shape(),
+             " for a prediction of shape ", q_pred.shape());
+    Tensor<T> sensors_teacher;
+    {
+      ag::NoGradGuard no_grad;
+      sensors_teacher =
+          pose_sensors(*s.rig_target, pose_skeleton(*s.rig_target, rot6d_to_matrix(ag::reshape(s.q_teacher, {N, 22, 6})),
+                                                    root_b))
+              .p;
+    }
+    out.distill = loss_distill(q_pred, s.q_teacher, posed_b.p, sensors_teacher, s.rig_target->arm_radius);
+  }
   const std::vector<int64_t> ends = end_effector_sensors(s.rig_source->sensor_bones, s.rig_source->valid, s.rig_target->valid);
   if (frames > 1 && !ends.empty()) {
     out.ee_velocity = loss_rec(sensor_velocities(posed_b.p, root_b, ends, B, s.target->height),
@@ -247,6 +260,18 @@ LossTerms<T> sample_terms(const Tensor<T>& q_pred, const PreparedSample<T>& p, c
 }  // namespace
 
 template <typename T>
+Tensor<T> loss_distill(const Tensor<T>& q_pred, const Tensor<T>& q_teacher, const Tensor<T>& sensors_pred,
+                       const Tensor<T>& sensors_teacher, double arm_radius) {
+  AG_CHECK(arm_radius > 0, "loss_distill: the arm radius is ", arm_radius);
+  AG_CHECK(sensors_pred.shape() == sensors_teacher.shape(), "loss_distill: sensors of shapes ", sensors_pred.shape(),
+           " and ", sensors_teacher.shape());
+  const Tensor<T> rotations = loss_rec(q_pred, q_teacher);
+  const Tensor<T> apart = ag::mul_scalar(ag::sub(sensors_pred, sensors_teacher), T(1 / arm_radius));
+  // Mean over sensors of the squared distance: 3 x the mean over their coordinates.
+  return ag::add(rotations, ag::mul_scalar(ag::mean(ag::mul(apart, apart)), T(3)));
+}
+
+template <typename T>
 LossTerms<T> prediction_loss(const Tensor<T>& q_pred, const PreparedBatch<T>& p, const std::vector<Sample<T>>& batch,
                              nn::TemporalDiscriminator<T>* discriminator, const LossWeights& w) {
   AG_CHECK(p.samples.size() == batch.size(), "prediction_loss: ", p.samples.size(), " prepared samples for ",
@@ -256,6 +281,10 @@ LossTerms<T> prediction_loss(const Tensor<T>& q_pred, const PreparedBatch<T>& p,
   out.q_pred = q_pred;
   Tensor<T>* terms[5] = {&out.rec, &out.dmi, &out.ee_velocity, &out.spine, &out.global_pose};
   for (Tensor<T>* t : terms) *t = Tensor<T>::scalar(0);
+  out.distill = Tensor<T>::scalar(0);
+  int64_t taught = 0;  // windows with a teacher
+  for (const Sample<T>& s : batch)
+    if (s.q_teacher.defined()) taught += s.q_source.dim(0);
   int64_t first = 0;
   for (size_t k = 0; k < batch.size(); ++k) {
     const int64_t B = batch[k].q_source.dim(0);
@@ -264,6 +293,8 @@ LossTerms<T> prediction_loss(const Tensor<T>& q_pred, const PreparedBatch<T>& p,
     const Tensor<T>* values[5] = {&one.rec, &one.dmi, &one.ee_velocity, &one.spine, &one.global_pose};
     const T share = T(double(B) / double(windows));  // each term is then the mean over all windows
     for (int t = 0; t < 5; ++t) *terms[t] = ag::add(*terms[t], ag::mul_scalar(*values[t], share));
+    if (one.distill.defined())
+      out.distill = ag::add(out.distill, ag::mul_scalar(one.distill, T(double(B) / double(taught))));
     out.dmi_pairs += one.dmi_pairs;
     first += B;
   }
@@ -271,6 +302,7 @@ LossTerms<T> prediction_loss(const Tensor<T>& q_pred, const PreparedBatch<T>& p,
   out.total = ag::mul_scalar(out.rec, T(w.rec));
   const double weights[5] = {w.rec, w.dmi, w.ee_velocity, w.spine, w.global_pose};
   for (int t = 1; t < 5; ++t) out.total = ag::add(out.total, ag::mul_scalar(*terms[t], T(weights[t])));
+  if (w.distill > 0 && taught > 0) out.total = ag::add(out.total, ag::mul_scalar(out.distill, T(w.distill)));
   if (discriminator) {
     out.adv = loss_adv_generator(discriminator->forward(ag::reshape(q_pred, {windows, frames, 22 * 6})));
     out.total = ag::add(out.total, ag::mul_scalar(out.adv, T(w.adv)));
@@ -303,6 +335,21 @@ std::array<double, LossWeights::kTerms> output_gradient_norms(const Tensor<T>& q
 }
 
 template <typename T>
+double distill_gradient_norm(const Tensor<T>& q_pred, const PreparedBatch<T>& p, const std::vector<Sample<T>>& batch,
+                             double weight) {
+  LossWeights only{0, 0, 0, 0, 0, 0};
+  only.distill = weight;
+  Tensor<T> q = q_pred.detach();
+  q.set_requires_grad(true);
+  Tensor<T> total = prediction_loss<T>(q, p, batch, nullptr, only).total;
+  if (!total.requires_grad()) return 0;  // no teacher: the total is a constant 0
+  total.backward();
+  double sum = 0;
+  for (const T v : q.grad().to_vector()) sum += double(v) * double(v);
+  return std::sqrt(sum);
+}
+
+template <typename T>
 LossTerms<T> generator_loss(MeshRetModel<T>& model, nn::TemporalDiscriminator<T>* discriminator,
                             const std::vector<Sample<T>>& batch, const LossWeights& w) {
   PreparedBatch<T> p;
@@ -316,6 +363,7 @@ LossTerms<T> generator_loss(MeshRetModel<T>& model, nn::TemporalDiscriminator<T>
   template Tensor<T> loss_dmi(const std::array<Tensor<T>, kGroups>&, const std::array<Tensor<T>, kGroups>&,  \
                               const DmiPairs&, int64_t);                                                     \
   template Tensor<T> loss_ee(const Tensor<T>&, const Tensor<T>&);                                            \
+  template Tensor<T> loss_distill(const Tensor<T>&, const Tensor<T>&, const Tensor<T>&, const Tensor<T>&, double); \
   template Tensor<T> sensor_velocities(const Tensor<T>&, const Tensor<T>&, const std::vector<int64_t>&,      \
                                        int64_t, double);                                                     \
   template Tensor<T> end_effector_velocity_input(const Tensor<T>&, const Tensor<T>&, const std::vector<int>&, \
@@ -328,6 +376,8 @@ LossTerms<T> generator_loss(MeshRetModel<T>& model, nn::TemporalDiscriminator<T>
   template Tensor<T> predict(MeshRetModel<T>&, const Sample<T>&);                                            \
   template LossTerms<T> prediction_loss(const Tensor<T>&, const PreparedBatch<T>&, const std::vector<Sample<T>>&, \
                                         nn::TemporalDiscriminator<T>*, const LossWeights&);                  \
+  template double distill_gradient_norm(const Tensor<T>&, const PreparedBatch<T>&, const std::vector<Sample<T>>&, \
+                                        double);                                                             \
   template LossTerms<T> generator_loss(MeshRetModel<T>&, nn::TemporalDiscriminator<T>*,                      \
                                        const std::vector<Sample<T>>&, const LossWeights&);                   \
   template std::array<double, LossWeights::kTerms> output_gradient_norms(                                    \

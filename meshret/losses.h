@@ -69,9 +69,20 @@ Tensor<T> loss_adv_generator(const Tensor<T>& fake_scores);
 template <typename T>
 Tensor<T> loss_adv_discriminator(const Tensor<T>& real_scores, const Tensor<T>& fake_scores);
 
-// The released code's weights (meshret_config.yaml).
+// The distillation term (not in the released code): toward a teacher's rotations q_teacher
+// [B, T, J, 6] (Copy+refine of the same window, train/distill.h), the mean squared difference of
+// the 6-D values plus the mean over every sensor of the squared distance between its posed
+// positions under the prediction and under the teacher, over R_B^2 (R_B the target's arm
+// radius, the unit the contact and penetration terms see): q_pred, q_teacher [B, T, J, 6],
+// sensors_pred, sensors_teacher [B T, S, 3].
+template <typename T>
+Tensor<T> loss_distill(const Tensor<T>& q_pred, const Tensor<T>& q_teacher, const Tensor<T>& sensors_pred,
+                       const Tensor<T>& sensors_teacher, double arm_radius);
+
+// The released code's weights (meshret_config.yaml), and the distillation weight (0: off).
 struct LossWeights {
   double rec = 1, dmi = 5, adv = 1, ee_velocity = 1, spine = 200, global_pose = 5;
+  double distill = 0;  // not one of the released terms: outside values(), set by train --distill
   static constexpr int kTerms = 6;
   // rec, dmi, adv, ee_velocity, spine, global_pose, in that order.
   std::array<double*, kTerms> values() { return {&rec, &dmi, &adv, &ee_velocity, &spine, &global_pose}; }
@@ -89,12 +100,14 @@ struct Sample {
   Tensor<T> geometry_source, geometry_target;  // [S, 14] (geometry_features)
   Tensor<T> q_source;                          // [B, T, J, 6]
   Tensor<T> root_source;                       // [B, T, 3] absolute root positions
+  Tensor<T> q_teacher;                         // [B, T, J, 6] distillation target, or undefined
 };
 
 template <typename T>
 struct LossTerms {
   Tensor<T> total;                                          // weighted sum
   Tensor<T> rec, dmi, adv, ee_velocity, spine, global_pose;  // unweighted terms
+  Tensor<T> distill;  // unweighted; over the windows with a teacher (0 when none has one)
   Tensor<T> q_pred;                                         // [B, T, J, 6], the batch's samples in order
   int64_t dmi_pairs = 0;
 };
@@ -143,6 +156,11 @@ std::array<double, LossWeights::kTerms> output_gradient_norms(const Tensor<T>& q
                                                               const std::vector<Sample<T>>& batch,
                                                               nn::TemporalDiscriminator<T>* discriminator,
                                                               const LossWeights& weights);
+
+// The same for the distillation term, weight x loss_distill (0 when no sample has a teacher).
+template <typename T>
+double distill_gradient_norm(const Tensor<T>& q_pred, const PreparedBatch<T>& prepared,
+                             const std::vector<Sample<T>>& batch, double weight);
 
 // Runs the model on the batch and computes its prediction_loss.
 template <typename T>

@@ -58,6 +58,7 @@ Rig<T> make_rig(const geo::Character& c, const SensorSet& s) {
   rig.offsets = tensor_of<T>(c.skeleton.offsets);
   rig.rest_joints = tensor_of<T>(c.rest_joints);
   rig.valid = s.valid;
+  rig.arm_radius = s.arm_radius;
   for (const SensorCoord& c : s.coords) rig.sensor_bones.push_back(c.bone);
   const int64_t S = s.size(), J = c.W.cols();
   // An invalid sensor is carried rigidly by its bone at its ray origin with an identity frame, so

@@ -54,6 +54,7 @@ struct Rig {
   Tensor<T> weights, weights3;  // [S, K] and [3S, K] influence weights
   std::vector<uint8_t> valid;   // S
   std::vector<int> sensor_bones;  // S: the joint each sensor rides on
+  double arm_radius = 0;          // SensorSet::arm_radius, the length the contact terms measure in
 };
 template <typename T>
 Rig<T> make_rig(const geo::Character& c, const SensorSet& sensors);

@@ -81,6 +81,11 @@ options:
   --weights R,D,A,V,S,G   loss weights: reconstruction, DMI, adversarial, end-effector
                           velocity, spine, global pose of the head, upper arms and shins
                           (default the released 1,5,1,1,200,5; 0 turns a term off)
+  --distill W             add the distillation term, weight W (default 0: off): toward Copy+refine
+                          of the same window (the refinement `meshret retarget` runs by default),
+                          rotations plus every sensor's position over the arm radius; the
+                          teachers are computed once, before the first step, and cached in
+                          RUNDIR/distill_targets.ckpt
   --no-mirror             no left-right mirroring (by default half of the windows are mirrored:
                           Left and Right joints swapped, the motion reflected through the
                           character's left-right plane, so contacts of one hand teach the other)
@@ -112,9 +117,10 @@ torso and head; interaction targets that ask for penetration are replaced by sur
   --foot-speed X          in the feet term, a planted foot's squared slide per frame weighs X
                           times its squared height above the floor (default 10)
   --foot-below X          ... and a foot's squared depth below the floor X times (default 10)
-  --refine-guard 0|1       1: a window whose penetration metric grows by more than 0.25
-                          points is refined again without the dmi and contact terms, and kept
-                          as it started if that does not help either (default 0)
+  --refine-guard 0|1       1: a window whose penetration metric grows by more than
+                          --guard-tolerance points (default 0.25) is refined again with the dmi
+                          and contact weights scaled by each of --guard-scales in turn (default
+                          0), and kept as it started if none helps (default 0: no guard)
 )";
 
 const std::string kRetargetHelp = std::string(
@@ -235,7 +241,7 @@ int run_train_command(int argc, char** argv) {
     Args args(argc, argv, 1,
               with_character_flags({"data", "preset", "steps", "batch", "lr", "seed", "out", "checkpoint-every", "split",
                                     "weights", "warmup", "self-fraction", "head", "extra-inputs", "disc-every",
-                                    "disc-margin"}),
+                                    "disc-margin", "distill"}),
               {"resume", "no-adversarial", "no-mirror", "shared-sample"});
     if (args.help()) return std::cout << kTrainHelp, 0;
     TrainOptions o;
@@ -253,6 +259,9 @@ int run_train_command(int argc, char** argv) {
     o.mirror = !args.has("no-mirror");
     o.shared_sample = args.has("shared-sample");
     o.head = args.get("head", o.head);
+    o.weights.distill = args.number("distill", 0);
+    AG_CHECK(o.weights.distill >= 0 && std::isfinite(o.weights.distill), "--distill wants a weight of 0 or more, not ",
+             o.weights.distill);
     if (args.has("extra-inputs")) {
       const std::string v = args.get("extra-inputs");
       AG_CHECK(v == "0" || v == "1", "--extra-inputs wants 0 or 1, not '", v, "'");
@@ -286,7 +295,7 @@ int run_train_command(int argc, char** argv) {
 }
 
 const std::set<std::string> kRefineFlags{"refine",     "refine-lr",  "refine-weights", "contact-gate", "dmi-band",
-                                          "foot-speed", "foot-below", "leg-step",       "refine-guard"};
+                                          "foot-speed", "foot-below", "leg-step",       "refine-guard", "guard-scales", "guard-tolerance"};
 
 std::set<std::string> with_refine_flags(std::set<std::string> flags) {
   flags.insert(kRefineFlags.begin(), kRefineFlags.end());
@@ -312,6 +321,16 @@ RetargetOptions retarget_options(const Args& args, int fallback) {
   const long long guard = args.integer("refine-guard", o.guard ? 1 : 0);
   AG_CHECK(guard == 0 || guard == 1, "--refine-guard must be 0 or 1, got ", guard);
   o.guard = guard == 1;
+  o.guard_tolerance = args.number("guard-tolerance", o.guard_tolerance);
+  if (args.has("guard-scales")) {
+    o.guard_interaction_scales.clear();
+    for (const std::string& item : args.list("guard-scales")) {
+      char* end = nullptr;
+      const double x = std::strtod(item.c_str(), &end);
+      AG_CHECK(*end == 0 && x >= 0 && x < 1, "--guard-scales wants factors in [0, 1) such as 0.25,0, not '", item, "'");
+      o.guard_interaction_scales.push_back(x);
+    }
+  }
   r.leg_step = args.number("leg-step", r.leg_step);
   AG_CHECK(r.leg_step > 0, "--leg-step must be positive, got ", r.leg_step);
   if (args.has("refine-weights")) {

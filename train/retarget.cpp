@@ -4,6 +4,8 @@
 
 #include <Eigen/Geometry>
 #include <functional>
+#include <iomanip>
+#include <sstream>
 
 #include "geometry/rotation.h"
 #include "meshret/evaluate.h"
@@ -177,25 +179,27 @@ geo::MixamoClip retarget_clip(const data::CharacterData& source, const data::Cha
           if (o.guard) {
             // The penetration metric may not grow: where pulling the source's contacts in pushed
             // the arms into the body (thin targets, README "Refinement"), the window is refined
-            // again without the interaction terms, and where that penetrates more than the start
-            // too, the start is kept.
+            // again with the interaction terms weaker, step by step, and where none of those
+            // brings it within the tolerance, the start is kept.
             const double before = window_penetration(problem.q_start, {}, clip, first, W, source, target);
             const auto penetration_of = [&](const RefineResult<float>& x) {
               return window_penetration(x.q, x.root_lift, clip, first, W, source, target);
             };
             double after = penetration_of(r);
             ++guard_windows;
-            if (after > before + o.guard_tolerance) {
-              RefineOptions without = ro;
-              without.weights.dmi = without.weights.contact = 0;
-              const RefineResult<float> r2 = refine_window(problem, without);
+            if (after > before + o.guard_tolerance) ++guard_refined_again;
+            for (const double scale : o.guard_interaction_scales) {
+              if (after <= before + o.guard_tolerance) break;
+              RefineOptions weaker = ro;
+              weaker.weights.dmi *= scale;
+              weaker.weights.contact *= scale;
+              const RefineResult<float> r2 = refine_window(problem, weaker);
               const double after2 = penetration_of(r2);
-              ++guard_refined_again;
               if (after2 < after) r = r2, after = after2;
-              if (after > before + o.guard_tolerance) {
-                r = RefineResult<float>{problem.q_start, Tensor<float>::zeros({W})};
-                ++guard_kept_start;
-              }
+            }
+            if (after > before + o.guard_tolerance) {
+              r = RefineResult<float>{problem.q_start, Tensor<float>::zeros({W})};
+              ++guard_kept_start;
             }
           }
           return ag::concat<float>({ag::reshape(r.q, {W, kValues}), ag::reshape(r.root_lift, {W, 1})}, 1);
@@ -204,13 +208,38 @@ geo::MixamoClip retarget_clip(const data::CharacterData& source, const data::Cha
     if (bar) bar->finish();
     if (o.guard_log && guard_refined_again > 0)
       *o.guard_log << "refinement guard: " << guard_refined_again << " of " << guard_windows
-                   << " windows refined again without the interaction terms, " << guard_kept_start
+                   << " windows refined again with weaker interaction terms, " << guard_kept_start
                    << " kept as they started\n";
     q = ag::reshape(ag::slice(refined, 1, 0, kValues), {T, 22, 6});
     root_lift.resize(size_t(T));
     for (int64_t t = 0; t < T; ++t) root_lift[size_t(t)] = refined.data()[t * (kValues + 1) + kValues];
   }
   return finish_clip(q, root_lift, clip, source, target, input);
+}
+
+RetargetOptions default_refinement() {
+  RetargetOptions o;
+  o.refine = RefineOptions{}.iterations;
+  return o;
+}
+
+std::string describe_refinement(const RetargetOptions& o) {
+  const RefineOptions& r = o.refine_options;
+  std::ostringstream text;
+  text << std::setprecision(17) << "steps " << o.refine << " window " << o.window << " lr " << r.lr << " leg_step "
+       << r.leg_step << " refresh " << r.refresh_every << " contact_gate " << r.contact_gate << " dmi_band "
+       << r.dmi_band << " inside_band " << r.inside_band << " surface_offset " << r.surface_offset << " margin "
+       << r.margin << " root_scale " << r.root_scale << " foot_speed " << r.foot_speed << " foot_below "
+       << r.foot_below << " foot_band " << r.foot_contact.height_band << " foot_limit " << r.foot_contact.speed_limit
+       << " weights";
+  RefineWeights w = r.weights;
+  for (const double* v : w.values()) text << ' ' << *v;
+  text << " guard " << o.guard;
+  if (o.guard) {
+    text << " tolerance " << o.guard_tolerance << " scales";
+    for (const double x : o.guard_interaction_scales) text << ' ' << x;
+  }
+  return text.str();
 }
 
 geo::MixamoClip retarget_with_model(MeshRetModel<float>& model, const data::CharacterData& source,

@@ -6,6 +6,8 @@
 // time. The target's root is the source's scaled by the hip heights.
 
 #include <iosfwd>
+#include <string>
+#include <vector>
 
 #include "meshret/model.h"
 #include "meshret/refine.h"
@@ -19,10 +21,12 @@ struct RetargetOptions {
   RefineOptions refine_options;          // its weights and settings (iterations are `refine`)
   int window = 30;                       // frames per refinement window (the model uses its own)
   // The penetration guard: a refined window whose penetration metric exceeds its start's by more
-  // than guard_tolerance (percentage points) is refined again without the dmi and contact terms,
-  // and kept as it started where that does not bring it within the tolerance either.
+  // than guard_tolerance (percentage points) is refined again with the dmi and contact weights
+  // scaled by each of guard_interaction_scales in turn, until one is within the tolerance; where
+  // none is, the window is kept as it started.
   bool guard = false;
   double guard_tolerance = 0.25;
+  std::vector<double> guard_interaction_scales{0};
   std::ostream* guard_log = nullptr;  // where to say how often the guard acted (null: nowhere)
   bool progress = false;                 // a progress bar over the refinement's windows
 };
@@ -30,6 +34,14 @@ struct RetargetOptions {
 // The retargeted clip on the target's skeleton, at the input's frame time and frame count.
 geo::MixamoClip retarget_clip(const data::CharacterData& source, const data::CharacterData& target,
                               const geo::MixamoClip& input, const RetargetOptions& options);
+
+// What `meshret retarget` refines with by default: RefineOptions{}.iterations steps per window
+// and the defaults above.
+RetargetOptions default_refinement();
+
+// Every setting of the refinement (steps, step sizes, gates, weights, guard) as one line of text,
+// for the files whose content depends on them (train/distill.h).
+std::string describe_refinement(const RetargetOptions& options);
 
 // The same with the model and no refinement.
 geo::MixamoClip retarget_with_model(MeshRetModel<float>& model, const data::CharacterData& source,

@@ -14,6 +14,7 @@
 #include "geometry/mirror.h"
 #include "nn/checkpoint.h"
 #include "nn/optim.h"
+#include "train/distill.h"
 #include "train/loss_plot.h"
 #include "train/progress.h"
 
@@ -58,15 +59,19 @@ TrainingSet training_set(const data::Dataset& d, int window) {
   return t;
 }
 
-// B windows of `frames` frames of one clip, from random starts.
-void draw_windows(const data::ClipData& clip, int64_t B, int64_t frames, ag::Rng& rng, Tensor<float>& q,
-                  Tensor<float>& root) {
+// B windows of `frames` frames of one clip, from random starts; the same windows of its teacher
+// [T, 22, 6] into q_teacher when there is one (else q_teacher is left undefined).
+void draw_windows(const data::ClipData& clip, const Tensor<float>* teacher, int64_t B, int64_t frames, ag::Rng& rng,
+                  Tensor<float>& q, Tensor<float>& root, Tensor<float>& q_teacher) {
   q = Tensor<float>::empty({B, frames, 22, 6});
   root = Tensor<float>::empty({B, frames, 3});
+  if (teacher) q_teacher = Tensor<float>::empty({B, frames, 22, 6});
   const int64_t span = clip.clip.frame_count() - frames;
   for (int64_t b = 0; b < B; ++b) {
     const int64_t start = int64_t(rng.below(uint64_t(span + 1)));
     std::copy_n(clip.q6.data() + start * 22 * 6, frames * 22 * 6, q.data() + b * frames * 22 * 6);
+    if (teacher)
+      std::copy_n(teacher->data() + start * 22 * 6, frames * 22 * 6, q_teacher.data() + b * frames * 22 * 6);
     for (int64_t t = 0; t < frames; ++t)
       for (int k = 0; k < 3; ++k) root.data()[(b * frames + t) * 3 + k] = float(clip.clip.root(start + t, k));
   }
@@ -147,6 +152,9 @@ TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& l
                 << o.disc_margin << " warmup " << o.warmup << " self " << o.self_fraction << " mirror " << o.mirror
                 << " weights";
   for (const double w : o.weights.values()) sampling_text << ' ' << w;
+  // Said only when on, so that runs from before the term existed still resume.
+  if (o.weights.distill > 0)
+    sampling_text << " distill " << o.weights.distill << " teachers " << describe_refinement(o.distill_refinement);
   const std::string sampling = sampling_text.str();
   const std::string ckpt_path = checkpoint_path(o.out), csv_path = (fs::path(o.out) / "log.csv").string();
   // A run killed while writing its checkpoint leaves the temporary file of that write behind.
@@ -190,6 +198,7 @@ TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& l
     c.metadata["step"] = std::to_string(step);
     c.metadata["seed"] = std::to_string(o.seed);
     c.metadata["sampling"] = sampling;
+    c.metadata["distill"] = std::to_string(o.weights.distill);
     c.metadata["data"] = d.dir;
     nn::save_module(c, model, "model.");
     nn::save_module(c, disc, "disc.");
@@ -200,9 +209,12 @@ TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& l
     saved_step = step;
   };
 
+  const bool distill = o.weights.distill > 0;
   std::ofstream csv(csv_path, o.resume ? std::ios::app : std::ios::trunc);
   AG_CHECK(csv, "train: cannot write ", csv_path);
-  if (!o.resume) csv << "step,total,rec,dmi,adv,ee_velocity,spine,global_pose,discriminator,disc_updated,dmi_pairs\n";
+  if (!o.resume)
+    csv << "step,total,rec,dmi,adv,ee_velocity,spine,global_pose,discriminator,disc_updated,dmi_pairs"
+        << (distill ? ",distill" : "") << "\n";
   csv << std::setprecision(9);
   // OUT/loss.png with every checkpoint. The picture is a convenience: a failure to draw it is
   // reported once and never stops training.
@@ -224,6 +236,14 @@ TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& l
                                 .base_lr = o.lr,
                                 .warmup_steps = o.warmup};
   const std::vector<data::ClipData> mirrored = o.mirror ? mirrored_clips(d, set) : std::vector<data::ClipData>{};
+  DistillTargets teachers;
+  if (distill) {
+    std::vector<const data::ClipData*> clips, mirrors;
+    for (int i : set.clips) clips.push_back(&d.clips[size_t(i)]);
+    for (const data::ClipData& m : mirrored) mirrors.push_back(&m);
+    teachers = make_distill_targets(d, clips, mirrors, set.characters, o.distill_refinement,
+                                    (fs::path(o.out) / "distill_targets.ckpt").string(), log, o.progress);
+  }
   // One sample: a clip (mirrored half of the time), a target and `windows` windows of the clip.
   const auto draw_sample = [&](int64_t windows, bool& self) {
     const size_t pick = rng.below(set.clips.size());
@@ -239,7 +259,8 @@ TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& l
     Sample<float> s;
     s.source = &a.character, s.target = &b.character, s.rig_source = &a.rig, s.rig_target = &b.rig;
     s.geometry_source = a.geometry, s.geometry_target = b.geometry;
-    draw_windows(clip, windows, config.window, rng, s.q_source, s.root_source);
+    const Tensor<float>* teacher = distill ? teachers.find(int(pick), mirror, target) : nullptr;
+    draw_windows(clip, teacher, windows, config.window, rng, s.q_source, s.root_source, s.q_teacher);
     return s;
   };
   // A discriminator that scores some fake frame above the margin (a probability) still has work.
@@ -276,11 +297,14 @@ TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& l
           output_gradient_norms(terms.q_pred, prepared, batch, o.adversarial ? &disc : nullptr, o.weights);
       log << "gradient norms at the network's output, first step (" << self_count << " of " << batch.size()
           << " samples self-retargeting): rec " << g[0] << ", dmi " << g[1] << ", adv " << g[2] << ", ee_velocity "
-          << g[3] << ", spine " << g[4] << ", global_pose " << g[5] << "\n";
+          << g[3] << ", spine " << g[4] << ", global_pose " << g[5];
+      if (distill) log << ", distill " << distill_gradient_norm(terms.q_pred, prepared, batch, o.weights.distill);
+      log << "\n";
     }
     const std::pair<const char*, const Tensor<float>*> named_terms[] = {
         {"rec", &terms.rec},     {"dmi", &terms.dmi},     {"adv", &terms.adv},         {"ee_velocity", &terms.ee_velocity},
-        {"spine", &terms.spine}, {"global_pose", &terms.global_pose}, {"total", &terms.total}};
+        {"spine", &terms.spine}, {"global_pose", &terms.global_pose}, {"distill", &terms.distill},
+        {"total", &terms.total}};
     for (const auto& [name, term] : named_terms) stop_if_not_finite(std::string("the loss term '") + name + "'", term->item());
     terms.total.backward();
     for (const auto& [name, p] : model.named_parameters()) {
@@ -316,7 +340,9 @@ TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& l
     ++result.steps_done;
     csv << step << ',' << total << ',' << terms.rec.item() << ',' << terms.dmi.item() << ',' << terms.adv.item() << ','
         << terms.ee_velocity.item() << ',' << terms.spine.item() << ',' << terms.global_pose.item() << ',' << d_loss
-        << ',' << d_updated << ',' << terms.dmi_pairs << '\n';
+        << ',' << d_updated << ',' << terms.dmi_pairs;
+    if (distill) csv << ',' << terms.distill.item();
+    csv << '\n';
     if (o.progress) {
       std::ostringstream text;
       text << std::setprecision(4) << "loss " << total << " rec " << terms.rec.item() << " dmi " << terms.dmi.item()

@@ -21,6 +21,7 @@
 
 #include "meshret/losses.h"
 #include "train/dataset.h"
+#include "train/retarget.h"
 
 namespace meshret::cli {
 
@@ -42,7 +43,8 @@ struct TrainOptions {
   double disc_margin = 0.3;   // ... only while max sigmoid(D(fake)) over the batch's frames exceeds this
   bool mirror = true;          // left-right mirroring augmentation
   double self_fraction = 0.5;  // share of steps whose target is the source character (the paper's half)
-  LossWeights weights;
+  LossWeights weights;  // weights.distill > 0: the distillation term, toward distill_refinement's teachers
+  RetargetOptions distill_refinement = default_refinement();  // how the teachers are made (train/distill.h)
   bool progress = true;
 };
 

@@ -460,3 +460,43 @@ TEST_CASE("a batch of independent samples: each term is the mean over the sample
   CHECK(both.ee_velocity.item() > 0);
   CHECK(both.global_pose.item() > 0);
 }
+
+TEST_CASE("distillation loss: by hand, zero at its teacher, its gradients, and only where a sample has a teacher") {
+  using Td = Tensor<double>;
+  // Rotations: two 6-D values off by 0.3 and 0.4 among 1 x 1 x 22 x 6: (0.09 + 0.16) / 132.
+  Td q = Td::zeros({1, 1, 22, 6}), teacher = Td::zeros({1, 1, 22, 6});  // tensors share storage when copied
+  teacher.data()[5] = 0.3, teacher.data()[17] = 0.4;
+  // Sensors: one of two moved by (0, 2, 0) cm with R = 4: (2/4)^2 over 2 sensors.
+  Td p = Td::zeros({1, 2, 3}), p_teacher = Td::zeros({1, 2, 3});
+  p_teacher.data()[4] = 2;
+  CHECK(loss_distill(q, teacher, p, p_teacher, 4.0).item() == doctest::Approx(0.25 / 132 + 0.25 / 2));
+  CHECK(loss_distill(teacher, teacher, p_teacher, p_teacher, 4.0).item() == 0);
+  CHECK_THROWS_WITH_AS(loss_distill(q, teacher, p, p_teacher, 0.0), doctest::Contains("arm radius is 0"), ag::Error);
+  ag::Rng rng(8);
+  const Td a = ag::testing::random_tensor({1, 2, 22, 6}, rng), b = ag::testing::random_tensor({1, 2, 22, 6}, rng);
+  const Td pa = ag::testing::random_tensor({2, 5, 3}, rng), pb = ag::testing::random_tensor({2, 5, 3}, rng);
+  CHECK_GRADIENTS([&](const std::vector<Td>& x) { return loss_distill(x[0], b, x[1], pb, 3.0); }, {a, pa});
+
+  // In the generator loss: a teacher equal to the prediction adds nothing; another one adds
+  // weight x loss_distill, averaged over the windows that have a teacher only.
+  World<double> w(1.0, 1.3);
+  std::vector<Sample<double>> batch{w.sample(rng, 1, 3), w.sample(rng, 2, 3)};
+  PreparedBatch<double> prepared;
+  prepare_batch(batch, make_dmi_layout(w.sensors_source.coords), prepared);
+  const Td q_pred = ag::concat<double>({batch[0].q_source, batch[1].q_source}, 0);
+  LossWeights weights;
+  weights.distill = 10;
+  const LossTerms<double> none = prediction_loss<double>(q_pred, prepared, batch, nullptr, weights);
+  CHECK(none.distill.item() == 0);
+  batch[1].q_teacher = batch[1].q_source;
+  const LossTerms<double> same = prediction_loss<double>(q_pred, prepared, batch, nullptr, weights);
+  CHECK(same.distill.item() == doctest::Approx(0.0).epsilon(1e-12));
+  CHECK(same.total.item() == doctest::Approx(none.total.item()));
+  batch[1].q_teacher = ag::add_scalar(batch[1].q_source, 0.1);
+  const LossTerms<double> off = prediction_loss<double>(q_pred, prepared, batch, nullptr, weights);
+  CHECK(off.distill.item() > 0.01 - 1e-12);  // at least the rotations' 0.1^2
+  CHECK(off.total.item() == doctest::Approx(none.total.item() + 10 * off.distill.item()));
+  batch[1].q_teacher = Td::zeros({1, 3, 22, 6});
+  CHECK_THROWS_WITH_AS(prediction_loss<double>(q_pred, prepared, batch, nullptr, weights),
+                       doctest::Contains("a teacher of shape"), ag::Error);
+}

@@ -162,3 +162,42 @@ TEST_CASE("train, resume bit-exactly, retarget and evaluate") {
   CHECK(table.str().find("MeshRet") != std::string::npos);
   CHECK(table.str().find("Copy") != std::string::npos);
 }
+
+TEST_CASE("distillation: teachers computed once, cached in the run folder, read back on resume, bit-exact") {
+  const data::Dataset& d = dataset();
+  std::ostringstream log;
+  const auto distilled = [](const std::string& out, int64_t steps) {
+    TrainOptions o = options(out, steps);
+    o.weights.distill = 10;
+    o.distill_refinement.refine = 1;  // one refinement step per window keeps the test short
+    return o;
+  };
+  fs::remove_all(tmp("e2e_distill_straight"));
+  fs::remove_all(tmp("e2e_distill_resumed"));
+  train(d, distilled("e2e_distill_straight", 6), log);
+  // 4 clips, each with its mirror, onto the 2 characters that did not perform it.
+  CHECK(log.str().find("distillation: computing 16 teachers") != std::string::npos);
+  CHECK(fs::exists(fs::path(tmp("e2e_distill_straight")) / "distill_targets.ckpt"));
+  train(d, distilled("e2e_distill_resumed", 3), log);
+  TrainOptions rest = distilled("e2e_distill_resumed", 6);
+  rest.resume = true;
+  std::ostringstream resumed_log;
+  train(d, rest, resumed_log);
+  INFO(resumed_log.str());
+  CHECK(resumed_log.str().find("distillation: 16 teachers read from") != std::string::npos);
+  CHECK(bytes(checkpoint_path(tmp("e2e_distill_straight"))) == bytes(checkpoint_path(tmp("e2e_distill_resumed"))));
+  // The term is logged, and moves the total on cross-character steps.
+  std::ifstream csv(fs::path(tmp("e2e_distill_straight")) / "log.csv");
+  std::string header, row;
+  std::getline(csv, header);
+  CHECK(header.size() > 8);
+  CHECK(header.substr(header.size() - 8) == ",distill");
+  double largest = 0;
+  while (std::getline(csv, row)) largest = std::max(largest, std::stod(row.substr(row.rfind(',') + 1)));
+  CHECK(largest > 0);
+  // Teachers of another refinement would be another run: resuming with them is refused.
+  TrainOptions other = distilled("e2e_distill_resumed", 8);
+  other.resume = true;
+  other.distill_refinement.refine = 2;
+  CHECK_THROWS_WITH(train(d, other, log), doctest::Contains("was trained with other options"));
+}

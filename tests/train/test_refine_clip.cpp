@@ -99,7 +99,7 @@ TEST_CASE("the refinement guard: a window that penetrates more than its start is
   CHECK((kept.Q - copy.Q).cwiseAbs().maxCoeff() < 1e-5);
   CHECK((kept.root - copy.root).cwiseAbs().maxCoeff() < 1e-4);
   INFO(log.str());
-  CHECK(log.str().find("refinement guard: 2 of 2 windows refined again without the interaction terms, 2 kept as they "
+  CHECK(log.str().find("refinement guard: 2 of 2 windows refined again with weaker interaction terms, 2 kept as they "
                        "started") != std::string::npos);
   // A tolerance every window meets: the guard never acts, and the result is the unguarded one.
   o.guard_tolerance = 1e9;

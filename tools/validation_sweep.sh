@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# The validation sweep of the refinement's settings (README "Refinement", "How the defaults were
+# chosen"): every setting runs on the validation split only, which holds training characters and
+# clips: Mousey's six training clips retargeted onto the six other training characters (AJ,
+# Big_Vegas, Goblin_D_Shareyko, Kaya, Peasant_Man, Warrok_W_Kurniawan), first FRAMES frames. No
+# unseen character (Ortiz, Castle_Guard, Man, Mutant) and no unseen clip takes part, so the
+# defaults chosen here can be scored on those without having been tuned on them.
+#
+#   tools/validation_sweep.sh [OUT_DIR] [FRAMES]       (default runs/validation, 150)
+#
+# Each setting is one line of SETTINGS below: a label and the eval flags it adds. Writes
+# OUT_DIR/LABEL.csv and .txt per setting and prints one table: per setting, the mean over the 36
+# triples of each metric over Copy's mean (contact, penetration, skate; shift is the root-relative
+# MSE against Copy's result, which stands in for the MSE where there is no ground truth), and the
+# worst target character's contact and penetration ratios. Runs on one thread.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=${1:-runs/validation}
+frames=${2:-150}
+data=${MESHRET_DATA:-../shared/data/mixamo}
+mkdir -p "$out"
+SETTINGS=(
+  "defaults|"
+  "guard|--refine-guard 1"
+  "guard_ladder|--refine-guard 1 --guard-scales 0.25,0"
+  "guard_tol1|--refine-guard 1 --guard-tolerance 1"
+  "guard_ladder_tol1|--refine-guard 1 --guard-scales 0.25,0 --guard-tolerance 1"
+  "gate1|--contact-gate 1"
+  "gate1_guard_ladder|--contact-gate 1 --refine-guard 1 --guard-scales 0.25,0"
+)
+for setting in "${SETTINGS[@]}"; do
+  label=${setting%%|*}
+  flags=${setting#*|}
+  [ -s "$out/$label.csv" ] && continue  # a rerun resumes the sweep
+  # shellcheck disable=SC2086
+  OMP_NUM_THREADS=1 build/bin/meshret eval --data "$data" --split-file tools/mixamo_split.json --sources Mousey \
+    --clips Angry,Gangnam_Style,Hip_Hop_Dancing,House_Dancing,Robot_Hip_Hop_Dance,Swing_Dancing \
+    --targets AJ,Big_Vegas,Goblin_D_Shareyko,Kaya,Peasant_Man,Warrok_W_Kurniawan --by target --frames "$frames" \
+    --refine 20 $flags --csv "$out/$label.csv.tmp" > "$out/$label.txt" 2>&1
+  mv "$out/$label.csv.tmp" "$out/$label.csv"
+done
+python3 tools/sweep_table.py "$out" "${SETTINGS[@]%%|*}"
