@@ -19,3 +19,6 @@ target_link_libraries(foot_survey PRIVATE meshret)
 # World joint positions of a motion as JSON (tools/blender_check.sh compares Blender's with them).
 add_executable(joint_positions joint_positions.cpp)
 target_link_libraries(joint_positions PRIVATE train)
+# A training checkpoint's weights alone, for models/ (README "The shipped model").
+add_executable(export_model export_model.cpp)
+target_link_libraries(export_model PRIVATE train)

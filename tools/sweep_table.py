@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The table of a refinement sweep (tools/validation_sweep.sh): per setting, from OUT/LABEL.csv
 (`meshret eval --csv`), each metric's mean over the triples divided by Copy's mean on the same
-triples, and per target character the same ratios, of which the worst target's are shown.
+triples; then per target character the same ratios, their mean over the targets (each body
+counts once) and the worst target's.
 
     sweep_table.py OUT_DIR LABEL [LABEL ...]
 """
@@ -39,8 +40,9 @@ def main():
     if len(sys.argv) < 3:
         sys.exit(__doc__)
     out_dir, labels = sys.argv[1], sys.argv[2:]
-    print("| setting | contact | contact 2R | pen | skate | shift | worst contact (target) | worst pen (target) |")
-    print("| --- | ---: | ---: | ---: | ---: | ---: | --- | --- |")
+    print("| setting | contact | contact 2R | pen | skate | shift | per target: contact | pen | worst contact (target) "
+          "| worst pen (target) |")
+    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- | --- |")
     for label in labels:
         path = os.path.join(out_dir, label + ".csv")
         if not os.path.exists(path):
@@ -56,9 +58,12 @@ def main():
         worst_c = max(per_target.items(), key=lambda kv: kv[1]["contact"])
         worst_p = max(per_target.items(), key=lambda kv: kv[1]["penetration"])
         a = r["all"]
+        # The mean over targets of each target's ratio: every body counts once, whatever its Copy's size.
+        mean_c = sum(v["contact"] for v in per_target.values()) / len(per_target)
+        mean_p = sum(v["penetration"] for v in per_target.values()) / len(per_target)
         print(f"| {label} | {a['contact']:.2f}x | {a['contact_2r']:.2f}x | {a['penetration']:.2f}x | "
-              f"{a['foot_skating']:.2f}x | {a['shift_local']:.5f} | {worst_c[1]['contact']:.2f}x ({worst_c[0]}) | "
-              f"{worst_p[1]['penetration']:.2f}x ({worst_p[0]}) |")
+              f"{a['foot_skating']:.2f}x | {a['shift_local']:.5f} | {mean_c:.2f}x | {mean_p:.2f}x | "
+              f"{worst_c[1]['contact']:.2f}x ({worst_c[0]}) | {worst_p[1]['penetration']:.2f}x ({worst_p[0]}) |")
 
 
 if __name__ == "__main__":

@@ -27,13 +27,15 @@ SETTINGS=(
   "guard_ladder_tol1|--refine-guard 1 --guard-scales 0.25,0 --guard-tolerance 1"
   "gate1|--contact-gate 1"
   "gate1_guard_ladder|--contact-gate 1 --refine-guard 1 --guard-scales 0.25,0"
+  "guard_ladder_rel10|--refine-guard 1 --guard-scales 0.25,0 --guard-relative 0.1"
+  "guard_ladder_rel25|--refine-guard 1 --guard-scales 0.25,0 --guard-relative 0.25"
 )
 for setting in "${SETTINGS[@]}"; do
   label=${setting%%|*}
   flags=${setting#*|}
   [ -s "$out/$label.csv" ] && continue  # a rerun resumes the sweep
   # shellcheck disable=SC2086
-  OMP_NUM_THREADS=1 build/bin/meshret eval --data "$data" --split-file tools/mixamo_split.json --sources Mousey \
+  OMP_NUM_THREADS=1 build/bin/meshret eval --model none --data "$data" --split-file tools/mixamo_split.json --sources Mousey \
     --clips Angry,Gangnam_Style,Hip_Hop_Dancing,House_Dancing,Robot_Hip_Hop_Dance,Swing_Dancing \
     --targets AJ,Big_Vegas,Goblin_D_Shareyko,Kaya,Peasant_Man,Warrok_W_Kurniawan --by target --frames "$frames" \
     --refine 20 $flags --csv "$out/$label.csv.tmp" > "$out/$label.txt" 2>&1

@@ -23,6 +23,8 @@ add_library(train STATIC
 )
 target_include_directories(train PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(train PUBLIC meshret synth nlohmann_json::nlohmann_json)
+# Where the shipped model is looked for (models/meshret_small.ckpt of this source tree).
+target_compile_definitions(train PRIVATE MESHRET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(meshret_cli main.cpp)
 target_link_libraries(meshret_cli PRIVATE train)

@@ -117,10 +117,11 @@ torso and head; interaction targets that ask for penetration are replaced by sur
   --foot-speed X          in the feet term, a planted foot's squared slide per frame weighs X
                           times its squared height above the floor (default 10)
   --foot-below X          ... and a foot's squared depth below the floor X times (default 10)
-  --refine-guard 0|1       1: a window whose penetration metric grows by more than
-                          --guard-tolerance points (default 0.25) is refined again with the dmi
-                          and contact weights scaled by each of --guard-scales in turn (default
-                          0), and kept as it started if none helps (default 0: no guard)
+  --refine-guard 0|1       1: a window whose penetration metric p grows by more than
+                          --guard-tolerance points (default 0.25) plus --guard-relative x p
+                          (default 0) is refined again with the dmi and contact weights scaled
+                          by each of --guard-scales in turn (default 0), and kept as it started
+                          if none helps (default 0: no guard)
 )";
 
 const std::string kRetargetHelp = std::string(
@@ -132,7 +133,8 @@ writes it with the input's frame time: a BVH on the target's skeleton, or a glTF
 windows with half-window overlap, blended (no seams). Reports frames per second.
 
 options:
-  --model CKPT            a training checkpoint (required for --method model)
+  --model CKPT            a training checkpoint (default: the shipped model,
+                          models/meshret_small.ckpt, or the file MESHRET_MODEL names)
   --method model|copy     model (default) or the Copy baseline (rotations copied, root scaled
                           by the hip heights)
   --source, --target      character files (.npz, .glb/.gltf, .obj, .fbx)
@@ -160,7 +162,7 @@ mannequin, SMPL) and the joints it could not map.
   --joint-map-out FILE    write the guessed joint map to FILE (to edit, then pass as --joint-map)
 )") + kCharacterFlagsHelp;
 
-const std::string kEvalHelp = std::string(R"(usage: meshret eval --data DIR [--model CKPT] [options]
+const std::string kEvalHelp = std::string(R"(usage: meshret eval --data DIR [--model CKPT|none] [options]
 
 The evaluation table: every source/target/clip of DIR with a ground truth (DIR/ground_truth/
 A__B/CLIP.bvh, or DIR/motions/B/CLIP.bvh with the same frames), Copy and the model side by side,
@@ -183,7 +185,8 @@ different (target, clip) pairs, a second table compares them on the pairs they a
 without a target character or a ground truth are skipped, and the log says why.
 
 options:
-  --model CKPT            a training checkpoint (without one, Copy only)
+  --model CKPT|none       a training checkpoint (default: the shipped model,
+                          models/meshret_small.ckpt); none: Copy only
   --split test|train|all  which triples (default test: unseen character or motion)
   --split-file FILE       the split (default DIR/manifest.json)
   --targets A,B,...       instead of --split: every clip onto each of these characters, with or
@@ -295,7 +298,7 @@ int run_train_command(int argc, char** argv) {
 }
 
 const std::set<std::string> kRefineFlags{"refine",     "refine-lr",  "refine-weights", "contact-gate", "dmi-band",
-                                          "foot-speed", "foot-below", "leg-step",       "refine-guard", "guard-scales", "guard-tolerance"};
+                                          "foot-speed", "foot-below", "leg-step",       "refine-guard", "guard-scales", "guard-tolerance", "guard-relative"};
 
 std::set<std::string> with_refine_flags(std::set<std::string> flags) {
   flags.insert(kRefineFlags.begin(), kRefineFlags.end());
@@ -322,6 +325,8 @@ RetargetOptions retarget_options(const Args& args, int fallback) {
   AG_CHECK(guard == 0 || guard == 1, "--refine-guard must be 0 or 1, got ", guard);
   o.guard = guard == 1;
   o.guard_tolerance = args.number("guard-tolerance", o.guard_tolerance);
+  o.guard_relative = args.number("guard-relative", o.guard_relative);
+  AG_CHECK(o.guard_relative >= 0, "--guard-relative must be 0 or more, got ", o.guard_relative);
   if (args.has("guard-scales")) {
     o.guard_interaction_scales.clear();
     for (const std::string& item : args.list("guard-scales")) {
@@ -375,7 +380,7 @@ int run_retarget_command(int argc, char** argv) {
     geo::MixamoClip result;
     LoadedModel m;
     if (method == "model") {
-      m = load_model(args.required("model"));
+      m = args.has("model") ? load_model(args.get("model")) : load_shipped_model(std::cout);
       ro.model = m.model.get();
     }
     if (method == "copy" && ro.refine == 0)
@@ -488,7 +493,10 @@ int run_eval_command(int argc, char** argv) {
     const data::Dataset d = data::load_dataset(
         args.required("data"), {.split_file = args.get("split-file"), .read = character_read_options(args)}, &std::cout);
     LoadedModel m;
-    if (args.has("model")) m = load_model(args.get("model"));
+    if (!args.has("model"))
+      m = load_shipped_model(std::cout);
+    else if (args.get("model") != "none")
+      m = load_model(args.get("model"));
     const std::vector<EvalRow> rows = evaluate_dataset(d, m.model.get(), o, std::cout);
     print_table(rows, std::cout, o.group);
     if (args.has("csv")) write_csv(rows, args.get("csv"));

@@ -186,10 +186,11 @@ geo::MixamoClip retarget_clip(const data::CharacterData& source, const data::Cha
               return window_penetration(x.q, x.root_lift, clip, first, W, source, target);
             };
             double after = penetration_of(r);
+            const double allowed = before * (1 + o.guard_relative) + o.guard_tolerance;
             ++guard_windows;
-            if (after > before + o.guard_tolerance) ++guard_refined_again;
+            if (after > allowed) ++guard_refined_again;
             for (const double scale : o.guard_interaction_scales) {
-              if (after <= before + o.guard_tolerance) break;
+              if (after <= allowed) break;
               RefineOptions weaker = ro;
               weaker.weights.dmi *= scale;
               weaker.weights.contact *= scale;
@@ -197,7 +198,7 @@ geo::MixamoClip retarget_clip(const data::CharacterData& source, const data::Cha
               const double after2 = penetration_of(r2);
               if (after2 < after) r = r2, after = after2;
             }
-            if (after > before + o.guard_tolerance) {
+            if (after > allowed) {
               r = RefineResult<float>{problem.q_start, Tensor<float>::zeros({W})};
               ++guard_kept_start;
             }
@@ -236,7 +237,7 @@ std::string describe_refinement(const RetargetOptions& o) {
   for (const double* v : w.values()) text << ' ' << *v;
   text << " guard " << o.guard;
   if (o.guard) {
-    text << " tolerance " << o.guard_tolerance << " scales";
+    text << " tolerance " << o.guard_tolerance << " relative " << o.guard_relative << " scales";
     for (const double x : o.guard_interaction_scales) text << ' ' << x;
   }
   return text.str();

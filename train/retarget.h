@@ -20,12 +20,12 @@ struct RetargetOptions {
   int refine = 0;                        // refinement iterations per window (0: none)
   RefineOptions refine_options;          // its weights and settings (iterations are `refine`)
   int window = 30;                       // frames per refinement window (the model uses its own)
-  // The penetration guard: a refined window whose penetration metric exceeds its start's by more
-  // than guard_tolerance (percentage points) is refined again with the dmi and contact weights
-  // scaled by each of guard_interaction_scales in turn, until one is within the tolerance; where
-  // none is, the window is kept as it started.
+  // The penetration guard: a refined window whose penetration metric exceeds its start's p by
+  // more than guard_tolerance + guard_relative x p (percentage points) is refined again with the
+  // dmi and contact weights scaled by each of guard_interaction_scales in turn, until one is
+  // within that; where none is, the window is kept as it started.
   bool guard = false;
-  double guard_tolerance = 0.25;
+  double guard_tolerance = 0.25, guard_relative = 0;
   std::vector<double> guard_interaction_scales{0};
   std::ostream* guard_log = nullptr;  // where to say how often the guard acted (null: nowhere)
   bool progress = false;                 // a progress bar over the refinement's windows

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <csignal>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -129,6 +130,34 @@ LoadedModel load_model(const std::string& path) {
   m.model->eval();
   if (ckpt.metadata.count("step")) m.step = std::stoll(ckpt.metadata.at("step"));
   return m;
+}
+
+std::string shipped_model_path() {
+  if (const char* path = std::getenv("MESHRET_MODEL"); path && *path) return path;
+  return (fs::path(MESHRET_SOURCE_DIR) / "models" / "meshret_small.ckpt").string();
+}
+
+LoadedModel load_shipped_model(std::ostream& log) {
+  const std::string path = shipped_model_path();
+  AG_CHECK(fs::exists(path), "the shipped model ", path,
+           " is missing: pass --model CKPT (a checkpoint of `meshret train`), or --method copy for the Copy baseline",
+           std::getenv("MESHRET_MODEL") ? " (MESHRET_MODEL names it)" : "");
+  LoadedModel m = load_model(path);
+  log << "model: " << path << " (the shipped " << m.config.preset << " model, " << m.step
+      << " training steps; --model CKPT uses another)\n";
+  return m;
+}
+
+void export_model(const std::string& checkpoint, const std::string& out) {
+  const nn::Checkpoint c = nn::load_checkpoint(checkpoint);
+  check_recipe(c, checkpoint);
+  AG_CHECK(c.metadata.count("config"), "checkpoint ", checkpoint, ": no model configuration");
+  nn::Checkpoint weights;
+  weights.metadata = c.metadata;
+  weights.metadata["kind"] = "meshret-model";
+  for (const nn::StoredTensor& t : c.tensors())
+    if (t.name.rfind("model.", 0) == 0) weights.add(t);
+  nn::save_checkpoint(out, weights);
 }
 
 TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& log) {

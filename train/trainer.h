@@ -69,4 +69,16 @@ struct LoadedModel {
 };
 LoadedModel load_model(const std::string& checkpoint);
 
+// The model that ships with the source tree (models/meshret_small.ckpt, README "The shipped
+// model"), which `retarget` and `eval` use when no --model is given; the MESHRET_MODEL
+// environment variable names another file instead.
+std::string shipped_model_path();
+// load_model of it, saying so in one line on `log`. A missing file is an error that names it and
+// says what to do; it never falls back to Copy.
+LoadedModel load_shipped_model(std::ostream& log);
+
+// A training checkpoint's weights alone (no optimiser, discriminator or sampler state) written to
+// `out` with its metadata, for shipping: load_model reads it like the checkpoint it came from.
+void export_model(const std::string& checkpoint, const std::string& out);
+
 }  // namespace meshret::cli

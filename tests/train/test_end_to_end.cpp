@@ -201,3 +201,43 @@ TEST_CASE("distillation: teachers computed once, cached in the run folder, read 
   other.distill_refinement.refine = 2;
   CHECK_THROWS_WITH(train(d, other, log), doctest::Contains("was trained with other options"));
 }
+
+TEST_CASE("a shipped model: the weights alone, read back as the checkpoint, and an error naming it when missing or damaged") {
+  const data::Dataset& d = dataset();
+  std::ostringstream log;
+  fs::remove_all(tmp("e2e_ship"));
+  const TrainResult run = train(d, options("e2e_ship", 2), log);
+  const std::string shipped = tmp("e2e_ship/shipped.ckpt");
+  export_model(run.checkpoint, shipped);
+  const nn::Checkpoint weights = nn::load_checkpoint(shipped);
+  CHECK(weights.metadata.at("kind") == "meshret-model");
+  CHECK(weights.metadata.at("step") == "2");
+  for (const nn::StoredTensor& t : weights.tensors()) CHECK(t.name.rfind("model.", 0) == 0);
+  CHECK(fs::file_size(shipped) < fs::file_size(run.checkpoint) / 2);  // no Adam moments, no discriminator
+  // The same network: the same output on a window.
+  LoadedModel from_run = load_model(run.checkpoint), from_file = load_model(shipped);
+  const data::ClipData& clip = d.clips[0];
+  const data::CharacterData &a = d.characters[clip.character], &b = d.characters[(clip.character + 1) % 3];
+  geo::MixamoClip input = geo::clip_frames(clip.clip, 0, 30);
+  input.skeleton = a.character.skeleton;
+  CHECK(retarget_with_model(*from_run.model, a, b, input).Q == retarget_with_model(*from_file.model, a, b, input).Q);
+
+  // MESHRET_MODEL names the shipped file: found, it is used and said so; missing, an error names
+  // it and says what to do instead (never a silent Copy).
+  setenv("MESHRET_MODEL", shipped.c_str(), 1);
+  std::ostringstream said;
+  CHECK(load_shipped_model(said).step == 2);
+  CHECK(said.str().find("model: " + shipped + " (the shipped tiny model, 2 training steps") == 0);
+  setenv("MESHRET_MODEL", tmp("e2e_ship/none.ckpt").c_str(), 1);
+  const std::string missing = "the shipped model " + tmp("e2e_ship/none.ckpt") + " is missing: pass --model CKPT";
+  CHECK_THROWS_WITH(load_shipped_model(said), doctest::Contains(missing.c_str()));
+  // A damaged file: the checkpoint reader names it and the damage.
+  std::vector<char> damaged = bytes(shipped);
+  damaged[damaged.size() / 2] ^= 0x5a;
+  const std::string broken = tmp("e2e_ship/damaged.ckpt");
+  std::ofstream(broken, std::ios::binary).write(damaged.data(), std::streamsize(damaged.size()));
+  setenv("MESHRET_MODEL", broken.c_str(), 1);
+  CHECK_THROWS_WITH(load_shipped_model(said), doctest::Contains(broken.c_str()));
+  unsetenv("MESHRET_MODEL");
+  CHECK(shipped_model_path() == (fs::path(MESHRET_SOURCE_DIR) / "models" / "meshret_small.ckpt").string());
+}
