@@ -19,14 +19,17 @@ out=${1:-runs/validation}
 frames=${2:-150}
 data=${MESHRET_DATA:-../shared/data/mixamo}
 mkdir -p "$out"
+# The settings as they were measured (2026-12-19). "defaults" is the refinement before the guard
+# (the guard off); since then the guard is on by default with rel25's settings, so the labels
+# name what each line asks for explicitly.
 SETTINGS=(
-  "defaults|"
-  "guard|--refine-guard 1"
-  "guard_ladder|--refine-guard 1 --guard-scales 0.25,0"
-  "guard_tol1|--refine-guard 1 --guard-tolerance 1"
-  "guard_ladder_tol1|--refine-guard 1 --guard-scales 0.25,0 --guard-tolerance 1"
-  "gate1|--contact-gate 1"
-  "gate1_guard_ladder|--contact-gate 1 --refine-guard 1 --guard-scales 0.25,0"
+  "defaults|--refine-guard 0"
+  "guard|--refine-guard 1 --guard-scales 0 --guard-relative 0"
+  "guard_ladder|--refine-guard 1 --guard-scales 0.25,0 --guard-relative 0"
+  "guard_tol1|--refine-guard 1 --guard-scales 0 --guard-relative 0 --guard-tolerance 1"
+  "guard_ladder_tol1|--refine-guard 1 --guard-scales 0.25,0 --guard-relative 0 --guard-tolerance 1"
+  "gate1|--refine-guard 0 --contact-gate 1"
+  "gate1_guard_ladder|--contact-gate 1 --refine-guard 1 --guard-scales 0.25,0 --guard-relative 0"
   "guard_ladder_rel10|--refine-guard 1 --guard-scales 0.25,0 --guard-relative 0.1"
   "guard_ladder_rel25|--refine-guard 1 --guard-scales 0.25,0 --guard-relative 0.25"
 )

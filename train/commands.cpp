@@ -117,11 +117,11 @@ torso and head; interaction targets that ask for penetration are replaced by sur
   --foot-speed X          in the feet term, a planted foot's squared slide per frame weighs X
                           times its squared height above the floor (default 10)
   --foot-below X          ... and a foot's squared depth below the floor X times (default 10)
-  --refine-guard 0|1       1: a window whose penetration metric p grows by more than
+  --refine-guard 0|1       1 (default): a window whose penetration metric p grows by more than
                           --guard-tolerance points (default 0.25) plus --guard-relative x p
-                          (default 0) is refined again with the dmi and contact weights scaled
-                          by each of --guard-scales in turn (default 0), and kept as it started
-                          if none helps (default 0: no guard)
+                          (default 0.25) is refined again with the dmi and contact weights
+                          scaled by each of --guard-scales in turn (default 0.25,0), and kept as
+                          it started if none helps; 0: no guard
 )";
 
 const std::string kRetargetHelp = std::string(

@@ -23,10 +23,13 @@ struct RetargetOptions {
   // The penetration guard: a refined window whose penetration metric exceeds its start's p by
   // more than guard_tolerance + guard_relative x p (percentage points) is refined again with the
   // dmi and contact weights scaled by each of guard_interaction_scales in turn, until one is
-  // within that; where none is, the window is kept as it started.
-  bool guard = false;
-  double guard_tolerance = 0.25, guard_relative = 0;
-  std::vector<double> guard_interaction_scales{0};
+  // within that; where none is, the window is kept as it started. The defaults were chosen on the
+  // validation split of training characters only (tools/validation_sweep.sh; docs/quality.md):
+  // no validation target more penetrated than by Copy, and the lowest sum of the per-target mean
+  // contact and penetration ratios.
+  bool guard = true;
+  double guard_tolerance = 0.25, guard_relative = 0.25;
+  std::vector<double> guard_interaction_scales{0.25, 0};
   std::ostream* guard_log = nullptr;  // where to say how often the guard acted (null: nowhere)
   bool progress = false;                 // a progress bar over the refinement's windows
 };
