@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.25)
 project(meshret LANGUAGES CXX)
 
 # meshret: geometry-aware motion retargeting (MeshRet, NeurIPS 2024) on its own autograd.
-# One static library per folder; dependencies point one way (DESIGN.md section 2):
+# One static library per folder; dependencies point one way (docs/design.md section 2):
 #   autograd <- nn <- meshret <- train,   geometry <- meshret.
 
 set(CMAKE_CXX_STANDARD 20)

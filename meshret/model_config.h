@@ -1,6 +1,6 @@
 #pragma once
 // The network's sizes, with named presets. `paper` is the configuration of the paper
-// (DESIGN.md section 1); `small` and `tiny` are CPU presets for training here and for tests.
+// (docs/design.md section 1); `small` and `tiny` are CPU presets for training here and for tests.
 
 #include <cstdint>
 #include <string>
