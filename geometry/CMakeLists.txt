@@ -8,6 +8,7 @@ add_library(geometry STATIC
   skinning.cpp
   bvh_file.cpp
   mixamo_reduction.cpp
+  reproportion.cpp
   npz.cpp
   character.cpp
   character_npz.cpp

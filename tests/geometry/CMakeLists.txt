@@ -3,6 +3,7 @@ add_executable(test_geometry
   test_kinematics.cpp
   test_bvh_file.cpp
   test_mixamo_reduction.cpp
+  test_reproportion.cpp
   test_npz.cpp
   test_character.cpp
   test_real_characters.cpp
