@@ -86,6 +86,10 @@ options:
                           rotations plus every sensor's position over the arm radius; the
                           teachers are computed once, before the first step, and cached in
                           RUNDIR/distill_targets.ckpt
+  --augment-bodies N      add N re-proportioned copies of every training character as targets
+                          (bone lengths and girth per body region scaled within 1 +- S, girth
+                          within 1 +- 2S, the mesh carried by its skin; default 0)
+  --augment-spread S      their spread (default 0.15)
   --no-mirror             no left-right mirroring (by default half of the windows are mirrored:
                           Left and Right joints swapped, the motion reflected through the
                           character's left-right plane, so contacts of one hand teach the other)
@@ -244,7 +248,7 @@ int run_train_command(int argc, char** argv) {
     Args args(argc, argv, 1,
               with_character_flags({"data", "preset", "steps", "batch", "lr", "seed", "out", "checkpoint-every", "split",
                                     "weights", "warmup", "self-fraction", "head", "extra-inputs", "disc-every",
-                                    "disc-margin", "distill"}),
+                                    "disc-margin", "distill", "augment-bodies", "augment-spread"}),
               {"resume", "no-adversarial", "no-mirror", "shared-sample"});
     if (args.help()) return std::cout << kTrainHelp, 0;
     TrainOptions o;
@@ -262,6 +266,8 @@ int run_train_command(int argc, char** argv) {
     o.mirror = !args.has("no-mirror");
     o.shared_sample = args.has("shared-sample");
     o.head = args.get("head", o.head);
+    o.augment_bodies = int(args.integer("augment-bodies", 0));
+    o.augment_spread = args.number("augment-spread", o.augment_spread);
     o.weights.distill = args.number("distill", 0);
     AG_CHECK(o.weights.distill >= 0 && std::isfinite(o.weights.distill), "--distill wants a weight of 0 or more, not ",
              o.weights.distill);

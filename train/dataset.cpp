@@ -1,5 +1,6 @@
 #include "train/dataset.h"
 
+#include <algorithm>
 #include <cctype>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +11,7 @@
 #include "geometry/character_gltf.h"
 #include "geometry/character_npz.h"
 #include "geometry/character_obj.h"
+#include "geometry/reproportion.h"
 #include "meshret/evaluate.h"
 #include "meshret/model.h"
 
@@ -62,15 +64,48 @@ CharacterData load_character(const std::string& path, const CharacterReadOptions
   AG_CHECK(!r.character.partial_mesh, path,
            ": the mesh does not cover the body (a partial mesh), so its sensors and "
            "penetration would be meaningless");
+  return prepare_character(r.character, fs::path(path).stem().string(), path);
+}
+
+CharacterData prepare_character(const geo::Character& character, const std::string& name, const std::string& file) {
   CharacterData c;
-  c.file = path;
-  c.name = fs::path(path).stem().string();
-  c.character = r.character;
+  c.file = file;
+  c.name = name;
+  c.character = character;
   c.sensors = derive_sensors(c.character);
-  AG_CHECK(c.sensors.arm_radius > 0, path, ": no valid arm sensor");
+  AG_CHECK(c.sensors.arm_radius > 0, file, ": no valid arm sensor");
   c.rig = make_rig<float>(c.character, c.sensors);
   c.geometry = geometry_features<float>(c.character, c.sensors);
   return c;
+}
+
+Dataset with_reproportioned(const Dataset& d, int copies, double spread, uint64_t seed, std::ostream& log) {
+  AG_CHECK(copies >= 0 && spread >= 0 && spread < 0.5, "reproportioned bodies: ", copies, " copies of spread ", spread,
+           " (want copies >= 0 and a spread in [0, 0.5))");
+  Dataset out = d;
+  ag::Rng rng(seed * 2654435761ull + 17);
+  const size_t originals = d.characters.size();
+  for (size_t i = 0; i < originals; ++i) {
+    const CharacterData& c = d.characters[i];
+    const bool trains = d.split.train_characters.empty() ||
+                        std::find(d.split.train_characters.begin(), d.split.train_characters.end(), c.name) !=
+                            d.split.train_characters.end();
+    if (!trains) continue;
+    for (int k = 1; k <= copies; ++k) {
+      const geo::Proportions p = geo::random_proportions([&] { return rng.uniform(); }, spread);
+      const std::string name = c.name + "~" + std::to_string(k);
+      try {
+        out.characters.push_back(prepare_character(geo::reproportion(c.character, p, "~" + std::to_string(k)), name,
+                                                   c.file + " (" + name + ")"));
+        if (!out.split.train_characters.empty()) out.split.train_characters.push_back(name);
+      } catch (const std::exception& e) {
+        log << "  reproportioned " << name << " left out: " << e.what() << "\n";
+      }
+    }
+  }
+  log << "training characters: " << out.characters.size() - originals << " re-proportioned copies added (spread "
+      << spread << ")\n";
+  return out;
 }
 
 Tensor<float> clip_rot6d(const geo::MixamoClip& clip) {

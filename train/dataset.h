@@ -71,6 +71,16 @@ CharacterData load_character(const std::string& path, const CharacterReadOptions
 // True for the extensions read_character_file reads.
 bool is_character_file(const std::string& path);
 
+// The character ready for the method (sensors, rig, geometry features) from a loaded one; fails
+// naming `name` when no arm sensor is valid.
+CharacterData prepare_character(const geo::Character& character, const std::string& name, const std::string& file);
+
+// The dataset with `copies` re-proportioned versions of each training character added as training
+// characters (geometry/reproportion.h; named NAME~1, NAME~2, ...), their proportions drawn from
+// `seed` within geo::random_proportions(spread). They have no clips: they are targets only. A
+// copy that cannot be used is left out and said on `log`.
+Dataset with_reproportioned(const Dataset& d, int copies, double spread, uint64_t seed, std::ostream& log);
+
 // 6-D rotations [T, 22, 6] of a clip.
 Tensor<float> clip_rot6d(const geo::MixamoClip& clip);
 

@@ -1,6 +1,7 @@
 #include "train/distill.h"
 
 #include <filesystem>
+#include <iomanip>
 #include <ostream>
 #include <sstream>
 
@@ -41,7 +42,12 @@ DistillTargets make_distill_targets(const data::Dataset& d, const std::vector<co
     key << ' ' << clips[i]->name << ':' << clips[i]->clip.frame_count() << ':'
         << d.characters[size_t(clips[i]->character)].name;
   key << "; targets";
-  for (int c : characters) key << ' ' << d.characters[size_t(c)].name;
+  // Names and sizes: a re-proportioned copy's name says which copy, not its proportions.
+  for (int c : characters) {
+    const geo::Character& b = d.characters[size_t(c)].character;
+    key << ' ' << d.characters[size_t(c)].name << ':' << std::setprecision(17) << b.height << ':' << b.hip_height << ':'
+        << b.V.sum();
+  }
   key << "; mirrored " << !mirrored.empty();
   for (size_t i = 0; i < clips.size(); ++i)
     for (const bool m : {false, true}) {

@@ -160,7 +160,10 @@ void export_model(const std::string& checkpoint, const std::string& out) {
   nn::save_checkpoint(out, weights);
 }
 
-TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& log) {
+TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostream& log) {
+  data::Dataset augmented;
+  if (o.augment_bodies > 0) augmented = data::with_reproportioned(dataset, o.augment_bodies, o.augment_spread, o.seed, log);
+  const data::Dataset& d = o.augment_bodies > 0 ? augmented : dataset;
   ModelConfig config = ModelConfig::from_preset(o.preset);
   if (!o.head.empty()) config.head = o.head;
   if (o.extra_inputs >= 0) config.extra_inputs = o.extra_inputs == 1;
@@ -181,7 +184,8 @@ TrainResult train(const data::Dataset& d, const TrainOptions& o, std::ostream& l
                 << o.disc_margin << " warmup " << o.warmup << " self " << o.self_fraction << " mirror " << o.mirror
                 << " weights";
   for (const double w : o.weights.values()) sampling_text << ' ' << w;
-  // Said only when on, so that runs from before the term existed still resume.
+  // Said only when on, so that runs from before these options existed still resume.
+  if (o.augment_bodies > 0) sampling_text << " bodies " << o.augment_bodies << " spread " << o.augment_spread;
   if (o.weights.distill > 0)
     sampling_text << " distill " << o.weights.distill << " teachers " << describe_refinement(o.distill_refinement);
   const std::string sampling = sampling_text.str();

@@ -43,6 +43,8 @@ struct TrainOptions {
   double disc_margin = 0.3;   // ... only while max sigmoid(D(fake)) over the batch's frames exceeds this
   bool mirror = true;          // left-right mirroring augmentation
   double self_fraction = 0.5;  // share of steps whose target is the source character (the paper's half)
+  int augment_bodies = 0;       // re-proportioned copies of each training character (data::with_reproportioned)
+  double augment_spread = 0.15;  // ... their scales within 1 +- this (girths twice as far)
   LossWeights weights;  // weights.distill > 0: the distillation term, toward distill_refinement's teachers
   RetargetOptions distill_refinement = default_refinement();  // how the teachers are made (train/distill.h)
   bool progress = true;

@@ -241,3 +241,28 @@ TEST_CASE("a shipped model: the weights alone, read back as the checkpoint, and 
   unsetenv("MESHRET_MODEL");
   CHECK(shipped_model_path() == (fs::path(MESHRET_SOURCE_DIR) / "models" / "meshret_small.ckpt").string());
 }
+
+TEST_CASE("re-proportioned training bodies: named copies of each training character, seeded, trained on") {
+  const data::Dataset& d = dataset();
+  std::ostringstream log;
+  const data::Dataset more = data::with_reproportioned(d, 2, 0.15, 5, log);
+  REQUIRE(more.characters.size() == 3 * d.characters.size());
+  CHECK(log.str().find("6 re-proportioned copies added") != std::string::npos);
+  for (size_t i = 0; i < d.characters.size(); ++i) {
+    const data::CharacterData& copy = more.characters[d.characters.size() + 2 * i];
+    CHECK(copy.name == d.characters[i].name + "~1");
+    CHECK(copy.character.height != doctest::Approx(d.characters[i].character.height).epsilon(1e-6));
+    CHECK(copy.sensors.arm_radius > 0);
+  }
+  // The same seed, the same bodies.
+  const data::Dataset again = data::with_reproportioned(d, 2, 0.15, 5, log);
+  CHECK(again.characters.back().character.V == more.characters.back().character.V);
+  CHECK_THROWS_WITH(data::with_reproportioned(d, 1, 0.7, 5, log), doctest::Contains("a spread in [0, 0.5)"));
+  TrainOptions o = options("e2e_bodies", 2);
+  o.augment_bodies = 1;
+  fs::remove_all(o.out);
+  std::ostringstream train_log;
+  const TrainResult r = train(d, o, train_log);
+  CHECK(r.steps_done == 2);
+  CHECK(train_log.str().find("training on 6 characters") != std::string::npos);
+}
