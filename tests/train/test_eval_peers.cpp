@@ -1,7 +1,6 @@
 // Peer rows of `meshret eval` (train/peer_outputs.h) and its JSON output, on a small synthetic
 // dataset with peer files written here, and on the real R2ET outputs when ../shared/data is present.
 #include <doctest/doctest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -16,6 +15,7 @@
 #include "tests/geometry/test_util.h"
 #include "train/evaluation.h"
 #include "train/peer_outputs.h"
+#include "tests/train/temporary_dataset.h"
 
 using namespace meshret;
 using namespace meshret::cli;
@@ -58,30 +58,16 @@ void write_r2et_style(const std::string& truth_file, const std::string& path) {
 const PeerCase& peer_case() {
   static const PeerCase c = [] {
     PeerCase c;
-    synth::DatasetOptions o;
-    // One folder per process: ctest runs each test case as its own process, two at a time, and
-    // a shared folder was rebuilt under a running neighbour (a flaky failure).
-    o.out = tmp("peers_data_" + std::to_string(getpid()));
-    // ... removed when the process ends, so that runs do not pile folders up in the build tree.
-    static const struct RemoveAtExit {
-      std::string dir;
-      ~RemoveAtExit() { fs::remove_all(dir); }
-    } remove_at_exit{o.out};
-    o.characters = 2;
-    o.clips = 2;
-    o.seed = 7;
-    fs::remove_all(o.out);
-    const synth::DatasetReport r = synth::write_dataset(o);
-    REQUIRE_MESSAGE(r.ok(), r.error);
+    const std::string out = meshret_test::temporary_dataset("peers_data", 2, 2, 7);
     // Load once to learn the names, then add the peers and load again.
-    const data::Dataset names = data::load_dataset(o.out);
+    const data::Dataset names = data::load_dataset(out);
     REQUIRE(names.characters.size() == 2);
     REQUIRE(names.clips.size() == 2);
     const int a = names.clips[0].character, b = 1 - a;
     const std::string A = names.characters[a].name, B = names.characters[b].name, C = names.clips[0].name;
     const std::string truth = ground_truth_file(names, A, B, C);
     REQUIRE_MESSAGE(!truth.empty(), "no ground truth for ", C, " of ", A, " on ", B);
-    const fs::path peers = fs::path(o.out) / "peers";
+    const fs::path peers = fs::path(out) / "peers";
     for (const char* m : {"perfect", "zyx60", "broken"}) fs::create_directories(peers / m);
     // The ground truth itself, from a source that is not in the dataset.
     fs::copy_file(truth, peers / "perfect" / ("Ghost_to_" + B + "_" + C + ".bvh"));
@@ -91,7 +77,7 @@ const PeerCase& peer_case() {
     // The same from the real source, in R2ET's file conventions.
     write_r2et_style(truth, (peers / "zyx60" / (A + "_to_" + B + "_" + C + ".bvh")).string());
     std::ofstream(peers / "broken" / ("Ghost_to_" + B + "_" + C + ".bvh")) << "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 x\n";
-    c.d = data::load_dataset(o.out);
+    c.d = data::load_dataset(out);
     c.clip = 0;
     c.a = a;
     c.b = b;

@@ -1,13 +1,12 @@
 // `meshret eval`'s listed targets (triples without a ground truth), its means per target, and
 // its ratios against Copy: on rows made by hand and on a small synthetic dataset.
 #include <doctest/doctest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <sstream>
 
-#include "synth/dataset.h"
+#include "tests/train/temporary_dataset.h"
 #include "train/evaluation.h"
 
 using namespace meshret;
@@ -79,19 +78,9 @@ TEST_CASE("eval means per target: each metric over the rows that have it, ratios
 }
 
 TEST_CASE("eval --targets: every clip onto the listed character, with or without a ground truth") {
-  synth::DatasetOptions o;
-  o.out = (fs::path(MESHRET_TEST_TMP) / ("eval_targets_" + std::to_string(getpid()))).string();
-  static const struct RemoveAtExit {
-    std::string dir;
-    ~RemoveAtExit() { fs::remove_all(dir); }
-  } remove_at_exit{o.out};
-  o.characters = 2;
-  o.clips = 2;
-  o.seed = 7;
-  fs::remove_all(o.out);
-  REQUIRE(synth::write_dataset(o).ok());
-  fs::remove_all(fs::path(o.out) / "ground_truth");  // as for Mixamo characters without clips
-  const data::Dataset d = data::load_dataset(o.out);
+  const std::string dir = meshret_test::temporary_dataset("eval_targets", 2, 2, 7);
+  fs::remove_all(fs::path(dir) / "ground_truth");  // as for Mixamo characters without clips
+  const data::Dataset d = data::load_dataset(dir);
   REQUIRE(d.characters.size() == 2);
   std::ostringstream log;
   EvalOptions by_split;

@@ -26,23 +26,29 @@ data::CharacterData generated(synth::BodyType type, uint64_t seed, const std::st
   return data::load_character(path);
 }
 
+// The synthetic hands-on-belly clip (seed 3) of `seconds` performed by `performer`.
+geo::MixamoClip hands_on_belly(const data::CharacterData& performer, double seconds) {
+  synth::ClipSpec spec;
+  spec.name = "hands_on_belly";
+  spec.kind = synth::ClipKind::HandsOnBelly;
+  spec.seed = 3;
+  spec.duration = seconds;
+  const synth::AnchorRig rig(performer.character);
+  const synth::Clip performed = synth::perform_clip(spec, rig);
+  REQUIRE(performed.reached);
+  geo::MixamoClip clip;
+  clip.skeleton = performer.character.skeleton;
+  clip.Q = performed.Q;
+  clip.root = performed.root;
+  return clip;
+}
+
 }  // namespace
 
 TEST_CASE("refinement takes Copy's hands out of an obese belly and keeps them on it") {
   const data::CharacterData thin = generated(synth::BodyType::Thin, 100, "RefineThin");
   const data::CharacterData obese = generated(synth::BodyType::Obese, 101, "RefineObese");
-  synth::ClipSpec spec;
-  spec.name = "hands_on_belly";
-  spec.kind = synth::ClipKind::HandsOnBelly;
-  spec.seed = 3;
-  spec.duration = 2;
-  const synth::AnchorRig rig(thin.character);
-  const synth::Clip performed = synth::perform_clip(spec, rig);
-  REQUIRE(performed.reached);
-  geo::MixamoClip input;
-  input.skeleton = thin.character.skeleton;
-  input.Q = performed.Q;
-  input.root = performed.root;
+  const geo::MixamoClip input = hands_on_belly(thin, 2);
 
   const geo::MixamoClip copy = copy_retarget(input, thin.character, obese.character);
   const Subject a{&thin.character, &thin.sensors}, b{&obese.character, &obese.sensors};
@@ -74,18 +80,7 @@ TEST_CASE("refinement takes Copy's hands out of an obese belly and keeps them on
 TEST_CASE("the refinement guard: a window that penetrates more than its start is redone or kept as it started") {
   const data::CharacterData thin = generated(synth::BodyType::Thin, 100, "GuardThin");
   const data::CharacterData obese = generated(synth::BodyType::Obese, 101, "GuardObese");
-  synth::ClipSpec spec;
-  spec.name = "hands_on_belly";
-  spec.kind = synth::ClipKind::HandsOnBelly;
-  spec.seed = 3;
-  spec.duration = 1.5;
-  const synth::AnchorRig rig(obese.character);
-  const synth::Clip performed = synth::perform_clip(spec, rig);
-  REQUIRE(performed.reached);
-  geo::MixamoClip input;
-  input.skeleton = obese.character.skeleton;
-  input.Q = performed.Q;
-  input.root = performed.root;
+  const geo::MixamoClip input = hands_on_belly(obese, 1.5);
   const geo::MixamoClip copy = copy_retarget(input, obese.character, thin.character);
   cli::RetargetOptions o;
   o.refine = 5;
