@@ -5,8 +5,11 @@
 // penetration (meshret/feet.h), and the means.
 // (Where a ground truth exists, `meshret eval --refine N` gives the same rows with the MSE.)
 //
-//   refine_unseen [DATA_DIR] [--frames N] [--refine STEPS] [--targets A,B,C] [--no-feet]
-//   (--no-feet: the refinement as it was before the feet term: no feet weight, the legs at the full step)
+//   refine_unseen [DATA_DIR] [--frames N] [--refine STEPS] [--targets A,B,C] [--no-feet] [--no-guard]
+//   (--no-feet: the refinement as it was before the feet term: no feet weight, the legs at the full step;
+//    --no-guard: without the penetration guard of train/retarget.h, as before it existed)
+// `meshret eval --model none --targets ... --sources Mousey,Ortiz --by target` gives the same
+// comparison per target with the means over Copy's.
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -22,7 +25,7 @@ using namespace meshret;
 int main(int argc, char** argv) {
   std::string dir = "../shared/data/mixamo", targets = "Castle_Guard,Man,Mutant";
   int frames = 300, steps = RefineOptions{}.iterations;
-  bool no_feet = false;
+  bool no_feet = false, no_guard = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--frames") && i + 1 < argc)
       frames = std::atoi(argv[++i]);
@@ -32,8 +35,10 @@ int main(int argc, char** argv) {
       targets = argv[++i];
     else if (!std::strcmp(argv[i], "--no-feet"))
       no_feet = true;
+    else if (!std::strcmp(argv[i], "--no-guard"))
+      no_guard = true;
     else if (!std::strcmp(argv[i], "--help")) {
-      std::printf("refine_unseen [DATA_DIR] [--frames N] [--refine STEPS] [--targets A,B,C] [--no-feet]\n");
+      std::printf("refine_unseen [DATA_DIR] [--frames N] [--refine STEPS] [--targets A,B,C] [--no-feet] [--no-guard]\n");
       return 0;
     } else
       dir = argv[i];
@@ -47,6 +52,7 @@ int main(int argc, char** argv) {
     cli::RetargetOptions o;
     o.refine = steps;
     if (no_feet) o.refine_options.weights.feet = 0, o.refine_options.leg_step = 1;
+    if (no_guard) o.guard = false;
     std::printf("%d refinement steps per window, first %d frames at 30 fps\n", steps, frames);
     std::printf("%-7s %-13s %-22s %6s | %8s %6s %9s %7s %7s %8s | %8s %9s %7s %7s %8s\n", "source", "target", "clip",
                 "frames", "contact", "close", "contact2R", "pen %", "skate", "floor", "contact", "contact2R", "pen %",
