@@ -121,6 +121,8 @@ torso and head; interaction targets that ask for penetration are replaced by sur
   --foot-speed X          in the feet term, a planted foot's squared slide per frame weighs X
                           times its squared height above the floor (default 10)
   --foot-below X          ... and a foot's squared depth below the floor X times (default 10)
+  --model-cap X           the model's windows are moved toward Copy's until their root-relative
+                          MSE against Copy (squared target heights) is at most X (default 0: off)
   --refine-guard 0|1       1 (default): a window whose penetration metric p grows by more than
                           --guard-tolerance points (default 0.25) plus --guard-relative x p
                           (default 0.25) is refined again with the dmi and contact weights
@@ -304,7 +306,7 @@ int run_train_command(int argc, char** argv) {
 }
 
 const std::set<std::string> kRefineFlags{"refine",     "refine-lr",  "refine-weights", "contact-gate", "dmi-band",
-                                          "foot-speed", "foot-below", "leg-step",       "refine-guard", "guard-scales", "guard-tolerance", "guard-relative"};
+                                          "foot-speed", "foot-below", "leg-step",       "refine-guard", "guard-scales", "guard-tolerance", "guard-relative", "model-cap"};
 
 std::set<std::string> with_refine_flags(std::set<std::string> flags) {
   flags.insert(kRefineFlags.begin(), kRefineFlags.end());
@@ -330,6 +332,8 @@ RetargetOptions retarget_options(const Args& args, int fallback) {
   const long long guard = args.integer("refine-guard", o.guard ? 1 : 0);
   AG_CHECK(guard == 0 || guard == 1, "--refine-guard must be 0 or 1, got ", guard);
   o.guard = guard == 1;
+  o.model_shift_cap = args.number("model-cap", o.model_shift_cap);
+  AG_CHECK(o.model_shift_cap >= 0, "--model-cap must be 0 or more, got ", o.model_shift_cap);
   o.guard_tolerance = args.number("guard-tolerance", o.guard_tolerance);
   o.guard_relative = args.number("guard-relative", o.guard_relative);
   AG_CHECK(o.guard_relative >= 0, "--guard-relative must be 0 or more, got ", o.guard_relative);

@@ -238,7 +238,12 @@ std::vector<EvalRow> evaluate_dataset(const data::Dataset& d, MeshRetModel<float
     const std::string split = split_of(d, b.name, clip.name);
     std::vector<std::pair<std::string, geo::MixamoClip>> results{
         {"Copy", copy_retarget(input, a.character, b.character)}};
-    if (model) results.push_back({"MeshRet", retarget_with_model(*model, a, b, input)});
+    if (model) {
+      RetargetOptions alone = o.refine;  // its model guard (model_shift_cap), no refinement
+      alone.model = model;
+      alone.refine = 0;
+      results.push_back({"MeshRet", retarget_clip(a, b, input, alone)});
+    }
     if (o.refine.refine > 0) {
       RetargetOptions ro = o.refine;
       results.push_back({"Copy+refine", retarget_clip(a, b, input, ro)});

@@ -97,26 +97,51 @@ geo::MixamoClip finish_clip(const Tensor<float>& q6, const std::vector<double>& 
   return back;
 }
 
-// The penetration metric (% of arm vertices inside the torso) of one window on the target:
-// rotations q [1, W, 22, 6] at frames [first, first + W) of the 30 fps clip, the root raised by
-// lift [W] (undefined: not raised).
-double window_penetration(const Tensor<float>& q, const Tensor<float>& lift, const geo::MixamoClip& clip30,
-                          int64_t first, int64_t W, const data::CharacterData& source,
-                          const data::CharacterData& target) {
+// One window on the target as a clip: rotations q [1, W, 22, 6] at frames [first, first + W)
+// of the 30 fps clip, the root the source's scaled by the hip heights and raised by lift [W]
+// (undefined: not raised).
+geo::MixamoClip window_clip(const Tensor<float>& q, const Tensor<float>& lift, const geo::MixamoClip& clip30,
+                            int64_t first, int64_t W, const data::CharacterData& source,
+                            const data::CharacterData& target) {
   const int64_t T = clip30.frame_count();
   const double scale = target.character.hip_height / source.character.hip_height;
-  Eigen::MatrixX4d Q(W * 22, 4);
-  Eigen::MatrixX3d root(W, 3);
+  geo::MixamoClip out;
+  out.skeleton = target.character.skeleton;
+  out.Q.resize(W * 22, 4);
+  out.root.resize(W, 3);
   for (int64_t t = 0; t < W; ++t) {
-    root.row(t) = clip30.root.row(std::min(T - 1, first + t)) * scale;
-    if (lift.defined()) root(t, 1) += lift.data()[t];
+    out.root.row(t) = clip30.root.row(std::min(T - 1, first + t)) * scale;
+    if (lift.defined()) out.root(t, 1) += lift.data()[t];
   }
   for (int64_t i = 0; i < W * 22; ++i) {
     Eigen::Matrix<double, 6, 1> r;
     for (int k = 0; k < 6; ++k) r[k] = q.data()[i * 6 + k];
-    Q.row(i) = geo::quat_to_row(geo::matrix_to_quat(geo::rot6d_to_matrix(r))).transpose();
+    out.Q.row(i) = geo::quat_to_row(geo::matrix_to_quat(geo::rot6d_to_matrix(r))).transpose();
   }
-  return penetration_percent(target.character, Q, root);
+  return out;
+}
+
+// The penetration metric (% of arm vertices inside the torso) of one window on the target.
+double window_penetration(const Tensor<float>& q, const Tensor<float>& lift, const geo::MixamoClip& clip30,
+                          int64_t first, int64_t W, const data::CharacterData& source,
+                          const data::CharacterData& target) {
+  const geo::MixamoClip w = window_clip(q, lift, clip30, first, W, source, target);
+  return penetration_percent(target.character, w.Q, w.root);
+}
+
+// The model's window q [1, W, 22, 6] moved toward Copy's (`copy`, the same shape) until its
+// local_shift from Copy is at most `cap`: q' = copy + a (q - copy) with a = sqrt(cap / shift),
+// since the shift grows as the square of a small correction. Unchanged within the cap.
+Tensor<float> capped_toward_copy(const Tensor<float>& q, const Tensor<float>& copy, double cap,
+                                 const geo::MixamoClip& clip30, int64_t first, int64_t W,
+                                 const data::CharacterData& source, const data::CharacterData& target) {
+  const double shift = local_shift(target.character, window_clip(q, {}, clip30, first, W, source, target),
+                                   window_clip(copy, {}, clip30, first, W, source, target));
+  if (shift <= cap) return q;
+  const float a = float(std::sqrt(cap / shift));
+  Tensor<float> out = Tensor<float>::empty(q.shape());
+  for (int64_t i = 0; i < q.numel(); ++i) out.data()[i] = copy.data()[i] + a * (q.data()[i] - copy.data()[i]);
+  return out;
 }
 
 Sample<float> sample_of(const data::CharacterData& source, const data::CharacterData& target) {
@@ -142,7 +167,9 @@ geo::MixamoClip retarget_clip(const data::CharacterData& source, const data::Cha
           Sample<float> s = sample_of(source, target);
           s.q_source = window_of(q_source, start, W);
           s.root_source = root_window(clip, start, W);
-          return predict(*o.model, s);
+          const Tensor<float> predicted = predict(*o.model, s);
+          if (o.model_shift_cap <= 0) return predicted;
+          return capped_toward_copy(predicted, s.q_source, o.model_shift_cap, clip, start, W, source, target);
         },
         nullptr);
     // A model whose weights or input went bad gives NaN or infinite rotations; refuse them

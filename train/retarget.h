@@ -17,6 +17,12 @@ namespace meshret::cli {
 
 struct RetargetOptions {
   MeshRetModel<float>* model = nullptr;  // null: start from Copy
+  // The model's guard: each of its windows is moved toward Copy's until its root-relative MSE
+  // against Copy (meshret::local_shift, in squared target heights) is at most this; 0: off.
+  // On a body far from the training characters the network's output drifts (recipe 3 at 2,000
+  // steps: 3x Copy's root-relative MSE onto the unseen Ortiz, docs/quality.md), and no ground
+  // truth says so at retarget time; the shift from Copy is what can be measured.
+  double model_shift_cap = 0;
   int refine = 0;                        // refinement iterations per window (0: none)
   RefineOptions refine_options;          // its weights and settings (iterations are `refine`)
   int window = 30;                       // frames per refinement window (the model uses its own)

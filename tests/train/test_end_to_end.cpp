@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "geometry/bvh_file.h"
+#include "meshret/evaluate.h"
 #include "nn/checkpoint.h"
 #include "synth/dataset.h"
 #include "train/evaluation.h"
@@ -265,4 +266,29 @@ TEST_CASE("re-proportioned training bodies: named copies of each training charac
   const TrainResult r = train(d, o, train_log);
   CHECK(r.steps_done == 2);
   CHECK(train_log.str().find("training on 6 characters") != std::string::npos);
+}
+
+TEST_CASE("the model's guard: a window farther from Copy than the cap is moved toward Copy until it is within it") {
+  const data::Dataset& d = dataset();
+  std::ostringstream log;
+  fs::remove_all(tmp("e2e_cap"));
+  LoadedModel m = load_model(train(d, options("e2e_cap", 3), log).checkpoint);
+  const data::ClipData& clip = d.clips[0];
+  const data::CharacterData &a = d.characters[clip.character], &b = d.characters[(clip.character + 1) % 3];
+  geo::MixamoClip input = geo::clip_frames(clip.clip, 0, 30);  // one window of the model
+  input.skeleton = a.character.skeleton;
+  const geo::MixamoClip copy = copy_retarget(input, a.character, b.character);
+  RetargetOptions o;
+  o.model = m.model.get();
+  const geo::MixamoClip free = retarget_clip(a, b, input, o);
+  const double shift = local_shift(b.character, free, copy);
+  REQUIRE(shift > 0);
+  // A cap a quarter of the shift: the correction scaled by a half, so the shift a quarter (to
+  // first order: the corrections are small).
+  o.model_shift_cap = shift / 4;
+  const double capped = local_shift(b.character, retarget_clip(a, b, input, o), copy);
+  CHECK(capped == doctest::Approx(shift / 4).epsilon(0.05));
+  // A cap above the shift changes nothing.
+  o.model_shift_cap = 2 * shift;
+  CHECK(retarget_clip(a, b, input, o).Q == free.Q);
 }
