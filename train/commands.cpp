@@ -122,7 +122,9 @@ torso and head; interaction targets that ask for penetration are replaced by sur
                           times its squared height above the floor (default 10)
   --foot-below X          ... and a foot's squared depth below the floor X times (default 10)
   --model-cap X           the model's windows are moved toward Copy's until their root-relative
-                          MSE against Copy (squared target heights) is at most X (default 0: off)
+                          MSE against Copy (squared target heights) is at most X (default
+                          8.6e-5, the default refinement's own shift on the validation split;
+                          0: off)
   --refine-guard 0|1       1 (default): a window whose penetration metric p grows by more than
                           --guard-tolerance points (default 0.25) plus --guard-relative x p
                           (default 0.25) is refined again with the dmi and contact weights

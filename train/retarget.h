@@ -21,8 +21,11 @@ struct RetargetOptions {
   // against Copy (meshret::local_shift, in squared target heights) is at most this; 0: off.
   // On a body far from the training characters the network's output drifts (recipe 3 at 2,000
   // steps: 3x Copy's root-relative MSE onto the unseen Ortiz, docs/quality.md), and no ground
-  // truth says so at retarget time; the shift from Copy is what can be measured.
-  double model_shift_cap = 0;
+  // truth says so at retarget time; the shift from Copy is what can be measured. The default is
+  // the mean shift of the default refinement on the validation split (training characters only,
+  // tools/validation_sweep.sh: 8.56e-5 over its 36 triples): the model may move as far from Copy
+  // as the refinement does.
+  double model_shift_cap = 8.6e-5;
   int refine = 0;                        // refinement iterations per window (0: none)
   RefineOptions refine_options;          // its weights and settings (iterations are `refine`)
   int window = 30;                       // frames per refinement window (the model uses its own)

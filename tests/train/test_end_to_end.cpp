@@ -280,6 +280,7 @@ TEST_CASE("the model's guard: a window farther from Copy than the cap is moved t
   const geo::MixamoClip copy = copy_retarget(input, a.character, b.character);
   RetargetOptions o;
   o.model = m.model.get();
+  o.model_shift_cap = 0;  // off
   const geo::MixamoClip free = retarget_clip(a, b, input, o);
   const double shift = local_shift(b.character, free, copy);
   REQUIRE(shift > 0);
