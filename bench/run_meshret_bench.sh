@@ -1,26 +1,32 @@
 #!/bin/bash
 # The whole MeshRet network against its PyTorch twin (bench/meshret_torch.py), preset by preset,
 # on the same shapes and the same thread count, each pass in its own process so that peak memory
-# is the pass's own; prints one table: forward (inference) time and frames/s, training step time
-# (forward + backward), peak resident memory, and the speed ratio PyTorch time / meshret time
-# (above 1: meshret is faster). Benchmarks assert nothing.
+# is the pass's own; prints one table: forward (inference) time and frames/s, the forward +
+# backward step, peak resident memory, and the speed ratio PyTorch time / meshret time (above 1:
+# meshret is faster). Benchmarks assert nothing.
 #
 #   bench/run_meshret_bench.sh [--build DIR] [--presets tiny,small,paper] [--batch B]
-#                              [--repeats N] [--threads N]
+#                              [--repeats N] [--rounds R] [--threads N]
 #
 #   --build DIR       the build folder holding bench/bench_meshret (default: build)
 #   --presets LIST    default small,paper
 #   --batch B         windows of 30 frames per call (default 1)
-#   --repeats N       timed runs per pass after one warm-up, the median is reported (default 3)
+#   --repeats N       timed runs per pass after one warm-up; each process reports its median (default 3)
+#   --rounds R        interleaved rounds: every round runs every preset on both sides in turn, so
+#                     that a drift of the machine reaches both alike (default 3); the table shows
+#                     the median of the rounds and their range
 #   --threads N       threads for both (default 2: OMP_NUM_THREADS for meshret,
 #                     torch.set_num_threads for PyTorch)
 #
-# PyTorch runs in Debian's /usr/bin/python3 (apt-get install python3-torch libopenblas0-openmp);
-# without it only meshret's columns are filled and the script says so. OpenBLAS's OpenMP build
-# is the BLAS PyTorch uses then; its kernel is printed (OPENBLAS_VERBOSE=2). OpenBLAS picks its
-# Haswell (AVX2) kernels on this AMD EPYC although the CPU has AVX-512; for a fair comparison
-# the script asks for the SkylakeX (AVX-512) kernels where /proc/cpuinfo shows avx512f
-# (OPENBLAS_CORETYPE; set it yourself to override).
+# PyTorch is run as a competent user runs it, not handicapped: Debian's /usr/bin/python3 with
+# python3-torch and libopenblas0-openmp, tcmalloc preloaded (libtcmalloc-minimal4) when it is
+# installed, and OpenBLAS left to choose its own kernels: OPENBLAS_CORETYPE and OPENBLAS_L2_SIZE,
+# which this environment presets (to Haswell's AVX2), are unset for the PyTorch process alone
+# (env -u), and the kernel OpenBLAS picked is printed (OPENBLAS_VERBOSE=2). Without PyTorch only
+# meshret's columns are filled and the script says so.
+#
+# Foreign load: for every run, the CPU time that other processes used meanwhile (from /proc/stat,
+# minus the run's own), in cores; a run beside more than 0.2 cores of other work is marked "*".
 set -euo pipefail
 
 top=$(cd "$(dirname "$0")/.." && pwd)
@@ -28,6 +34,7 @@ build="$top/build"
 presets="small,paper"
 batch=1
 repeats=3
+rounds=3
 threads=2
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -35,8 +42,9 @@ while [ $# -gt 0 ]; do
     --presets) presets="$2"; shift 2 ;;
     --batch) batch="$2"; shift 2 ;;
     --repeats) repeats="$2"; shift 2 ;;
+    --rounds) rounds="$2"; shift 2 ;;
     --threads) threads="$2"; shift 2 ;;
-    -h|--help) sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,29p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "run_meshret_bench: unknown argument $1 (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -46,38 +54,70 @@ bench="$build/bench/bench_meshret"
 have_torch=1
 /usr/bin/python3 -c "import torch" 2>/dev/null || {
   have_torch=0
-  echo "# PyTorch not installed: sudo apt-get install python3-torch libopenblas0-openmp; meshret only"
+  echo "# PyTorch not installed: sudo apt-get install python3-torch libopenblas0-openmp libtcmalloc-minimal4; meshret only"
 }
-if [ -z "${OPENBLAS_CORETYPE:-}" ] && grep -q -m1 avx512f /proc/cpuinfo; then export OPENBLAS_CORETYPE=SkylakeX; fi
+tcmalloc=$(ls /usr/lib/*/libtcmalloc_minimal.so.4 2>/dev/null | head -1 || true)
+torch_env=(env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE OMP_NUM_THREADS="$threads" OPENBLAS_VERBOSE=2)
+[ -n "$tcmalloc" ] && torch_env+=(LD_PRELOAD="$tcmalloc")
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 value() { awk -v k="$2" '$2 == k { print $3 }' "$1"; }
+busy_jiffies() { awk '/^cpu / { print $2 + $3 + $4 + $7 + $8 }' /proc/stat; }
+children_jiffies() { awk '{ print $16 + $17 }' "/proc/$$/stat"; }
 
-echo "# $(nproc) cores, $threads threads, batch $batch x 30 frames, medians of $repeats runs; $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
-printf "%-7s %-12s %10s %10s %10s %9s %12s %12s %9s %10s %10s\n" preset pass meshret_ms torch_ms "torch/mr" \
-  "" "mr_frames/s" "tc_frames/s" "" mr_peak_MB tc_peak_MB
+# run NAME COMMAND...: stdout to $work/NAME, stderr to NAME.err; the foreign load to NAME.load.
+run() {
+  local name=$1; shift
+  local hz b0 c0 t0 b1 c1 t1
+  hz=$(getconf CLK_TCK)
+  b0=$(busy_jiffies); c0=$(children_jiffies); t0=$(date +%s.%N)
+  "$@" > "$work/$name" 2> "$work/$name.err" || true
+  b1=$(busy_jiffies); c1=$(children_jiffies); t1=$(date +%s.%N)
+  awk -v b="$((b1 - b0))" -v c="$((c1 - c0))" -v t="$t0" -v u="$t1" -v hz="$hz" \
+    'BEGIN { f = (b - c) / hz / (u - t); if (f < 0) f = 0; printf "%.2f\n", f }' > "$work/$name.load"
+}
+
+echo "# $(nproc) cores, $threads threads, batch $batch x 30 frames, $rounds interleaved rounds, medians of $repeats runs each; $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
+echo "# PyTorch: $([ $have_torch = 1 ] && echo "tcmalloc ${tcmalloc:-not installed (glibc malloc)}, OPENBLAS_CORETYPE and OPENBLAS_L2_SIZE unset" || echo none)"
 IFS=, read -ra list <<< "$presets"
+for p in "${list[@]}"; do "$bench" --shapes "$p" > "$work/$p.json"; done
+for r in $(seq 1 "$rounds"); do
+  for p in "${list[@]}"; do
+    run "$p.$r.mr" env OMP_NUM_THREADS="$threads" "$bench" --network "$p" --batch "$batch" --repeats "$repeats"
+    if [ $have_torch = 1 ]; then
+      run "$p.$r.tc" "${torch_env[@]}" /usr/bin/python3 "$top/bench/meshret_torch.py" --shapes "$work/$p.json" \
+        --batch "$batch" --repeats "$repeats" --threads "$threads"
+      [ "$r" = 1 ] && { grep -m1 "^# torch" "$work/$p.$r.tc" || true; grep -m1 -i "core" "$work/$p.$r.tc.err" | sed 's/^/# OpenBLAS: /' || true; }
+    else
+      : > "$work/$p.$r.tc"; echo 0 > "$work/$p.$r.tc.load"
+    fi
+  done
+done
+printf "%-7s %-11s %-22s %-22s %-18s %-12s %-14s %s\n" preset pass "meshret ms (range)" "torch ms (range)" \
+  "torch/mr (range)" "mr frames/s" "peak MB mr/tc" "other load, cores (max)"
 for p in "${list[@]}"; do
-  "$bench" --shapes "$p" > "$work/$p.json"
-  OMP_NUM_THREADS=$threads "$bench" --network "$p" --batch "$batch" --repeats "$repeats" > "$work/$p.mr"
-  if [ $have_torch = 1 ]; then
-    OMP_NUM_THREADS=$threads OPENBLAS_VERBOSE=2 /usr/bin/python3 "$top/bench/meshret_torch.py" --shapes "$work/$p.json" \
-      --batch "$batch" --repeats "$repeats" --threads "$threads" > "$work/$p.tc" 2> "$work/$p.tc.err" || true
-    grep -m1 "^# torch" "$work/$p.tc" || true
-    grep -m1 -i "core" "$work/$p.tc.err" | sed 's/^/# OpenBLAS: /' || true
-  else
-    : > "$work/$p.tc"
-  fi
   for pass in forward train_step; do
-    mr=$(value "$work/$p.mr" ${pass}_ms); tc=$(value "$work/$p.tc" ${pass}_ms)
-    awk -v p="$p" -v pass="$pass" -v mr="$mr" -v tc="$tc" -v B="$batch" \
-        -v mrm="$(value "$work/$p.mr" peak_rss_mb)" -v tcm="$(value "$work/$p.tc" peak_rss_mb)" 'BEGIN {
-      fps = (pass == "forward") ? sprintf("%12.1f", B * 30 / (mr / 1000)) : sprintf("%12s", "")
-      tfps = (pass == "forward" && tc != "") ? sprintf("%12.1f", B * 30 / (tc / 1000)) : sprintf("%12s", "")
-      printf "%-7s %-12s %10.1f %10s %10s %9s %s %s %9s %10s %10s\n", p, pass, mr, (tc == "" ? "-" : tc),
-        (tc == "" ? "-" : sprintf("%.2fx", tc / mr)), "", fps, tfps, "", (pass == "train_step" ? mrm : ""),
-        (pass == "train_step" ? (tcm == "" ? "-" : tcm) : "")
+    mr=""; tc=""; load=0
+    for r in $(seq 1 "$rounds"); do
+      mr+="$(value "$work/$p.$r.mr" ${pass}_ms) "; tc+="$(value "$work/$p.$r.tc" ${pass}_ms) "
+      load=$(awk -v a="$load" -v b="$(cat "$work/$p.$r.mr.load")" -v c="$(cat "$work/$p.$r.tc.load")" \
+        'BEGIN { m = a; if (b > m) m = b; if (c > m) m = c; print m }')
+    done
+    awk -v p="$p" -v pass="$pass" -v mr="$mr" -v tc="$tc" -v B="$batch" -v load="$load" \
+        -v mrm="$(value "$work/$p.1.mr" peak_rss_mb)" -v tcm="$(value "$work/$p.1.tc" peak_rss_mb)" '
+    function median(a, n,   i, j, t) { for (i = 1; i <= n; ++i) for (j = i + 1; j <= n; ++j) if (a[j] < a[i]) { t = a[i]; a[i] = a[j]; a[j] = t }
+                                       return n % 2 ? a[(n + 1) / 2] : (a[n / 2] + a[n / 2 + 1]) / 2 }
+    BEGIN {
+      n = split(mr, m, " "); k = split(tc, t, " ")
+      mm = median(m, n); lo = m[1]; hi = m[n]
+      cell_mr = sprintf("%.1f (%.1f-%.1f)", mm, lo, hi)
+      cell_tc = "-"; cell_ratio = "-"
+      if (k == n && k > 0) { tm = median(t, k); cell_tc = sprintf("%.1f (%.1f-%.1f)", tm, t[1], t[k])
+                             cell_ratio = sprintf("%.2fx (%.2f-%.2f)", tm / mm, t[1] / hi, t[k] / lo) }
+      fps = (pass == "forward") ? sprintf("%.0f", B * 30 / (mm / 1000)) : ""
+      mem = (pass == "train_step") ? mrm "/" (tcm == "" ? "-" : tcm) : ""
+      printf "%-7s %-11s %-22s %-22s %-18s %-12s %-14s %s%s\n", p, pass, cell_mr, cell_tc, cell_ratio, fps, mem, load, (load > 0.2 ? " *" : "")
     }'
   done
 done
-echo "# peak memory is each process's maximum resident set after both passes; ratios above 1: meshret faster"
+echo "# ranges are min-max over the rounds (the ratio's: worst to best pairing); * : more than 0.2 cores of other work during a run, repeat it on an idle machine"

@@ -125,7 +125,7 @@ torso and head; interaction targets that ask for penetration are replaced by sur
                           MSE against Copy (squared target heights) is at most X (default
                           8.6e-5, the default refinement's own shift on the validation split;
                           0: off)
-  --refine-guard 0|1       1 (default): a window whose penetration metric p grows by more than
+  --refine-guard 0|1      1 (default): a window whose penetration metric p grows by more than
                           --guard-tolerance points (default 0.25) plus --guard-relative x p
                           (default 0.25) is refined again with the dmi and contact weights
                           scaled by each of --guard-scales in turn (default 0.25,0), and kept as

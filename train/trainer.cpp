@@ -140,7 +140,8 @@ std::string shipped_model_path() {
 LoadedModel load_shipped_model(std::ostream& log) {
   const std::string path = shipped_model_path();
   AG_CHECK(fs::exists(path), "the shipped model ", path,
-           " is missing: pass --model CKPT (a checkpoint of `meshret train`), or --method copy for the Copy baseline",
+           " is missing: pass --model CKPT (a checkpoint of `meshret train`), or --method copy (Copy followed by the "
+           "refinement; no model needed)",
            std::getenv("MESHRET_MODEL") ? " (MESHRET_MODEL names it)" : "");
   LoadedModel m = load_model(path);
   log << "model: " << path << " (the shipped " << m.config.preset << " model, " << m.step
