@@ -274,7 +274,11 @@ std::vector<EvalRow> evaluate_dataset(const data::Dataset& d, MeshRetModel<float
 
   if (!o.peers || !fs::is_directory(fs::path(d.dir) / "peers")) return rows;
   const PeerSearch search = find_peer_outputs(d);
-  for (const std::string& s : search.skipped) log << "  skipped peer " << s << "\n";
+  // Peer files that cannot be used are said when every peer is wanted; with --targets, --sources
+  // or --clips most of them are outside the choice anyway.
+  const bool filtered = listed || !o.sources.empty() || !o.clips.empty();
+  if (!filtered)
+    for (const std::string& s : search.skipped) log << "  skipped peer " << s << "\n";
   int outside = 0;
   for (const PeerOutput& peer : search.peers) {
     // A peer's source may be a character the dataset lacks; --sources keeps only the listed ones.
