@@ -76,7 +76,7 @@ if(MESHRET_TSAN)
 endif()
 if(MESHRET_FUZZ)
   # Every library is instrumented for coverage and the sanitizers; only the fuzz targets link
-  # libFuzzer's main (-fsanitize=fuzzer in tests/fuzz). README.md, "Sanitizers and fuzzing".
+  # libFuzzer's main (-fsanitize=fuzzer in tests/fuzz). docs/developers.md, "Sanitizers and fuzzing".
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "MESHRET_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
   endif()
