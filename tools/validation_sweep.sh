@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The validation sweep of the refinement's settings (docs/quality.md, README "Refinement"): every
-# setting runs on the validation split only, which holds training characters and clips: Mousey's six training clips retargeted onto the six other training characters (AJ,
+# setting runs on the validation split only, which holds training characters and clips:
+# Mousey's six training clips retargeted onto the six other training characters (AJ,
 # Big_Vegas, Goblin_D_Shareyko, Kaya, Peasant_Man, Warrok_W_Kurniawan), first FRAMES frames. No
 # unseen character (Ortiz, Castle_Guard, Man, Mutant) and no unseen clip takes part, so the
 # defaults chosen here can be scored on those without having been tuned on them.
