@@ -381,6 +381,7 @@ int run_retarget_command(int argc, char** argv) {
     if (args.help()) return std::cout << kRetargetHelp, 0;
     RetargetOptions ro = retarget_options(args, RefineOptions{}.iterations);
     ro.progress = true;
+    ro.guard_log = &std::cout;  // how often the penetration guard acted
     const std::string method = args.get("method", "model");
     AG_CHECK(method == "model" || method == "copy", "--method must be model or copy, got '", method, "'");
     const data::CharacterReadOptions source_read = source_read_options(args);
