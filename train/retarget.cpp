@@ -70,6 +70,17 @@ Tensor<float> blend_windows(int64_t T, int64_t W, const std::function<Tensor<flo
   return out;
 }
 
+// n 6-D rotations (6 floats each) as quaternion rows (w, x, y, z), n x 4.
+Eigen::MatrixX4d quaternion_rows(const float* q6, int64_t n) {
+  Eigen::MatrixX4d Q(n, 4);
+  for (int64_t i = 0; i < n; ++i) {
+    Eigen::Matrix<double, 6, 1> r;
+    for (int k = 0; k < 6; ++k) r[k] = q6[i * 6 + k];
+    Q.row(i) = geo::quat_to_row(geo::matrix_to_quat(geo::rot6d_to_matrix(r))).transpose();
+  }
+  return Q;
+}
+
 // The 30 fps result [T, 22, 6] as a clip on the target, at the input's frame time and count;
 // root_lift (T values in cm, or none) raises the target's root.
 geo::MixamoClip finish_clip(const Tensor<float>& q6, const std::vector<double>& root_lift,
@@ -79,11 +90,7 @@ geo::MixamoClip finish_clip(const Tensor<float>& q6, const std::vector<double>& 
   out.skeleton = target.character.skeleton;
   out.root = clip30.root * (target.character.hip_height / source.character.hip_height);
   for (size_t t = 0; t < root_lift.size(); ++t) out.root(Eigen::Index(t), 1) += root_lift[t];
-  for (int64_t i = 0; i < clip30.frame_count() * 22; ++i) {
-    Eigen::Matrix<double, 6, 1> r;
-    for (int k = 0; k < 6; ++k) r[k] = q6.data()[i * 6 + k];
-    out.Q.row(i) = geo::quat_to_row(geo::matrix_to_quat(geo::rot6d_to_matrix(r))).transpose();
-  }
+  out.Q = quaternion_rows(q6.data(), int64_t(clip30.frame_count()) * 22);
   if (std::abs(input.frame_time - out.frame_time) < 1e-9) return out;
   // Back to the input's frame time, with exactly its frame count (the last frame held).
   geo::MixamoClip back = resample_clip(out, 1.0 / input.frame_time);
@@ -107,16 +114,11 @@ geo::MixamoClip window_clip(const Tensor<float>& q, const Tensor<float>& lift, c
   const double scale = target.character.hip_height / source.character.hip_height;
   geo::MixamoClip out;
   out.skeleton = target.character.skeleton;
-  out.Q.resize(W * 22, 4);
+  out.Q = quaternion_rows(q.data(), W * 22);
   out.root.resize(W, 3);
   for (int64_t t = 0; t < W; ++t) {
     out.root.row(t) = clip30.root.row(std::min(T - 1, first + t)) * scale;
     if (lift.defined()) out.root(t, 1) += lift.data()[t];
-  }
-  for (int64_t i = 0; i < W * 22; ++i) {
-    Eigen::Matrix<double, 6, 1> r;
-    for (int k = 0; k < 6; ++k) r[k] = q.data()[i * 6 + k];
-    out.Q.row(i) = geo::quat_to_row(geo::matrix_to_quat(geo::rot6d_to_matrix(r))).transpose();
   }
   return out;
 }
