@@ -10,6 +10,7 @@ add_library(geometry STATIC
   mixamo_reduction.cpp
   reproportion.cpp
   npz.cpp
+  input_file.cpp
   character.cpp
   character_npz.cpp
   ray_triangle.cpp

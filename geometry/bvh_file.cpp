@@ -2,6 +2,7 @@
 
 #include "geometry/atomic_file.h"
 #include "geometry/forward_kinematics.h"
+#include "geometry/input_file.h"
 
 #include <algorithm>
 #include <charconv>
@@ -300,10 +301,10 @@ BvhReadResult read_bvh_text(const std::string& text, const std::string& name, co
 }
 
 BvhReadResult read_bvh(const std::string& path, const BvhReadOptions& options) {
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in = open_input_file(path, std::ios::binary);
   if (!in) {
     BvhReadResult r;
-    r.error = path + ": cannot open file";
+    r.error = cannot_open_message(path);
     return r;
   }
   std::stringstream ss;

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "geometry/input_file.h"
+
 namespace geo {
 
 int64_t NpyArray::size() const {
@@ -348,10 +350,10 @@ NpzReadResult read_npz_bytes(const std::string& b, const std::string& name) {
 }
 
 NpzReadResult read_npz(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in = open_input_file(path, std::ios::binary);
   if (!in) {
     NpzReadResult r;
-    r.error = path + ": cannot open file";
+    r.error = cannot_open_message(path);
     return r;
   }
   std::stringstream ss;

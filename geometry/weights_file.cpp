@@ -5,6 +5,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "geometry/input_file.h"
+
 namespace geo {
 
 namespace {
@@ -24,9 +26,9 @@ bool to_double(const std::string& s, double& v) {
 
 WeightsReadResult read_weights_file(const std::string& path, long expected_vertices) {
   WeightsReadResult res;
-  std::ifstream in(path);
+  std::ifstream in = open_input_file(path);
   if (!in) {
-    res.error = path + ": cannot open file";
+    res.error = cannot_open_message(path);
     return res;
   }
   auto fail = [&](int line, const std::string& what) {
