@@ -9,8 +9,14 @@
 //                                                  forward and training step (forward, mean of the
 //                                                  squared output, backward) times and peak memory,
 //                                                  as bench/meshret_torch.py times its twin
+//   bench_meshret --parity PRESET DIR              the network in double on random inputs with holes in
+//                                                  every mask: its weights, inputs, outputs and gradients
+//                                                  for bench/meshret_torch.py --parity DIR
+//   --set "key=value ..."                          with any of these: ModelConfig::describe()'s keys
+//                                                  changed from the preset's
 //
-// bench/run_meshret_bench.sh runs the last two against PyTorch and prints one table.
+// bench/run_meshret_bench.sh runs --shapes and --network against PyTorch and prints one table;
+// bench/check_torch_twin.sh (a ctest) runs --parity.
 #include <omp.h>
 #include <sys/resource.h>
 
@@ -18,11 +24,14 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <functional>
+#include <map>
 #include <sstream>
 
 #include "bench/timing.h"
 #include "geometry/forward_kinematics.h"
+#include "geometry/npz.h"
 #include "meshret/losses.h"
 #include "meshret/metrics.h"
 #include "tests/geometry/synth_character.h"
@@ -53,59 +62,183 @@ std::string json_list(const std::vector<int64_t>& v) {
   return s + "]";
 }
 
-// The network's shapes, for its PyTorch twin.
-void print_shapes(const std::string& preset) {
+// A preset with "key=value ..." (ModelConfig::describe()'s keys) changed.
+ModelConfig config_of(const std::string& preset, const std::string& changes) {
   const ModelConfig c = ModelConfig::from_preset(preset);
-  ag::Rng rng(1);
-  MeshRetModel<float> model(c, default_sensor_coords(), rng);
-  std::printf("{\"preset\": \"%s\", \"d_model\": %d, \"heads\": %d, \"ff\": %d, \"activation\": \"%s\", "
-              "\"dropout\": %g, \"encoder_layers\": %d, \"decoder_layers\": %d, \"window\": %d, "
-              "\"bone_embedding\": %d, \"pair_features\": %d, \"geometry_features\": %d, \"parameters\": %lld,\n",
-              preset.c_str(), c.d_model, c.heads, c.ff, c.activation.c_str(), c.dropout, c.encoder_layers,
-              c.decoder_layers, c.window, c.bone_embedding, kPairFeatures, kGeometryFeatures,
-              (long long)model.parameter_count());
-  std::printf(" \"dmi_sensor_widths\": %s, \"dmi_frame_widths\": %s, \"geometry_widths\": %s,\n",
-              json_list(c.dmi_sensor_widths).c_str(), json_list(c.dmi_frame_widths).c_str(),
-              json_list(c.geometry_widths).c_str());
-  std::printf(" \"groups\": [");
-  for (int g = 0; g < kGroups; ++g)
-    std::printf("%s{\"name\": \"%s\", \"K\": %zu, \"P\": %lld}", g ? ", " : "", interaction_groups()[g].name.c_str(),
-                model.layout().observers[g].size(), (long long)model.layout().pairs_per_observer(g));
-  std::printf("],\n \"regions\": [");
-  for (int r = 0; r < 4; ++r) std::printf("%s%zu", r ? ", " : "", model.region_sensors()[r].size());
-  std::printf("],\n \"extra_inputs\": %s, \"end_effector_sensors\": %lld}\n", c.extra_inputs ? "true" : "false",
-              (long long)model.end_effector_sensor_count());
+  return changes.empty() ? c : ModelConfig::from_description(c.describe() + " " + changes);
 }
 
-// The network alone on random inputs of its real shapes (all pairs and sensors valid).
-void time_network(const std::string& preset, int64_t B, int repeats, int recompute) {
-  ModelConfig c = ModelConfig::from_preset(preset);
-  if (recompute >= 0) c.recompute_dmi = recompute == 1;
-  const std::vector<SensorCoord> coords = default_sensor_coords();
+// The network's shapes, for its PyTorch twin. The regions follow region_sensors()'s order.
+void print_shapes(const ModelConfig& c, FILE* out) {
   ag::Rng rng(1);
-  MeshRetModel<float> model(c, coords, rng);
-  const int64_t T = c.window, N = B * T, S = int64_t(coords.size());
+  MeshRetModel<float> model(c, default_sensor_coords(), rng);
+  std::fprintf(out, "{\"preset\": \"%s\", \"d_model\": %d, \"heads\": %d, \"ff\": %d, \"activation\": \"%s\", "
+               "\"dropout\": %g, \"encoder_layers\": %d, \"decoder_layers\": %d, \"window\": %d, "
+               "\"bone_embedding\": %d, \"pair_features\": %d, \"geometry_features\": %d, \"head\": \"%s\", "
+               "\"parameters\": %lld,\n",
+               c.preset.c_str(), c.d_model, c.heads, c.ff, c.activation.c_str(), c.dropout, c.encoder_layers,
+               c.decoder_layers, c.window, c.bone_embedding, kPairFeatures, kGeometryFeatures, c.head.c_str(),
+               (long long)model.parameter_count());
+  std::fprintf(out, " \"dmi_sensor_widths\": %s, \"dmi_frame_widths\": %s, \"geometry_widths\": %s,\n",
+               json_list(c.dmi_sensor_widths).c_str(), json_list(c.dmi_frame_widths).c_str(),
+               json_list(c.geometry_widths).c_str());
+  std::fprintf(out, " \"groups\": [");
+  for (int g = 0; g < kGroups; ++g)
+    std::fprintf(out, "%s{\"name\": \"%s\", \"K\": %zu, \"P\": %lld}", g ? ", " : "",
+                 interaction_groups()[g].name.c_str(), model.layout().observers[g].size(),
+                 (long long)model.layout().pairs_per_observer(g));
+  std::fprintf(out, "],\n \"regions\": [");
+  for (int r = 0; r < 4; ++r) std::fprintf(out, "%s%zu", r ? ", " : "", model.region_sensors()[r].size());
+  std::fprintf(out, "],\n \"extra_inputs\": %s, \"end_effector_sensors\": %lld}\n", c.extra_inputs ? "true" : "false",
+               (long long)model.end_effector_sensor_count());
+}
+
+// Random inputs of the network's real shapes for B windows of S sensors: pair sensors drawn
+// uniformly, the rest standard normal; `pairs` must outlive `in`. Without holes every pair and
+// sensor is valid. With them the masks have holes of every kind the pools meet: about a fifth of
+// the pairs and a tenth of the observation sensors (all their pairs) are invalid, group g has no
+// valid pair in frame g, about a tenth of the geometry sensors are invalid, and so is the last
+// window's whole source head region.
+template <typename T>
+void random_input(MeshRetModel<T>& model, int64_t S, int64_t B, ag::Rng& rng, bool holes, DmiPairs& pairs,
+                  ModelInput<T>& in) {
+  const int64_t frames = model.config().window, N = B * frames;
   const auto random = [&](const ag::Shape& shape) {
-    Tensor<float> t = Tensor<float>::empty(shape);
-    for (int64_t i = 0; i < t.numel(); ++i) t.data()[i] = float(rng.normal());
+    Tensor<T> t = Tensor<T>::empty(shape);
+    for (int64_t i = 0; i < t.numel(); ++i) t.data()[i] = T(rng.normal());
     return t;
   };
-  DmiPairs pairs;
-  ModelInput<float> in;
   for (int g = 0; g < kGroups; ++g) {
     GroupPairs& p = pairs.groups[g];
     p.N = N, p.K = int64_t(model.layout().observers[g].size()), p.P = model.layout().pairs_per_observer(g);
     const int64_t n = p.N * p.K * p.P;
+    p.i.clear(), p.j.clear();
     for (int64_t q = 0; q < n; ++q) p.i.push_back(int64_t(rng.below(uint64_t(S)))), p.j.push_back(int64_t(rng.below(uint64_t(S))));
     p.valid.assign(n, 1);
     in.d_source[g] = random({p.N, p.K, p.P, kPairFeatures});
   }
   in.pairs = &pairs;
-  in.q_source = random({B, T, 22, 6});
+  in.q_source = random({B, frames, 22, 6});
   in.geometry_source = random({B, S, kGeometryFeatures});
   in.geometry_target = random({B, S, kGeometryFeatures});
   in.valid_source = in.valid_target = ag::Mask(ag::Shape{B, S}, std::vector<uint8_t>(B * S, 1));
-  in.ee_velocity_source = random({B, T, model.end_effector_sensor_count(), 3});
+  in.ee_velocity_source = random({B, frames, model.end_effector_sensor_count(), 3});
+  if (!holes) return;
+  for (int g = 0; g < kGroups; ++g) {
+    GroupPairs& p = pairs.groups[g];
+    for (int64_t o = 0; o < p.N * p.K; ++o) {  // observation sensor o % K of frame o / K
+      const bool observer = o / p.K != g && rng.uniform() >= 0.1;
+      for (int64_t q = o * p.P; q < (o + 1) * p.P; ++q) p.valid[q] = observer && rng.uniform() >= 0.2;
+    }
+  }
+  for (ag::Mask* m : {&in.valid_source, &in.valid_target})
+    for (uint8_t& v : m->values) v = rng.uniform() >= 0.1;
+  for (int64_t s : model.region_sensors()[1]) in.valid_source.values[(B - 1) * S + s] = 0;
+}
+
+// The network in double on random inputs with holes, for bench/meshret_torch.py --parity DIR:
+// DIR/shapes.json (print_shapes) and DIR/parity.npz, every number a float64:
+//   parity_version                 1
+//   param.NAME, grad.NAME          each parameter of named_parameters() and the gradient of the loss
+//   input.q_source [B, T, J, 6], input.geometry_source|target [B, S, 14], input.valid_source|target
+//   [B, S], input.ee_velocity_source [B, T, E, 3], input.GROUP.d [N, K, P, 4] and input.GROUP.i|j|valid
+//   [N, K, P]: what forward() takes (pair sensor indices, not the bones and coordinates it gathers)
+//   sensor.bone|l|phi [S]          the sensor coordinates; region.R [S_r]: region_sensors()[R]
+//   output.eval                    forward() in eval mode [B, T, J, 6]
+//   output.train, loss             forward() in train mode and mean(output.train^2), backward from it
+// Needs dropout 0: the twin cannot draw the same dropout masks.
+int write_parity(const ModelConfig& c, const std::string& dir) {
+  if (c.dropout != 0) {
+    std::fprintf(stderr,
+                 "bench_meshret --parity: dropout %g; the twin cannot draw the same dropout masks "
+                 "(give --set dropout=0)\n",
+                 c.dropout);
+    return 2;
+  }
+  const std::vector<SensorCoord> coords = default_sensor_coords();
+  ag::Rng rng(1);
+  MeshRetModel<double> model(c, coords, rng);
+  DmiPairs pairs;
+  ModelInput<double> in;
+  random_input(model, int64_t(coords.size()), 2, rng, true, pairs, in);
+
+  std::map<std::string, geo::NpyArray> out;
+  const auto put = [&](const std::string& name, const ag::Shape& shape, std::vector<double> numbers) {
+    geo::NpyArray a;
+    a.dtype = "<f8", a.shape = shape.dims(), a.numbers = std::move(numbers);
+    AG_CHECK(a.size() == int64_t(a.numbers.size()), "write_parity: ", name, " of shape ", shape, " holds ",
+             a.numbers.size(), " numbers");
+    out[name] = std::move(a);
+  };
+  const auto put_tensor = [&](const std::string& name, const Tensor<double>& t) {
+    put(name, t.shape(), t.to_vector());
+  };
+  const auto put_ints = [&](const std::string& name, const ag::Shape& shape, const auto& values) {
+    put(name, shape, std::vector<double>(values.begin(), values.end()));
+  };
+  put("parity_version", ag::Shape{}, {1});
+  model.eval();
+  {
+    ag::NoGradGuard no_grad;
+    put_tensor("output.eval", model.forward(in));
+  }
+  model.train();
+  model.zero_grad();
+  const Tensor<double> q = model.forward(in);
+  Tensor<double> loss = ag::mean(ag::mul(q, q));
+  loss.backward();
+  put_tensor("output.train", q);
+  put_tensor("loss", loss);
+  for (const auto& [name, p] : model.named_parameters())
+    put_tensor("param." + name, *p), put_tensor("grad." + name, p->grad());
+
+  put_tensor("input.q_source", in.q_source);
+  put_tensor("input.geometry_source", in.geometry_source);
+  put_tensor("input.geometry_target", in.geometry_target);
+  put_ints("input.valid_source", in.valid_source.shape, in.valid_source.values);
+  put_ints("input.valid_target", in.valid_target.shape, in.valid_target.values);
+  put_tensor("input.ee_velocity_source", in.ee_velocity_source);
+  for (int g = 0; g < kGroups; ++g) {
+    const GroupPairs& p = pairs.groups[g];
+    const std::string name = "input." + interaction_groups()[g].name;
+    const ag::Shape shape{p.N, p.K, p.P};
+    put_tensor(name + ".d", in.d_source[g]);
+    put_ints(name + ".i", shape, p.i);
+    put_ints(name + ".j", shape, p.j);
+    put_ints(name + ".valid", shape, p.valid);
+  }
+  std::vector<double> bone, l, phi;
+  for (const SensorCoord& sc : coords) bone.push_back(sc.bone), l.push_back(sc.l), phi.push_back(sc.phi);
+  const ag::Shape sensors{int64_t(coords.size())};
+  put("sensor.bone", sensors, bone);
+  put("sensor.l", sensors, l);
+  put("sensor.phi", sensors, phi);
+  for (int r = 0; r < 4; ++r)
+    put_ints("region." + std::to_string(r), ag::Shape{int64_t(model.region_sensors()[r].size())},
+             model.region_sensors()[r]);
+
+  std::filesystem::create_directories(dir);
+  const std::string error = geo::write_npz(dir + "/parity.npz", out, false);
+  if (!error.empty()) return std::fprintf(stderr, "bench_meshret --parity: %s\n", error.c_str()), 1;
+  FILE* shapes = std::fopen((dir + "/shapes.json").c_str(), "w");
+  if (!shapes) return std::fprintf(stderr, "bench_meshret --parity: cannot write %s/shapes.json\n", dir.c_str()), 1;
+  print_shapes(c, shapes);
+  std::fclose(shapes);
+  std::printf("parity: %s, %zu arrays in %s/parity.npz, loss %.6f\n", c.describe().c_str(), out.size(), dir.c_str(),
+              loss.data()[0]);
+  return 0;
+}
+
+// The network alone on random inputs of its real shapes (all pairs and sensors valid).
+void time_network(const ModelConfig& config, int64_t B, int repeats, int recompute) {
+  ModelConfig c = config;
+  if (recompute >= 0) c.recompute_dmi = recompute == 1;
+  const std::vector<SensorCoord> coords = default_sensor_coords();
+  ag::Rng rng(1);
+  MeshRetModel<float> model(c, coords, rng);
+  DmiPairs pairs;
+  ModelInput<float> in;
+  random_input(model, int64_t(coords.size()), B, rng, false, pairs, in);
   std::printf("# meshret %d OpenMP threads, parameters %lld, DMI nets %s\n", omp_get_max_threads(),
               (long long)model.parameter_count(), c.recompute_dmi ? "recomputed" : "kept");
   model.eval();
@@ -142,7 +275,7 @@ int main(int argc, char** argv) {
   int repeats = 3;
   int64_t batch = 1;
   int recompute = -1;  // the preset's choice
-  std::string presets = "tiny,small,paper", shapes, network;
+  std::string presets = "tiny,small,paper", shapes, network, parity, parity_dir, changes;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--repeats") && i + 1 < argc) repeats = std::max(1, std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--presets") && i + 1 < argc) presets = argv[++i];
@@ -150,14 +283,17 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--network") && i + 1 < argc) network = argv[++i];
     else if (!std::strcmp(argv[i], "--batch") && i + 1 < argc) batch = std::max(1, std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--recompute-dmi") && i + 1 < argc) recompute = std::atoi(argv[++i]) ? 1 : 0;
+    else if (!std::strcmp(argv[i], "--parity") && i + 2 < argc) parity = argv[++i], parity_dir = argv[++i];
+    else if (!std::strcmp(argv[i], "--set") && i + 1 < argc) changes = argv[++i];
     else {
       std::printf("bench_meshret [--repeats N] [--presets tiny,small,paper] | --shapes PRESET | --network PRESET "
-                  "[--batch B] [--repeats N] [--recompute-dmi 0|1]\n");
+                  "[--batch B] [--repeats N] [--recompute-dmi 0|1] | --parity PRESET DIR; --set \"key=value ...\"\n");
       return 0;
     }
   }
-  if (!shapes.empty()) return print_shapes(shapes), 0;
-  if (!network.empty()) return time_network(network, batch, repeats, recompute), 0;
+  if (!shapes.empty()) return print_shapes(config_of(shapes, changes), stdout), 0;
+  if (!network.empty()) return time_network(config_of(network, changes), batch, repeats, recompute), 0;
+  if (!parity.empty()) return write_parity(config_of(parity, changes), parity_dir);
   std::printf("%d OpenMP threads, medians of %d runs; the synthetic tube character (%s)\n\n", omp_get_max_threads(),
               repeats, "tests/geometry/synth_character.h");
   const geo::Character a = character(1.0), b = character(1.6);

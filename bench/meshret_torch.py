@@ -3,29 +3,41 @@
 
     build/bench/bench_meshret --shapes PRESET > shapes.json
     /usr/bin/python3 bench/meshret_torch.py --shapes shapes.json [--batch B] [--repeats N] [--threads N]
+    build/bench/bench_meshret --parity tiny DIR && /usr/bin/python3 bench/meshret_torch.py --parity DIR
 
 The shapes (widths, layers, the six interaction groups' observation sensors K and pairs P, the
-four geometry regions' sensors) come from the C++ network itself, so this reference follows the
-network as it changes. The layers are the same: per group a per-sensor and a per-frame block
-PointNet (nn/block_pointnet.h) with masked max-pools, four geometry block PointNets, the
-motion MLP, with extra_inputs (paper) the end-effector velocity and root rotation MLPs added to
-the DMI tokens, post-norm Transformer encoder and decoder (GELU or ReLU, dropout as configured)
-with the alignment mask, the linear head. Inputs are random with the real shapes, masks all valid.
+four geometry regions' sensors, the head) come from the C++ network itself, so this reference
+follows the network as it changes. The layers are the same: per group a per-sensor and a
+per-frame block PointNet (nn/block_pointnet.h) with masked max-pools, four geometry block
+PointNets with masked max-pools, the motion MLP over the rotations with the root made relative
+to the window's first frame, with extra_inputs (paper) the end-effector velocity and root
+rotation MLPs added to the DMI tokens, post-norm Transformer encoder and decoder (GELU or ReLU,
+dropout as configured) with the alignment mask, the linear head ("residual": added to the source
+rotations), the source's root rotation copied. Inputs are random with the real shapes, masks all
+valid.
 
 Passes, as bench_meshret --network times them: "forward" in eval mode under torch.no_grad();
 "training step" in train mode: forward, the mean of the squared output, backward into every
 parameter. Prints which BLAS PyTorch runs on, then one line per pass: "torch PASS ms", and
 "torch peak_rss_mb N" (getrusage of this process). Asserts nothing. Without PyTorch it says how
 to install it and exits with 3, which the runner reports as a skip.
+
+--parity DIR checks that the twin is the C++ network: it loads the weights bench_meshret --parity
+wrote into the twin by name (twin_name), gathers the twin's inputs from the C++ forward's, runs
+in float64 and compares the outputs, the loss and every parameter's gradient (parity); prints
+one line per tensor and exits 1 on any disagreement. bench/check_torch_twin.sh (a ctest) runs it.
 """
 
 import argparse
 import json
+import math
+import os
 import re
 import resource
 import sys
 
 try:
+    import numpy  # a dependency of Debian's python3-torch
     import torch
     import torch.nn as tnn
 except ImportError:
@@ -44,7 +56,7 @@ def masked_max(h, valid):
     """Max over the point axis -2 with a validity mask [.., P]; sets without a valid point give 0."""
     filled = h.masked_fill(~valid.unsqueeze(-1), torch.finfo(h.dtype).min)
     pooled = filled.amax(dim=-2)
-    return torch.where(valid.any(dim=-1, keepdim=True), pooled, torch.zeros(()))
+    return torch.where(valid.any(dim=-1, keepdim=True), pooled, pooled.new_zeros(()))
 
 
 class BlockPointNet(tnn.Module):
@@ -84,14 +96,31 @@ def norm_mlp(widths, dropout):
     return tnn.Sequential(*layers)
 
 
-def sinusoidal(length, d):
-    pe = torch.zeros(length, d)
+def sinusoidal(length, d, dtype):
+    """nn::sinusoidal_encoding: computed in float64, then rounded to the network's type."""
+    pe = torch.zeros(length, d, dtype=dtype)
     pos = torch.arange(length, dtype=torch.float64).unsqueeze(1)
     i = torch.arange(0, d, 2, dtype=torch.float64)
     angle = pos / torch.pow(10000.0, i / d)
-    pe[:, 0::2] = torch.sin(angle).float()
-    pe[:, 1::2] = torch.cos(angle).float()
+    pe[:, 0::2] = torch.sin(angle).to(dtype)
+    pe[:, 1::2] = torch.cos(angle).to(dtype)
     return pe
+
+
+def relative_root(q):
+    """meshret::with_relative_root: Q [B, T, 22, 6] with each window's root rotation made relative to
+    its first frame's, R_0^T R_t; R_0 is the Gram-Schmidt of the first frame's two 6-D columns and
+    R_0^T is applied to both columns of every frame's root. Data: no gradient flows through it."""
+    q = q.detach().clone()
+    first = q[:, 0, 0].to(torch.float64)  # [B, 6], in double as the C++
+    b1 = first[:, :3] / first[:, :3].norm(dim=-1, keepdim=True)
+    a2 = first[:, 3:]
+    b2 = a2 - (b1 * a2).sum(dim=-1, keepdim=True) * b1
+    b2 = b2 / b2.norm(dim=-1, keepdim=True)
+    r0 = torch.stack([b1, b2, torch.cross(b1, b2, dim=-1)], dim=-1)  # [B, 3, 3], columns b1 b2 b3
+    columns = q[:, :, 0].to(torch.float64).reshape(q.shape[0], q.shape[1], 2, 3)  # [B, T, 2, 3]
+    q[:, :, 0] = torch.einsum("bki,btck->btci", r0, columns).reshape(q.shape[0], q.shape[1], 6).to(q.dtype)
+    return q
 
 
 class MeshRet(tnn.Module):
@@ -120,11 +149,10 @@ class MeshRet(tnn.Module):
             self.ee_velocity = norm_mlp([s["end_effector_sensors"] * 3, d, d], s["dropout"])
             self.root_rotation = norm_mlp([6, d, d], s["dropout"])
 
-    def geometry_token(self, features, bones):
+    def geometry_token(self, features, bones, valid):
         pooled = []
-        for net, (f, b) in zip(self.geometry, zip(features, bones)):
-            x = torch.cat([f, self.bone_embedding(b)], dim=-1)
-            pooled.append(net(x, torch.ones(x.shape[:-1], dtype=torch.bool)))
+        for net, f, b, v in zip(self.geometry, features, bones, valid):
+            pooled.append(net(torch.cat([f, self.bone_embedding(b)], dim=-1), v))
         return self.geometry_proj(torch.cat(pooled, dim=-1)).unsqueeze(1)
 
     def forward(self, x):
@@ -137,18 +165,24 @@ class MeshRet(tnn.Module):
             per_sensor = ps(feats, x["valid"][g])
             groups.append(pf(per_sensor, x["valid"][g].any(dim=-1)))
         dmi = self.dmi_proj(torch.cat(groups, dim=-1)).reshape(B, T, d)
+        q_relative = relative_root(x["q"])
         if self.s.get("extra_inputs"):
-            dmi = dmi + self.ee_velocity(x["ee"].flatten(-2)) + self.root_rotation(x["q"][:, :, 0])
-        pe = sinusoidal(T + 1, d)
-        enc_in = torch.cat([self.geometry_token(x["geo_target"], x["geo_bones"]), dmi], dim=1) + pe
-        motion = self.motion(x["q"].reshape(B, T, 22 * 6))
-        dec_in = torch.cat([self.geometry_token(x["geo_source"], x["geo_bones"]), motion], dim=1) + pe
+            dmi = dmi + self.ee_velocity(x["ee"].flatten(-2)) + self.root_rotation(q_relative[:, :, 0])
+        pe = sinusoidal(T + 1, d, dmi.dtype)
+        target = self.geometry_token(x["geo_target"], x["geo_bones"], x["geo_valid_target"])
+        enc_in = torch.cat([target, dmi], dim=1) + pe
+        motion = self.motion(q_relative.reshape(B, T, 22 * 6))
+        source = self.geometry_token(x["geo_source"], x["geo_bones"], x["geo_valid_source"])
+        dec_in = torch.cat([source, motion], dim=1) + pe
         memory = self.encoder(enc_in)
         n = T + 1
         j = torch.arange(n)
         align = ~((j[None, :] < 1) | (j[None, :] == j[:, None]))
         out = self.decoder(dec_in, memory, memory_mask=align)
-        return self.head(out[:, 1:]).reshape(B, T, 22, 6)
+        q = self.head(out[:, 1:]).reshape(B, T, 22, 6)
+        if self.s["head"] == "residual":
+            q = x["q"] + q
+        return torch.cat([x["q"][:, :, :1], q[:, :, 1:]], dim=2)  # the source's root, never predicted
 
 
 def inputs(s, B, gen):
@@ -165,19 +199,183 @@ def inputs(s, B, gen):
     x["geo_source"] = [torch.randn(B, S, s["geometry_features"], generator=gen) for S in s["regions"]]
     x["geo_target"] = [torch.randn(B, S, s["geometry_features"], generator=gen) for S in s["regions"]]
     x["geo_bones"] = [torch.randint(0, 22, (B, S), generator=gen) for S in s["regions"]]
+    x["geo_valid_source"] = x["geo_valid_target"] = [torch.ones(B, S, dtype=torch.bool) for S in s["regions"]]
     x["ee"] = torch.randn(B, T, s["end_effector_sensors"], 3, generator=gen)
     return x
 
 
+# ---- parity with the C++ network (bench_meshret --parity PRESET DIR) ----
+
+PARITY_VERSION = 1
+REGIONS = ["body", "head", "arms", "legs"]  # meshret/model.cpp's geometry regions, in region_sensors() order
+
+
+def block_pointnet_name(rest):
+    """nn::BlockPointNet's parameter -> the twin's: "blocks.K.mix.*" is the 4th Linear of block K."""
+    return re.sub(r"^blocks\.(\d+)\.mix\.", r"blocks.\1.3.", rest)
+
+
+def norm_mlp_name(rest):
+    """nn::NormMLP's "K.*" (Linear K) and "normK.*" -> the twin's Sequential (norm_mlp) entries 4K and 4K + 1."""
+    m = re.fullmatch(r"(norm)?(\d+)\.(weight|bias)", rest)
+    return m and "%d.%s" % (4 * int(m[2]) + (1 if m[1] else 0), m[3])
+
+
+def twin_name(name, s):
+    """The twin's parameter name for a C++ one (nn::Module::named_parameters()), or None."""
+    groups = [g["name"] for g in s["groups"]]
+    m = re.fullmatch(r"dmi\.(\w+)\.per_(sensor|frame)\.(.+)", name)
+    if m and m[1] in groups:
+        return "per_%s.%d.%s" % (m[2], groups.index(m[1]), block_pointnet_name(m[3]))
+    m = re.fullmatch(r"geometry\.(\w+)\.(.+)", name)
+    if m and m[1] in REGIONS:
+        return "geometry.%d.%s" % (REGIONS.index(m[1]), block_pointnet_name(m[2]))
+    m = re.fullmatch(r"motion_encoder\.(\d+)\.(weight|bias)", name)  # nn::MLP's Linear K: Sequential entry 2K
+    if m:
+        return "motion.%d.%s" % (2 * int(m[1]), m[2])
+    m = re.fullmatch(r"extra\.(ee_velocity|root_rotation)\.(.+)", name)
+    if m:
+        rest = norm_mlp_name(m[2])
+        return rest and "%s.%s" % (m[1], rest)
+    for cpp, twin in [("bone_embedding.", "bone_embedding."), ("dmi.proj.", "dmi_proj."),
+                      ("geometry.proj.", "geometry_proj."), ("encoder.", "encoder."), ("decoder.", "decoder."),
+                      ("head.", "head.")]:
+        if name.startswith(cpp):
+            return twin + name[len(cpp):]
+    return None
+
+
+def load_cpp_weights(model, arrays, s):
+    """Copies every C++ parameter (arrays "param.NAME") into the twin by twin_name; fails naming the
+    parameter when one has no twin, the shapes differ, or a twin parameter gets no value.
+    Returns {C++ name: twin parameter}."""
+    twin = dict(model.named_parameters())
+    mapped, given = {}, set()
+    for key in arrays.files:
+        if not key.startswith("param."):
+            continue
+        name = key[len("param."):]
+        tn = twin_name(name, s)
+        if tn is None or tn not in twin:
+            sys.exit("meshret_torch.py --parity: the C++ parameter %s has no twin parameter (mapped to %s)" % (
+                name, tn))
+        value = torch.from_numpy(arrays[key])
+        if tuple(value.shape) != tuple(twin[tn].shape):
+            sys.exit("meshret_torch.py --parity: the C++ parameter %s is %s, the twin's %s is %s" % (
+                name, list(value.shape), tn, list(twin[tn].shape)))
+        if tn in given:
+            sys.exit("meshret_torch.py --parity: two C++ parameters map to the twin's %s" % tn)
+        with torch.no_grad():
+            twin[tn].copy_(value)
+        mapped[name] = twin[tn]
+        given.add(tn)
+    unset = [n for n in twin if n not in given]
+    if unset:
+        sys.exit("meshret_torch.py --parity: no C++ parameter for the twin's %s" % ", ".join(unset))
+    return mapped
+
+
+def parity_inputs(arrays, s):
+    """The twin's inputs from the C++ forward's (bench_meshret --parity): per pair the bones and the
+    coordinates [l_i, l_j, phi_i / 2 pi, phi_j / 2 pi] of its sensors i and j, per region the
+    features, bones and masks of its sensors: what MeshRetModel::forward gathers, gathered again here."""
+    def get(key):
+        return torch.from_numpy(arrays[key])
+    bone, l, phi = get("sensor.bone").long(), get("sensor.l"), get("sensor.phi") / (2 * math.pi)
+    x = {"q": get("input.q_source"), "ee": get("input.ee_velocity_source"),
+         "d": [], "bi": [], "bj": [], "coords": [], "valid": []}
+    for grp in s["groups"]:
+        i, j = get("input.%s.i" % grp["name"]).long(), get("input.%s.j" % grp["name"]).long()
+        x["d"].append(get("input.%s.d" % grp["name"]))
+        x["bi"].append(bone[i])
+        x["bj"].append(bone[j])
+        x["coords"].append(torch.stack([l[i], l[j], phi[i], phi[j]], dim=-1))
+        x["valid"].append(get("input.%s.valid" % grp["name"]) != 0)
+    regions = [get("region.%d" % r).long() for r in range(len(s["regions"]))]
+    x["geo_bones"] = [bone[idx].expand(x["q"].shape[0], -1) for idx in regions]
+    for side in ("source", "target"):
+        features, valid = get("input.geometry_" + side), get("input.valid_" + side) != 0
+        x["geo_" + side] = [features[:, idx] for idx in regions]
+        x["geo_valid_" + side] = [valid[:, idx] for idx in regions]
+    return x
+
+
+def parity(directory, tolerance):
+    """Loads the C++ network's weights into the twin, runs its inputs in float64 and compares the
+    outputs (eval mode under no_grad, train mode), the loss mean(out^2) and its gradient with
+    respect to every parameter. A tensor agrees when max |twin - C++| <= tolerance * max |C++|
+    (its own scale; at least 1e-6 for tensors near zero). Exits 1 on any disagreement."""
+    with open(os.path.join(directory, "shapes.json")) as f:
+        s = json.load(f)
+    arrays = numpy.load(os.path.join(directory, "parity.npz"))
+    version = int(arrays["parity_version"]) if "parity_version" in arrays.files else None
+    if version != PARITY_VERSION:
+        sys.exit("meshret_torch.py --parity: %s/parity.npz is version %s, this script reads %d: rerun "
+                 "bench_meshret --parity with the bench_meshret of this source tree" % (
+                     directory, version, PARITY_VERSION))
+    torch.set_default_dtype(torch.float64)
+    model = MeshRet(s)
+    params = load_cpp_weights(model, arrays, s)
+    x = parity_inputs(arrays, s)
+    model.eval()
+    with torch.no_grad():
+        out_eval = model(x)
+    model.train()
+    out = model(x)
+    loss = out.square().mean()
+    loss.backward()
+
+    checks = [("output.eval", out_eval), ("output.train", out), ("loss", loss)]
+    checks += [("grad." + name, p.grad) for name, p in params.items()]
+    failures, worst_rel, worst_abs = [], {}, {}
+    print("%-70s %12s %12s %12s" % ("tensor", "max |C++|", "max abs err", "rel err"))
+    for key, got in checks:
+        want = torch.from_numpy(arrays[key])
+        if got is None:
+            failures.append(key + ": the twin has no gradient")
+            continue
+        if tuple(got.shape) != tuple(want.shape):
+            failures.append("%s: the twin's shape %s, the C++ %s" % (key, list(got.shape), list(want.shape)))
+            continue
+        scale = want.abs().max().item()
+        err = (got.detach() - want).abs().max().item()
+        rel = err / max(scale, 1e-6)
+        kind = key.split(".")[0]
+        worst_rel[kind] = max(worst_rel.get(kind, (0, "")), (rel, key))
+        worst_abs[kind] = max(worst_abs.get(kind, (0, "")), (err, key))
+        print("%-70s %12.3e %12.3e %12.3e%s" % (key, scale, err, rel, "" if rel <= tolerance else "  MISMATCH"))
+        if not rel <= tolerance:  # also NaN
+            failures.append("%s: relative error %.3e > %.1e" % (key, rel, tolerance))
+    for kind in sorted(worst_rel):
+        print("parity %-6s worst relative error %.3e (%s), worst absolute error %.3e (%s)" % (
+            kind, *worst_rel[kind], *worst_abs[kind]))
+    print("parity %s (head %s, %s, extra inputs %s): %d tensors, %d parameters mapped, tolerance %.0e of each "
+          "tensor's scale: %s" % (s["preset"], s["head"], s["activation"], "on" if s["extra_inputs"] else "off",
+                                  len(checks), len(params), tolerance, "MISMATCH" if failures else "same"))
+    for f in failures:
+        print("  " + f)
+    sys.exit(1 if failures else 0)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--shapes", required=True, help="the JSON of bench_meshret --shapes PRESET")
+    parser.add_argument("--shapes", help="the JSON of bench_meshret --shapes PRESET")
+    parser.add_argument("--parity", metavar="DIR",
+                        help="compare with the C++ network's outputs and gradients in DIR (bench_meshret --parity "
+                             "PRESET DIR); exit 0 if the same, 1 if not")
+    parser.add_argument("--tolerance", type=float, default=1e-8,
+                        help="--parity: the largest error allowed, relative to each tensor's largest value")
     parser.add_argument("--batch", type=int, default=1)
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--check-parameters", action="store_true",
                         help="only build the twin and exit 0 if its parameter count is the C++ network's, 1 if not")
     args = parser.parse_args()
+    torch.set_num_threads(args.threads)
+    if args.parity:
+        parity(args.parity, args.tolerance)
+    if not args.shapes:
+        parser.error("give --shapes or --parity")
     with open(args.shapes) as f:
         s = json.load(f)
 
