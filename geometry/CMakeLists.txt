@@ -10,7 +10,6 @@ add_library(geometry STATIC
   mixamo_reduction.cpp
   reproportion.cpp
   npz.cpp
-  input_file.cpp
   character.cpp
   character_npz.cpp
   ray_triangle.cpp
@@ -27,7 +26,6 @@ add_library(geometry STATIC
   character_gltf.cpp
   motion_gltf.cpp
   gltf_writer.cpp
-  atomic_file.cpp
   resample.cpp
   segment_axes.cpp
   mirror.cpp
@@ -39,7 +37,7 @@ add_library(geometry STATIC
   motion_fbx.cpp
 )
 target_include_directories(geometry PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(geometry PUBLIC Eigen3::Eigen)
+target_link_libraries(geometry PUBLIC Eigen3::Eigen files)
 find_package(ZLIB REQUIRED)
 target_link_libraries(geometry PRIVATE ZLIB::ZLIB)
 # The watertight ray-triangle test relies on an edge function computed for one triangle being

@@ -8,7 +8,7 @@
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 
-#include "geometry/input_file.h"
+#include "files/input_file.h"
 #include "geometry/rotation.h"
 
 #include <cmath>
@@ -61,7 +61,7 @@ std::string signed_axis(int axis, int sign) {
 std::string read_assimp_file(const std::string& path, AssimpFile& f) {
   f.path = path;
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) return cannot_open_message(path);
+  if (!std::filesystem::is_regular_file(path, ec)) return files::cannot_open_message(path);
   f.importer = std::make_shared<Assimp::Importer>();
   f.importer->SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
   f.importer->SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_CAMERAS, false);

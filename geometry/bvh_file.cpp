@@ -1,8 +1,8 @@
 #include "geometry/bvh_file.h"
 
-#include "geometry/atomic_file.h"
+#include "files/atomic_file.h"
 #include "geometry/forward_kinematics.h"
-#include "geometry/input_file.h"
+#include "files/input_file.h"
 
 #include <algorithm>
 #include <charconv>
@@ -301,10 +301,10 @@ BvhReadResult read_bvh_text(const std::string& text, const std::string& name, co
 }
 
 BvhReadResult read_bvh(const std::string& path, const BvhReadOptions& options) {
-  std::ifstream in = open_input_file(path, std::ios::binary);
+  std::ifstream in = files::open_input_file(path, std::ios::binary);
   if (!in) {
     BvhReadResult r;
-    r.error = cannot_open_message(path);
+    r.error = files::cannot_open_message(path);
     return r;
   }
   std::stringstream ss;
@@ -391,7 +391,7 @@ std::string write_bvh(const std::string& path, const BvhFile& bvh, const BvhWrit
     return path + ": motion has " + std::to_string(bvh.motion.cols()) + " columns, the hierarchy " +
            std::to_string(bvh.channel_count()) + " channels";
   if (!bvh.motion.allFinite()) return path + ": motion holds non-finite values";
-  return write_file_atomically(path, write_bvh_text(bvh, options));
+  return files::write_file_atomically(path, write_bvh_text(bvh, options));
 }
 
 void bvh_pose(const BvhFile& bvh, Eigen::MatrixX4d& Q, Eigen::MatrixX3d& L) {

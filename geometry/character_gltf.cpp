@@ -5,7 +5,7 @@
 #include <map>
 
 #include "geometry/gltf_scene.h"
-#include "geometry/input_file.h"
+#include "files/input_file.h"
 
 namespace geo {
 
@@ -14,7 +14,7 @@ CharacterLoadResult load_character_gltf(const std::string& path, const GltfChara
   if (!read_file_bytes(path, bytes)) {
     CharacterLoadResult res;
     res.character.source = path;
-    res.error = cannot_open_message(path);
+    res.error = files::cannot_open_message(path);
     return res;
   }
   return load_character_gltf_bytes(bytes, path, options);

@@ -1,7 +1,7 @@
 #include "geometry/character_obj.h"
 
 #include "geometry/bvh_file.h"
-#include "geometry/input_file.h"
+#include "files/input_file.h"
 #include "geometry/mixamo_reduction.h"
 #include "geometry/weights_file.h"
 
@@ -35,7 +35,7 @@ CharacterLoadResult load_character_obj(const std::string& path, const ObjCharact
   Character& c = res.character;
   c.source = path;
   c.name = std::filesystem::path(path).stem().string();
-  if (!std::filesystem::is_regular_file(path)) return res.error = cannot_open_message(path), res;
+  if (!std::filesystem::is_regular_file(path)) return res.error = files::cannot_open_message(path), res;
 
   tinyobj::ObjReaderConfig cfg;
   cfg.triangulate = false;  // fan-triangulate ourselves so that face numbers map to file lines

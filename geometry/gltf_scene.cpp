@@ -9,7 +9,7 @@
 #include <fstream>
 #include <iterator>
 
-#include "geometry/input_file.h"
+#include "files/input_file.h"
 #include "geometry/rotation.h"
 #include "geometry/skeleton.h"
 
@@ -25,7 +25,7 @@ bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, in
 }  // namespace
 
 bool read_file_bytes(const std::string& path, std::string& bytes) {
-  std::ifstream in = open_input_file(path, std::ios::binary);
+  std::ifstream in = files::open_input_file(path, std::ios::binary);
   if (!in) return false;
   bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   return true;
@@ -33,7 +33,7 @@ bool read_file_bytes(const std::string& path, std::string& bytes) {
 
 std::string read_gltf_scene(const std::string& path, GltfScene& scene, std::vector<std::string>& warnings) {
   std::string bytes;
-  if (!read_file_bytes(path, bytes)) return cannot_open_message(path);
+  if (!read_file_bytes(path, bytes)) return files::cannot_open_message(path);
   return read_gltf_scene_bytes(bytes, path, scene, warnings);
 }
 

@@ -7,7 +7,7 @@
 #include <cstring>
 #include <filesystem>
 
-#include "geometry/atomic_file.h"
+#include "files/atomic_file.h"
 #include "geometry/normals.h"
 #include "geometry/rotation.h"
 
@@ -231,7 +231,7 @@ std::string write_gltf(const std::string& path, const Character& c, const Mixamo
   if (ext == ".gltf") buffer["uri"] = "data:application/octet-stream;base64," + base64(buf.bin);
   gltf["buffers"] = json::array({buffer});
   const std::string text = gltf.dump();
-  return write_file_atomically(path, ext == ".glb" ? glb_bytes(text, buf.bin) : text);
+  return files::write_file_atomically(path, ext == ".glb" ? glb_bytes(text, buf.bin) : text);
 }
 
 }  // namespace geo

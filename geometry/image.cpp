@@ -1,6 +1,6 @@
 #include "geometry/image.h"
 
-#include "geometry/atomic_file.h"
+#include "files/atomic_file.h"
 
 #include <zlib.h>
 
@@ -56,7 +56,7 @@ std::string write_png(const std::string& path, const Image& image) {
   chunk(png, "IHDR", header);
   chunk(png, "IDAT", packed);
   chunk(png, "IEND", {});
-  return write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+  return files::write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
 }
 
 void draw_mesh(Image& image, const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const View& view,

@@ -4,7 +4,7 @@
 #include <fstream>
 
 #include "geometry/forward_kinematics.h"
-#include "geometry/input_file.h"
+#include "files/input_file.h"
 #include "geometry/joint_map.h"
 #include "geometry/rotation.h"
 
@@ -99,8 +99,8 @@ MixamoReductionResult reduce_to_mixamo(const BvhFile& bvh, const std::string& na
 }
 
 std::string read_joint_name_map(const std::string& path, std::map<std::string, std::string>& map) {
-  std::ifstream in = open_input_file(path);
-  if (!in) return cannot_open_message(path);
+  std::ifstream in = files::open_input_file(path);
+  if (!in) return files::cannot_open_message(path);
   std::string line;
   int ln = 0;
   const auto& names22 = mixamo_joint_names();

@@ -9,7 +9,7 @@
 #include "geometry/character_convention.h"
 #include "geometry/forward_kinematics.h"
 #include "geometry/gltf_scene.h"
-#include "geometry/input_file.h"
+#include "files/input_file.h"
 #include "geometry/rotation.h"
 
 namespace geo {
@@ -125,7 +125,7 @@ GltfMotionResult load_motion_gltf(const std::string& path, const GltfMotionOptio
   std::string bytes;
   if (!read_file_bytes(path, bytes)) {
     GltfMotionResult res;
-    res.error = cannot_open_message(path);
+    res.error = files::cannot_open_message(path);
     return res;
   }
   return load_motion_gltf_bytes(bytes, path, options);

@@ -7,7 +7,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "geometry/input_file.h"
+#include "files/atomic_file.h"
+#include "files/input_file.h"
 
 namespace geo {
 
@@ -350,10 +351,10 @@ NpzReadResult read_npz_bytes(const std::string& b, const std::string& name) {
 }
 
 NpzReadResult read_npz(const std::string& path) {
-  std::ifstream in = open_input_file(path, std::ios::binary);
+  std::ifstream in = files::open_input_file(path, std::ios::binary);
   if (!in) {
     NpzReadResult r;
-    r.error = cannot_open_message(path);
+    r.error = files::cannot_open_message(path);
     return r;
   }
   std::stringstream ss;
@@ -457,16 +458,7 @@ std::string npz_bytes(const std::map<std::string, NpyArray>& arrays, bool deflat
 }
 
 std::string write_npz(const std::string& path, const std::map<std::string, NpyArray>& arrays, bool deflate) {
-  const std::string b = npz_bytes(arrays, deflate);
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return tmp + ": cannot open for writing";
-    out.write(b.data(), static_cast<std::streamsize>(b.size()));
-    if (!out) return tmp + ": write failed";
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) return path + ": cannot rename the temporary file into place";
-  return {};
+  return files::write_file_atomically(path, npz_bytes(arrays, deflate));
 }
 
 NpyArray npy_from_matrix(const Eigen::MatrixXd& M) {

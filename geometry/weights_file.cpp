@@ -5,7 +5,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "geometry/input_file.h"
+#include "files/input_file.h"
 
 namespace geo {
 
@@ -26,9 +26,9 @@ bool to_double(const std::string& s, double& v) {
 
 WeightsReadResult read_weights_file(const std::string& path, long expected_vertices) {
   WeightsReadResult res;
-  std::ifstream in = open_input_file(path);
+  std::ifstream in = files::open_input_file(path);
   if (!in) {
-    res.error = cannot_open_message(path);
+    res.error = files::cannot_open_message(path);
     return res;
   }
   auto fail = [&](int line, const std::string& what) {

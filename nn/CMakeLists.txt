@@ -12,4 +12,4 @@ add_library(nn STATIC
   checkpoint.cpp
 )
 target_include_directories(nn PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(nn PUBLIC autograd)
+target_link_libraries(nn PUBLIC autograd files)

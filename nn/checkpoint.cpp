@@ -9,6 +9,8 @@
 #include <fstream>
 #include <iterator>
 
+#include "files/atomic_file.h"
+
 namespace nn {
 namespace {
 
@@ -153,18 +155,8 @@ void save_checkpoint(const std::string& path, const Checkpoint& ckpt) {
   }
   w.pod(fnv1a(w.out.data(), w.out.size()));
 
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  FILE* f = std::fopen(tmp.c_str(), "wb");
-  AG_CHECK(f, "checkpoint ", path, ": cannot create the temporary file ", tmp, ": ", std::strerror(errno));
-  const bool written =
-      std::fwrite(w.out.data(), 1, w.out.size(), f) == w.out.size() && std::fflush(f) == 0 && ::fsync(fileno(f)) == 0;
-  const int saved_errno = errno;
-  const bool closed = std::fclose(f) == 0;
-  if (!written || !closed || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int e = written && closed ? errno : saved_errno;
-    std::remove(tmp.c_str());
-    ag::fail("checkpoint ", path, ": writing failed (", std::strerror(e), "); the previous file, if any, is unchanged");
-  }
+  const std::string error = files::write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(w.out.data()), w.out.size()));
+  if (!error.empty()) ag::fail("checkpoint ", error, "; the previous file, if any, is unchanged");
 }
 
 std::vector<std::string> remove_stale_checkpoint_temps(const std::string& path) {

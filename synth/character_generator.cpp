@@ -1,5 +1,6 @@
 #include "synth/character_generator.h"
 
+#include "files/atomic_file.h"
 #include "geometry/npz.h"
 #include "geometry/weights_file.h"
 #include "geometry/skeleton.h"
@@ -12,6 +13,7 @@
 #include <fstream>
 #include <cmath>
 #include <map>
+#include <sstream>
 
 namespace synth {
 
@@ -292,19 +294,12 @@ GeneratedCharacter generate_character(const CharacterParams& params, const Chara
 }
 
 std::string write_character_obj(const std::string& obj_path, const geo::Character& c) {
-  const std::string tmp = obj_path + ".tmp";
-  {
-    std::ofstream f(tmp);
-    if (!f) return obj_path + ": cannot create " + tmp;
-    f << "# " << c.name << ", written by meshret synth (cm, Y up, facing +Z, T-pose)\n";
-    f.precision(9);
-    for (int v = 0; v < c.vertex_count(); ++v) f << "v " << c.V(v, 0) << ' ' << c.V(v, 1) << ' ' << c.V(v, 2) << '\n';
-    for (int t = 0; t < c.face_count(); ++t) f << "f " << c.F(t, 0) + 1 << ' ' << c.F(t, 1) + 1 << ' ' << c.F(t, 2) + 1 << '\n';
-    if (!f) return obj_path + ": writing failed";
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, obj_path, ec);
-  if (ec) return obj_path + ": cannot rename " + tmp + ": " + ec.message();
+  std::ostringstream f;
+  f << "# " << c.name << ", written by meshret synth (cm, Y up, facing +Z, T-pose)\n";
+  f.precision(9);
+  for (int v = 0; v < c.vertex_count(); ++v) f << "v " << c.V(v, 0) << ' ' << c.V(v, 1) << ' ' << c.V(v, 2) << '\n';
+  for (int t = 0; t < c.face_count(); ++t) f << "f " << c.F(t, 0) + 1 << ' ' << c.F(t, 1) + 1 << ' ' << c.F(t, 2) + 1 << '\n';
+  if (std::string error = files::write_file_atomically(obj_path, f.str()); !error.empty()) return error;
   return geo::write_weights_file(std::filesystem::path(obj_path).replace_extension(".weights").string(), c.W, &c.skeleton);
 }
 

@@ -1,5 +1,6 @@
 #include "synth/dataset.h"
 
+#include "files/atomic_file.h"
 #include "geometry/bvh_file.h"
 #include "synth/motion_generator.h"
 #include "synth/random.h"
@@ -220,14 +221,8 @@ DatasetReport write_dataset(const DatasetOptions& opt, const Progress& progress)
   m << "\n  ],\n  \"clips\": [\n" << clips_json.str() << "\n  ],\n  \"split\": {\"train_characters\": " << list(train_chars)
     << ", \"test_characters\": " << list(test_chars) << ",\n            \"train_clips\": " << list(train_clips)
     << ",\n            \"test_clips\": " << list(test_clips) << "}\n}\n";
-  const fs::path mpath = root / "manifest.json", tmp = root / "manifest.json.tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    f << m.str();
-    if (!f) return rep.error = "synth: cannot write " + tmp.string(), rep;
-  }
-  fs::rename(tmp, mpath, ec);
-  if (ec) return rep.error = "synth: cannot rename " + tmp.string() + " to " + mpath.string() + ": " + ec.message(), rep;
+  const std::string error = files::write_file_atomically((root / "manifest.json").string(), m.str());
+  if (!error.empty()) return rep.error = "synth: " + error, rep;
   tick("manifest.json");
   return rep;
 }

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "files/atomic_file.h"
 #include "geometry/bvh_file.h"
 #include "train/peer_outputs.h"
 #include "train/progress.h"
@@ -35,21 +36,9 @@ geo::MixamoClip truncated(const geo::MixamoClip& c, int max_frames) {
 }
 
 // Written beside `path`, then renamed over it, so that a reader never sees half a file.
-void write_file_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    AG_CHECK(f, "eval: cannot write ", tmp);
-    f << text;
-    f.flush();
-    AG_CHECK(f, "eval: writing ", tmp, " failed");
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp);
-    ag::fail("eval: cannot rename ", tmp, " to ", path, ": ", ec.message());
-  }
+void write_table_file(const std::string& path, const std::string& text) {
+  const std::string error = files::write_file_atomically(path, text);
+  AG_CHECK(error.empty(), "eval: ", error);
 }
 
 // The averaged metrics (the pair counts are summed instead).
@@ -399,7 +388,7 @@ void write_csv(const std::vector<EvalRow>& rows, const std::string& path) {
       << m.foot_skating_per_foot[1] << ',' << m.foot_contact_frames << ',' << m.floor_penetration << ',' << r.frames << ',' << (r.source_in_dataset ? 1 : 0) << ',' << r.reference
       << '\n';
   }
-  write_file_atomically(path, f.str());
+  write_table_file(path, f.str());
 }
 
 void write_json(const std::vector<EvalRow>& rows, const std::string& path) {
@@ -419,7 +408,7 @@ void write_json(const std::vector<EvalRow>& rows, const std::string& path) {
   j["common_pairs"] = nlohmann::json::array();
   for (const auto& [target, clip] : pairs) j["common_pairs"].push_back({{"target", target}, {"clip", clip}});
   j["common_means"] = means_json(common);
-  write_file_atomically(path, j.dump(2) + "\n");
+  write_table_file(path, j.dump(2) + "\n");
 }
 
 }  // namespace meshret::cli

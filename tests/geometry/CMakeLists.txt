@@ -5,7 +5,6 @@ add_executable(test_geometry
   test_mixamo_reduction.cpp
   test_reproportion.cpp
   test_npz.cpp
-  test_input_file.cpp
   test_character.cpp
   test_real_characters.cpp
   test_rays.cpp

@@ -58,8 +58,9 @@ set_tests_properties(meshret_render_missing_character PROPERTIES PASS_REGULAR_EX
 add_test(NAME meshret_demo_help COMMAND meshret_cli demo --help)
 set_tests_properties(meshret_demo_help PROPERTIES PASS_REGULAR_EXPRESSION "Copy\\+refine")
 
-# Checks that bench/meshret_torch.py, the PyTorch twin of the network, still has
-# the C++ network's parameter count (skipped without python3-torch).
+# Checks that bench/meshret_torch.py, the PyTorch twin of the network, still has the C++
+# network's parameter count for every preset, and on `tiny` (two configurations) the same
+# outputs and gradients from the same weights and inputs (skipped without python3-torch).
 add_test(NAME bench_torch_twin_matches_network
          COMMAND ${PROJECT_SOURCE_DIR}/bench/check_torch_twin.sh $<TARGET_FILE:bench_meshret>)
 set_tests_properties(bench_torch_twin_matches_network PROPERTIES SKIP_RETURN_CODE 77)

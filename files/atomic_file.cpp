@@ -1,4 +1,4 @@
-#include "geometry/atomic_file.h"
+#include "files/atomic_file.h"
 
 #include <unistd.h>
 
@@ -6,14 +6,16 @@
 #include <cstdio>
 #include <cstring>
 
-namespace geo {
+namespace files {
 
 std::string write_file_atomically(const std::string& path, std::string_view bytes) {
   // The process id keeps two writers of the same target from sharing a temporary file.
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f) return path + ": cannot create " + tmp + " (" + std::strerror(errno) + ")";
-  const bool written = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size() && std::fflush(f) == 0;
+  // fsync before the rename: otherwise a crash soon after can leave the new name on an empty file.
+  const bool written =
+      std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size() && std::fflush(f) == 0 && ::fsync(fileno(f)) == 0;
   const int write_errno = errno;
   const bool closed = std::fclose(f) == 0;
   if (!written || !closed) {
@@ -28,4 +30,4 @@ std::string write_file_atomically(const std::string& path, std::string_view byte
   return "";
 }
 
-}  // namespace geo
+}  // namespace files

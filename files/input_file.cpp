@@ -1,10 +1,10 @@
-#include "geometry/input_file.h"
+#include "files/input_file.h"
 
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
 
-namespace geo {
+namespace files {
 
 std::ifstream open_input_file(const std::string& path, std::ios::openmode mode) {
   std::error_code ec;
@@ -32,4 +32,4 @@ std::string cannot_open_message(const std::string& path) {
   return path + ": cannot open file (" + why + ")";
 }
 
-}  // namespace geo
+}  // namespace files

@@ -6,7 +6,7 @@
 #include <fstream>
 #include <string>
 
-namespace geo {
+namespace files {
 
 // A stream on PATH; failed (`!in`) when PATH is not a regular file or cannot be opened.
 std::ifstream open_input_file(const std::string& path, std::ios::openmode mode = std::ios::in);
@@ -15,4 +15,4 @@ std::ifstream open_input_file(const std::string& path, std::ios::openmode mode =
 // it reads the file system (and errno) to tell the cases apart.
 std::string cannot_open_message(const std::string& path);
 
-}  // namespace geo
+}  // namespace files

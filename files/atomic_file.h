@@ -6,9 +6,9 @@
 #include <string>
 #include <string_view>
 
-namespace geo {
+namespace files {
 
 // Returns "" or an error naming the file and the cause (strerror).
 std::string write_file_atomically(const std::string& path, std::string_view bytes);
 
-}  // namespace geo
+}  // namespace files

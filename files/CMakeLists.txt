@@ -1,0 +1,8 @@
+# files: reading and writing whole files safely (a folder refused like a missing file; writes
+# through a temporary file and a rename). Depends on the C++ standard library only, so that
+# every other folder, nn/'s checkpoints included, writes and opens files the same way.
+add_library(files STATIC
+  input_file.cpp
+  atomic_file.cpp
+)
+target_include_directories(files PUBLIC ${PROJECT_SOURCE_DIR})
