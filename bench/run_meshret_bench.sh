@@ -20,9 +20,11 @@
 #
 # PyTorch is run as a competent user runs it, not handicapped: Debian's /usr/bin/python3 with
 # python3-torch and libopenblas0-openmp, tcmalloc preloaded (libtcmalloc-minimal4) when it is
-# installed, and OpenBLAS left to choose its own kernels: OPENBLAS_CORETYPE and OPENBLAS_L2_SIZE,
-# which this environment presets (to Haswell's AVX2), are unset for the PyTorch process alone
-# (env -u), and the kernel OpenBLAS picked is printed (OPENBLAS_VERBOSE=2). Without PyTorch only
+# installed, and with whichever OpenBLAS kernels are faster for it: every round runs PyTorch twice,
+# once on the kernels this environment presets (OPENBLAS_CORETYPE=Haswell, AVX2) and once on
+# OpenBLAS's own choice (OPENBLAS_CORETYPE and OPENBLAS_L2_SIZE unset for that process alone, env
+# -u); the table takes, pass by pass, the setting with the lower median and names it ("kernel").
+# The kernel OpenBLAS used is printed for both (OPENBLAS_VERBOSE=2). Without PyTorch only
 # meshret's columns are filled and the script says so.
 #
 # Foreign load: for every run, the CPU time that other processes used meanwhile (from /proc/stat,
@@ -44,7 +46,7 @@ while [ $# -gt 0 ]; do
     --repeats) repeats="$2"; shift 2 ;;
     --rounds) rounds="$2"; shift 2 ;;
     --threads) threads="$2"; shift 2 ;;
-    -h|--help) sed -n '2,29p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) awk 'NR > 1 && !/^#/ { exit } NR > 1 { sub(/^# ?/, ""); print }' "$0"; exit 0 ;;
     *) echo "run_meshret_bench: unknown argument $1 (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -57,8 +59,12 @@ have_torch=1
   echo "# PyTorch not installed: sudo apt-get install python3-torch libopenblas0-openmp libtcmalloc-minimal4; meshret only"
 }
 tcmalloc=$(ls /usr/lib/*/libtcmalloc_minimal.so.4 2>/dev/null | head -1 || true)
-torch_env=(env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE OMP_NUM_THREADS="$threads" OPENBLAS_VERBOSE=2)
+# The two kernel settings PyTorch is tried with: "preset" keeps the environment's OpenBLAS variables,
+# "own" unsets them so that OpenBLAS detects the CPU itself.
+torch_env=(env OMP_NUM_THREADS="$threads" OPENBLAS_VERBOSE=2)
 [ -n "$tcmalloc" ] && torch_env+=(LD_PRELOAD="$tcmalloc")
+kernel_settings=(preset own)
+kernel_env() { [ "$1" = own ] && echo "-u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE"; true; }
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 value() { awk -v k="$2" '$2 == k { print $3 }' "$1"; }
@@ -78,46 +84,67 @@ run() {
 }
 
 echo "# $(nproc) cores, $threads threads, batch $batch x 30 frames, $rounds interleaved rounds, medians of $repeats runs each; $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
-echo "# PyTorch: $([ $have_torch = 1 ] && echo "tcmalloc ${tcmalloc:-not installed (glibc malloc)}, OPENBLAS_CORETYPE and OPENBLAS_L2_SIZE unset" || echo none)"
+echo "# PyTorch: $([ $have_torch = 1 ] && echo "tcmalloc ${tcmalloc:-not installed (glibc malloc)}; OpenBLAS kernels: preset (OPENBLAS_CORETYPE=${OPENBLAS_CORETYPE:-unset}) and own (unset), the faster per pass" || echo none)"
 IFS=, read -ra list <<< "$presets"
 for p in "${list[@]}"; do "$bench" --shapes "$p" > "$work/$p.json"; done
 for r in $(seq 1 "$rounds"); do
   for p in "${list[@]}"; do
     run "$p.$r.mr" env OMP_NUM_THREADS="$threads" "$bench" --network "$p" --batch "$batch" --repeats "$repeats"
-    if [ $have_torch = 1 ]; then
-      run "$p.$r.tc" "${torch_env[@]}" /usr/bin/python3 "$top/bench/meshret_torch.py" --shapes "$work/$p.json" \
-        --batch "$batch" --repeats "$repeats" --threads "$threads"
-      [ "$r" = 1 ] && { grep -m1 "^# torch" "$work/$p.$r.tc" || true; grep -m1 -i "core" "$work/$p.$r.tc.err" | sed 's/^/# OpenBLAS: /' || true; }
-    else
-      : > "$work/$p.$r.tc"; echo 0 > "$work/$p.$r.tc.load"
+    # PyTorch keeps every activation for the backward; where the preset recomputes the DMI
+    # encoders instead, meshret also runs with nothing recomputed, so that memory compares alike.
+    if grep -q "DMI nets recomputed" "$work/$p.$r.mr"; then
+      run "$p.$r.kept" env OMP_NUM_THREADS="$threads" "$bench" --network "$p" --batch "$batch" --repeats "$repeats" \
+        --recompute-dmi 0
     fi
+    for k in "${kernel_settings[@]}"; do
+      if [ $have_torch = 1 ]; then
+        # shellcheck disable=SC2046  # kernel_env's words are env's options, which precede its assignments
+        run "$p.$r.$k" env $(kernel_env "$k") "${torch_env[@]:1}" /usr/bin/python3 "$top/bench/meshret_torch.py" \
+          --shapes "$work/$p.json" --batch "$batch" --repeats "$repeats" --threads "$threads"
+        [ "$r" = 1 ] && { grep -m1 "^# torch" "$work/$p.$r.$k" | sed "s/^# /# $k kernels: /" || true
+                          grep -m1 -i "core" "$work/$p.$r.$k.err" | sed "s/^/# $k kernels: OpenBLAS /" || true; }
+      else
+        : > "$work/$p.$r.$k"; echo 0 > "$work/$p.$r.$k.load"
+      fi
+    done
   done
 done
-printf "%-7s %-11s %-22s %-22s %-18s %-12s %-14s %s\n" preset pass "meshret ms (range)" "torch ms (range)" \
-  "torch/mr (range)" "mr frames/s" "peak MB mr/tc" "other load, cores (max)"
+printf "%-7s %-11s %-22s %-22s %-7s %-18s %-12s %-14s %s\n" preset pass "meshret ms (range)" "torch ms (range)" \
+  kernel "torch/mr (range)" "mr frames/s" "peak MB mr/tc" "other load, cores (max)"
 for p in "${list[@]}"; do
-  for pass in forward train_step; do
-    mr=""; tc=""; load=0
+  passes=(forward train_step)
+  [ -f "$work/$p.1.kept" ] && passes+=(train_kept)
+  for row in "${passes[@]}"; do
+    pass=$row; side=mr
+    [ "$row" = train_kept ] && { pass=train_step; side=kept; }
+    mr=""; pre=""; own=""; load=0
     for r in $(seq 1 "$rounds"); do
-      mr+="$(value "$work/$p.$r.mr" ${pass}_ms) "; tc+="$(value "$work/$p.$r.tc" ${pass}_ms) "
-      load=$(awk -v a="$load" -v b="$(cat "$work/$p.$r.mr.load")" -v c="$(cat "$work/$p.$r.tc.load")" \
-        'BEGIN { m = a; if (b > m) m = b; if (c > m) m = c; print m }')
+      mr+="$(value "$work/$p.$r.$side" ${pass}_ms) "; pre+="$(value "$work/$p.$r.preset" ${pass}_ms) "
+      own+="$(value "$work/$p.$r.own" ${pass}_ms) "
+      load=$(cat "$work/$p.$r.mr.load" "$work/$p.$r.preset.load" "$work/$p.$r.own.load" |
+             awk -v m="$load" '{ if ($1 > m) m = $1 } END { print m }')
     done
-    awk -v p="$p" -v pass="$pass" -v mr="$mr" -v tc="$tc" -v B="$batch" -v load="$load" \
-        -v mrm="$(value "$work/$p.1.mr" peak_rss_mb)" -v tcm="$(value "$work/$p.1.tc" peak_rss_mb)" '
+    awk -v p="$p" -v pass="$row" -v mr="$mr" -v pre="$pre" -v own="$own" -v B="$batch" -v load="$load" \
+        -v mrm="$(value "$work/$p.1.$side" peak_rss_mb)" -v prem="$(value "$work/$p.1.preset" peak_rss_mb)" \
+        -v ownm="$(value "$work/$p.1.own" peak_rss_mb)" '
     function median(a, n,   i, j, t) { for (i = 1; i <= n; ++i) for (j = i + 1; j <= n; ++j) if (a[j] < a[i]) { t = a[i]; a[i] = a[j]; a[j] = t }
                                        return n % 2 ? a[(n + 1) / 2] : (a[n / 2] + a[n / 2 + 1]) / 2 }
     BEGIN {
-      n = split(mr, m, " "); k = split(tc, t, " ")
+      n = split(mr, m, " "); kp = split(pre, tp, " "); ko = split(own, to, " ")
       mm = median(m, n); lo = m[1]; hi = m[n]
       cell_mr = sprintf("%.1f (%.1f-%.1f)", mm, lo, hi)
-      cell_tc = "-"; cell_ratio = "-"
-      if (k == n && k > 0) { tm = median(t, k); cell_tc = sprintf("%.1f (%.1f-%.1f)", tm, t[1], t[k])
-                             cell_ratio = sprintf("%.2fx (%.2f-%.2f)", tm / mm, t[1] / hi, t[k] / lo) }
+      cell_tc = "-"; cell_ratio = "-"; kernel = "-"; tcm = ""
+      # The faster kernel setting by median; its rounds give the range.
+      if (kp == n && n > 0) { best = "preset"; k = kp; for (i = 1; i <= k; ++i) t[i] = tp[i]; tm = median(t, k); tcm = prem }
+      if (ko == n && n > 0) { om = median(to, ko)
+                              if (best == "" || om < tm) { best = "own"; k = ko; for (i = 1; i <= k; ++i) t[i] = to[i]; tm = median(t, k); tcm = ownm } }
+      if (best != "") { cell_tc = sprintf("%.1f (%.1f-%.1f)", tm, t[1], t[k]); kernel = best
+                        cell_ratio = sprintf("%.2fx (%.2f-%.2f)", tm / mm, t[1] / hi, t[k] / lo) }
       fps = (pass == "forward") ? sprintf("%.0f", B * 30 / (mm / 1000)) : ""
-      mem = (pass == "train_step") ? mrm "/" (tcm == "" ? "-" : tcm) : ""
-      printf "%-7s %-11s %-22s %-22s %-18s %-12s %-14s %s%s\n", p, pass, cell_mr, cell_tc, cell_ratio, fps, mem, load, (load > 0.2 ? " *" : "")
+      mem = (pass != "forward") ? mrm "/" (tcm == "" ? "-" : tcm) : ""
+      printf "%-7s %-11s %-22s %-22s %-7s %-18s %-12s %-14s %s%s\n", p, pass, cell_mr, cell_tc, kernel, cell_ratio, fps, mem, load, (load > 0.2 ? " *" : "")
     }'
   done
 done
-echo "# ranges are min-max over the rounds (the ratio's: worst to best pairing); * : more than 0.2 cores of other work during a run, repeat it on an idle machine"
+echo "# train_step: forward + mean(out^2) + backward, meshret with the preset's own DMI recompute setting; train_kept: the same with nothing recomputed on meshret's side, as PyTorch always runs (memory compares alike)"
+echo "# ranges are min-max over the rounds (the ratio's: worst to best pairing); kernel: the faster OpenBLAS setting for PyTorch (preset: the environment's, own: OpenBLAS's choice); * : more than 0.2 cores of other work during a run, repeat it on an idle machine"
