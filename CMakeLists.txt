@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.25)
 project(meshret LANGUAGES CXX)
 
 # meshret: geometry-aware motion retargeting (MeshRet, NeurIPS 2024) on its own autograd.
-# One static library per folder; dependencies point one way (docs/design.md section 2):
+# One static library per folder; dependencies point one way (docs/DESIGN.md section 2):
 #   autograd <- nn <- meshret <- train,   geometry <- meshret.
 
 set(CMAKE_CXX_STANDARD 20)
@@ -76,7 +76,7 @@ if(MESHRET_TSAN)
 endif()
 if(MESHRET_FUZZ)
   # Every library is instrumented for coverage and the sanitizers; only the fuzz targets link
-  # libFuzzer's main (-fsanitize=fuzzer in tests/fuzz). docs/developers.md, "Sanitizers and fuzzing".
+  # libFuzzer's main (-fsanitize=fuzzer in tests/fuzz). docs/DEVELOPING.md, "Sanitizers and fuzzing".
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "MESHRET_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
   endif()

@@ -1,5 +1,5 @@
 #pragma once
-// Coarse differentiable ops for skeletons and skinned surfaces (docs/design.md section 3: forward
+// Coarse differentiable ops for skeletons and skinned surfaces (docs/DESIGN.md section 3: forward
 // kinematics along a chain and batched 3x3 transforms are single ops, so graphs stay small).
 // They mirror the plain versions in geometry/ (forward_kinematics.h, skinning.h), which the
 // tests of meshret/ check them against.

@@ -3,7 +3,7 @@
 //
 // Why a pool: a training step allocates the same activation buffers every step. glibc's malloc
 // hands large blocks back to the kernel, and on these machines a freshly faulted-in page costs
-// about 12 us per 4 KiB (docs/design.md section 3), so a step that allocates anew is bound by page
+// about 12 us per 4 KiB (docs/DESIGN.md section 3), so a step that allocates anew is bound by page
 // faults. Released buffers are kept in per-size free lists and handed out again.
 
 #include <cstddef>

@@ -5,7 +5,7 @@
 //   V  V x 3  rest vertices      F  F x 3  triangles (0-based, counter-clockwise seen from outside)
 //   W  V x J  skinning weights (rows sum to one after finalize_character)
 //
-// Segments and body parts (docs/design.md section 5): a segment is the mesh dominated by one joint
+// Segments and body parts (docs/DESIGN.md section 5): a segment is the mesh dominated by one joint
 // after merging the toe bases into the feet and the shoulders into Spine2; a triangle belongs to
 // the segment with the largest summed weight over its three vertices, and to that segment's part.
 #pragma once

@@ -3,7 +3,7 @@
 // Reads rest_vertices (V x 3), rest_faces (F x 3), skinning_weights (V x 22), skeleton (22 x 3,
 // parent-relative OFFSETs, row 0 the Hips OFFSET) and joint_names (22 strings, with or without a
 // 'mixamorig:' prefix, any order: columns are reordered by name). R2ET vertices are relative to
-// the rest Hips position; skeleton[0] is added so the feet stand on the floor (docs/design.md,
+// the rest Hips position; skeleton[0] is added so the feet stand on the floor (docs/DESIGN.md,
 // "Reading real files").
 #pragma once
 

@@ -4,7 +4,7 @@
 // What the file holds, in glTF's conventions (metres, Y up, the character facing +Z, which are
 // the project's rest convention scaled from centimetres):
 // - one node per joint of the 22, named as the skeleton names them, with the rest offsets as
-//   translations and the hierarchy of docs/design.md; the Hips node is a root of the scene;
+//   translations and the hierarchy of docs/DESIGN.md; the Hips node is a root of the scene;
 // - one mesh node with the rest mesh (POSITION with min/max, NORMAL, indices) skinned by a skin
 //   over the 22 joints (inverse bind matrices of the rest joints). Every non-zero weight is kept:
 //   as many JOINTS_n/WEIGHTS_n sets of four as the vertex with the most influences needs;

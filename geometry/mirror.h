@@ -1,8 +1,8 @@
 // Left-right mirroring of a clip on the 22-joint skeleton, the training augmentation of
-// `meshret train` (docs/design.md leaves augmentation open; this is the one the project uses).
+// `meshret train` (docs/DESIGN.md leaves augmentation open; this is the one the project uses).
 //
 // The mirror is the reflection x -> -x, the character's left-right plane in the Mixamo
-// convention (Y up, facing +Z; docs/design.md section 3). A rotation R becomes M R M with
+// convention (Y up, facing +Z; docs/DESIGN.md section 3). A rotation R becomes M R M with
 // M = diag(-1, 1, 1), which for a quaternion (w, x, y, z) is (w, x, -y, -z); every Left* joint
 // takes the mirrored rotation of its Right* twin and back, the spine, neck and head keep their
 // own. Played on a left-right symmetric skeleton, the mirrored clip's world joint positions are

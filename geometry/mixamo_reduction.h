@@ -1,6 +1,6 @@
 // Reduce a BVH with the full Mixamo skeleton (65 or 57 joints, names with or without a
 // 'mixamorig:' style prefix, extra joints such as a zero-OFFSET Pelvis between kept ones) to the
-// 22 joints of docs/design.md, keeping the world transforms of the kept joints.
+// 22 joints of docs/DESIGN.md, keeping the world transforms of the kept joints.
 //
 // Method: forward kinematics of the whole file, then for each kept joint k with kept parent p
 // the new local rotation is R_p^T R_k (world rotations), the root gets R_Hips and the world

@@ -2,7 +2,7 @@
 // Intersection", JCGT 2013): the ray is sheared so it runs along +z, and the edge functions are
 // evaluated in 2-D; a ray through a shared edge or vertex hits at least one of the triangles
 // (no leaks between neighbours), which Moller-Trumbore with an epsilon does not guarantee.
-// Both facings count (docs/design.md: back-facing hits count).
+// Both facings count (docs/DESIGN.md: back-facing hits count).
 #pragma once
 
 #include <Eigen/Core>

@@ -1,4 +1,4 @@
-// Resampling a clip to another frame time (docs/design.md: clips go to 30 fps by quaternion slerp).
+// Resampling a clip to another frame time (docs/DESIGN.md: clips go to 30 fps by quaternion slerp).
 //
 // Legend: T frames, J joints.   Q  T*J x 4 (w, x, y, z),  root  T x 3
 //

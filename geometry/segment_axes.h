@@ -1,4 +1,4 @@
-// Bone-segment axes and sensor ray directions (docs/design.md section 5), the plain geometry under
+// Bone-segment axes and sensor ray directions (docs/DESIGN.md section 5), the plain geometry under
 // meshret's semantic sensors (b, l, phi).
 //
 // Legend: J = 22 joints.   P  J x 3 joint positions (rest or posed)
@@ -32,7 +32,7 @@ Eigen::Vector3d facing_direction(const Eigen::MatrixX3d& P, const Eigen::Vector3
 
 // Sensor ray direction for angle phi around a bone: cos(phi) f + sin(phi) (f x b), with b the
 // unit bone direction and f the forward direction made orthogonal to b by Gram-Schmidt; where
-// |cos(forward, b)| > parallel_cos (0.95 in docs/design.md) the up axis replaces forward.
+// |cos(forward, b)| > parallel_cos (0.95 in docs/DESIGN.md) the up axis replaces forward.
 Eigen::Vector3d sensor_ray_direction(const Eigen::Vector3d& bone, const Eigen::Vector3d& forward, double phi,
                                      const Eigen::Vector3d& up = Eigen::Vector3d::UnitY(),
                                      double parallel_cos = 0.95);

@@ -1,5 +1,5 @@
 // Skeletons: joint names, parents in topological order, rest offsets; the 22-joint Mixamo
-// skeleton of docs/design.md section 3.
+// skeleton of docs/DESIGN.md section 3.
 //
 // Legend: J joints.
 //   offsets  J x 3  joint position relative to its parent in the rest pose, world-aligned axes

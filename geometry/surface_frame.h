@@ -1,4 +1,4 @@
-// Tangent frames at surface points (docs/design.md section 5, "Tangent frame").
+// Tangent frames at surface points (docs/DESIGN.md section 5, "Tangent frame").
 //
 // Legend: V vertices, F triangles.
 //   V  V x 3,  F  F x 3,  N  V x 3 unit vertex normals (vertex_normals), may be empty

@@ -4,7 +4,7 @@
 //   meshret_weights 1
 //   joint Hips - 0 96.3 0          name, parent name ('-' for the root), OFFSET x y z (cm)
 //   joint Spine Hips 0 9.8 -1.1    ... one line per joint of the 22-joint skeleton, any order;
-//   ...                            the parents must be those of docs/design.md. Optional: without
+//   ...                            the parents must be those of docs/DESIGN.md. Optional: without
 //                                  joint lines the skeleton must come from elsewhere.
 //   vertices 3504                  must equal the OBJ's vertex count
 //   w 0 Hips 0.75 Spine 0.25       vertex index (0-based), then joint/weight pairs

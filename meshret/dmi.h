@@ -1,9 +1,9 @@
 #pragma once
-// The dense mesh interaction (DMI) field (docs/design.md sections 1 and 5).
+// The dense mesh interaction (DMI) field (docs/DESIGN.md sections 1 and 5).
 //
 // For observation sensor i and target sensor j in a frame, d = t_i^-1 (p_j - p_i): where j sits
 // in i's tangent frame. The field is kept only between interacting parts, in the six groups of
-// the authors' released code (docs/design.md section 6): each whole arm observing the head; each
+// the authors' released code (docs/DESIGN.md section 6): each whole arm observing the head; each
 // forearm + hand observing the other arm and the torso; each shin observing the other leg and
 // the torso. The upper arms and thighs do not observe the torso: their pairs with it sit at the
 // armpit and groin, where directions come from body shape rather than pose, and they dominated

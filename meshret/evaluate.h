@@ -1,5 +1,5 @@
 #pragma once
-// Evaluation of one retargeted clip: the metrics of docs/design.md section 5 for a source clip on a
+// Evaluation of one retargeted clip: the metrics of docs/DESIGN.md section 5 for a source clip on a
 // source character, its retargeted version on a target character and, when there is one, the
 // ground truth on the target. Also loading and resampling of clips.
 

@@ -1,5 +1,5 @@
 #pragma once
-// The training losses as the authors' released code has them (docs/design.md section 6) and the
+// The training losses as the authors' released code has them (docs/DESIGN.md section 6) and the
 // generator step that computes them on a batch of samples, each a source clip window, a source
 // and a target character.
 //
@@ -23,7 +23,7 @@ Tensor<T> loss_rec(const Tensor<T>& q_pred, const Tensor<T>& q_source);
 template <typename T>
 Tensor<T> loss_spine(const Tensor<T>& q_pred, const Tensor<T>& q_source);
 
-// The DMI loss as the authors' released code computes it (docs/design.md section 6): per sample (of
+// The DMI loss as the authors' released code computes it (docs/DESIGN.md section 6): per sample (of
 // `batch` samples, the N frames being batch x T) and per group, the mean of 1 - cos(d_A, d^_B)
 // over the pairs valid on both (target_pairs.valid is M_tgt); the mean over samples, summed over
 // the groups. Identical fields give 0, opposite ones 2 per group with valid pairs. A sample or

@@ -1,5 +1,5 @@
 #pragma once
-// The evaluation metrics (docs/design.md section 5) and the Copy baseline.
+// The evaluation metrics (docs/DESIGN.md section 5) and the Copy baseline.
 //
 // Legend: T frames, J = 22 joints, S sensors. Joint positions P are T*J x 3 (row t*J + j), as
 // geometry/forward_kinematics.h gives them.
@@ -20,7 +20,7 @@ double mse_global(const Eigen::MatrixX3d& P_pred, const Eigen::MatrixX3d& P_true
 // The same with every frame's joints taken relative to its root joint (joint 0).
 double mse_local(const Eigen::MatrixX3d& P_pred, const Eigen::MatrixX3d& P_true, double height, int joints = 22);
 
-// "contact 2R", the project's first contact error (docs/design.md section 5): over the arm groups'
+// "contact 2R", the project's first contact error (docs/DESIGN.md section 5): over the arm groups'
 // selected pairs (an arm sensor against the head; a forearm or hand sensor against the other arm
 // or the torso) that are valid on both characters and whose source distance |d_A| is below
 // 2 R_A: the mean of max(0, |d_B| / norm_B - |d_A| / norm_A)^2 (zero where the target is at least
@@ -34,7 +34,7 @@ ContactError contact_error(const std::array<ag::Tensor<double>, kGroups>& d_sour
                            const std::array<ag::Tensor<double>, kGroups>& d_target, const DmiPairs& pairs,
                            double arm_radius_source, double norm_source, double norm_target);
 
-// The paper's contact metric as the authors' released evaluation computes it (docs/design.md
+// The paper's contact metric as the authors' released evaluation computes it (docs/DESIGN.md
 // section 6, RetNet.contact_precision). In each forearm group (forearm + hand against the other
 // arm and the torso), over the pairs valid on both characters whose source distance is below
 // 0.1 D_A (D the limb diameter of the observer's side, SensorSet::limb_diameter): the mean of

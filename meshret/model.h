@@ -1,5 +1,5 @@
 #pragma once
-// The MeshRet network (docs/design.md section 1, item 4).
+// The MeshRet network (docs/DESIGN.md section 1, item 4).
 //
 //   Every PointNet is the released code's block PointNet (nn/block_pointnet.h).
 //   DMI encoders (one per interaction group): a per-sensor PointNet pools each observation
@@ -35,7 +35,7 @@ namespace meshret {
 
 // The training recipe a checkpoint was made with; a checkpoint of another recipe cannot be
 // loaded. 1: four interaction groups, the pooled DMI loss. 2: the released code's six groups and
-// per-sample, per-group DMI loss (docs/design.md section 6). 3: the released pair features, output
+// per-sample, per-group DMI loss (docs/DESIGN.md section 6). 3: the released pair features, output
 // head, losses, per-frame discriminator and batches of independent samples.
 inline constexpr int kRecipe = 3;
 inline constexpr int kPairFeatures = 4;  // unit direction (3), distance / height

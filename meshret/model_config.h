@@ -1,6 +1,6 @@
 #pragma once
 // The network's sizes, with named presets. `paper` is the configuration of the paper
-// (docs/design.md section 1); `small` and `tiny` are CPU presets for training here and for tests.
+// (docs/DESIGN.md section 1); `small` and `tiny` are CPU presets for training here and for tests.
 
 #include <cstdint>
 #include <string>
@@ -28,7 +28,7 @@ struct ModelConfig {
   // The output head: "residual" (the default: Q_A + a linear layer scaled by 0.01 at the start,
   // so an untrained model is Copy) or "absolute" (the released code's: a linear layer gives the
   // rotations). Either way the root rotation is copied from the source, never predicted. Measured
-  // on the real data (docs/measurements.md): after 30 minutes of `small` training the
+  // on the real data (docs/RESULTS.md): after 30 minutes of `small` training the
   // absolute head is still 13x Copy's MSE, the residual one 1.5x; the released code trains 180,000
   // GPU steps, not a few hundred.
   std::string head = "residual";
@@ -40,7 +40,7 @@ struct ModelConfig {
   bool extra_inputs = false;
   // Recompute the DMI encoder's per-sensor and per-frame PointNets in the backward instead of
   // keeping their intermediate tensors (ag::checkpoint): the same gradients for less memory and
-  // one more forward of those nets. docs/measurements.md has both sides.
+  // one more forward of those nets. docs/RESULTS.md has both sides.
   bool recompute_dmi = true;
 
   // "paper", "small" or "tiny"; fails naming the preset otherwise.

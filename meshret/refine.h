@@ -41,11 +41,11 @@
 namespace meshret {
 
 struct RefineWeights {
-  // Chosen on the real Mousey/Ortiz pairs (docs/measurements.md, "The refinement before the
+  // Chosen on the real Mousey/Ortiz pairs (docs/RESULTS.md, "The refinement before the
   // guard"): the penetration weight trades penetration against the MSE to Mixamo's (Copy-like)
   // ground truth, the pose weight keeps the joints near the start.
   double dmi = 1, contact = 40, penetration = 10, ee = 1, pose = 5, spine = 100, size = 100, smooth = 20;
-  // Chosen on the same pairs against the foot metrics (first 60 frames; docs/measurements.md):
+  // Chosen on the same pairs against the foot metrics (first 60 frames; docs/RESULTS.md):
   // from 3 to 30 the skating stays within 1 % (0.028 h/s against Copy's 0.085) and the floor
   // penetration falls (0.00083 to 0.00060 h); 10 holds both without moving the hand metrics.
   double feet = 10;
@@ -60,7 +60,7 @@ struct RefineOptions {
   // The legs' residuals (hips to toes) move at this fraction of lr per Adam step. A planted foot
   // is 80 cm from the hip, where a step of 0.02 rad is 1.6 cm; Adam steps every frame's residual
   // by about lr whatever the gradient's size, so neighbouring frames jitter by that much: a
-  // slide of up to 50 cm/s, more than Copy's feet skate (docs/measurements.md).
+  // slide of up to 50 cm/s, more than Copy's feet skate (docs/RESULTS.md).
   double leg_step = 0.1;
   int refresh_every = 5;     // nearest obstacle points found anew every this many steps
   double contact_gate = 2;   // x D_B: contacts are pulled only where the start is this close
@@ -74,7 +74,7 @@ struct RefineOptions {
   double frame_time = 1.0 / 30;  // of the windows (retarget refines at 30 fps)
   FootContactOptions foot_contact;  // when the source's foot is planted
   double foot_speed = 10;           // the feet term's speed weight (foot_penalty)
-  double foot_below = 10;           // and its below-the-floor weight (docs/measurements.md)
+  double foot_below = 10;           // and its below-the-floor weight (docs/RESULTS.md)
   RefineWeights weights;
 };
 

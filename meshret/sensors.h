@@ -1,5 +1,5 @@
 #pragma once
-// Semantically consistent sensors (MeshRet's Algorithm 1; docs/design.md sections 1 and 5).
+// Semantically consistent sensors (MeshRet's Algorithm 1; docs/DESIGN.md sections 1 and 5).
 //
 // A sensor is named by a semantic coordinate (b, l, phi): bone b, a position l in [0, 1) along
 // it, an angle phi around it. On a character, a ray leaves (1 - l) x_b + l x_end in direction
@@ -38,7 +38,7 @@ struct SensorCoord {
 std::vector<SensorCoord> default_sensor_coords();
 
 struct SensorOptions {
-  // d_forward is replaced by the up axis where |cos(forward, bone)| exceeds this (docs/design.md 5).
+  // d_forward is replaced by the up axis where |cos(forward, bone)| exceeds this (docs/DESIGN.md 5).
   double parallel_threshold = 0.95;
   Eigen::Vector3d forward = Eigen::Vector3d::UnitZ();  // the Mixamo convention
   Eigen::Vector3d up = Eigen::Vector3d::UnitY();
@@ -55,7 +55,7 @@ struct SensorSet {
   Eigen::VectorXi face;                // S hit triangle (-1 where invalid)
   Eigen::MatrixX3d bary;               // S x 3 barycentric coordinates of the hit
   Eigen::MatrixXd weights;             // S x J skinning weights interpolated over the hit triangle
-  double arm_radius = 0;               // mean ray length over the valid arm sensors (docs/design.md 5)
+  double arm_radius = 0;               // mean ray length over the valid arm sensors (docs/DESIGN.md 5)
   // Per body part (indexed by geo::BodyPart), the limb "radius" of the released evaluation,
   // which is a diameter: the mean distance between opposite sensors (phi and phi + pi) over the
   // complete rings of the forearm (arms) or shin (legs); 0 for the torso and head, and where a

@@ -9,7 +9,7 @@ namespace nn {
 
 enum class Activation { none, relu, gelu, leaky_relu, tanh };
 
-// leaky_relu uses slope 0.2 (the discriminator's; docs/design.md section 5).
+// leaky_relu uses slope 0.2 (the discriminator's; docs/DESIGN.md section 5).
 template <typename T>
 ag::Tensor<T> activate(const ag::Tensor<T>& x, Activation a) {
   switch (a) {

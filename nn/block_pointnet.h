@@ -1,5 +1,5 @@
 #pragma once
-// The PointNet of the authors' released code (model/pointnet.py; docs/design.md section 6): a stack
+// The PointNet of the authors' released code (model/pointnet.py; docs/DESIGN.md section 6): a stack
 // of blocks, each three shared per-point layers and a max-pool, whose pooled (global) feature is
 // concatenated back onto every point's first-layer (local) feature, mixed by a residual layer
 // and normalised by a parameter-free LayerNorm. The last block returns the normalised global

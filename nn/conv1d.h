@@ -24,7 +24,7 @@ class Conv1d : public Module<T> {
 };
 
 // Scores rotation sequences as real or generated, frame by frame, as the authors' released
-// discriminator does (docs/design.md section 6): [B, T, F] (F features per frame, e.g. 22 joints x
+// discriminator does (docs/DESIGN.md section 6): [B, T, F] (F features per frame, e.g. 22 joints x
 // 6-D) -> [B, T], one score (logit) per frame. A stack of Conv1d (kernel 3, stride 1, padding 1,
 // so each frame sees its neighbours; LeakyReLU 0.2), then a kernel-1 Conv1d to one channel. The
 // released one also has BatchNorm and input dropout; this one has neither (no batch statistics

@@ -1,4 +1,4 @@
-// Seeded synthetic humanoids on the 22-joint Mixamo skeleton (docs/design.md sections 3 and 4).
+// Seeded synthetic humanoids on the 22-joint Mixamo skeleton (docs/DESIGN.md sections 3 and 4).
 //
 // A character is built from a handful of body parameters: the skeleton is laid out in the
 // Mixamo rest convention (T-pose, Y up, facing +Z, centimetres, left side at +X, feet on the

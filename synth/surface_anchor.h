@@ -1,7 +1,7 @@
 // Semantic surface points: a place on a character's body named the same way on every
 // character, so that a contact target found on one body can be re-expressed on another.
 //
-// The naming is the semantic coordinate of meshret/sensors.h (docs/design.md section 1), written
+// The naming is the semantic coordinate of meshret/sensors.h (docs/DESIGN.md section 1), written
 // again here on geometry/ primitives because synth/ depends on geometry/ only: bone b, a
 // position l along its axis, an angle phi around it. The ray leaves (1 - l) x_b + l x_end in
 // direction cos(phi) f + sin(phi) (f x d), d the bone's direction, f the forward axis (+Z, or +Y

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The validation sweep of the refinement's settings (docs/quality.md, README "Refinement"): every
+# The validation sweep of the refinement's settings (docs/QUALITY.md, README "Refinement"): every
 # setting runs on the validation split only, which holds training characters and clips:
 # Mousey's six training clips retargeted onto the six other training characters (AJ,
 # Big_Vegas, Goblin_D_Shareyko, Kaya, Peasant_Man, Warrok_W_Kurniawan), first FRAMES frames. No

@@ -207,7 +207,7 @@ geo::MixamoClip retarget_clip(const data::CharacterData& source, const data::Cha
           RefineResult<float> r = refine_window(problem, ro);
           if (o.guard) {
             // The penetration metric may not grow: where pulling the source's contacts in pushed
-            // the arms into the body (thin targets, docs/quality.md), the window is refined
+            // the arms into the body (thin targets, docs/QUALITY.md), the window is refined
             // again with the interaction terms weaker, step by step, and where none of those
             // brings it within the tolerance, the start is kept.
             const double before = window_penetration(problem.q_start, {}, clip, first, W, source, target);

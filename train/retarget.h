@@ -20,7 +20,7 @@ struct RetargetOptions {
   // The model's guard: each of its windows is moved toward Copy's until its root-relative MSE
   // against Copy (meshret::local_shift, in squared target heights) is at most this; 0: off.
   // On a body far from the training characters the network's output drifts (recipe 3 at 2,000
-  // steps: 3x Copy's root-relative MSE onto the unseen Ortiz, docs/quality.md), and no ground
+  // steps: 3x Copy's root-relative MSE onto the unseen Ortiz, docs/QUALITY.md), and no ground
   // truth says so at retarget time; the shift from Copy is what can be measured. The default is
   // the mean shift of the default refinement on the validation split (training characters only,
   // tools/validation_sweep.sh: 8.56e-5 over its 36 triples): the model may move as far from Copy
@@ -33,7 +33,7 @@ struct RetargetOptions {
   // more than guard_tolerance + guard_relative x p (percentage points) is refined again with the
   // dmi and contact weights scaled by each of guard_interaction_scales in turn, until one is
   // within that; where none is, the window is kept as it started. The defaults were chosen on the
-  // validation split of training characters only (tools/validation_sweep.sh; docs/quality.md):
+  // validation split of training characters only (tools/validation_sweep.sh; docs/QUALITY.md):
   // no validation target more penetrated than by Copy, and the lowest sum of the per-target mean
   // contact and penetration ratios.
   bool guard = true;

@@ -1,5 +1,5 @@
 #pragma once
-// `meshret train`: the training loop (docs/design.md section 1, item 5; issue 7).
+// `meshret train`: the training loop (docs/DESIGN.md section 1, item 5; issue 7).
 //
 // Each step draws a batch of B independent samples, as the authors' released code does: each a
 // training clip, a random window of T frames from it and a target character (the source itself

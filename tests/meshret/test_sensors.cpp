@@ -110,7 +110,7 @@ TEST_CASE("sensors on the real Mixamo characters") {
         CHECK(r.character.partial_mesh);  // its file holds only the joint rings
         continue;
       }
-      // docs/design.md section 5: 241 to 264 of 288 on these characters (Mutant, whose LeftHand has
+      // docs/DESIGN.md section 5: 241 to 264 of 288 on these characters (Mutant, whose LeftHand has
       // no weights, through the empty-leaf rule of sensor_bone_axis).
       CHECK(s.valid_count() >= 240);
       CHECK(s.valid_count() <= 270);

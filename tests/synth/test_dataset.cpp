@@ -70,7 +70,7 @@ double contact_error(const geo::Character& c, const Eigen::MatrixX4d& Q, const E
   return worst;
 }
 
-// docs/design.md section 5's penetration: per frame, the share of arm vertices inside the posed torso
+// docs/DESIGN.md section 5's penetration: per frame, the share of arm vertices inside the posed torso
 // segment meshes (generalised winding number > 0.5); the mean over every `step`-th frame, in %.
 double penetration_percent(const geo::Character& c, const Eigen::MatrixX4d& Q, const Eigen::MatrixX3d& root, int step) {
   std::vector<int> torso = c.faces_of_part(geo::BodyPart::Torso);
@@ -121,7 +121,7 @@ TEST_CASE("ground truth: the same program on another body keeps every contact on
       const Clip b = perform_clip(spec, *tgt.rig);
       INFO(clip_kind_name(kind) << " from " << src.g.character.name << " to " << tgt.g.character.name);
       REQUIRE(b.frames() == a.frames());
-      // The root follows docs/design.md: the source's scaled by the ratio of hip heights.
+      // The root follows docs/DESIGN.md: the source's scaled by the ratio of hip heights.
       CHECK((b.root - scaled_root(a.root, src.g.character, tgt.g.character)).cwiseAbs().maxCoeff() < 1e-9);
       // Torso, legs and head keep the source's rotations exactly; only arms adapt.
       for (int t = 0; t < a.frames(); ++t)

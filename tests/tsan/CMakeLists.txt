@@ -1,6 +1,6 @@
 # ThreadSanitizer's own check (configured only with -DMESHRET_TSAN=ON): the race canary must be
 # reported, with the OpenMP runtime's Archer annotations and its own accesses ignored, exactly as
-# the suite is run (docs/developers.md, "Sanitizers and fuzzing").
+# the suite is run (docs/DEVELOPING.md, "Sanitizers and fuzzing").
 find_package(OpenMP REQUIRED)
 add_executable(tsan_race_canary race_canary.cpp)
 target_link_libraries(tsan_race_canary PRIVATE OpenMP::OpenMP_CXX)
