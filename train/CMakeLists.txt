@@ -9,6 +9,7 @@ add_library(train STATIC
   dataset.cpp
   trainer.cpp
   retarget.cpp
+  batch_retarget.cpp
   distill.cpp
   evaluation.cpp
   peer_outputs.cpp

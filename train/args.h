@@ -20,6 +20,7 @@ class Args {
   // "a,b,c" as {a, b, c} (empty items dropped); empty when the flag is absent.
   std::vector<std::string> list(const std::string& name) const;
   bool help() const { return help_; }
+  const std::map<std::string, std::string>& values() const { return values_; }  // every flag given
 
  private:
   std::map<std::string, std::string> values_;

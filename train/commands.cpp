@@ -12,6 +12,7 @@
 #include "geometry/bvh_file.h"
 #include "synth/dataset.h"
 #include "train/args.h"
+#include "train/batch_retarget.h"
 #include "train/character_flags.h"
 #include "train/evaluation.h"
 #include "train/frame_picture.h"
@@ -134,11 +135,22 @@ torso and head; interaction targets that ask for penetration are replaced by sur
 
 const std::string kRetargetHelp = std::string(
     R"(usage: meshret retarget --source CHAR --target CHAR --motion IN.bvh --out OUT.bvh|OUT.glb [options]
+       meshret retarget --source CHAR --target DIR|A,B,.. --motion DIR|IN.bvh --out OUTDIR [--format bvh|glb]
 
 Retargets a whole clip of any length from the source character to the target character and
 writes it with the input's frame time: a BVH on the target's skeleton, or a glTF file (.glb or
-.gltf) with the target's mesh and skin playing the clip, which any glTF viewer or Blender opens. The model runs on 30 fps
-windows with half-window overlap, blended (no seams). Reports frames per second.
+.gltf) with the target's mesh and skin playing the clip, which any glTF viewer or Blender opens.
+The model runs on 30 fps windows with half-window overlap, blended (no seams). Reports frames
+per second.
+
+A library at once: when --motion is a folder (its .bvh, .fbx, .dae, .glb and .gltf files) or
+--target names several characters (a folder of them, or a comma list), every clip goes onto
+every character as OUTDIR/TARGET/CLIP.EXT, with a progress bar over the batch. A clip or
+character that fails is reported with its reason and skipped; the rest go on, and the exit
+status is 1 if any failed. Beside each output, CLIP.EXT.meshret.json records the settings and
+input files that made it: a rerun skips what is up to date and redoes the rest, so an
+interrupted batch resumes. OUTDIR/summary.csv and summary.json list every clip with its frames,
+time, penetration % and contact error against the source (no ground truth needed).
 
 options:
   --model CKPT            a training checkpoint (default: the shipped model,
@@ -148,14 +160,18 @@ options:
   --source, --target      character files (.npz, .glb/.gltf, .obj, .fbx)
   --motion IN.bvh         the source clip: a BVH, an FBX animation (with or without a skin), or
                           the animation of a skinned .glb/.gltf
-  --out OUT.bvh|OUT.glb   the result, by its extension: .bvh, .glb or .gltf (written atomically)
+  --out OUT.bvh|OUT.glb   the result, by its extension: .bvh, .glb or .gltf (written atomically);
+                          for a batch, the output folder
+  --format bvh|glb|gltf   a batch's output format (default bvh)
 )") + kRefineHelp + "\n" + kCharacterFlagsHelp + R"(  --source-joint-map, --source-units, --source-up, --source-forward
                           the same for the source character (the map also for the motion;
                           without one, --joint-map); the others apply to the target
 
-example:
+examples:
   meshret retarget --model runs/meshret/checkpoint.ckpt --source a.npz --target b.npz \
       --motion clap.bvh --out clap_on_b.bvh
+  meshret retarget --method copy --source a.npz --target b.npz,c.fbx --motion clips/ \
+      --out retargeted/ --format glb
 )";
 
 const std::string kInspectHelp = std::string(R"(usage: meshret inspect FILE [--json] [options]
@@ -372,9 +388,45 @@ RetargetOptions retarget_options(const Args& args, int fallback) {
   return o;
 }
 
+// Every clip of --motion (a folder, or one file) onto every character of --target (a folder, or a
+// comma list), into the folder --out (train/batch_retarget.h). Exit status 1 when a clip failed.
+int run_batch_retarget(const Args& args, const data::CharacterData& source, const data::CharacterReadOptions& source_read,
+                       const std::vector<std::string>& targets, RetargetOptions ro) {
+  const std::string out = args.required("out");
+  std::error_code ec;
+  AG_CHECK(!fs::exists(out, ec) || fs::is_directory(out, ec), "--out ", out,
+           " is a file, but a folder of clips or more than one target writes a folder: give a folder name");
+  AG_CHECK(!fs::path(out).has_extension() || fs::is_directory(out, ec), "--out ", out,
+           " looks like a file name, but a folder of clips or more than one target writes a folder "
+           "OUT/TARGET/CLIP.EXT: give a folder name (and --format bvh|glb|gltf)");
+  fs::create_directories(out);
+  BatchOptions bo;
+  bo.out_dir = out;
+  const std::string format = args.get("format", "bvh");
+  AG_CHECK(format == "bvh" || format == "glb" || format == "gltf", "--format must be bvh, glb or gltf, got '", format, "'");
+  bo.extension = "." + format;
+  ro.progress = false;  // one bar over the batch instead
+  ro.guard_log = nullptr;
+  bo.retarget = ro;
+  bo.settings = "meshret retarget batch 1\n" + describe_refinement(ro) + "\nmodel " + (ro.model ? "yes" : "no");
+  for (const auto& [flag, value] : args.values())
+    if (flag != "source" && flag != "target" && flag != "motion" && flag != "out") bo.settings += "\n--" + flag + " " + value;
+  bo.inputs.push_back(source.file);
+  if (ro.model) bo.inputs.push_back(args.has("model") ? args.get("model") : shipped_model_path());
+  const std::vector<std::string> clips = motion_files(args.required("motion"));
+  std::cout << "retargeting " << clips.size() << " clip" << (clips.size() == 1 ? "" : "s") << " onto " << targets.size()
+            << " character" << (targets.size() == 1 ? "" : "s") << " into " << out << "/TARGET/CLIP" << bo.extension
+            << "\n";
+  const BatchReport report =
+      retarget_batch(source, source_read, clips, targets, character_read_options(args), bo, std::cout);
+  std::cout << report.retargeted << " retargeted, " << report.up_to_date << " up to date (kept), " << report.failed
+            << " failed; summary " << (fs::path(out) / "summary.csv").string() << " and summary.json\n";
+  return report.failed ? 1 : 0;
+}
+
 int run_retarget_command(int argc, char** argv) {
   return guarded("retarget", [&] {
-    std::set<std::string> flags = with_refine_flags({"model", "source", "target", "motion", "out", "method"});
+    std::set<std::string> flags = with_refine_flags({"model", "source", "target", "motion", "out", "method", "format"});
     for (const char* prefix : {"", "source-"})
       for (const std::string& f : character_flags(prefix)) flags.insert(f);
     Args args(argc, argv, 1, flags, {});
@@ -384,32 +436,29 @@ int run_retarget_command(int argc, char** argv) {
     ro.guard_log = &std::cout;  // how often the penetration guard acted
     const std::string method = args.get("method", "model");
     AG_CHECK(method == "model" || method == "copy", "--method must be model or copy, got '", method, "'");
+    const std::string motion = args.required("motion");
+    const std::vector<std::string> targets = character_files(args.required("target"));
+    std::error_code ec;
+    const bool batch = fs::is_directory(motion, ec) || targets.size() > 1;
     const data::CharacterReadOptions source_read = source_read_options(args);
     const data::CharacterData a = data::load_character(args.required("source"), source_read);
-    const data::CharacterData b = data::load_character(args.required("target"), character_read_options(args));
-    geo::MixamoClip input = load_clip(args.required("motion"), nullptr, source_read.joint_map);
-    input.skeleton = a.character.skeleton;
-    const auto start = std::chrono::steady_clock::now();
-    geo::MixamoClip result;
     LoadedModel m;
     if (method == "model") {
       m = args.has("model") ? load_model(args.get("model")) : load_shipped_model(std::cout);
       ro.model = m.model.get();
     }
-    if (method == "copy" && ro.refine == 0)
-      result = copy_retarget(input, a.character, b.character);
-    else
-      result = retarget_clip(a, b, input, ro);
+    if (batch) return run_batch_retarget(args, a, source_read, targets, ro);
+    AG_CHECK(!args.has("format"), "--format is for a folder of clips or several targets; one clip's format is "
+             "--out's extension");
+    const data::CharacterData b = data::load_character(targets[0], character_read_options(args));
+    geo::MixamoClip input = load_clip(motion, nullptr, source_read.joint_map);
+    input.skeleton = a.character.skeleton;
+    const auto start = std::chrono::steady_clock::now();
+    const geo::MixamoClip result = retarget_or_copy(a, b, input, ro);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const std::string out = args.required("out");
-    result.frame_time = input.frame_time;
-    // The result goes onto the user's own rig: a target that was A-posed in its file gets the clip
-    // back on that rest pose (and a glTF file that rest mesh), and the joints their names in the file.
     const bool bvh = fs::path(out).extension() == ".bvh";
-    const geo::Character own = geo::character_as_in_file(b.character);
-    geo::MixamoClip written = geo::clip_to_file_rest(result, b.character.rest_change);
-    written.skeleton.names = own.skeleton.names;
-    write_clip(out, own, written);
+    write_on_file_rig(out, b, result);
     std::cout << "wrote " << out << ": " << result.frame_count() << " frames on " << b.name << "'s "
               << (bvh ? "skeleton" : "mesh") << " (" << method
               << (ro.refine ? " + " + std::to_string(ro.refine) + " refinement steps" : std::string())

@@ -14,19 +14,23 @@ void ProgressBar::update(int64_t done, const std::string& text) {
   if (start_done_ < 0) start_done_ = done, start_ = now;
   const double elapsed = std::chrono::duration<double>(now - start_).count();
   const double rate = elapsed > 0 ? double(done - start_done_) / elapsed : 0;
-  const double eta = rate > 0 ? double(total_ - done) / rate : 0;
+  // Before any progress since the first update there is no rate to tell, rather than a rate of 0.
+  char speed[96] = "rate --  ETA --";
+  if (rate > 0) {
+    const int eta = int(double(total_ - done) / rate);
+    std::snprintf(speed, sizeof speed, "%.2f %s/s  ETA %dm%02ds", rate, unit_.c_str(), eta / 60, eta % 60);
+  }
   const int64_t bucket = total_ > 0 ? done * 20 / total_ : 0;
   if (tty_) {
     if (done < total_ && std::chrono::duration<double>(now - last_draw_).count() < 0.1) return;
     last_draw_ = now;
     const int width = 24, filled = total_ > 0 ? int(width * done / total_) : 0;
-    std::fprintf(stderr, "\r[%.*s%*s] %lld/%lld %s  %.2f %s/s  ETA %dm%02ds  %s\033[K", filled,
-                 "########################", width - filled, "", (long long)done, (long long)total_, unit_.c_str(),
-                 rate, unit_.c_str(), int(eta) / 60, int(eta) % 60, text.c_str());
+    std::fprintf(stderr, "\r[%.*s%*s] %lld/%lld %s  %s  %s\033[K", filled, "########################", width - filled, "",
+                 (long long)done, (long long)total_, unit_.c_str(), speed, text.c_str());
   } else if (bucket != last_bucket_ || done == total_) {
     last_bucket_ = bucket;
-    std::fprintf(stderr, "%lld/%lld %s  %.2f %s/s  ETA %dm%02ds  %s\n", (long long)done, (long long)total_,
-                 unit_.c_str(), rate, unit_.c_str(), int(eta) / 60, int(eta) % 60, text.c_str());
+    std::fprintf(stderr, "%lld/%lld %s  %s  %s\n", (long long)done, (long long)total_, unit_.c_str(), speed,
+                 text.c_str());
   }
   std::fflush(stderr);
 }

@@ -7,6 +7,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "geometry/rest_pose.h"
 #include "geometry/rotation.h"
 #include "meshret/evaluate.h"
 #include "meshret/losses.h"
@@ -245,6 +246,19 @@ geo::MixamoClip retarget_clip(const data::CharacterData& source, const data::Cha
     for (int64_t t = 0; t < T; ++t) root_lift[size_t(t)] = refined.data()[t * (kValues + 1) + kValues];
   }
   return finish_clip(q, root_lift, clip, source, target, input);
+}
+
+geo::MixamoClip retarget_or_copy(const data::CharacterData& source, const data::CharacterData& target,
+                                 const geo::MixamoClip& input, const RetargetOptions& options) {
+  if (!options.model && options.refine == 0) return copy_retarget(input, source.character, target.character);
+  return retarget_clip(source, target, input, options);
+}
+
+void write_on_file_rig(const std::string& path, const data::CharacterData& target, const geo::MixamoClip& result) {
+  const geo::Character own = geo::character_as_in_file(target.character);
+  geo::MixamoClip written = geo::clip_to_file_rest(result, target.character.rest_change);
+  written.skeleton.names = own.skeleton.names;
+  write_clip(path, own, written);
 }
 
 RetargetOptions default_refinement() {

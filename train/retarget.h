@@ -47,6 +47,17 @@ struct RetargetOptions {
 geo::MixamoClip retarget_clip(const data::CharacterData& source, const data::CharacterData& target,
                               const geo::MixamoClip& input, const RetargetOptions& options);
 
+// What `meshret retarget` runs for one clip: retarget_clip, or plain Copy (meshret::copy_retarget,
+// on the input's own frames) when there is neither a model nor a refinement to run.
+geo::MixamoClip retarget_or_copy(const data::CharacterData& source, const data::CharacterData& target,
+                                 const geo::MixamoClip& input, const RetargetOptions& options);
+
+// Writes a result (on the target's T-pose skeleton) onto the user's own rig as the target's file
+// has it: a target that was A-posed in its file gets the clip back on that rest pose (and a glTF
+// file that rest mesh), and the joints their names in the file. The format is the extension's
+// (.bvh, .glb, .gltf); written atomically.
+void write_on_file_rig(const std::string& path, const data::CharacterData& target, const geo::MixamoClip& result);
+
 // What `meshret retarget` refines with by default: RefineOptions{}.iterations steps per window
 // and the defaults above.
 RetargetOptions default_refinement();

@@ -12,7 +12,7 @@ set_tests_properties(meshret_train_bad_flag PROPERTIES PASS_REGULAR_EXPRESSION "
 add_test(NAME meshret_train_missing_data COMMAND meshret_cli train --data /nonexistent)
 set_tests_properties(meshret_train_missing_data PROPERTIES PASS_REGULAR_EXPRESSION "/nonexistent: not a folder")
 
-add_executable(test_train test_end_to_end.cpp test_retarget_real.cpp test_eval_peers.cpp test_refine_clip.cpp
+add_executable(test_train test_end_to_end.cpp test_retarget_real.cpp test_eval_peers.cpp test_refine_clip.cpp test_batch_retarget.cpp
                           test_pictures.cpp test_loss_plot.cpp test_split.cpp test_fbx_cli.cpp
                           test_eval_table.cpp)
 find_package(assimp REQUIRED)

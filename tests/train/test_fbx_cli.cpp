@@ -19,23 +19,13 @@
 #include "tests/geometry/fbx_synth.h"
 #include "tests/geometry/random_clip.h"
 #include "tests/geometry/synth_character.h"
+#include "tests/train/run_command.h"
 #include "train/commands.h"
 
 using namespace geo;
+using meshret_test::run;
 
 namespace {
-
-// Runs a command with argv, returning its exit code and what it printed on stdout.
-int run(int (*command)(int, char**), std::vector<std::string> args, std::string& out) {
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  std::ostringstream captured;
-  std::streambuf* old = std::cout.rdbuf(captured.rdbuf());
-  const int rc = command(int(argv.size()), argv.data());
-  std::cout.rdbuf(old);
-  out = captured.str();
-  return rc;
-}
 
 const std::map<std::string, std::string> kUnreal = {
     {"Hips", "pelvis"},          {"Spine", "spine_01"},          {"Spine1", "spine_02"},     {"Spine2", "spine_03"},
