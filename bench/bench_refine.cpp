@@ -14,7 +14,8 @@
 
 #include "bench/timing.h"
 #include "meshret/evaluate.h"
-#include "train/retarget.h"
+#include "meshret/retarget.h"
+#include "train/dataset.h"
 
 using namespace meshret;
 namespace fs = std::filesystem;
@@ -36,8 +37,8 @@ int main(int argc, char** argv) {
     std::printf("bench_refine: no real data at %s, nothing measured\n", data.string().c_str());
     return 0;
   }
-  const data::CharacterData a = data::load_character((data / "characters/test/Mousey.npz").string());
-  const data::CharacterData b = data::load_character((data / "characters/test/Ortiz.npz").string());
+  const PreparedCharacter a = data::load_character((data / "characters/test/Mousey.npz").string());
+  const PreparedCharacter b = data::load_character((data / "characters/test/Ortiz.npz").string());
   geo::MixamoClip input = geo::clip_frames(resample_clip(load_clip((data / "motions/Mousey/Gangnam_Style.bvh").string()), 30), 0, frames);
   input.skeleton = a.character.skeleton;
   std::printf("%s; medians of %d runs\nMousey -> Ortiz, Gangnam_Style, %d frames at 30 fps, windows of 30 frames, hop 15\n\n",
@@ -55,12 +56,12 @@ int main(int argc, char** argv) {
   std::stringstream list(steps_list);
   std::string item;
   while (std::getline(list, item, ',')) {
-    cli::RetargetOptions o;
+    RetargetOptions o;
     o.refine = std::stoi(item);
     for (int threads : {1, all}) {
       if (threads == 1 && all == 1 && threads != all) continue;
       omp_set_num_threads(threads);
-      const double t = bench::median_seconds(repeats, [&] { cli::retarget_clip(a, b, input, o); }, 0);
+      const double t = bench::median_seconds(repeats, [&] { retarget_clip(a, b, input, o); }, 0);
       std::printf("%-8d %8d %14.1f\n", o.refine, threads, frames / t);
       if (all == 1) break;
     }

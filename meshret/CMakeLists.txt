@@ -12,6 +12,8 @@ add_library(meshret STATIC
   evaluate.cpp
   penetration.cpp
   refine.cpp
+  prepared_character.cpp
+  retarget.cpp
 )
 target_include_directories(meshret PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(meshret PUBLIC autograd nn geometry)

@@ -11,6 +11,7 @@
 #include "geometry/mixamo_reduction.h"
 #include "meshret/feet.h"
 #include "meshret/metrics.h"
+#include "meshret/prepared_character.h"
 
 namespace meshret {
 
@@ -35,6 +36,7 @@ struct Subject {
   const geo::Character* character = nullptr;
   const SensorSet* sensors = nullptr;
 };
+inline Subject subject_of(const PreparedCharacter& c) { return {&c.character, &c.sensors}; }
 
 struct RetargetMetrics {
   double mse = NAN, mse_local = NAN;  // against the ground truth (NaN without one)

@@ -5,6 +5,13 @@
 
 namespace meshret {
 
+Sample<float> sample_of(const PreparedCharacter& source, const PreparedCharacter& target) {
+  Sample<float> s;
+  s.source = &source.character, s.target = &target.character, s.rig_source = &source.rig, s.rig_target = &target.rig;
+  s.geometry_source = source.geometry, s.geometry_target = target.geometry;
+  return s;
+}
+
 template <typename T>
 Tensor<T> loss_rec(const Tensor<T>& q_pred, const Tensor<T>& q_source) {
   const Tensor<T> diff = ag::sub(q_pred, q_source);

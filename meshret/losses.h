@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "meshret/model.h"
+#include "meshret/prepared_character.h"
 #include "nn/conv1d.h"
 
 namespace meshret {
@@ -102,6 +103,9 @@ struct Sample {
   Tensor<T> root_source;                       // [B, T, 3] absolute root positions
   Tensor<T> q_teacher;                         // [B, T, J, 6] distillation target, or undefined
 };
+
+// The characters' part of a sample between two prepared characters; the caller fills the motion.
+Sample<float> sample_of(const PreparedCharacter& source, const PreparedCharacter& target);
 
 template <typename T>
 struct LossTerms {

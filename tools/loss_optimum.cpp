@@ -104,11 +104,9 @@ int main(int argc, char** argv) {
       const int n = int(d.characters.size());
       if (n < 2) break;
       const int target = (clip.character + 1 + done % (n - 1)) % n;  // never the performer
-      const data::CharacterData &a = d.characters[clip.character], &b = d.characters[target];
+      const PreparedCharacter &a = d.characters[clip.character], &b = d.characters[target];
       const int start = (clip.clip.frame_count() - frames) / 2;
-      Sample<float> s;
-      s.source = &a.character, s.target = &b.character, s.rig_source = &a.rig, s.rig_target = &b.rig;
-      s.geometry_source = a.geometry, s.geometry_target = b.geometry;
+      Sample<float> s = sample_of(a, b);
       s.q_source = ag::reshape(ag::slice(clip.q6, 0, start, start + frames), {1, frames, 22, 6});
       s.root_source = Tensor<float>::empty({1, frames, 3});
       for (int t = 0; t < frames; ++t)
@@ -150,7 +148,7 @@ int main(int argc, char** argv) {
       const geo::MixamoClip source = geo::clip_frames(clip.clip, start, frames);
       geo::MixamoClip copy = copy_retarget(source, a.character, b.character);
       const geo::MixamoClip optimum = clip_from_rot6d(q.detach(), copy);
-      const Subject sa{&a.character, &a.sensors}, sb{&b.character, &b.sensors};
+      const Subject sa = subject_of(a), sb = subject_of(b);
       const RetargetMetrics mc = evaluate_retarget(sa, sb, source, copy, nullptr);
       const RetargetMetrics mo = evaluate_retarget(sa, sb, source, optimum, nullptr, 20, mc.source_penetration);
       std::printf("%-28s %-18s %9.4f %9.4f %9.4f %9.4f %8.3f %8.3f %9.2f %9.2f %9.2f\n", clip.name.c_str(),

@@ -22,9 +22,11 @@
 #include <vector>
 
 #include "meshret/evaluate.h"
+#include "meshret/retarget.h"
 #include "train/args.h"
+#include "train/dataset.h"
 #include "train/pictures.h"
-#include "train/retarget.h"
+#include "train/progress.h"
 
 namespace fs = std::filesystem;
 using namespace meshret;
@@ -63,8 +65,8 @@ int main(int argc, char** argv) {
     const std::string target_file = args.get("target", data + "/characters/test/Ortiz.npz");
     const int frames = int(args.integer("frames", 300));
     AG_CHECK(frames > 0, "--frames must be positive, got ", frames);
-    const data::CharacterData a = data::load_character(source_file);
-    const data::CharacterData b = data::load_character(target_file);
+    const PreparedCharacter a = data::load_character(source_file);
+    const PreparedCharacter b = data::load_character(target_file);
     const auto prepared = [&](const std::string& file) {
       geo::MixamoClip clip = geo::clip_frames(resample_clip(load_clip(file), 30), 0, frames);
       clip.skeleton = a.character.skeleton;  // an input plays on its character
@@ -94,11 +96,11 @@ int main(int argc, char** argv) {
     const std::string motion = args.get("motion", data + "/motions/Mousey/Angry.bvh");
     const geo::MixamoClip input = prepared(motion);
     const geo::MixamoClip copy = copy_retarget(input, a.character, b.character);
-    cli::RetargetOptions o;
+    RetargetOptions o;
     o.refine = int(args.integer("refine", RefineOptions{}.iterations));
     AG_CHECK(o.refine > 0, "--refine wants a number of steps, 1 or more, not ", o.refine);
-    o.progress = true;
-    const geo::MixamoClip refined = cli::retarget_clip(a, b, input, o);
+    o.progress = cli::progress_bar_report("frames");
+    const geo::MixamoClip refined = retarget_clip(a, b, input, o);
 
     const std::vector<double> per_source = penetration_per_frame(a.character, input.Q, input.root);
     const std::vector<double> per_copy = penetration_per_frame(b.character, copy.Q, copy.root);

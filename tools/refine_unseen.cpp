@@ -7,7 +7,7 @@
 //
 //   refine_unseen [DATA_DIR] [--frames N] [--refine STEPS] [--targets A,B,C] [--no-feet] [--no-guard]
 //   (--no-feet: the refinement as it was before the feet term: no feet weight, the legs at the full step;
-//    --no-guard: without the penetration guard of train/retarget.h, as before it existed)
+//    --no-guard: without the penetration guard of meshret/retarget.h, as before it existed)
 // `meshret eval --model none --targets ... --sources Mousey,Ortiz --by target` gives the same
 // comparison per target with the means over Copy's.
 #include <cstdio>
@@ -17,7 +17,8 @@
 #include <string>
 
 #include "meshret/evaluate.h"
-#include "train/retarget.h"
+#include "meshret/retarget.h"
+#include "train/dataset.h"
 
 namespace fs = std::filesystem;
 using namespace meshret;
@@ -45,11 +46,11 @@ int main(int argc, char** argv) {
   }
   try {
     const std::string sources[2] = {"Mousey", "Ortiz"};
-    std::vector<data::CharacterData> from, to;
+    std::vector<PreparedCharacter> from, to;
     for (const std::string& s : sources) from.push_back(data::load_character(dir + "/characters/test/" + s + ".npz"));
     std::stringstream list(targets);
     for (std::string t; std::getline(list, t, ',');) to.push_back(data::load_character(dir + "/characters/test/" + t + ".npz"));
-    cli::RetargetOptions o;
+    RetargetOptions o;
     o.refine = steps;
     if (no_feet) o.refine_options.weights.feet = 0, o.refine_options.leg_step = 1;
     if (no_guard) o.guard = false;
@@ -64,12 +65,12 @@ int main(int argc, char** argv) {
       for (const auto& entry : fs::directory_iterator(dir + "/motions/" + sources[s])) {
         geo::MixamoClip input = geo::clip_frames(resample_clip(load_clip(entry.path().string()), 30), 0, frames);
         input.skeleton = from[s].character.skeleton;
-        for (const data::CharacterData& b : to) {
-          const Subject sa{&from[s].character, &from[s].sensors}, sb{&b.character, &b.sensors};
+        for (const PreparedCharacter& b : to) {
+          const Subject sa = subject_of(from[s]), sb = subject_of(b);
           const RetargetMetrics mc =
               evaluate_retarget(sa, sb, input, copy_retarget(input, from[s].character, b.character), nullptr);
           const RetargetMetrics mr =
-              evaluate_retarget(sa, sb, input, cli::retarget_clip(from[s], b, input, o), nullptr, 20, mc.source_penetration);
+              evaluate_retarget(sa, sb, input, retarget_clip(from[s], b, input, o), nullptr, 20, mc.source_penetration);
           std::printf("%-7s %-13s %-22s %6d | %8.3f %6lld %9.3f %7.2f %7.4f %8.5f | %8.3f %9.3f %7.2f %7.4f %8.5f\n",
                       sources[s].c_str(), b.name.c_str(), entry.path().stem().string().c_str(), input.frame_count(),
                       mc.contact, (long long)mc.contact_pairs, mc.contact_2r, mc.penetration, mc.foot_skating,

@@ -1,4 +1,4 @@
-# train: the data pipeline, the training loop, retargeting and evaluation (library `train`), and
+# train: the data pipeline, the training loop, evaluation and batch retargeting (library `train`), and
 # the meshret command-line program (target meshret_cli, since the meshret/ library owns the name
 # meshret; the program itself is build/bin/meshret).
 find_package(nlohmann_json REQUIRED)
@@ -8,7 +8,6 @@ add_library(train STATIC
   split.cpp
   dataset.cpp
   trainer.cpp
-  retarget.cpp
   batch_retarget.cpp
   distill.cpp
   evaluation.cpp

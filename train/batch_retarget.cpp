@@ -146,7 +146,7 @@ std::vector<std::string> character_files(const std::string& list_or_folder) {
   return list;
 }
 
-BatchReport retarget_batch(const data::CharacterData& source, const data::CharacterReadOptions& source_read,
+BatchReport retarget_batch(const PreparedCharacter& source, const data::CharacterReadOptions& source_read,
                            const std::vector<std::string>& clips, const std::vector<std::string>& targets,
                            const data::CharacterReadOptions& target_read, const BatchOptions& options,
                            std::ostream& log) {
@@ -172,7 +172,7 @@ BatchReport retarget_batch(const data::CharacterData& source, const data::Charac
     loaded.push_back(std::move(c));
   }
 
-  const Subject source_subject{&source.character, &source.sensors};
+  const Subject source_subject = subject_of(source);
   std::map<std::string, double> source_penetration;  // by clip: the same on every target
   BatchReport report;
   ProgressBar bar(int64_t(clips.size() * targets.size()), "clips");
@@ -180,7 +180,7 @@ BatchReport retarget_batch(const data::CharacterData& source, const data::Charac
   for (const std::string& target_path : targets) {
     const std::string target_name = fs::path(target_path).stem().string();
     const fs::path folder = fs::path(options.out_dir) / target_name;
-    std::optional<data::CharacterData> target;
+    std::optional<PreparedCharacter> target;
     std::string target_error;
     try {
       target = data::load_character(target_path, target_read);
@@ -204,7 +204,7 @@ BatchReport retarget_batch(const data::CharacterData& source, const data::Charac
           const geo::MixamoClip result = retarget_or_copy(source, *target, c.clip, options.retarget);
           row.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
           row.frames = result.frame_count();
-          const Subject target_subject{&target->character, &target->sensors};
+          const Subject target_subject = subject_of(*target);
           const auto known = source_penetration.find(c.name);
           const RetargetMetrics m =
               evaluate_retarget(source_subject, target_subject, c.clip, result, nullptr, 20,

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "meshret/retarget.h"
 #include "train/dataset.h"
-#include "train/retarget.h"
 
 namespace meshret::cli {
 
@@ -52,7 +52,7 @@ struct BatchReport {
 
 // Retargets every clip onto every target (targets outer, clips inner), writes the outputs, their
 // records and the summary. `log` gets one line per clip and the failures' reasons.
-BatchReport retarget_batch(const data::CharacterData& source, const data::CharacterReadOptions& source_read,
+BatchReport retarget_batch(const PreparedCharacter& source, const data::CharacterReadOptions& source_read,
                            const std::vector<std::string>& clips, const std::vector<std::string>& targets,
                            const data::CharacterReadOptions& target_read, const BatchOptions& options,
                            std::ostream& log);

@@ -10,13 +10,14 @@
 #include <sstream>
 
 #include "geometry/bvh_file.h"
+#include "meshret/retarget.h"
 #include "synth/dataset.h"
 #include "train/args.h"
 #include "train/batch_retarget.h"
 #include "train/character_flags.h"
 #include "train/evaluation.h"
 #include "train/frame_picture.h"
-#include "train/retarget.h"
+#include "train/progress.h"
 #include "train/trainer.h"
 
 namespace meshret::cli {
@@ -390,7 +391,7 @@ RetargetOptions retarget_options(const Args& args, int fallback) {
 
 // Every clip of --motion (a folder, or one file) onto every character of --target (a folder, or a
 // comma list), into the folder --out (train/batch_retarget.h). Exit status 1 when a clip failed.
-int run_batch_retarget(const Args& args, const data::CharacterData& source, const data::CharacterReadOptions& source_read,
+int run_batch_retarget(const Args& args, const PreparedCharacter& source, const data::CharacterReadOptions& source_read,
                        const std::vector<std::string>& targets, RetargetOptions ro) {
   const std::string out = args.required("out");
   std::error_code ec;
@@ -405,7 +406,7 @@ int run_batch_retarget(const Args& args, const data::CharacterData& source, cons
   const std::string format = args.get("format", "bvh");
   AG_CHECK(format == "bvh" || format == "glb" || format == "gltf", "--format must be bvh, glb or gltf, got '", format, "'");
   bo.extension = "." + format;
-  ro.progress = false;  // one bar over the batch instead
+  ro.progress = nullptr;  // one bar over the batch instead
   ro.guard_log = nullptr;
   bo.retarget = ro;
   bo.settings = "meshret retarget batch 1\n" + describe_refinement(ro) + "\nmodel " + (ro.model ? "yes" : "no");
@@ -432,7 +433,7 @@ int run_retarget_command(int argc, char** argv) {
     Args args(argc, argv, 1, flags, {});
     if (args.help()) return std::cout << kRetargetHelp, 0;
     RetargetOptions ro = retarget_options(args, RefineOptions{}.iterations);
-    ro.progress = true;
+    ro.progress = progress_bar_report("frames");
     ro.guard_log = &std::cout;  // how often the penetration guard acted
     const std::string method = args.get("method", "model");
     AG_CHECK(method == "model" || method == "copy", "--method must be model or copy, got '", method, "'");
@@ -441,7 +442,7 @@ int run_retarget_command(int argc, char** argv) {
     std::error_code ec;
     const bool batch = fs::is_directory(motion, ec) || targets.size() > 1;
     const data::CharacterReadOptions source_read = source_read_options(args);
-    const data::CharacterData a = data::load_character(args.required("source"), source_read);
+    const PreparedCharacter a = data::load_character(args.required("source"), source_read);
     LoadedModel m;
     if (method == "model") {
       m = args.has("model") ? load_model(args.get("model")) : load_shipped_model(std::cout);
@@ -450,7 +451,7 @@ int run_retarget_command(int argc, char** argv) {
     if (batch) return run_batch_retarget(args, a, source_read, targets, ro);
     AG_CHECK(!args.has("format"), "--format is for a folder of clips or several targets; one clip's format is "
              "--out's extension");
-    const data::CharacterData b = data::load_character(targets[0], character_read_options(args));
+    const PreparedCharacter b = data::load_character(targets[0], character_read_options(args));
     geo::MixamoClip input = load_clip(motion, nullptr, source_read.joint_map);
     input.skeleton = a.character.skeleton;
     const auto start = std::chrono::steady_clock::now();

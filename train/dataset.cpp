@@ -58,25 +58,13 @@ geo::CharacterLoadResult read_character_file(const std::string& path, const Char
   return r;
 }
 
-CharacterData load_character(const std::string& path, const CharacterReadOptions& options) {
+PreparedCharacter load_character(const std::string& path, const CharacterReadOptions& options) {
   const geo::CharacterLoadResult r = read_character_file(path, options);
   AG_CHECK(r.ok(), r.error);
   AG_CHECK(!r.character.partial_mesh, path,
            ": the mesh does not cover the body (a partial mesh), so its sensors and "
            "penetration would be meaningless");
   return prepare_character(r.character, fs::path(path).stem().string(), path);
-}
-
-CharacterData prepare_character(const geo::Character& character, const std::string& name, const std::string& file) {
-  CharacterData c;
-  c.file = file;
-  c.name = name;
-  c.character = character;
-  c.sensors = derive_sensors(c.character);
-  AG_CHECK(c.sensors.arm_radius > 0, file, ": no valid arm sensor");
-  c.rig = make_rig<float>(c.character, c.sensors);
-  c.geometry = geometry_features<float>(c.character, c.sensors);
-  return c;
 }
 
 Dataset with_reproportioned(const Dataset& d, int copies, double spread, uint64_t seed, std::ostream& log) {
@@ -86,7 +74,7 @@ Dataset with_reproportioned(const Dataset& d, int copies, double spread, uint64_
   ag::Rng rng(seed * 2654435761ull + 17);
   const size_t originals = d.characters.size();
   for (size_t i = 0; i < originals; ++i) {
-    const CharacterData& c = d.characters[i];
+    const PreparedCharacter& c = d.characters[i];
     const bool trains = d.split.train_characters.empty() ||
                         std::find(d.split.train_characters.begin(), d.split.train_characters.end(), c.name) !=
                             d.split.train_characters.end();
@@ -108,12 +96,6 @@ Dataset with_reproportioned(const Dataset& d, int copies, double spread, uint64_
   return out;
 }
 
-Tensor<float> clip_rot6d(const geo::MixamoClip& clip) {
-  const int64_t T = clip.frame_count();
-  const Tensor<float> R = quaternions_to_matrices<float>(clip.Q, {T, 22});
-  ag::NoGradGuard no_grad;
-  return matrix_to_rot6d(R);
-}
 
 Dataset load_dataset(const std::string& dir, const LoadOptions& options, std::ostream* log) {
   AG_CHECK(fs::is_directory(dir), dir, ": not a folder");

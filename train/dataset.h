@@ -17,18 +17,10 @@
 #include "geometry/character_convention.h"
 #include "geometry/joint_map.h"
 #include "geometry/mixamo_reduction.h"
-#include "meshret/posing.h"
+#include "meshret/prepared_character.h"
 #include "train/split.h"
 
 namespace meshret::data {
-
-struct CharacterData {
-  std::string name, file;
-  geo::Character character;
-  SensorSet sensors;
-  Rig<float> rig;
-  Tensor<float> geometry;  // [S, 14] geometry-encoder input
-};
 
 struct ClipData {
   std::string name, file;
@@ -39,7 +31,7 @@ struct ClipData {
 
 struct Dataset {
   std::string dir;
-  std::vector<CharacterData> characters;
+  std::vector<PreparedCharacter> characters;
   std::vector<ClipData> clips;
   std::vector<std::string> skipped;  // "file: reason"
   Split split;                       // from manifest.json when present
@@ -67,21 +59,14 @@ Dataset load_dataset(const std::string& dir, const LoadOptions& options = {}, st
 // loader's warnings; fails on an unknown extension.
 geo::CharacterLoadResult read_character_file(const std::string& path, const CharacterReadOptions& options = {});
 // The same, checked for use (no partial mesh, a valid arm sensor), with its sensors and rig.
-CharacterData load_character(const std::string& path, const CharacterReadOptions& options = {});
+PreparedCharacter load_character(const std::string& path, const CharacterReadOptions& options = {});
 // True for the extensions read_character_file reads.
 bool is_character_file(const std::string& path);
-
-// The character ready for the method (sensors, rig, geometry features) from a loaded one; fails
-// naming `name` when no arm sensor is valid.
-CharacterData prepare_character(const geo::Character& character, const std::string& name, const std::string& file);
 
 // The dataset with `copies` re-proportioned versions of each training character added as training
 // characters (geometry/reproportion.h; named NAME~1, NAME~2, ...), their proportions drawn from
 // `seed` within geo::random_proportions(spread). They have no clips: they are targets only. A
 // copy that cannot be used is left out and said on `log`.
 Dataset with_reproportioned(const Dataset& d, int copies, double spread, uint64_t seed, std::ostream& log);
-
-// 6-D rotations [T, 22, 6] of a clip.
-Tensor<float> clip_rot6d(const geo::MixamoClip& clip);
 
 }  // namespace meshret::data

@@ -81,10 +81,10 @@ DistillTargets make_distill_targets(const data::Dataset& d, const std::vector<co
   cache.metadata["key"] = out.key;
   for (const Job& j : jobs) {
     const data::ClipData& clip = *(j.mirrored ? mirrored : clips)[size_t(j.pick)];
-    const data::CharacterData &a = d.characters[size_t(clip.character)], &b = d.characters[size_t(j.target)];
+    const PreparedCharacter &a = d.characters[size_t(clip.character)], &b = d.characters[size_t(j.target)];
     geo::MixamoClip input = clip.clip;
     input.skeleton = a.character.skeleton;
-    const Tensor<float> q6 = data::clip_rot6d(retarget_clip(a, b, input, refine));
+    const Tensor<float> q6 = clip_rot6d(retarget_clip(a, b, input, refine));
     out.teachers_[{j.pick, j.mirrored, j.target}] = q6;
     cache.put(teacher_name(j.pick, j.mirrored, j.target), q6);
     done += clip.clip.frame_count();

@@ -1,6 +1,6 @@
 #pragma once
 // Distillation targets: the training clips, and their mirrors, retargeted by Copy+refine (the
-// refinement that `meshret retarget` runs, train/retarget.h) onto every other training
+// refinement that `meshret retarget` runs, meshret/retarget.h) onto every other training
 // character, so that training can ask the network for in one forward pass what the refinement
 // finds in seconds per window (the loss_distill term of meshret/losses.h, `train --distill W`).
 //
@@ -15,8 +15,8 @@
 #include <tuple>
 #include <vector>
 
+#include "meshret/retarget.h"
 #include "train/dataset.h"
-#include "train/retarget.h"
 
 namespace meshret::cli {
 

@@ -14,9 +14,9 @@
 
 #include "files/atomic_file.h"
 #include "geometry/bvh_file.h"
+#include "meshret/retarget.h"
 #include "train/peer_outputs.h"
 #include "train/progress.h"
-#include "train/retarget.h"
 
 namespace meshret::cli {
 
@@ -206,7 +206,7 @@ std::vector<EvalRow> evaluate_dataset(const data::Dataset& d, MeshRetModel<float
   int64_t done = 0;
   for (const Job& job : jobs) {
     const data::ClipData& clip = d.clips[job.clip];
-    const data::CharacterData &a = d.characters[clip.character], &b = d.characters[job.target];
+    const PreparedCharacter &a = d.characters[clip.character], &b = d.characters[job.target];
     geo::MixamoClip truth;
     bool has_truth = !job.gt_file.empty();
     if (has_truth) {
@@ -242,7 +242,7 @@ std::vector<EvalRow> evaluate_dataset(const data::Dataset& d, MeshRetModel<float
     std::optional<double> source_penetration;
     for (auto& [method, result] : results) {
       EvalRow row{method, a.name, b.name, clip.name, split, {}};
-      row.metrics = evaluate_retarget({&a.character, &a.sensors}, {&b.character, &b.sensors}, input, result,
+      row.metrics = evaluate_retarget(subject_of(a), subject_of(b), input, result,
                                       has_truth ? &truth : nullptr, 20, source_penetration);
       row.metrics.shift_local = local_shift(b.character, result, results.front().second);
       row.frames = input.frame_count();

@@ -17,8 +17,8 @@
 
 #include "meshret/evaluate.h"
 #include "meshret/model.h"
+#include "meshret/retarget.h"
 #include "train/dataset.h"
-#include "train/retarget.h"
 
 namespace meshret::cli {
 

@@ -4,8 +4,8 @@
 #include <cstdio>
 
 #include "meshret/evaluate.h"
+#include "meshret/retarget.h"
 #include "train/pictures.h"
-#include "train/retarget.h"
 
 namespace meshret::cli {
 
@@ -23,13 +23,13 @@ FramePicture write_frame_picture(const std::string& path, const data::Dataset& d
       if (row.method == "Copy" && row.metrics.contact > worst->metrics.contact) worst = &row;
   for (const data::ClipData& clip : d.clips) {
     if (clip.name != worst->clip || d.characters[clip.character].name != worst->source) continue;
-    const data::CharacterData& a = d.characters[clip.character];
-    const data::CharacterData& b = d.characters[d.find_character(worst->target)];
+    const PreparedCharacter& a = d.characters[clip.character];
+    const PreparedCharacter& b = d.characters[d.find_character(worst->target)];
     geo::MixamoClip input = o.max_frames > 0 ? geo::clip_frames(clip.clip, 0, o.max_frames) : clip.clip;  // as measured
     input.skeleton = a.character.skeleton;
     struct Shown {
       const char* title;
-      const data::CharacterData* who;
+      const PreparedCharacter* who;
       geo::MixamoClip clip;
     };
     std::vector<Shown> shown{{"SOURCE", &a, input}, {"COPY", &b, copy_retarget(input, a.character, b.character)}};

@@ -117,7 +117,7 @@ PeerSearch find_peer_outputs(const data::Dataset& d) {
 }
 
 EvalRow evaluate_peer_output(const data::Dataset& d, const PeerOutput& peer, const EvalOptions& o, std::ostream& log) {
-  const data::CharacterData& b = d.characters[d.find_character(peer.target)];
+  const PreparedCharacter& b = d.characters[d.find_character(peer.target)];
   geo::MixamoClip result = resample_clip(load_clip(peer.file), 30);
   const geo::MixamoClip truth_full = resample_clip(load_clip(peer.ground_truth), 30);
   int frames = std::min(result.frame_count(), truth_full.frame_count());
@@ -151,12 +151,12 @@ EvalRow evaluate_peer_output(const data::Dataset& d, const PeerOutput& peer, con
   row.split = split_of(d, b.name, peer.clip);
   row.frames = frames;
   row.source_in_dataset = d.find_character(peer.source) >= 0;
-  const Subject target{&b.character, &b.sensors};
+  const Subject target = subject_of(b);
   if (source) {
-    const data::CharacterData& a = d.characters[source->character];
+    const PreparedCharacter& a = d.characters[source->character];
     geo::MixamoClip input = geo::clip_frames(source->clip, 0, frames);
     input.skeleton = a.character.skeleton;
-    row.metrics = evaluate_retarget({&a.character, &a.sensors}, target, input, result, &truth);
+    row.metrics = evaluate_retarget(subject_of(a), target, input, result, &truth);
   } else {
     row.reference = "ground truth";
     geo::MixamoClip reference = truth;

@@ -40,4 +40,17 @@ void ProgressBar::finish(const std::string& text) {
   if (tty_) std::fprintf(stderr, "\n");
 }
 
+std::function<void(int64_t, int64_t, const std::string&)> progress_bar_report(const std::string& unit) {
+  auto bar = std::make_shared<std::unique_ptr<ProgressBar>>();
+  return [bar, unit](int64_t done, int64_t total, const std::string& note) {
+    if (!*bar) *bar = std::make_unique<ProgressBar>(total, unit);
+    if (done < total) {
+      (*bar)->update(done, note);
+    } else {
+      (*bar)->finish(note);
+      bar->reset();  // a next clip starts a new bar
+    }
+  };
+}
+
 }  // namespace meshret::cli

@@ -3,6 +3,8 @@
 // terminal it redraws one line (at most 10 times a second); otherwise it prints a line every 5 %.
 
 #include <chrono>
+#include <functional>
+#include <memory>
 #include <string>
 
 namespace meshret::cli {
@@ -20,5 +22,9 @@ class ProgressBar {
   int64_t start_done_ = -1, last_bucket_ = -1;
   std::chrono::steady_clock::time_point start_, last_draw_;
 };
+
+// A progress report (done, total, note) that draws a bar of `unit` on stderr, made at the first
+// report and finished when done reaches total: meshret::RetargetOptions::progress takes one.
+std::function<void(int64_t done, int64_t total, const std::string& note)> progress_bar_report(const std::string& unit);
 
 }  // namespace meshret::cli

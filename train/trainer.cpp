@@ -84,7 +84,7 @@ std::vector<data::ClipData> mirrored_clips(const data::Dataset& d, const Trainin
   for (int i : set.clips) {
     data::ClipData m = d.clips[i];
     m.clip = geo::mirror_left_right(m.clip);
-    m.q6 = data::clip_rot6d(m.clip);
+    m.q6 = clip_rot6d(m.clip);
     out.push_back(std::move(m));
   }
   return out;
@@ -289,10 +289,8 @@ TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostr
       while (target == clip.character);
     }
     self = target == clip.character;
-    const data::CharacterData &a = d.characters[clip.character], &b = d.characters[target];
-    Sample<float> s;
-    s.source = &a.character, s.target = &b.character, s.rig_source = &a.rig, s.rig_target = &b.rig;
-    s.geometry_source = a.geometry, s.geometry_target = b.geometry;
+    const PreparedCharacter &a = d.characters[clip.character], &b = d.characters[target];
+    Sample<float> s = sample_of(a, b);
     const Tensor<float>* teacher = distill ? teachers.find(int(pick), mirror, target) : nullptr;
     draw_windows(clip, teacher, windows, config.window, rng, s.q_source, s.root_source, s.q_teacher);
     return s;

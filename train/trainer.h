@@ -20,8 +20,8 @@
 #include <string>
 
 #include "meshret/losses.h"
+#include "meshret/retarget.h"
 #include "train/dataset.h"
-#include "train/retarget.h"
 
 namespace meshret::cli {
 

@@ -16,7 +16,7 @@ namespace meshret_test {
 
 using namespace meshret;
 
-inline data::CharacterData generated(synth::BodyType type, uint64_t seed, const std::string& name) {
+inline PreparedCharacter generated(synth::BodyType type, uint64_t seed, const std::string& name) {
   synth::CharacterBuildOptions o;
   o.target_triangles = 5000;  // small meshes keep the test fast (seeds as tests/synth use)
   const synth::GeneratedCharacter g = synth::generate_character(synth::random_character_params(seed, type, name), o);
@@ -27,7 +27,7 @@ inline data::CharacterData generated(synth::BodyType type, uint64_t seed, const 
 }
 
 // The synthetic hands-on-belly clip (seed 3) of `seconds` performed by `performer`.
-inline geo::MixamoClip hands_on_belly(const data::CharacterData& performer, double seconds) {
+inline geo::MixamoClip hands_on_belly(const PreparedCharacter& performer, double seconds) {
   synth::ClipSpec spec;
   spec.name = "hands_on_belly";
   spec.kind = synth::ClipKind::HandsOnBelly;

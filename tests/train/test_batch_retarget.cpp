@@ -39,8 +39,8 @@ TEST_CASE("retarget a folder of clips onto two characters, skip a broken file, r
   fs::remove_all(root);
   const fs::path clips = root / "clips", out = root / "out";
   fs::create_directories(clips);
-  const data::CharacterData thin = meshret_test::generated(synth::BodyType::Thin, 100, "BatchThin");
-  const data::CharacterData obese = meshret_test::generated(synth::BodyType::Obese, 101, "BatchObese");
+  const PreparedCharacter thin = meshret_test::generated(synth::BodyType::Thin, 100, "BatchThin");
+  const PreparedCharacter obese = meshret_test::generated(synth::BodyType::Obese, 101, "BatchObese");
   const geo::MixamoClip belly = meshret_test::hands_on_belly(thin, 1);
   write_clip((clips / "belly.bvh").string(), thin.character, belly);
   write_clip((clips / "short.bvh").string(), thin.character, geo::clip_frames(belly, 0, 12));
@@ -75,7 +75,7 @@ TEST_CASE("retarget a folder of clips onto two characters, skip a broken file, r
   geo::MixamoClip read_back = load_clip((clips / "belly.bvh").string());  // as the batch read it (6 decimals)
   read_back.skeleton = thin.character.skeleton;
   const geo::MixamoClip copy = copy_retarget(read_back, thin.character, obese.character);
-  const RetargetMetrics m = evaluate_retarget({&thin.character, &thin.sensors}, {&obese.character, &obese.sensors},
+  const RetargetMetrics m = evaluate_retarget(subject_of(thin), subject_of(obese),
                                               read_back, copy, nullptr);
   REQUIRE(m.penetration > 2);
   int checked = 0;
@@ -120,7 +120,7 @@ TEST_CASE("a batch refuses an output that is a file, and names clashing clips") 
   const fs::path root = fs::path(MESHRET_TEST_TMP) / "batch_refusals";
   fs::remove_all(root);
   fs::create_directories(root / "clips");
-  const data::CharacterData thin = meshret_test::generated(synth::BodyType::Thin, 100, "BatchThin");
+  const PreparedCharacter thin = meshret_test::generated(synth::BodyType::Thin, 100, "BatchThin");
   const geo::MixamoClip belly = meshret_test::hands_on_belly(thin, 0.5);
   write_clip((root / "clips" / "walk.bvh").string(), thin.character, belly);
   std::string printed;

@@ -9,11 +9,11 @@
 
 #include "geometry/bvh_file.h"
 #include "meshret/evaluate.h"
+#include "meshret/retarget.h"
 #include "nn/checkpoint.h"
 #include "synth/dataset.h"
 #include "train/evaluation.h"
 #include "train/loss_plot.h"
-#include "train/retarget.h"
 #include "train/trainer.h"
 
 using namespace meshret;
@@ -131,8 +131,8 @@ TEST_CASE("train, resume bit-exactly, retarget and evaluate") {
   nn::save_checkpoint(old_path, old);
   CHECK_THROWS_WITH(load_model(old_path), doctest::Contains("was made with an older recipe (1"));
   const data::ClipData& clip = d.clips[0];
-  const data::CharacterData& a = d.characters[clip.character];
-  const data::CharacterData& b = d.characters[(clip.character + 1) % 3];
+  const PreparedCharacter& a = d.characters[clip.character];
+  const PreparedCharacter& b = d.characters[(clip.character + 1) % 3];
   geo::MixamoClip input = clip.clip;
   input.skeleton = a.character.skeleton;
   const geo::MixamoClip out = retarget_with_model(*m.model, a, b, input);
@@ -218,7 +218,7 @@ TEST_CASE("a shipped model: the weights alone, read back as the checkpoint, and 
   // The same network: the same output on a window.
   LoadedModel from_run = load_model(run.checkpoint), from_file = load_model(shipped);
   const data::ClipData& clip = d.clips[0];
-  const data::CharacterData &a = d.characters[clip.character], &b = d.characters[(clip.character + 1) % 3];
+  const PreparedCharacter &a = d.characters[clip.character], &b = d.characters[(clip.character + 1) % 3];
   geo::MixamoClip input = geo::clip_frames(clip.clip, 0, 30);
   input.skeleton = a.character.skeleton;
   CHECK(retarget_with_model(*from_run.model, a, b, input).Q == retarget_with_model(*from_file.model, a, b, input).Q);
@@ -250,7 +250,7 @@ TEST_CASE("re-proportioned training bodies: named copies of each training charac
   REQUIRE(more.characters.size() == 3 * d.characters.size());
   CHECK(log.str().find("6 re-proportioned copies added") != std::string::npos);
   for (size_t i = 0; i < d.characters.size(); ++i) {
-    const data::CharacterData& copy = more.characters[d.characters.size() + 2 * i];
+    const PreparedCharacter& copy = more.characters[d.characters.size() + 2 * i];
     CHECK(copy.name == d.characters[i].name + "~1");
     CHECK(copy.character.height != doctest::Approx(d.characters[i].character.height).epsilon(1e-6));
     CHECK(copy.sensors.arm_radius > 0);
@@ -274,7 +274,7 @@ TEST_CASE("the model's guard: a window farther from Copy than the cap is moved t
   fs::remove_all(tmp("e2e_cap"));
   LoadedModel m = load_model(train(d, options("e2e_cap", 3), log).checkpoint);
   const data::ClipData& clip = d.clips[0];
-  const data::CharacterData &a = d.characters[clip.character], &b = d.characters[(clip.character + 1) % 3];
+  const PreparedCharacter &a = d.characters[clip.character], &b = d.characters[(clip.character + 1) % 3];
   geo::MixamoClip input = geo::clip_frames(clip.clip, 0, 30);  // one window of the model
   input.skeleton = a.character.skeleton;
   const geo::MixamoClip copy = copy_retarget(input, a.character, b.character);

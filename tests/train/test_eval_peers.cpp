@@ -13,9 +13,9 @@
 #include "geometry/bvh_file.h"
 #include "synth/dataset.h"
 #include "tests/geometry/test_util.h"
+#include "tests/train/temporary_dataset.h"
 #include "train/evaluation.h"
 #include "train/peer_outputs.h"
-#include "tests/train/temporary_dataset.h"
 
 using namespace meshret;
 using namespace meshret::cli;
@@ -148,7 +148,7 @@ TEST_CASE("eval peers: a target token is a character's name or its first words")
 
 TEST_CASE("eval peers: the ground truth as a peer scores zero error and the ground truth's own numbers") {
   const PeerCase& c = peer_case();
-  const data::CharacterData &A = c.d.characters[c.a], &B = c.d.characters[c.b];
+  const PreparedCharacter &A = c.d.characters[c.a], &B = c.d.characters[c.b];
   const Evaluated& e = evaluated();
   INFO(e.log);
   const geo::MixamoClip truth = first_frames(resample_clip(load_clip(c.truth_file), 30), 20);

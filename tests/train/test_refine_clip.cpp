@@ -6,8 +6,8 @@
 #include <sstream>
 
 #include "meshret/evaluate.h"
+#include "meshret/retarget.h"
 #include "tests/train/synthetic_pair.h"
-#include "train/retarget.h"
 
 using namespace meshret;
 namespace fs = std::filesystem;
@@ -16,12 +16,12 @@ using meshret_test::generated;
 using meshret_test::hands_on_belly;
 
 TEST_CASE("refinement takes Copy's hands out of an obese belly and keeps them on it") {
-  const data::CharacterData thin = generated(synth::BodyType::Thin, 100, "RefineThin");
-  const data::CharacterData obese = generated(synth::BodyType::Obese, 101, "RefineObese");
+  const PreparedCharacter thin = generated(synth::BodyType::Thin, 100, "RefineThin");
+  const PreparedCharacter obese = generated(synth::BodyType::Obese, 101, "RefineObese");
   const geo::MixamoClip input = hands_on_belly(thin, 2);
 
   const geo::MixamoClip copy = copy_retarget(input, thin.character, obese.character);
-  const Subject a{&thin.character, &thin.sensors}, b{&obese.character, &obese.sensors};
+  const Subject a = subject_of(thin), b = subject_of(obese);
   const RetargetMetrics mc = evaluate_retarget(a, b, input, copy, nullptr);
   CHECK(mc.penetration > 2);  // the case is what it claims to be
   // The defaults (weighed against the MSE to a Copy-like ground truth on real data) take most of
@@ -31,10 +31,10 @@ TEST_CASE("refinement takes Copy's hands out of an obese belly and keeps them on
   // 2R 15). Not verified: whether the rest is the upper arm near the shoulder, which the junction
   // rule of meshret/penetration.h leaves out of the term's query points.
   {
-    cli::RetargetOptions o;
+    RetargetOptions o;
     o.refine = 40;
     const double weight = o.refine_options.weights.penetration;
-    const geo::MixamoClip refined = cli::retarget_clip(thin, obese, input, o);
+    const geo::MixamoClip refined = retarget_clip(thin, obese, input, o);
     REQUIRE(refined.frame_count() == input.frame_count());
     const RetargetMetrics mr = evaluate_retarget(a, b, input, refined, nullptr, 20, mc.source_penetration);
     MESSAGE("penetration weight " << weight << ": Copy penetration " << mc.penetration << " %, contact " << mc.contact
@@ -48,11 +48,11 @@ TEST_CASE("refinement takes Copy's hands out of an obese belly and keeps them on
 }
 
 TEST_CASE("the refinement guard: a window that penetrates more than its start is redone or kept as it started") {
-  const data::CharacterData thin = generated(synth::BodyType::Thin, 100, "GuardThin");
-  const data::CharacterData obese = generated(synth::BodyType::Obese, 101, "GuardObese");
+  const PreparedCharacter thin = generated(synth::BodyType::Thin, 100, "GuardThin");
+  const PreparedCharacter obese = generated(synth::BodyType::Obese, 101, "GuardObese");
   const geo::MixamoClip input = hands_on_belly(obese, 1.5);
   const geo::MixamoClip copy = copy_retarget(input, obese.character, thin.character);
-  cli::RetargetOptions o;
+  RetargetOptions o;
   o.refine = 5;
   o.guard = true;
   std::ostringstream log;
@@ -60,7 +60,7 @@ TEST_CASE("the refinement guard: a window that penetrates more than its start is
   // 45 frames: two windows of 30 (starts 0 and 15). A tolerance no window can meet: each is
   // redone, then kept as it started, so the result is Copy's rotations and root.
   o.guard_tolerance = -1e9;
-  const geo::MixamoClip kept = cli::retarget_clip(obese, thin, input, o);
+  const geo::MixamoClip kept = retarget_clip(obese, thin, input, o);
   CHECK((kept.Q - copy.Q).cwiseAbs().maxCoeff() < 1e-5);
   CHECK((kept.root - copy.root).cwiseAbs().maxCoeff() < 1e-4);
   INFO(log.str());
@@ -70,9 +70,9 @@ TEST_CASE("the refinement guard: a window that penetrates more than its start is
   o.guard_tolerance = 1e9;
   std::ostringstream quiet;
   o.guard_log = &quiet;
-  const geo::MixamoClip guarded = cli::retarget_clip(obese, thin, input, o);
+  const geo::MixamoClip guarded = retarget_clip(obese, thin, input, o);
   o.guard = false;
-  const geo::MixamoClip unguarded = cli::retarget_clip(obese, thin, input, o);
+  const geo::MixamoClip unguarded = retarget_clip(obese, thin, input, o);
   CHECK(guarded.Q == unguarded.Q);
   CHECK(quiet.str().empty());
 }

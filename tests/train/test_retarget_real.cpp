@@ -56,7 +56,7 @@ TEST_CASE("meshret retarget on a real Mixamo clip writes a BVH on the target's s
   const geo::BvhReadResult input = geo::read_bvh(motion);
   REQUIRE_MESSAGE(input.ok(), input.error);
   REQUIRE(input.bvh.joint_count() > 22);  // the full skeleton, reduced on the way in
-  const data::CharacterData b = data::load_character(target);
+  const PreparedCharacter b = data::load_character(target);
 
   // An untrained tiny model in a training checkpoint: the command's whole path, file to file.
   const ModelConfig config = ModelConfig::from_preset("tiny");

@@ -5,15 +5,20 @@
 // weights (so there are no seams), turned back into rotations, and resampled to the input's frame
 // time. The target's root is the source's scaled by the hip heights.
 
+#include <functional>
 #include <iosfwd>
 #include <string>
 #include <vector>
 
 #include "meshret/model.h"
+#include "meshret/prepared_character.h"
 #include "meshret/refine.h"
-#include "train/dataset.h"
 
-namespace meshret::cli {
+namespace meshret {
+
+// Told after every refinement window: frames done, of total, and a note ("3/12 windows"); the
+// last call has done == total. The command line draws a progress bar with it.
+using RetargetProgress = std::function<void(int64_t done, int64_t total, const std::string& note)>;
 
 struct RetargetOptions {
   MeshRetModel<float>* model = nullptr;  // null: start from Copy
@@ -40,23 +45,23 @@ struct RetargetOptions {
   double guard_tolerance = 0.25, guard_relative = 0.25;
   std::vector<double> guard_interaction_scales{0.25, 0};
   std::ostream* guard_log = nullptr;  // where to say how often the guard acted (null: nowhere)
-  bool progress = false;                 // a progress bar over the refinement's windows
+  RetargetProgress progress;  // none: silent
 };
 
 // The retargeted clip on the target's skeleton, at the input's frame time and frame count.
-geo::MixamoClip retarget_clip(const data::CharacterData& source, const data::CharacterData& target,
+geo::MixamoClip retarget_clip(const PreparedCharacter& source, const PreparedCharacter& target,
                               const geo::MixamoClip& input, const RetargetOptions& options);
 
 // What `meshret retarget` runs for one clip: retarget_clip, or plain Copy (meshret::copy_retarget,
 // on the input's own frames) when there is neither a model nor a refinement to run.
-geo::MixamoClip retarget_or_copy(const data::CharacterData& source, const data::CharacterData& target,
+geo::MixamoClip retarget_or_copy(const PreparedCharacter& source, const PreparedCharacter& target,
                                  const geo::MixamoClip& input, const RetargetOptions& options);
 
 // Writes a result (on the target's T-pose skeleton) onto the user's own rig as the target's file
 // has it: a target that was A-posed in its file gets the clip back on that rest pose (and a glTF
 // file that rest mesh), and the joints their names in the file. The format is the extension's
 // (.bvh, .glb, .gltf); written atomically.
-void write_on_file_rig(const std::string& path, const data::CharacterData& target, const geo::MixamoClip& result);
+void write_on_file_rig(const std::string& path, const PreparedCharacter& target, const geo::MixamoClip& result);
 
 // What `meshret retarget` refines with by default: RefineOptions{}.iterations steps per window
 // and the defaults above.
@@ -67,7 +72,7 @@ RetargetOptions default_refinement();
 std::string describe_refinement(const RetargetOptions& options);
 
 // The same with the model and no refinement.
-geo::MixamoClip retarget_with_model(MeshRetModel<float>& model, const data::CharacterData& source,
-                                    const data::CharacterData& target, const geo::MixamoClip& input);
+geo::MixamoClip retarget_with_model(MeshRetModel<float>& model, const PreparedCharacter& source,
+                                    const PreparedCharacter& target, const geo::MixamoClip& input);
 
-}  // namespace meshret::cli
+}  // namespace meshret

@@ -1,4 +1,4 @@
-#include "train/retarget.h"
+#include "meshret/retarget.h"
 
 #include <cmath>
 
@@ -12,9 +12,8 @@
 #include "meshret/evaluate.h"
 #include "meshret/losses.h"
 #include "meshret/metrics.h"
-#include "train/progress.h"
 
-namespace meshret::cli {
+namespace meshret {
 
 namespace {
 
@@ -49,7 +48,7 @@ Tensor<float> root_window(const geo::MixamoClip& clip, int64_t start, int64_t W)
 // Runs `window_result(start, W)` -> W x `values` numbers per frame ([1, W, 22, 6] by default)
 // over the windows of a T-frame clip and blends the results into [T, values].
 Tensor<float> blend_windows(int64_t T, int64_t W, const std::function<Tensor<float>(int64_t, int64_t)>& window_result,
-                            ProgressBar* bar, int64_t values = kValues) {
+                            const RetargetProgress& progress, int64_t values = kValues) {
   std::vector<double> blended(T * values, 0.0), weight(T, 0.0);
   const std::vector<int64_t> starts = window_starts(T, W);
   int64_t done = 0;
@@ -62,8 +61,8 @@ Tensor<float> blend_windows(int64_t T, int64_t W, const std::function<Tensor<flo
       for (int k = 0; k < values; ++k) blended[(start + t) * values + k] += w * pred.data()[t * values + k];
       weight[start + t] += w;
     }
-    if (bar) bar->update(std::min(T, start + W), std::to_string(++done) + "/" + std::to_string(starts.size()) +
-                                                     " windows");
+    ++done;
+    if (progress) progress(std::min(T, start + W), T, std::to_string(done) + "/" + std::to_string(starts.size()) + " windows");
   }
   Tensor<float> out = Tensor<float>::empty(values == kValues ? ag::Shape{T, 22, 6} : ag::Shape{T, values});
   for (int64_t t = 0; t < T; ++t)
@@ -85,8 +84,8 @@ Eigen::MatrixX4d quaternion_rows(const float* q6, int64_t n) {
 // The 30 fps result [T, 22, 6] as a clip on the target, at the input's frame time and count;
 // root_lift (T values in cm, or none) raises the target's root.
 geo::MixamoClip finish_clip(const Tensor<float>& q6, const std::vector<double>& root_lift,
-                            const geo::MixamoClip& clip30, const data::CharacterData& source,
-                            const data::CharacterData& target, const geo::MixamoClip& input) {
+                            const geo::MixamoClip& clip30, const PreparedCharacter& source,
+                            const PreparedCharacter& target, const geo::MixamoClip& input) {
   geo::MixamoClip out = clip30;
   out.skeleton = target.character.skeleton;
   out.root = clip30.root * (target.character.hip_height / source.character.hip_height);
@@ -109,8 +108,8 @@ geo::MixamoClip finish_clip(const Tensor<float>& q6, const std::vector<double>& 
 // of the 30 fps clip, the root the source's scaled by the hip heights and raised by lift [W]
 // (undefined: not raised).
 geo::MixamoClip window_clip(const Tensor<float>& q, const Tensor<float>& lift, const geo::MixamoClip& clip30,
-                            int64_t first, int64_t W, const data::CharacterData& source,
-                            const data::CharacterData& target) {
+                            int64_t first, int64_t W, const PreparedCharacter& source,
+                            const PreparedCharacter& target) {
   const int64_t T = clip30.frame_count();
   const double scale = target.character.hip_height / source.character.hip_height;
   geo::MixamoClip out;
@@ -126,8 +125,8 @@ geo::MixamoClip window_clip(const Tensor<float>& q, const Tensor<float>& lift, c
 
 // The penetration metric (% of arm vertices inside the torso) of one window on the target.
 double window_penetration(const Tensor<float>& q, const Tensor<float>& lift, const geo::MixamoClip& clip30,
-                          int64_t first, int64_t W, const data::CharacterData& source,
-                          const data::CharacterData& target) {
+                          int64_t first, int64_t W, const PreparedCharacter& source,
+                          const PreparedCharacter& target) {
   const geo::MixamoClip w = window_clip(q, lift, clip30, first, W, source, target);
   return penetration_percent(target.character, w.Q, w.root);
 }
@@ -137,7 +136,7 @@ double window_penetration(const Tensor<float>& q, const Tensor<float>& lift, con
 // since the shift grows as the square of a small correction. Unchanged within the cap.
 Tensor<float> capped_toward_copy(const Tensor<float>& q, const Tensor<float>& copy, double cap,
                                  const geo::MixamoClip& clip30, int64_t first, int64_t W,
-                                 const data::CharacterData& source, const data::CharacterData& target) {
+                                 const PreparedCharacter& source, const PreparedCharacter& target) {
   const double shift = local_shift(target.character, window_clip(q, {}, clip30, first, W, source, target),
                                    window_clip(copy, {}, clip30, first, W, source, target));
   if (shift <= cap) return q;
@@ -147,20 +146,13 @@ Tensor<float> capped_toward_copy(const Tensor<float>& q, const Tensor<float>& co
   return out;
 }
 
-Sample<float> sample_of(const data::CharacterData& source, const data::CharacterData& target) {
-  Sample<float> s;
-  s.source = &source.character, s.target = &target.character, s.rig_source = &source.rig, s.rig_target = &target.rig;
-  s.geometry_source = source.geometry, s.geometry_target = target.geometry;
-  return s;
-}
-
 }  // namespace
 
-geo::MixamoClip retarget_clip(const data::CharacterData& source, const data::CharacterData& target,
+geo::MixamoClip retarget_clip(const PreparedCharacter& source, const PreparedCharacter& target,
                               const geo::MixamoClip& input, const RetargetOptions& o) {
   const geo::MixamoClip clip = resample_clip(input, 30);
   const int64_t T = clip.frame_count();
-  const Tensor<float> q_source = data::clip_rot6d(clip);
+  const Tensor<float> q_source = clip_rot6d(clip);
   Tensor<float> q = q_source;  // Copy
   if (o.model) {
     ag::NoGradGuard no_grad;
@@ -174,7 +166,7 @@ geo::MixamoClip retarget_clip(const data::CharacterData& source, const data::Cha
           if (o.model_shift_cap <= 0) return predicted;
           return capped_toward_copy(predicted, s.q_source, o.model_shift_cap, clip, start, W, source, target);
         },
-        nullptr);
+        {});
     // A model whose weights or input went bad gives NaN or infinite rotations; refuse them
     // rather than write a clip (or a metric) made of them.
     const float* v = q.data();
@@ -190,8 +182,6 @@ geo::MixamoClip retarget_clip(const data::CharacterData& source, const data::Cha
     const DmiLayout layout = make_dmi_layout(source.sensors.coords);
     RefineOptions ro = o.refine_options;
     ro.iterations = o.refine;
-    std::unique_ptr<ProgressBar> bar;
-    if (o.progress) bar = std::make_unique<ProgressBar>(T, "frames");
     const Tensor<float> start = q;
     int64_t guard_windows = 0, guard_refined_again = 0, guard_kept_start = 0;
     // Per frame the 132 rotation values and the root lift, blended together.
@@ -235,8 +225,7 @@ geo::MixamoClip retarget_clip(const data::CharacterData& source, const data::Cha
           }
           return ag::concat<float>({ag::reshape(r.q, {W, kValues}), ag::reshape(r.root_lift, {W, 1})}, 1);
         },
-        bar.get(), kValues + 1);
-    if (bar) bar->finish();
+        o.progress, kValues + 1);
     if (o.guard_log && guard_refined_again > 0)
       *o.guard_log << "refinement guard: " << guard_refined_again << " of " << guard_windows
                    << " windows refined again with weaker interaction terms, " << guard_kept_start
@@ -248,13 +237,13 @@ geo::MixamoClip retarget_clip(const data::CharacterData& source, const data::Cha
   return finish_clip(q, root_lift, clip, source, target, input);
 }
 
-geo::MixamoClip retarget_or_copy(const data::CharacterData& source, const data::CharacterData& target,
+geo::MixamoClip retarget_or_copy(const PreparedCharacter& source, const PreparedCharacter& target,
                                  const geo::MixamoClip& input, const RetargetOptions& options) {
   if (!options.model && options.refine == 0) return copy_retarget(input, source.character, target.character);
   return retarget_clip(source, target, input, options);
 }
 
-void write_on_file_rig(const std::string& path, const data::CharacterData& target, const geo::MixamoClip& result) {
+void write_on_file_rig(const std::string& path, const PreparedCharacter& target, const geo::MixamoClip& result) {
   const geo::Character own = geo::character_as_in_file(target.character);
   geo::MixamoClip written = geo::clip_to_file_rest(result, target.character.rest_change);
   written.skeleton.names = own.skeleton.names;
@@ -286,11 +275,11 @@ std::string describe_refinement(const RetargetOptions& o) {
   return text.str();
 }
 
-geo::MixamoClip retarget_with_model(MeshRetModel<float>& model, const data::CharacterData& source,
-                                    const data::CharacterData& target, const geo::MixamoClip& input) {
+geo::MixamoClip retarget_with_model(MeshRetModel<float>& model, const PreparedCharacter& source,
+                                    const PreparedCharacter& target, const geo::MixamoClip& input) {
   RetargetOptions o;
   o.model = &model;
   return retarget_clip(source, target, input, o);
 }
 
-}  // namespace meshret::cli
+}  // namespace meshret
