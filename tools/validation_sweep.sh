@@ -41,7 +41,7 @@ for setting in "${SETTINGS[@]}"; do
   OMP_NUM_THREADS=1 build/bin/meshret eval --model none --data "$data" --split-file tools/mixamo_split.json --sources Mousey \
     --clips Angry,Gangnam_Style,Hip_Hop_Dancing,House_Dancing,Robot_Hip_Hop_Dance,Swing_Dancing \
     --targets AJ,Big_Vegas,Goblin_D_Shareyko,Kaya,Peasant_Man,Warrok_W_Kurniawan --by target --frames "$frames" \
-    --refine 20 $flags --csv "$out/$label.csv.tmp" > "$out/$label.txt" 2>&1
+    --refine 20 $flags --csv-out "$out/$label.csv.tmp" > "$out/$label.txt" 2>&1
   mv "$out/$label.csv.tmp" "$out/$label.csv"
 done
 python3 tools/sweep_table.py "$out" "${SETTINGS[@]%%|*}"

@@ -72,7 +72,7 @@ options:
   --seed S                seed of initialisation, sampling and dropout (default 1)
   --out RUNDIR            where the checkpoint and log go (default runs/meshret)
   --checkpoint-every N    steps between checkpoints (default 250)
-  --split FILE            a JSON file whose "split" names train_characters and train_clips
+  --split-file FILE       a JSON file whose "split" names train_characters and train_clips
                           (default DIR/manifest.json; tools/mixamo_split.json for the real data)
   --resume                continue RUNDIR's checkpoint bit-exactly
   --no-adversarial        train without the discriminator
@@ -222,8 +222,8 @@ options:
   --clips C,D,...         only these clips
   --by split|target       the means per split (default) or per target character
   --frames N              evaluate the first N frames of each clip (default: all)
-  --csv FILE              also write every row as CSV
-  --json FILE             also write every row and the means per split and method as JSON
+  --csv-out FILE          also write every row as CSV
+  --json-out FILE         also write every row and the means per split and method as JSON
   --out DIR               also write the retargeted BVH files (Copy and the model) and
                           DIR/frame.png: the triple where Copy penetrates the most, at its
                           worst frame, by every method, arm vertices inside the torso in red
@@ -267,7 +267,7 @@ options:
 int run_train_command(int argc, char** argv) {
   return guarded("train", [&] {
     Args args(argc, argv, 1,
-              with_character_flags({"data", "preset", "steps", "batch", "lr", "seed", "out", "checkpoint-every", "split",
+              with_character_flags({"data", "preset", "steps", "batch", "lr", "seed", "out", "checkpoint-every", "split", "split-file",
                                     "weights", "warmup", "self-fraction", "head", "extra-inputs", "disc-every",
                                     "disc-margin", "distill", "augment-bodies", "augment-spread"}),
               {"resume", "no-adversarial", "no-mirror", "shared-sample"});
@@ -316,8 +316,11 @@ int run_train_command(int argc, char** argv) {
     AG_CHECK(o.steps > 0 && o.batch > 0 && o.lr > 0 && o.warmup >= 0,
              "--steps, --batch and --lr must be positive, --warmup not negative");
     AG_CHECK(o.self_fraction >= 0 && o.self_fraction <= 1, "--self-fraction must be in [0, 1], got ", o.self_fraction);
+    // One flag, one meaning: --split picks eval's triples; a split file is --split-file everywhere.
+    AG_CHECK(!args.has("split"), "the split file is given with --split-file FILE (--split now only picks "
+             "eval's triples: test, train or all)");
     const data::Dataset d = data::load_dataset(
-        args.required("data"), {.split_file = args.get("split"), .read = character_read_options(args)}, &std::cout);
+        args.required("data"), {.split_file = args.get("split-file"), .read = character_read_options(args)}, &std::cout);
     const TrainResult r = train(d, o, std::cout);
     std::cout << "generator loss " << r.first_loss << " (first step) -> " << r.last_loss << " (mean of the last 10)\n";
     return r.interrupted ? 130 : 0;
@@ -537,12 +540,14 @@ int run_inspect_command(int argc, char** argv) {
 int run_eval_command(int argc, char** argv) {
   return guarded("eval", [&] {
     Args args(argc, argv, 1,
-              with_character_flags(with_refine_flags({"model", "data", "split", "split-file", "frames", "csv", "json", "out",
+              with_character_flags(with_refine_flags({"model", "data", "split", "split-file", "frames", "csv", "json", "csv-out", "json-out", "out",
                                                       "targets", "sources", "clips", "by"})),
               {});
     if (args.help()) return std::cout << kEvalHelp, 0;
     EvalOptions o;
     o.refine = retarget_options(args, 0);
+    AG_CHECK(!args.has("csv") && !args.has("json"), "the tables are written with --csv-out FILE and "
+             "--json-out FILE (--json alone is inspect's switch)");
     o.split = args.get("split", "test");
     AG_CHECK(o.split == "test" || o.split == "train" || o.split == "all", "--split must be test, train or all");
     o.max_frames = int(args.integer("frames", 0));
@@ -562,8 +567,8 @@ int run_eval_command(int argc, char** argv) {
       m = load_model(args.get("model"));
     const std::vector<EvalRow> rows = evaluate_dataset(d, m.model.get(), o, std::cout);
     print_table(rows, std::cout, o.group);
-    if (args.has("csv")) write_csv(rows, args.get("csv"));
-    if (args.has("json")) write_json(rows, args.get("json"));
+    if (args.has("csv-out")) write_csv(rows, args.get("csv-out"));
+    if (args.has("json-out")) write_json(rows, args.get("json-out"));
     if (!o.out_dir.empty() && !rows.empty()) {
       const FramePicture picture =
           write_frame_picture((fs::path(o.out_dir) / "frame.png").string(), d, rows, m.model.get(), o);

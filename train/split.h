@@ -1,6 +1,6 @@
 #pragma once
 // A dataset's split of characters and clips into training and test sets: the "split" object of
-// DIR/manifest.json or of a split file given with --split (tools/mixamo_split.json):
+// DIR/manifest.json or of a split file given with --split-file (tools/mixamo_split.json):
 //   {"split": {"train_characters": [...], "test_characters": [...],
 //              "train_clips": [...], "test_clips": [...]}}   every list optional, of strings
 

@@ -1,10 +1,13 @@
-// The split reader (train/split.h): what manifest.json and --split files may hold, and the errors
+// The split reader (train/split.h): what manifest.json and --split-file files may hold, and the errors
 // for what they may not (each naming the file and the place).
 #include <doctest/doctest.h>
 
 #include <fstream>
+#include <iostream>
 #include <sstream>
 
+#include "tests/train/run_command.h"
+#include "train/commands.h"
 #include "train/split.h"
 
 using meshret::data::read_split_json;
@@ -44,4 +47,19 @@ TEST_CASE("split files: bad JSON and wrong types are errors naming the file and 
         "s.json: \"split\".\"train_characters\"[1] is not a string");
   // A failed read gives no partial split.
   CHECK(read_split_json(R"({"split": {"train_characters": ["A"], "test_clips": [1]}})", "s.json").split.empty());
+}
+
+TEST_CASE("one flag, one meaning: train takes --split-file, eval writes --csv-out and --json-out") {
+  // The guarded commands print their error on stderr and return 1; capture it.
+  std::ostringstream err;
+  std::streambuf* old = std::cerr.rdbuf(err.rdbuf());
+  std::string out;
+  const int train = meshret_test::run(meshret::cli::run_train_command,
+                                      {"train", "--data", "nowhere", "--split", "tools/mixamo_split.json"}, out);
+  const int eval = meshret_test::run(meshret::cli::run_eval_command, {"eval", "--data", "nowhere", "--json", "x.json"}, out);
+  std::cerr.rdbuf(old);
+  CHECK(train == 1);
+  CHECK(eval == 1);
+  CHECK(err.str().find("the split file is given with --split-file FILE") != std::string::npos);
+  CHECK(err.str().find("--csv-out FILE and --json-out FILE") != std::string::npos);
 }
