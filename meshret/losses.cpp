@@ -280,7 +280,8 @@ Tensor<T> loss_distill(const Tensor<T>& q_pred, const Tensor<T>& q_teacher, cons
 
 template <typename T>
 LossTerms<T> prediction_loss(const Tensor<T>& q_pred, const PreparedBatch<T>& p, const std::vector<Sample<T>>& batch,
-                             nn::TemporalDiscriminator<T>* discriminator, const LossWeights& w) {
+                             nn::TemporalDiscriminator<T>* discriminator, const LossWeights& w,
+                             const BatchTotals& totals) {
   AG_CHECK(p.samples.size() == batch.size(), "prediction_loss: ", p.samples.size(), " prepared samples for ",
            batch.size());
   const int64_t windows = q_pred.dim(0), frames = q_pred.dim(1);
@@ -292,16 +293,18 @@ LossTerms<T> prediction_loss(const Tensor<T>& q_pred, const PreparedBatch<T>& p,
   int64_t taught = 0;  // windows with a teacher
   for (const Sample<T>& s : batch)
     if (s.q_teacher.defined()) taught += s.q_source.dim(0);
+  const int64_t all_windows = totals.windows > 0 ? totals.windows : windows;
+  const int64_t all_taught = totals.taught > 0 ? totals.taught : taught;
   int64_t first = 0;
   for (size_t k = 0; k < batch.size(); ++k) {
     const int64_t B = batch[k].q_source.dim(0);
     AG_CHECK(first + B <= windows, "prediction_loss: ", windows, " predicted windows for more samples");
     const LossTerms<T> one = sample_terms(ag::slice(q_pred, 0, first, first + B), *p.samples[k], batch[k]);
     const Tensor<T>* values[5] = {&one.rec, &one.dmi, &one.ee_velocity, &one.spine, &one.global_pose};
-    const T share = T(double(B) / double(windows));  // each term is then the mean over all windows
+    const T share = T(double(B) / double(all_windows));  // each term is then the mean over all windows
     for (int t = 0; t < 5; ++t) *terms[t] = ag::add(*terms[t], ag::mul_scalar(*values[t], share));
     if (one.distill.defined())
-      out.distill = ag::add(out.distill, ag::mul_scalar(one.distill, T(double(B) / double(taught))));
+      out.distill = ag::add(out.distill, ag::mul_scalar(one.distill, T(double(B) / double(all_taught))));
     out.dmi_pairs += one.dmi_pairs;
     first += B;
   }
@@ -312,6 +315,7 @@ LossTerms<T> prediction_loss(const Tensor<T>& q_pred, const PreparedBatch<T>& p,
   if (w.distill > 0 && taught > 0) out.total = ag::add(out.total, ag::mul_scalar(out.distill, T(w.distill)));
   if (discriminator) {
     out.adv = loss_adv_generator(discriminator->forward(ag::reshape(q_pred, {windows, frames, 22 * 6})));
+    if (all_windows != windows) out.adv = ag::mul_scalar(out.adv, T(double(windows) / double(all_windows)));
     out.total = ag::add(out.total, ag::mul_scalar(out.adv, T(w.adv)));
   } else {
     out.adv = Tensor<T>::scalar(0);
@@ -382,7 +386,7 @@ LossTerms<T> generator_loss(MeshRetModel<T>& model, nn::TemporalDiscriminator<T>
   template void prepare_batch(const std::vector<Sample<T>>&, const DmiLayout&, PreparedBatch<T>&);           \
   template Tensor<T> predict(MeshRetModel<T>&, const Sample<T>&);                                            \
   template LossTerms<T> prediction_loss(const Tensor<T>&, const PreparedBatch<T>&, const std::vector<Sample<T>>&, \
-                                        nn::TemporalDiscriminator<T>*, const LossWeights&);                  \
+                                        nn::TemporalDiscriminator<T>*, const LossWeights&, const BatchTotals&);   \
   template double distill_gradient_norm(const Tensor<T>&, const PreparedBatch<T>&, const std::vector<Sample<T>>&, \
                                         double);                                                             \
   template LossTerms<T> generator_loss(MeshRetModel<T>&, nn::TemporalDiscriminator<T>*,                      \

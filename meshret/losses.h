@@ -143,6 +143,15 @@ void prepare_batch(const std::vector<Sample<T>>& batch, const DmiLayout& layout,
 template <typename T>
 Tensor<T> predict(MeshRetModel<T>& model, const Sample<T>& s);
 
+// The counts the terms are averaged over when the batch is one share of a larger one
+// (data-parallel training, train/distributed.h): every term is then this share's part of the
+// global mean, so that the sums over the shares are the global terms and their gradients. 0:
+// this batch's own counts.
+struct BatchTotals {
+  int64_t windows = 0;  // windows of the whole batch
+  int64_t taught = 0;   // ... of them with a distillation teacher
+};
+
 // The weighted losses of a prediction q_pred [B, T, J, 6] of the batch (the samples' windows in
 // order), differentiable in q_pred: each term the mean over the batch's windows. Each target's
 // root follows its source's scaled by the ratio of the hip heights. With a discriminator, the
@@ -150,7 +159,7 @@ Tensor<T> predict(MeshRetModel<T>& model, const Sample<T>& s);
 template <typename T>
 LossTerms<T> prediction_loss(const Tensor<T>& q_pred, const PreparedBatch<T>& prepared,
                              const std::vector<Sample<T>>& batch, nn::TemporalDiscriminator<T>* discriminator,
-                             const LossWeights& weights = {});
+                             const LossWeights& weights = {}, const BatchTotals& totals = {});
 
 // How hard each weighted term pulls on the network's output: the norm of the gradient of
 // w_k x term_k with respect to the prediction q_pred, in LossWeights::values() order (adv 0

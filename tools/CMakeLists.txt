@@ -22,3 +22,6 @@ target_link_libraries(joint_positions PRIVATE train)
 # A training checkpoint's weights alone, for models/ (README "The shipped model").
 add_executable(export_model export_model.cpp)
 target_link_libraries(export_model PRIVATE train)
+# How far apart two checkpoints' weights are (the data-parallel test compares N ranks with one).
+add_executable(checkpoint_diff checkpoint_diff.cpp)
+target_link_libraries(checkpoint_diff PRIVATE nn)

@@ -15,6 +15,7 @@
 #include "train/args.h"
 #include "train/batch_retarget.h"
 #include "train/character_flags.h"
+#include "train/distributed.h"
 #include "train/evaluation.h"
 #include "train/frame_picture.h"
 #include "train/progress.h"
@@ -40,6 +41,13 @@ int guarded(const char* command, F body) {
   try {
     return body();
   } catch (const std::exception& e) {
+    if (distributed::size() > 1) {
+      // One rank's failure (bad input, a non-finite loss) must stop the others, which would
+      // otherwise wait for it in the next sum forever.
+      std::cerr << "meshret " << command << " (rank " << distributed::rank() << " of " << distributed::size()
+                << "): " << e.what() << "\n" << std::flush;
+      distributed::abort_all(1);
+    }
     std::cerr << "meshret " << command << ": " << e.what() << "\n";
     return 1;
   }
@@ -60,7 +68,8 @@ RUNDIR/log.csv (every loss of every step) and RUNDIR/checkpoint.ckpt (atomically
 options:
   --data DIR              the dataset folder (required)
   --preset NAME           tiny, small (default) or paper
-  --steps N               total steps (default 2000); with --resume, the total to reach
+  --steps N               total steps (default 2000); with --resume, the total to reach;
+                          0 writes the initial weights only
   --batch B               samples (windows) per step (default 16)
   --shared-sample         one clip and one target for all of a step's windows (the first recipe)
   --head KIND             residual (default: Copy plus a small correction, so an untrained
@@ -313,16 +322,20 @@ int run_train_command(int argc, char** argv) {
              o.head, "'");
     AG_CHECK(o.disc_every > 0 && o.disc_margin > 0 && o.disc_margin < 1,
              "--disc-every must be positive and --disc-margin in (0, 1)");
-    AG_CHECK(o.steps > 0 && o.batch > 0 && o.lr > 0 && o.warmup >= 0,
-             "--steps, --batch and --lr must be positive, --warmup not negative");
+    AG_CHECK(o.steps >= 0 && o.batch > 0 && o.lr > 0 && o.warmup >= 0,
+             "--batch and --lr must be positive, --steps and --warmup not negative");
     AG_CHECK(o.self_fraction >= 0 && o.self_fraction <= 1, "--self-fraction must be in [0, 1], got ", o.self_fraction);
     // One flag, one meaning: --split picks eval's triples; a split file is --split-file everywhere.
     AG_CHECK(!args.has("split"), "the split file is given with --split-file FILE (--split now only picks "
              "eval's triples: test, train or all)");
+    std::ostream discarded(nullptr);  // no buffer: what is written to it goes nowhere
+    std::ostream& log = distributed::is_root() ? std::cout : discarded;
     const data::Dataset d = data::load_dataset(
-        args.required("data"), {.split_file = args.get("split-file"), .read = character_read_options(args)}, &std::cout);
-    const TrainResult r = train(d, o, std::cout);
-    std::cout << "generator loss " << r.first_loss << " (first step) -> " << r.last_loss << " (mean of the last 10)\n";
+        args.required("data"), {.split_file = args.get("split-file"), .read = character_read_options(args)}, &log);
+    // Rank 0 alone speaks; the others compute their shares in silence.
+    o.progress = o.progress && distributed::is_root();
+    const TrainResult r = train(d, o, log);
+    log << "generator loss " << r.first_loss << " (first step) -> " << r.last_loss << " (mean of the last 10)\n";
     return r.interrupted ? 130 : 0;
   });
 }

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "train/commands.h"
+#include "train/distributed.h"
 #include "train/render_command.h"
 #include "train/self_check.h"
 #include "train/synth_command.h"
@@ -38,7 +39,17 @@ examples:
 
 }  // namespace
 
+int run_command(int argc, char** argv);
+
 int main(int argc, char** argv) {
+  // Under mpirun or srun: one rank of a data-parallel run (train/distributed.h); else nothing.
+  meshret::cli::distributed::start(&argc, &argv);
+  const int code = run_command(argc, argv);
+  meshret::cli::distributed::finish();
+  return code;
+}
+
+int run_command(int argc, char** argv) {
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
     std::cout << kUsage;
     return argc < 2 ? 2 : 0;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdlib>
@@ -16,6 +17,7 @@
 #include "nn/checkpoint.h"
 #include "nn/optim.h"
 #include "train/distill.h"
+#include "train/distributed.h"
 #include "train/loss_plot.h"
 #include "train/progress.h"
 
@@ -24,6 +26,29 @@ namespace meshret::cli {
 namespace fs = std::filesystem;
 
 namespace {
+
+// The gradients of `params` summed over the ranks, through one flat buffer (one MPI_Allreduce per
+// module and step, not one per tensor). Returns the seconds it took. Without MPI: nothing to do.
+double sum_gradients(const std::vector<std::pair<std::string, Tensor<float>*>>& params) {
+  if (distributed::size() == 1) return 0;
+  const auto start = std::chrono::steady_clock::now();
+  int64_t total = 0;
+  for (const auto& [name, p] : params) total += p->numel();
+  std::vector<float> flat(static_cast<size_t>(total));
+  int64_t at = 0;
+  for (const auto& [name, p] : params) {
+    const float* g = p->grad_data();  // allocated (zero) where this rank's share sent no gradient
+    std::copy_n(g, p->numel(), flat.data() + at);
+    at += p->numel();
+  }
+  distributed::sum(flat);
+  at = 0;
+  for (const auto& [name, p] : params) {
+    std::copy_n(flat.data() + at, p->numel(), p->grad_data());
+    at += p->numel();
+  }
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
 
 // Sum of squares in double: infinite or NaN exactly when some value is.
 double squared_norm(const float* v, int64_t n) {
@@ -170,6 +195,11 @@ TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostr
   if (o.extra_inputs >= 0) config.extra_inputs = o.extra_inputs == 1;
   config.check();
   const TrainingSet set = training_set(d, config.window);
+  AG_CHECK(distributed::size() == 1 || !o.shared_sample, "train: --shared-sample draws one sample a step, which "
+           "cannot be shared out over ", distributed::size(), " ranks; data-parallel training takes independent samples");
+  AG_CHECK(o.batch >= distributed::size(), "train: a batch of ", o.batch, " windows cannot be shared out over ",
+           distributed::size(), " ranks (give --batch at least the number of ranks)");
+  const bool root = distributed::is_root();  // the rank that writes the log, the plot and the checkpoints
   fs::create_directories(o.out);
   ag::Rng init(o.seed);
   MeshRetModel<float> model(config, default_sensor_coords(), init);
@@ -192,8 +222,9 @@ TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostr
   const std::string sampling = sampling_text.str();
   const std::string ckpt_path = checkpoint_path(o.out), csv_path = (fs::path(o.out) / "log.csv").string();
   // A run killed while writing its checkpoint leaves the temporary file of that write behind.
-  for (const std::string& f : nn::remove_stale_checkpoint_temps(ckpt_path))
-    log << "removed " << f << ", the unfinished checkpoint write of a run that was stopped\n";
+  if (root)
+    for (const std::string& f : nn::remove_stale_checkpoint_temps(ckpt_path))
+      log << "removed " << f << ", the unfinished checkpoint write of a run that was stopped\n";
   if (o.resume) {
     const nn::Checkpoint c = nn::load_checkpoint(ckpt_path);
     check_recipe(c, ckpt_path);
@@ -218,11 +249,15 @@ TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostr
       << "training on " << set.characters.size() << " characters and " << set.clips.size() << " clips; batch "
       << o.batch << (o.shared_sample ? " windows of one clip and target, " : " independent windows of ")
       << config.window << " frames"
-      << (o.mirror ? ", half of them mirrored left-right" : "") << "\noptions: " << sampling
-      << std::endl;  // flushed: a log file shows it before the run ends
+      << (o.mirror ? ", half of them mirrored left-right" : "") << "\noptions: " << sampling << "\n";
+  if (distributed::size() > 1)
+    log << "data-parallel over " << distributed::size() << " ranks: each computes its share of the batch of "
+        << o.batch << " windows, the gradients are summed (MPI_Allreduce), every rank takes the same Adam step\n";
+  log << std::flush;  // a log file shows it before the run ends
 
   int64_t saved_step = o.resume ? step : 0;  // the step of the checkpoint on disk
   auto save = [&]() {
+    if (!root) return;
     nn::Checkpoint c;
     c.metadata["kind"] = "meshret-train";
     c.metadata["recipe"] = std::to_string(kRecipe);
@@ -244,9 +279,12 @@ TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostr
   };
 
   const bool distill = o.weights.distill > 0;
-  std::ofstream csv(csv_path, o.resume ? std::ios::app : std::ios::trunc);
-  AG_CHECK(csv, "train: cannot write ", csv_path);
-  if (!o.resume)
+  std::ofstream csv;  // rank 0's alone
+  if (root) {
+    csv.open(csv_path, o.resume ? std::ios::app : std::ios::trunc);
+    AG_CHECK(csv, "train: cannot write ", csv_path);
+  }
+  if (root && !o.resume)
     csv << "step,total,rec,dmi,adv,ee_velocity,spine,global_pose,discriminator,disc_updated,dmi_pairs"
         << (distill ? ",distill" : "") << "\n";
   csv << std::setprecision(9);
@@ -255,6 +293,7 @@ TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostr
   const std::string plot_path = (fs::path(o.out) / "loss.png").string();
   bool plot_failed = false;
   auto checkpoint = [&]() {
+    if (!root) return;
     save();
     csv.flush();
     if (std::string e = write_loss_plot(csv_path, plot_path); !e.empty() && !plot_failed)
@@ -275,8 +314,14 @@ TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostr
     std::vector<const data::ClipData*> clips, mirrors;
     for (int i : set.clips) clips.push_back(&d.clips[size_t(i)]);
     for (const data::ClipData& m : mirrored) mirrors.push_back(&m);
-    teachers = make_distill_targets(d, clips, mirrors, set.characters, o.distill_refinement,
-                                    (fs::path(o.out) / "distill_targets.ckpt").string(), log, o.progress);
+    // Computed once: rank 0 makes and caches them, the others read that cache.
+    const auto make = [&] {
+      return make_distill_targets(d, clips, mirrors, set.characters, o.distill_refinement,
+                                  (fs::path(o.out) / "distill_targets.ckpt").string(), log, o.progress && root);
+    };
+    if (root) teachers = make();
+    distributed::barrier();
+    if (!root) teachers = make();
   }
   // One sample: a clip (mirrored half of the time), a target and `windows` windows of the clip.
   const auto draw_sample = [&](int64_t windows, bool& self) {
@@ -297,18 +342,32 @@ TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostr
   };
   // A discriminator that scores some fake frame above the margin (a probability) still has work.
   const float margin_logit = float(std::log(o.disc_margin / (1 - o.disc_margin)));
-  while (step < o.steps && !g_interrupted) {
-    std::vector<Sample<float>> batch;
+  const bool parallel = distributed::size() > 1;
+  // This rank's samples of each step's batch (all of them in a single process).
+  const distributed::Share share = distributed::share_of(o.shared_sample ? 1 : o.batch);
+  double allreduce_seconds = 0;
+  bool interrupted = false;
+  while (step < o.steps && !interrupted) {
+    // Every rank draws the whole batch, so that the sampler's sequence is the same on all of them
+    // and a run resumes on any number of ranks; each then computes its share.
+    std::vector<Sample<float>> drawn;
     int self_count = 0;
     for (int64_t k = 0; k < (o.shared_sample ? 1 : o.batch); ++k) {
       bool self = false;
-      batch.push_back(draw_sample(o.shared_sample ? o.batch : 1, self));
+      drawn.push_back(draw_sample(o.shared_sample ? o.batch : 1, self));
       self_count += self;
     }
+    BatchTotals totals;
+    for (const Sample<float>& s : drawn) {
+      totals.windows += s.q_source.dim(0);
+      if (s.q_teacher.defined()) totals.taught += s.q_source.dim(0);
+    }
+    const std::vector<Sample<float>> batch(drawn.begin() + share.first, drawn.begin() + share.first + share.count);
     const double lr = schedule.lr_at(step);
     adam_g.set_lr(lr);
     adam_d.set_lr(lr);
-    model.reseed(reseed_base + uint64_t(step));
+    // Dropout differs per rank (its own windows); one process keeps the seeds it always had.
+    model.reseed(reseed_base + uint64_t(step) + (parallel ? uint64_t(distributed::rank()) * 0x9E3779B97F4A7C15ull : 0));
     PreparedBatch<float> prepared;
     prepare_batch(batch, model.layout(), prepared);
     // A non-finite output, loss or gradient would poison the weights and every later step: stop
@@ -322,12 +381,13 @@ TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostr
     };
     const Tensor<float> q_pred = model.forward(prepared.in);
     stop_if_not_finite("the network's output (its squared norm)", squared_norm(q_pred.data(), q_pred.numel()));
-    LossTerms<float> terms = prediction_loss(q_pred, prepared, batch, o.adversarial ? &disc : nullptr, o.weights);
+    LossTerms<float> terms =
+        prediction_loss(q_pred, prepared, batch, o.adversarial ? &disc : nullptr, o.weights, totals);
     if (result.steps_done == 0 && !o.resume) {
       // Whether each term can move the model: the gradient it sends into the network's output.
       const std::array<double, LossWeights::kTerms> g =
           output_gradient_norms(terms.q_pred, prepared, batch, o.adversarial ? &disc : nullptr, o.weights);
-      log << "gradient norms at the network's output, first step (" << self_count << " of " << batch.size()
+      log << "gradient norms at the network's output, first step (" << self_count << " of " << drawn.size()
           << " samples self-retargeting): rec " << g[0] << ", dmi " << g[1] << ", adv " << g[2] << ", ee_velocity "
           << g[3] << ", spine " << g[4] << ", global_pose " << g[5];
       if (distill) log << ", distill " << distill_gradient_norm(terms.q_pred, prepared, batch, o.weights.distill);
@@ -339,6 +399,7 @@ TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostr
         {"total", &terms.total}};
     for (const auto& [name, term] : named_terms) stop_if_not_finite(std::string("the loss term '") + name + "'", term->item());
     terms.total.backward();
+    allreduce_seconds += sum_gradients(model.named_parameters());
     for (const auto& [name, p] : model.named_parameters()) {
       if (p->has_grad())
         stop_if_not_finite("the gradient of " + name + " (its squared norm)", squared_norm(p->grad_data(), p->numel()));
@@ -355,38 +416,53 @@ TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostr
       const Tensor<float> real = ag::reshape(ag::concat(sources, 0), {windows, T, 22 * 6});
       const Tensor<float> fake_scores = disc.forward(ag::reshape(terms.q_pred.detach(), {windows, T, 22 * 6}));
       Tensor<float> loss = loss_adv_discriminator(disc.forward(real), fake_scores);
+      if (parallel) loss = ag::mul_scalar(loss, float(double(windows) / double(totals.windows)));  // this share's part
       d_loss = loss.item();
       const std::vector<float> scores = fake_scores.to_vector();
-      if (*std::max_element(scores.begin(), scores.end()) > margin_logit) {
+      if (distributed::max(*std::max_element(scores.begin(), scores.end())) > margin_logit) {
         loss.backward();
+        allreduce_seconds += sum_gradients(disc.named_parameters());
         adam_d.step();
         d_updated = true;
       }
       adam_d.zero_grad();
     }
     ++step;
-    const double total = terms.total.item();
+    // The logged terms: this rank's parts, summed over the ranks into the batch's means.
+    std::vector<double> logged = {terms.total.item(),       terms.rec.item(),   terms.dmi.item(),
+                                  terms.adv.item(),         terms.ee_velocity.item(), terms.spine.item(),
+                                  terms.global_pose.item(), d_loss,             double(terms.dmi_pairs),
+                                  terms.distill.item()};
+    distributed::sum(logged);
+    const double total = logged[0];
     if (result.steps_done == 0) result.first_loss = total;
     recent.push_back(total);
     if (recent.size() > 10) recent.erase(recent.begin());
     ++result.steps_done;
-    csv << step << ',' << total << ',' << terms.rec.item() << ',' << terms.dmi.item() << ',' << terms.adv.item() << ','
-        << terms.ee_velocity.item() << ',' << terms.spine.item() << ',' << terms.global_pose.item() << ',' << d_loss
-        << ',' << d_updated << ',' << terms.dmi_pairs;
-    if (distill) csv << ',' << terms.distill.item();
-    csv << '\n';
-    if (o.progress) {
+    if (root) {
+      csv << step << ',' << total << ',' << float(logged[1]) << ',' << float(logged[2]) << ',' << float(logged[3])
+          << ',' << float(logged[4]) << ',' << float(logged[5]) << ',' << float(logged[6]) << ',' << logged[7] << ','
+          << d_updated << ',' << int64_t(logged[8]);
+      if (distill) csv << ',' << float(logged[9]);
+      csv << '\n';
+    }
+    if (o.progress && root) {
       std::ostringstream text;
-      text << std::setprecision(4) << "loss " << total << " rec " << terms.rec.item() << " dmi " << terms.dmi.item()
-           << " adv " << terms.adv.item();
+      text << std::setprecision(4) << "loss " << total << " rec " << float(logged[1]) << " dmi " << float(logged[2])
+           << " adv " << float(logged[3]);
       bar.update(step, text.str());
     }
     if (o.checkpoint_every > 0 && step % o.checkpoint_every == 0) checkpoint();
+    // Every rank stops at the same step when one of them was interrupted (Ctrl-C reaches all).
+    interrupted = distributed::max(g_interrupted ? 1.0 : 0.0) > 0;
   }
   std::signal(SIGINT, previous_handler);
   checkpoint();
-  if (o.progress) bar.finish();
-  result.interrupted = g_interrupted;
+  if (o.progress && root) bar.finish();
+  result.interrupted = interrupted;
+  if (parallel && result.steps_done > 0)
+    log << "allreduce of the gradients: " << 1e3 * allreduce_seconds / double(result.steps_done) << " ms per step on rank "
+        << distributed::rank() << "\n";
   result.checkpoint = ckpt_path;
   double sum = 0;
   for (double v : recent) sum += v;

@@ -78,3 +78,10 @@ add_test(NAME gltf_validator
          COMMAND bash ${PROJECT_SOURCE_DIR}/tools/validate_gltf.sh $<TARGET_FILE:meshret_cli>
                  ${CMAKE_CURRENT_BINARY_DIR}/gltf_validator)
 set_tests_properties(gltf_validator PROPERTIES SKIP_RETURN_CODE 77 PASS_REGULAR_EXPRESSION "glTF validation: OK")
+
+# Data-parallel training over MPI against one process (only in a build with MPI: train/).
+if(MESHRET_WITH_MPI)
+  add_test(NAME mpi_data_parallel_matches_one_process
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_parity.sh $<TARGET_FILE:meshret_cli> $<TARGET_FILE:checkpoint_diff>
+                   ${CMAKE_CURRENT_BINARY_DIR}/mpi_parity)
+endif()
