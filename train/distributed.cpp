@@ -13,6 +13,7 @@ namespace {
 bool g_started = false;
 int g_rank = 0, g_size = 1;
 
+#ifdef MESHRET_WITH_MPI
 // mpirun (Open MPI) and srun (Slurm, through PMI or PMIx) say so in the environment; a plain
 // process is left alone, so that a build with MPI costs a single-machine user nothing.
 bool launched_by_mpi() {
@@ -20,6 +21,7 @@ bool launched_by_mpi() {
     if (std::getenv(name)) return true;
   return false;
 }
+#endif
 }  // namespace
 
 bool start(int* argc, char*** argv) {

@@ -80,7 +80,7 @@ add_test(NAME gltf_validator
 set_tests_properties(gltf_validator PROPERTIES SKIP_RETURN_CODE 77 PASS_REGULAR_EXPRESSION "glTF validation: OK")
 
 # Data-parallel training over MPI against one process (only in a build with MPI: train/).
-if(MESHRET_WITH_MPI)
+if(MESHRET_WITH_MPI AND MPIEXEC_EXECUTABLE)
   add_test(NAME mpi_data_parallel_matches_one_process
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_parity.sh $<TARGET_FILE:meshret_cli> $<TARGET_FILE:checkpoint_diff>
                    ${CMAKE_CURRENT_BINARY_DIR}/mpi_parity)
