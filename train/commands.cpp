@@ -571,14 +571,18 @@ int run_eval_command(int argc, char** argv) {
     o.group = args.get("by", "split");
     AG_CHECK(o.group == "split" || o.group == "target", "--by must be split or target, got '", o.group, "'");
     AG_CHECK(!(args.has("targets") && args.has("split")), "--targets and --split choose the triples in two ways: give one");
+    // Under mpirun the triples are shared out over the ranks (train/evaluation.h); rank 0 prints.
+    std::ostream discarded(nullptr);
+    std::ostream& log = distributed::is_root() ? std::cout : discarded;
     const data::Dataset d = data::load_dataset(
-        args.required("data"), {.split_file = args.get("split-file"), .read = character_read_options(args)}, &std::cout);
+        args.required("data"), {.split_file = args.get("split-file"), .read = character_read_options(args)}, &log);
     LoadedModel m;
     if (!args.has("model"))
-      m = load_shipped_model(std::cout);
+      m = load_shipped_model(log);
     else if (args.get("model") != "none")
       m = load_model(args.get("model"));
-    const std::vector<EvalRow> rows = evaluate_dataset(d, m.model.get(), o, std::cout);
+    const std::vector<EvalRow> rows = evaluate_dataset(d, m.model.get(), o, log);
+    if (!distributed::is_root()) return 0;
     print_table(rows, std::cout, o.group);
     if (args.has("csv-out")) write_csv(rows, args.get("csv-out"));
     if (args.has("json-out")) write_json(rows, args.get("json-out"));

@@ -73,6 +73,26 @@ double max(double value) {
   return value;
 }
 
+std::vector<std::string> gather_at_root(const std::string& mine) {
+#ifdef MESHRET_WITH_MPI
+  if (g_size > 1) {
+    int length = int(mine.size());
+    std::vector<int> lengths(static_cast<size_t>(g_size)), offsets(static_cast<size_t>(g_size), 0);
+    MPI_Gather(&length, 1, MPI_INT, lengths.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+    int total = 0;
+    for (int r = 0; r < g_size; ++r) offsets[size_t(r)] = total, total += lengths[size_t(r)];
+    std::string all(g_rank == 0 ? size_t(total) : 0, '\0');
+    MPI_Gatherv(mine.data(), length, MPI_CHAR, all.data(), lengths.data(), offsets.data(), MPI_CHAR, 0,
+                MPI_COMM_WORLD);
+    std::vector<std::string> texts;
+    if (g_rank == 0)
+      for (int r = 0; r < g_size; ++r) texts.push_back(all.substr(size_t(offsets[size_t(r)]), size_t(lengths[size_t(r)])));
+    return texts;
+  }
+#endif
+  return {mine};
+}
+
 void barrier() {
 #ifdef MESHRET_WITH_MPI
   if (g_size > 1) MPI_Barrier(MPI_COMM_WORLD);

@@ -29,6 +29,9 @@ void sum(std::vector<double>& values);
 double max(double value);
 void barrier();
 
+// Every rank's text, in rank order, at rank 0 (the others get an empty list).
+std::vector<std::string> gather_at_root(const std::string& mine);
+
 // Ends every rank, after `message` was printed by the caller: a failure one rank sees (bad
 // input, a non-finite loss) must not leave the others waiting in a sum forever.
 [[noreturn]] void abort_all(int code);

@@ -15,6 +15,7 @@
 #include "files/atomic_file.h"
 #include "geometry/bvh_file.h"
 #include "meshret/retarget.h"
+#include "train/distributed.h"
 #include "train/peer_outputs.h"
 #include "train/progress.h"
 
@@ -170,6 +171,56 @@ std::string ground_truth_file(const data::Dataset& d, const std::string& a, cons
   return fs::exists(gt) ? gt.string() : "";
 }
 
+namespace {
+
+// Rows as JSON text and back, to gather them from the ranks (NaN, which JSON lacks, as null).
+nlohmann::json number(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+double number(const nlohmann::json& j) { return j.is_null() ? NAN : j.get<double>(); }
+
+nlohmann::json row_record(const EvalRow& r, size_t job) {
+  const RetargetMetrics& m = r.metrics;
+  return {{"job", job},
+          {"text", {r.method, r.source, r.target, r.clip, r.split, r.reference}},
+          {"in_dataset", r.source_in_dataset},
+          {"frames", r.frames},
+          {"counts", {m.contact_pairs, m.contact_2r_pairs, m.foot_contact_frames}},
+          {"values",
+           {number(m.mse), number(m.mse_local), number(m.shift_local), number(m.contact), number(m.contact_2r),
+            number(m.contact_2r_height), number(m.penetration), number(m.source_penetration), number(m.foot_skating),
+            number(m.foot_skating_per_foot[0]), number(m.foot_skating_per_foot[1]), number(m.floor_penetration)}}};
+}
+
+EvalRow row_of_record(const nlohmann::json& j) {
+  EvalRow r;
+  const auto& t = j.at("text");
+  r.method = t[0], r.source = t[1], r.target = t[2], r.clip = t[3], r.split = t[4], r.reference = t[5];
+  r.source_in_dataset = j.at("in_dataset");
+  r.frames = j.at("frames");
+  RetargetMetrics& m = r.metrics;
+  const auto& c = j.at("counts");
+  m.contact_pairs = c[0], m.contact_2r_pairs = c[1], m.foot_contact_frames = c[2];
+  double* values[] = {&m.mse,         &m.mse_local,          &m.shift_local,          &m.contact,
+                      &m.contact_2r,  &m.contact_2r_height,  &m.penetration,          &m.source_penetration,
+                      &m.foot_skating, &m.foot_skating_per_foot[0], &m.foot_skating_per_foot[1], &m.floor_penetration};
+  for (size_t k = 0; k < std::size(values); ++k) *values[k] = number(j.at("values")[k]);
+  return r;
+}
+
+// Every rank's rows at rank 0, in the order of their jobs (one process's order).
+std::vector<EvalRow> gathered_rows(const std::vector<EvalRow>& mine, const std::vector<size_t>& jobs) {
+  nlohmann::json records = nlohmann::json::array();
+  for (size_t k = 0; k < mine.size(); ++k) records.push_back(row_record(mine[k], jobs[k]));
+  std::vector<std::pair<size_t, EvalRow>> all;
+  for (const std::string& text : distributed::gather_at_root(records.dump()))
+    for (const nlohmann::json& j : nlohmann::json::parse(text)) all.push_back({j.at("job").get<size_t>(), row_of_record(j)});
+  std::stable_sort(all.begin(), all.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  std::vector<EvalRow> rows;
+  for (auto& [job, row] : all) rows.push_back(std::move(row));
+  return rows;
+}
+
+}  // namespace
+
 std::vector<EvalRow> evaluate_dataset(const data::Dataset& d, MeshRetModel<float>* model, const EvalOptions& o,
                                       std::ostream& log) {
   struct Job {
@@ -202,9 +253,14 @@ std::vector<EvalRow> evaluate_dataset(const data::Dataset& d, MeshRetModel<float
   else
     log << "evaluating " << jobs.size() << " source/target/clip triples (" << o.split << " split)\n";
   std::vector<EvalRow> rows;
-  ProgressBar bar(int64_t(jobs.size()), "clips");
+  std::vector<size_t> job_of_row;  // which job made each row, to put the ranks' rows in order
+  // Under MPI every rank takes every size()-th triple, and rank 0 gathers the rows; its bar
+  // counts its own share.
+  const int rank = distributed::rank(), ranks = distributed::size();
+  ProgressBar bar(int64_t((jobs.size() + size_t(ranks) - 1 - size_t(rank)) / size_t(ranks)), "clips");
   int64_t done = 0;
-  for (const Job& job : jobs) {
+  for (size_t j = size_t(rank); j < jobs.size(); j += size_t(ranks)) {
+    const Job& job = jobs[j];
     const data::ClipData& clip = d.clips[job.clip];
     const PreparedCharacter &a = d.characters[clip.character], &b = d.characters[job.target];
     geo::MixamoClip truth;
@@ -248,6 +304,7 @@ std::vector<EvalRow> evaluate_dataset(const data::Dataset& d, MeshRetModel<float
       row.frames = input.frame_count();
       source_penetration = row.metrics.source_penetration;
       rows.push_back(row);
+      job_of_row.push_back(j);
       if (!o.out_dir.empty()) {
         const fs::path dir = fs::path(o.out_dir) / method / (a.name + "__" + b.name);
         fs::create_directories(dir);
@@ -257,9 +314,13 @@ std::vector<EvalRow> evaluate_dataset(const data::Dataset& d, MeshRetModel<float
         AG_CHECK(error.empty(), "eval --out: ", error);
       }
     }
-    bar.update(++done, a.name + " -> " + b.name + " " + clip.name);
+    if (distributed::is_root()) bar.update(++done, a.name + " -> " + b.name + " " + clip.name);
   }
-  if (!jobs.empty()) bar.finish();
+  if (!jobs.empty() && distributed::is_root()) bar.finish();
+  if (ranks > 1) {
+    rows = gathered_rows(rows, job_of_row);
+    if (!distributed::is_root()) return rows;  // empty: rank 0 has the table
+  }
 
   if (!o.peers || !fs::is_directory(fs::path(d.dir) / "peers")) return rows;
   const PeerSearch search = find_peer_outputs(d);

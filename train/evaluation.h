@@ -46,7 +46,8 @@ struct EvalOptions {
   bool refine_model = true;    // with a model and refine.refine > 0: also MeshRet+refine
 };
 
-// Model may be null (Copy only).
+// Model may be null (Copy only). Under MPI (train/distributed.h) every rank computes every
+// size()-th triple and rank 0 returns all the rows, in one process's order; the others, none.
 std::vector<EvalRow> evaluate_dataset(const data::Dataset& d, MeshRetModel<float>* model, const EvalOptions& options,
                                       std::ostream& log);
 

@@ -32,6 +32,15 @@ cp -r "$work/two" "$work/two_then_one"
 "$meshret" "${train[@]}" --steps 10 --out "$work/one_ten" > /dev/null
 "$diff" "$work/one_ten/checkpoint.ckpt" "$work/two_then_one/checkpoint.ckpt" --prefix model. --tol 1e-6
 
+# eval shares its triples out over the ranks: the same rows, in the same order, as one process.
+targets=$(ls "$work/data/characters" | sed -n 's/\.npz$//p' | paste -sd,)
+evaluate=(eval --data "$work/data" --model none --targets "$targets" --frames 20)
+"$meshret" "${evaluate[@]}" --csv-out "$work/eval_one.csv" > "$work/eval_one.txt" 2> /dev/null
+"${mpi[@]}" "$meshret" "${evaluate[@]}" --csv-out "$work/eval_two.csv" > "$work/eval_two.txt" 2> /dev/null
+cmp "$work/eval_one.csv" "$work/eval_two.csv"
+diff "$work/eval_one.txt" "$work/eval_two.txt"
+echo "eval over 2 ranks: the same $(($(wc -l < "$work/eval_one.csv") - 1)) rows as one process"
+
 # Faults. Bad input stops every rank with its message (here a batch too small to share out).
 if "${mpi[@]}" "$meshret" "${train[@]}" --steps 2 --batch 1 --out "$work/bad" > "$work/bad.log" 2>&1; then
   echo "a batch of 1 on 2 ranks should have failed"; exit 1
