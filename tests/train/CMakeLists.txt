@@ -71,6 +71,11 @@ add_test(NAME blender_check
          COMMAND bash ${PROJECT_SOURCE_DIR}/tools/blender_check.sh $<TARGET_FILE:meshret_cli>
                  $<TARGET_FILE:joint_positions> ${CMAKE_CURRENT_BINARY_DIR}/blender_check)
 set_tests_properties(blender_check PROPERTIES SKIP_RETURN_CODE 77 PASS_REGULAR_EXPRESSION "blender check: OK")
+# The Blender add-on's operator, headless (tests/blender/addon_check.sh; skipped without blender).
+add_test(NAME blender_addon
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tests/blender/addon_check.sh $<TARGET_FILE:meshret_cli>
+                 $<TARGET_FILE:joint_positions> ${CMAKE_CURRENT_BINARY_DIR}/blender_addon)
+set_tests_properties(blender_addon PROPERTIES SKIP_RETURN_CODE 77 PASS_REGULAR_EXPRESSION "addon check: OK")
 
 # meshret's .glb and .gltf output checked by the Khronos glTF validator (tools/validate_gltf.sh;
 # skipped without node and npm's gltf-validator).
