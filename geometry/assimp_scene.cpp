@@ -58,16 +58,23 @@ std::string signed_axis(int axis, int sign) {
 
 }  // namespace
 
-std::string read_assimp_file(const std::string& path, AssimpFile& f) {
+std::string read_assimp_file(const std::string& path, AssimpFile& f, const std::string* bytes) {
   f.path = path;
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) return files::cannot_open_message(path);
+  if (!bytes && !std::filesystem::is_regular_file(path, ec)) return files::cannot_open_message(path);
   f.importer = std::make_shared<Assimp::Importer>();
   f.importer->SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
   f.importer->SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_CAMERAS, false);
   f.importer->SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_LIGHTS, false);
   f.importer->SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_TEXTURES, false);
-  f.scene = f.importer->ReadFile(path, aiProcess_Triangulate | aiProcess_ValidateDataStructure);
+  const unsigned flags = aiProcess_Triangulate | aiProcess_ValidateDataStructure;
+  if (bytes) {
+    std::string hint = std::filesystem::path(path).extension().string();
+    if (!hint.empty()) hint.erase(0, 1);  // "fbx"
+    f.scene = f.importer->ReadFileFromMemory(bytes->data(), bytes->size(), flags, hint.c_str());
+  } else {
+    f.scene = f.importer->ReadFile(path, flags);
+  }
   if (!f.scene) {
     std::string e = f.importer->GetErrorString();
     while (!e.empty() && (e.back() == '\n' || e.back() == ' ')) e.pop_back();

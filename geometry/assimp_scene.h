@@ -56,8 +56,10 @@ struct AssimpFile {
   int find(const std::string& name) const;  // -1 when absent
 };
 
-// Reads `path`; returns an error naming the file (empty on success).
-std::string read_assimp_file(const std::string& path, AssimpFile& out);
+// Reads `path`, or, when `bytes` is given, those bytes as the file `path` names (its extension
+// tells assimp the format; the fuzz target reads from memory); returns an error naming the file
+// (empty on success).
+std::string read_assimp_file(const std::string& path, AssimpFile& out, const std::string* bytes = nullptr);
 
 Eigen::Matrix4d to_eigen(const aiMatrix4x4& m);
 

@@ -32,13 +32,15 @@ std::string corner_key(const aiVector3D& p, const std::vector<std::pair<int, flo
 
 }  // namespace
 
-CharacterLoadResult load_character_fbx(const std::string& path, const FbxCharacterOptions& options) {
+namespace {
+CharacterLoadResult load_character_fbx_from(const std::string& path, const std::string* bytes,
+                                            const FbxCharacterOptions& options) {
   CharacterLoadResult res;
   Character& c = res.character;
   c.source = path;
   c.name = std::filesystem::path(path).stem().string();
   AssimpFile f;
-  if (std::string e = read_assimp_file(path, f); !e.empty()) return res.error = e, res;
+  if (std::string e = read_assimp_file(path, f, bytes); !e.empty()) return res.error = e, res;
   const aiScene* s = f.scene;
 
   // Skinned meshes and the nodes that hold them.
@@ -180,6 +182,17 @@ CharacterLoadResult load_character_fbx(const std::string& path, const FbxCharact
   if (std::string e = finalize_character(c, options.check); !e.empty()) return res.error = e, res;
   res.warnings = c.warnings;
   return res;
+}
+
+}  // namespace
+
+CharacterLoadResult load_character_fbx(const std::string& path, const FbxCharacterOptions& options) {
+  return load_character_fbx_from(path, nullptr, options);
+}
+
+CharacterLoadResult load_character_fbx_bytes(const std::string& bytes, const std::string& path,
+                                             const FbxCharacterOptions& options) {
+  return load_character_fbx_from(path, &bytes, options);
 }
 
 std::string fbx_node_names(const std::string& path, std::vector<std::string>& names) {

@@ -34,6 +34,9 @@ struct FbxCharacterOptions {
 };
 
 CharacterLoadResult load_character_fbx(const std::string& path, const FbxCharacterOptions& options = {});
+// The same from the file's bytes in memory; `path` names it in messages (and its extension the format).
+CharacterLoadResult load_character_fbx_bytes(const std::string& bytes, const std::string& path,
+                                             const FbxCharacterOptions& options = {});
 
 // The names of the file's nodes (for the joint-map guesser); an error naming the file, if any.
 std::string fbx_node_names(const std::string& path, std::vector<std::string>& names);

@@ -85,10 +85,12 @@ bool finite_keys(const aiNodeAnim* ch) {
 
 }  // namespace
 
-BvhReadResult read_fbx_motion(const std::string& path, const FbxMotionOptions& o) {
+namespace {
+
+BvhReadResult read_fbx_motion_from(const std::string& path, const std::string* bytes, const FbxMotionOptions& o) {
   BvhReadResult res;
   AssimpFile f;
-  if (std::string e = read_assimp_file(path, f); !e.empty()) return res.error = e, res;
+  if (std::string e = read_assimp_file(path, f, bytes); !e.empty()) return res.error = e, res;
   const aiScene* s = f.scene;
 
   // The animation.
@@ -250,6 +252,16 @@ BvhReadResult read_fbx_motion(const std::string& path, const FbxMotionOptions& o
                            " (animated bone translations or scales are not kept)");
   if (!bvh.motion.allFinite()) return res.error = path + ": the sampled animation is not finite", res;
   return res;
+}
+
+}  // namespace
+
+BvhReadResult read_fbx_motion(const std::string& path, const FbxMotionOptions& options) {
+  return read_fbx_motion_from(path, nullptr, options);
+}
+
+BvhReadResult read_fbx_motion_bytes(const std::string& bytes, const std::string& path, const FbxMotionOptions& options) {
+  return read_fbx_motion_from(path, &bytes, options);
 }
 
 }  // namespace geo

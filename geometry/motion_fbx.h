@@ -35,5 +35,8 @@ struct FbxMotionOptions {
 };
 
 BvhReadResult read_fbx_motion(const std::string& path, const FbxMotionOptions& options = {});
+// The same from the file's bytes in memory; `path` names it in messages (and its extension the format).
+BvhReadResult read_fbx_motion_bytes(const std::string& bytes, const std::string& path,
+                                    const FbxMotionOptions& options = {});
 
 }  // namespace geo

@@ -14,6 +14,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 using namespace geo;
 
@@ -294,4 +295,31 @@ TEST_CASE("a binary FBX 7.4 from Blender 3.4 (a skeleton and a take, no skin) pl
     worst = std::max(worst, (P.row(i) - 100 * Eigen::RowVector3d(Q(i, 0), Q(i, 2), -Q(i, 1))).norm());
   CHECK(worst < 1e-3);  // cm; the character is 121 cm tall
   CHECK(P.col(1).maxCoeff() > 100);  // really in cm
+}
+
+TEST_CASE("an FBX read from memory is read as from its file; bad bytes are an error naming it") {
+  const Character src = synth();
+  const MixamoClip clip = random_clip(src, 5);
+  geo_test::FbxSynthOptions o;
+  o.clip = &clip;
+  std::string err;
+  const std::string path = geo_test::write_synth_fbx(src, o, "synth_memory.fbx", &err);
+  REQUIRE_MESSAGE(!path.empty(), err);
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+
+  const CharacterLoadResult from_file = load_character_fbx(path), from_memory = load_character_fbx_bytes(bytes, path);
+  REQUIRE_MESSAGE(from_memory.ok(), from_memory.error);
+  CHECK(from_memory.character.V == from_file.character.V);
+  CHECK(from_memory.character.W == from_file.character.W);
+  CHECK(from_memory.character.skeleton.offsets == from_file.character.skeleton.offsets);
+  const BvhReadResult m_file = read_fbx_motion(path), m_memory = read_fbx_motion_bytes(bytes, path);
+  REQUIRE_MESSAGE(m_memory.ok(), m_memory.error);
+  CHECK(m_memory.bvh.motion == m_file.bvh.motion);
+
+  const std::string name = "/nowhere/broken.fbx";
+  const CharacterLoadResult bad = load_character_fbx_bytes(bytes.substr(0, bytes.size() / 3), name);
+  CHECK_FALSE(bad.ok());
+  CHECK(bad.error.rfind(name + ":", 0) == 0);
+  CHECK(read_fbx_motion_bytes("Kaydara FBX Binary  \x00 nonsense", name).error.rfind(name + ":", 0) == 0);
 }
