@@ -6,7 +6,7 @@ namespace meshret {
 
 namespace {
 
-constexpr int kJoints = 22;
+constexpr int kJoints = geo::kMixamoJoints;  // the one joint count (geometry/skeleton.h)
 
 // The paper's metric's "in touch": a source pair closer than a tenth of the limb diameter.
 constexpr double kTouch = 0.1;

@@ -4,7 +4,7 @@
 find_package(nlohmann_json REQUIRED)
 find_package(TinyGLTF REQUIRED)
 
-set(MESHRET_FUZZ_TARGETS fuzz_bvh fuzz_npz fuzz_obj fuzz_gltf fuzz_checkpoint fuzz_split)
+set(MESHRET_FUZZ_TARGETS fuzz_bvh fuzz_npz fuzz_obj fuzz_gltf fuzz_fbx fuzz_checkpoint fuzz_split)
 
 add_executable(fuzz_bvh fuzz_bvh.cpp)
 target_link_libraries(fuzz_bvh PRIVATE geometry)
@@ -14,6 +14,8 @@ add_executable(fuzz_obj fuzz_obj.cpp)
 target_link_libraries(fuzz_obj PRIVATE geometry)
 add_executable(fuzz_gltf fuzz_gltf.cpp)
 target_link_libraries(fuzz_gltf PRIVATE geometry)
+add_executable(fuzz_fbx fuzz_fbx.cpp)
+target_link_libraries(fuzz_fbx PRIVATE geometry)
 add_executable(fuzz_checkpoint fuzz_checkpoint.cpp)
 target_link_libraries(fuzz_checkpoint PRIVATE nn)
 # The split reader alone, not the train library (which would pull the whole model in).
@@ -31,7 +33,8 @@ target_include_directories(fuzz_seeds PRIVATE ${CMAKE_SOURCE_DIR}/tests/geometry
 target_compile_definitions(fuzz_seeds PRIVATE MESHRET_TEST_TMP="/tmp" MESHRET_SHARED_DATA="")
 # DOCTEST_CONFIG_DISABLE empties the REQUIREs of write_model, leaving its parameters unused.
 target_compile_options(fuzz_seeds PRIVATE -Wno-unused-parameter)
-target_link_libraries(fuzz_seeds PRIVATE synth nn TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+find_package(assimp REQUIRED)
+target_link_libraries(fuzz_seeds PRIVATE synth nn TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json assimp::assimp)
 
 add_custom_target(fuzz_targets DEPENDS ${MESHRET_FUZZ_TARGETS} fuzz_seeds)
 

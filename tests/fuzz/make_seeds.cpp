@@ -4,12 +4,14 @@
 // weights and glTF/glb, short synthetic clips as BVH (the 22 joints and the 65-joint Mixamo rig),
 // a small checkpoint and split files naming the synthetic characters and clips.
 #include "geometry/bvh_file.h"
+#include "geometry/character_fbx.h"
 #include "geometry/character_gltf.h"
 #include "geometry/character_obj.h"
 #include "geometry/forward_kinematics.h"
 #include "geometry/gltf_writer.h"
 #include "geometry/motion_gltf.h"
 #include "geometry/mixamo_reduction.h"
+#include "geometry/motion_fbx.h"
 #include "geometry/npz.h"
 #include "nn/checkpoint.h"
 #include "nn/linear.h"
@@ -20,6 +22,7 @@
 #include "train/split.h"
 
 #define DOCTEST_CONFIG_DISABLE  // the test headers below are used for their model builders only
+#include "fbx_synth.h"
 #include "gltf_synth.h"
 #include "mixamo_synth.h"
 
@@ -177,6 +180,25 @@ int main(int argc, char** argv) {
     put(out / "gltf" / "animated.glb", slurp(tmp / "animated.glb"));
     const geo::GltfMotionResult moving = geo::load_motion_gltf_bytes(slurp(tmp / "animated.glb"), "seed.glb");
     expect(moving.ok() && moving.clip.frame_count() == 3, "gltf motion", moving.error);
+
+    // FBX (ASCII 7.5, as assimp writes it): the character with a skin and three frames, and the
+    // skeleton with the take alone; Blender's binary FBX 7.4 of tests/geometry/data is the third seed.
+    for (const bool skin : {true, false}) {
+      geo_test::FbxSynthOptions fbx;
+      fbx.skin = skin;
+      fbx.clip = &still;
+      std::string error;
+      const std::string written = geo_test::write_synth_fbx(c, fbx, skin ? "seed_skinned.fbx" : "seed_take.fbx", &error);
+      if (written.empty()) throw std::runtime_error("fbx seed: " + error);
+      const std::string bytes = slurp(written);
+      put(out / "fbx" / (skin ? "skinned_take.fbx" : "take_only.fbx"), bytes);
+      const geo::BvhReadResult take = geo::read_fbx_motion_bytes(bytes, "seed.fbx");
+      expect(take.ok() && take.bvh.frame_count() == 3, "fbx motion", take.error);
+      if (skin) {
+        const geo::CharacterLoadResult r = geo::load_character_fbx_bytes(bytes, "seed.fbx");
+        expect(r.ok(), "fbx character", r.error);
+      }
+    }
 
     geo_test::SynthOptions mixamo;
     mixamo.frames = 2;
