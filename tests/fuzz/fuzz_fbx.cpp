@@ -1,0 +1,22 @@
+// libFuzzer target: the FBX character loader and the FBX motion reader (through assimp, the
+// largest parser of outside files in the project), from bytes in memory. assimp is Debian's shared
+// library, not instrumented: coverage counts the project's side only, though ASan still sees
+// assimp's heap accesses through its allocator.
+#include <cstdint>
+#include <cstdlib>
+#include <string>
+
+#include "geometry/character_fbx.h"
+#include "geometry/motion_fbx.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::string bytes(reinterpret_cast<const char*>(data), size);
+  const std::string path = "/nonexistent-meshret-fuzz/fuzz.fbx";
+  const geo::CharacterLoadResult r = geo::load_character_fbx_bytes(bytes, path);
+  if (!r.ok() && r.error.rfind(path, 0) != 0) std::abort();  // the error must name the file
+  if (r.ok() && (!r.character.V.allFinite() || !r.character.W.allFinite())) std::abort();
+  const geo::BvhReadResult m = geo::read_fbx_motion_bytes(bytes, path);
+  if (!m.ok() && m.error.rfind(path, 0) != 0) std::abort();
+  if (m.ok() && !m.bvh.motion.allFinite()) std::abort();  // no silent bad numbers
+  return 0;
+}
