@@ -44,8 +44,13 @@ foreach(t ${MESHRET_FUZZ_TARGETS})
   string(REPLACE "fuzz_" "" name ${t})
   # New inputs go to the first folder, a scratch one, so the committed seeds stay as they are.
   set(scratch ${CMAKE_CURRENT_BINARY_DIR}/smoke/${name})
+  # FBX runs at a few executions a second on its 100-150 KB seeds (assimp parses all of each).
+  set(runs 3000)
+  if(name STREQUAL "fbx")
+    set(runs 100)
+  endif()
   add_test(NAME fuzz_smoke_${name}
-           COMMAND sh -c "rm -rf '${scratch}' && mkdir -p '${scratch}' && exec '$<TARGET_FILE:${t}>' -runs=3000 -seed=1 \
+           COMMAND sh -c "rm -rf '${scratch}' && mkdir -p '${scratch}' && exec '$<TARGET_FILE:${t}>' -runs=${runs} -seed=1 \
                           -rss_limit_mb=2048 -artifact_prefix='${scratch}/' '${scratch}' '${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name}'")
   set_tests_properties(fuzz_smoke_${name} PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1" TIMEOUT 120)
 endforeach()

@@ -9,6 +9,11 @@
 #include "geometry/character_fbx.h"
 #include "geometry/motion_fbx.h"
 
+// Debian's assimp 5.2 leaks what its FBX parser had built when a malformed file makes it throw
+// (every frame of those reports is inside libassimp.so). It is not ours to fix, so LeakSanitizer
+// is told to ignore allocations made there, and still reports any leak of the project's own.
+extern "C" const char* __lsan_default_suppressions() { return "leak:libassimp.so\n"; }
+
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string bytes(reinterpret_cast<const char*>(data), size);
   const std::string path = "/nonexistent-meshret-fuzz/fuzz.fbx";

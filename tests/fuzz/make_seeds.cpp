@@ -182,7 +182,8 @@ int main(int argc, char** argv) {
     expect(moving.ok() && moving.clip.frame_count() == 3, "gltf motion", moving.error);
 
     // FBX (ASCII 7.5, as assimp writes it): the character with a skin and three frames, and the
-    // skeleton with the take alone; Blender's binary FBX 7.4 of tests/geometry/data is the third seed.
+    // skeleton with the take alone (Blender's binary FBX 7.4, tests/geometry/data, is a good third:
+    // tools/fuzz_table can be given that folder too).
     for (const bool skin : {true, false}) {
       geo_test::FbxSynthOptions fbx;
       fbx.skin = skin;
