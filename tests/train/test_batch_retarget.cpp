@@ -120,7 +120,8 @@ TEST_CASE("a batch refuses an output that is a file, and names clashing clips") 
   const fs::path root = fs::path(MESHRET_TEST_TMP) / "batch_refusals";
   fs::remove_all(root);
   fs::create_directories(root / "clips");
-  const PreparedCharacter thin = meshret_test::generated(synth::BodyType::Thin, 100, "BatchThin");
+  // Its own file: ctest runs the cases at once, and the first one checks its inputs stay unchanged.
+  const PreparedCharacter thin = meshret_test::generated(synth::BodyType::Thin, 100, "BatchRefusalThin");
   const geo::MixamoClip belly = meshret_test::hands_on_belly(thin, 0.5);
   write_clip((root / "clips" / "walk.bvh").string(), thin.character, belly);
   std::string printed;
@@ -135,7 +136,7 @@ TEST_CASE("a batch refuses an output that is a file, and names clashing clips") 
   twice.insert(twice.end(), {"--out", (root / "out").string()});
   CHECK_THROWS_WITH_AS(cli::retarget_batch(thin, {}, {(root / "clips" / "walk.bvh").string()}, {thin.file, thin.file}, {},
                                            {.out_dir = (root / "out").string()}, std::cout),
-                       doctest::Contains("would both be written as 'BatchThin'"), std::exception);
+                       doctest::Contains("would both be written as 'BatchRefusalThin'"), std::exception);
   CHECK(cli::character_files(thin.file + "," + thin.file).size() == 2);
   CHECK(cli::motion_files((root / "clips").string()) == std::vector<std::string>{(root / "clips" / "walk.bvh").string()});
 }
