@@ -7,25 +7,15 @@
 #
 #   ARGS: --expected FILE.json --expected-mesh FILE.json --bvh FILE.bvh --glb FILE.glb [--tolerance 1e-3]
 import argparse
-import builtins
 import json
+import os
 import sys
 
 import numpy
 
-# Two bugs of Debian's Blender 3.4 with Debian's Python 3.11 and NumPy 1.24, worked around here:
-# the BVH importer opens files with mode "rU", which Python 3.11 refuses, and the glTF importer
-# uses np.bool, which NumPy 1.24 removed.
-_open = builtins.open
-
-
-def _open_without_u(file, mode="r", *args, **kwargs):
-    return _open(file, mode.replace("U", ""), *args, **kwargs)
-
-
-builtins.open = _open_without_u
-if "bool" not in numpy.__dict__:
-    numpy.bool = bool
+# Blender's bugs with Debian's Python and NumPy worked around (tools/blender_scene.py).
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import blender_scene  # noqa: E402,F401
 
 import bpy  # noqa: E402
 

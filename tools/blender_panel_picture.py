@@ -2,17 +2,14 @@
 # the add-on, imports two characters, fills the add-on's panel and saves a picture of the 3D view
 # with the panel in its sidebar (docs/blender_panel.png).
 #   ARGS (after --): ADDON.py SOURCE.glb TARGET.glb OUT.png
-import builtins
 import importlib.util
+import os
 import sys
 
-import numpy
 
-# Debian's Blender 3.4 with NumPy 1.24 and Python 3.11, as in tools/blender_check.py.
-_open = builtins.open
-builtins.open = lambda file, mode="r", *a, **k: _open(file, mode.replace("U", ""), *a, **k)
-if "bool" not in numpy.__dict__:
-    numpy.bool = bool
+# Blender's bugs worked around and import_character (tools/blender_scene.py).
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ""))
+from blender_scene import import_character  # noqa: E402
 
 import bpy  # noqa: E402
 import mathutils  # noqa: E402
@@ -23,14 +20,6 @@ addon = importlib.util.module_from_spec(spec)
 sys.modules["meshret_retarget"] = addon
 spec.loader.exec_module(addon)
 addon.register()
-
-
-def import_character(path, name):
-    before = set(bpy.data.objects)
-    bpy.ops.import_scene.gltf(filepath=path)
-    armature = next(o for o in bpy.data.objects if o not in before and o.type == "ARMATURE")
-    armature.name = name
-    return armature
 
 
 def set_up():

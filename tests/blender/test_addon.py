@@ -7,20 +7,17 @@
 #   ARGS: --addon meshret_retarget.py --meshret MESHRET --joint-positions JOINT_POSITIONS
 #         --source SOURCE.glb --target TARGET.glb --work DIR [--tolerance 1e-3]
 import argparse
-import builtins
 import importlib.util
 import json
+import os
 import subprocess
 import sys
 
 import numpy
 
-# Debian's Blender 3.4 with NumPy 1.24 (np.bool) and Python 3.11 (open mode "rU"), as in
-# tools/blender_check.py.
-_open = builtins.open
-builtins.open = lambda file, mode="r", *a, **k: _open(file, mode.replace("U", ""), *a, **k)
-if "bool" not in numpy.__dict__:
-    numpy.bool = bool
+# Blender's bugs worked around and import_character (tools/blender_scene.py).
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools"))
+from blender_scene import import_character  # noqa: E402
 
 import bpy  # noqa: E402
 
@@ -37,17 +34,8 @@ spec.loader.exec_module(addon)
 addon.register()
 
 bpy.ops.wm.read_factory_settings(use_empty=True)
-addon.register() if not hasattr(bpy.types.Scene, "meshret") else None
 scene = bpy.context.scene
 scene.render.fps = 30
-
-
-def import_character(path, name):
-    before = set(bpy.data.objects)
-    bpy.ops.import_scene.gltf(filepath=path)
-    armature = next(o for o in bpy.data.objects if o not in before and o.type == "ARMATURE")
-    armature.name = name
-    return armature
 
 
 source = import_character(a.source, "Performer")
