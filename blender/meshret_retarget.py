@@ -166,9 +166,8 @@ def bake_onto(target, imported, action_name, frames):
             else:
                 basis = bone.matrix_local.inverted() @ local
             pose_bone.matrix_basis = basis
-            pose_bone.keyframe_insert("rotation_quaternion", frame=frame, group=bone.name) \
-                if pose_bone.rotation_mode == "QUATERNION" else \
-                pose_bone.keyframe_insert("rotation_euler", frame=frame, group=bone.name)
+            rotation = "rotation_quaternion" if pose_bone.rotation_mode == "QUATERNION" else "rotation_euler"
+            pose_bone.keyframe_insert(rotation, frame=frame, group=bone.name)
             if parent is None or parent.name not in world:
                 pose_bone.keyframe_insert("location", frame=frame, group=bone.name)
     return action
