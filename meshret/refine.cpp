@@ -1,5 +1,7 @@
 #include "meshret/refine.h"
 
+#include <algorithm>
+
 #include "nn/optim.h"
 
 namespace meshret {
@@ -76,6 +78,15 @@ RefineTargets<T> refine_targets(const RefineProblem<T>& pr, const RefineOptions&
   const Tensor<T> transforms = pose_skeleton(*s.rig_target, t.start_local, t.root_target);
   t.start_positions = ag::slice(transforms, 3, 3, 4);
   const PosedSensors<T> posed = pose_sensors(*s.rig_target, transforms);
+  // Copy's pose (the source's rotations on the target), for the contact gate below. A start that
+  // is Copy itself needs no second posing.
+  const bool start_is_copy =
+      std::equal(pr.q_start.data(), pr.q_start.data() + pr.q_start.numel(), s.q_source.data());
+  const PosedSensors<T> posed_copy =
+      start_is_copy ? posed
+                    : pose_sensors(*s.rig_target, pose_skeleton(*s.rig_target,
+                                                                rot6d_to_matrix(ag::reshape(s.q_source, {frames, kJoints, 6})),
+                                                                t.root_target));
   const int64_t S = posed.p.dim(1);
   const double scale = s.target->height / s.source->height;
   auto length = [](const T* v) { return std::sqrt(double(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])); };
@@ -105,12 +116,17 @@ RefineTargets<T> refine_targets(const RefineProblem<T>& pr, const RefineOptions&
       }
     }
     t.near[g].target = Tensor<T>::from_values({t.near[g].size(), 3}, directions);
-    // Touching in the source: pulled in only where the start is within the gate.
+    // Touching in the source: pulled in only where the start or Copy is within the gate. The gate
+    // leaves out the contacts that only a re-posed limb could reach; whether one can be reached is
+    // a property of the motion on this body, which Copy's pose shows. A network's start may have
+    // moved a hand away from a contact that Copy nearly keeps (Mousey's Gangnam_Style onto Ortiz,
+    // docs/QUALITY.md): gated on the start alone, that contact was never pulled in again.
     if (contact.size() > 0) {
       const Tensor<T> d_start = pair_vectors_at(posed, contact.i, contact.j);
+      const Tensor<T> d_copy = pair_vectors_at(posed_copy, contact.i, contact.j);
       std::vector<T> kept;
       for (int64_t m = 0; m < contact.size(); ++m)
-        if (length(d_start.data() + 3 * m) < o.contact_gate * diameter_b) {
+        if (std::min(length(d_start.data() + 3 * m), length(d_copy.data() + 3 * m)) < o.contact_gate * diameter_b) {
           t.contact[g].i.push_back(contact.i[m]), t.contact[g].j.push_back(contact.j[m]);
           kept.push_back(distances[m]);
         }

@@ -14,7 +14,8 @@
 //                directions follow the whole pose, and asking for them re-poses every limb (the
 //                legs, the head) where only the contacts and penetrations need a correction;
 //   contact      over the pairs in touch in the source (|d_A| < 0.1 D_A, the paper's metric's
-//                threshold) whose starting distance on the target is within contact_gate D_B:
+//                threshold) whose distance on the target, at the start or in Copy's pose, is
+//                within contact_gate D_B:
 //                the mean of (max(0, |d_B| - |d_A'| h_B / h_A) / D_B)^2, the metric itself;
 //   penetration  the arms against the torso and head (meshret/penetration.h), R the target's
 //                arm radius;
@@ -63,7 +64,7 @@ struct RefineOptions {
   // slide of up to 50 cm/s, more than Copy's feet skate (docs/RESULTS.md).
   double leg_step = 0.1;
   int refresh_every = 5;     // nearest obstacle points found anew every this many steps
-  double contact_gate = 2;   // x D_B: contacts are pulled only where the start is this close
+  double contact_gate = 2;   // x D_B: contacts are pulled only where the start or Copy is this close
   double dmi_band = 1;       // x D_A: pairs nearer than this in the source enter the dmi term
   double inside_band = 0.5;  // x D_A: an inside source pair closer than this is cleaned
   double surface_offset = 0.05;  // x R_A: where a cleaned pair sits in front of the surface

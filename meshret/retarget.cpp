@@ -1,5 +1,6 @@
 #include "meshret/retarget.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Geometry>
@@ -200,8 +201,12 @@ geo::MixamoClip retarget_clip(const PreparedCharacter& source, const PreparedCha
             // The penetration metric may not grow: where pulling the source's contacts in pushed
             // the arms into the body (thin targets, docs/QUALITY.md), the window is refined
             // again with the interaction terms weaker, step by step, and where none of those
-            // brings it within the tolerance, the start is kept.
-            const double before = window_penetration(problem.q_start, {}, clip, first, W, source, target);
+            // brings it within the tolerance, the start is kept. The budget is the start's or
+            // Copy's, whichever is larger: a model's start that penetrates less than Copy would
+            // otherwise leave its refinement less room than Copy's gets, and a contact that
+            // Copy+refine keeps would be given up (docs/QUALITY.md).
+            double before = window_penetration(problem.q_start, {}, clip, first, W, source, target);
+            if (o.model) before = std::max(before, window_penetration(s.q_source, {}, clip, first, W, source, target));
             const auto penetration_of = [&](const RefineResult<float>& x) {
               return window_penetration(x.q, x.root_lift, clip, first, W, source, target);
             };

@@ -34,7 +34,8 @@ struct RetargetOptions {
   int refine = 0;                        // refinement iterations per window (0: none)
   RefineOptions refine_options;          // its weights and settings (iterations are `refine`)
   int window = 30;                       // frames per refinement window (the model uses its own)
-  // The penetration guard: a refined window whose penetration metric exceeds its start's p by
+  // The penetration guard: a refined window whose penetration metric exceeds p, the larger of its
+  // start's and Copy's, by
   // more than guard_tolerance + guard_relative x p (percentage points) is refined again with the
   // dmi and contact weights scaled by each of guard_interaction_scales in turn, until one is
   // within that; where none is, the window is kept as it started. The defaults were chosen on the

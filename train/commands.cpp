@@ -115,7 +115,7 @@ example:
 // The refinement's flags, shared by retarget and eval.
 const char* kRefineHelp = R"(refinement (meshret/refine.h): per 30-frame window, Adam on per-frame axis-angle residuals of the
 21 non-root joints, keeping the source's contacts (pairs within a tenth of a limb diameter, pulled
-in only where the start is within --contact-gate limb diameters) and pushing the arms out of the
+in only where the start or Copy is within --contact-gate limb diameters) and pushing the arms out of the
 torso and head; interaction targets that ask for penetration are replaced by surface contacts.
   --refine N              Adam steps per window (0: no refinement; retarget's default 20,
                           eval's 0)
@@ -136,11 +136,12 @@ torso and head; interaction targets that ask for penetration are replaced by sur
                           MSE against Copy (squared target heights) is at most X (default
                           8.6e-5, the default refinement's own shift on the validation split;
                           0: off)
-  --refine-guard 0|1      1 (default): a window whose penetration metric p grows by more than
+  --refine-guard 0|1      1 (default): a window whose penetration metric ends more than
                           --guard-tolerance points (default 0.25) plus --guard-relative x p
-                          (default 0.25) is refined again with the dmi and contact weights
-                          scaled by each of --guard-scales in turn (default 0.25,0), and kept as
-                          it started if none helps; 0: no guard
+                          (default 0.25) above p, its start's or Copy's if larger, is refined
+                          again with the dmi and contact weights scaled by each of
+                          --guard-scales in turn (default 0.25,0), and kept as it started if
+                          none helps; 0: no guard
 )";
 
 const std::string kRetargetHelp = std::string(

@@ -76,3 +76,70 @@ TEST_CASE("the refinement guard: a window that penetrates more than its start is
   CHECK(guarded.Q == unguarded.Q);
   CHECK(quiet.str().empty());
 }
+
+// One 30-frame window of `clip` (30 fps) as the refinement sees it, starting from `start` [T, 22, 6].
+struct GateWindow {
+  Sample<float> sample;
+  PreparedSample<float> prepared;
+  PenetrationQueries<float> queries;
+  PenetrationObstacle obstacle;
+  FootPoints<float> feet;
+  RefineProblem<float> problem(const Tensor<float>& start, const PreparedCharacter& a, const PreparedCharacter& b) {
+    return {&sample, &prepared, &a.sensors, &b.sensors, &queries, &obstacle, start, &feet};
+  }
+};
+
+TEST_CASE("the contact gate: a start that moved the hands off a contact Copy nearly keeps gets them pulled back") {
+  const PreparedCharacter thin = generated(synth::BodyType::Thin, 100, "GateThin");
+  const PreparedCharacter obese = generated(synth::BodyType::Obese, 101, "GateObese");
+  const geo::MixamoClip input = hands_on_belly(thin, 1);
+  const int64_t T = input.frame_count();
+  REQUIRE(T >= 2);
+  REQUIRE(input.frame_time == doctest::Approx(1.0 / 30));
+  GateWindow w;
+  w.sample = sample_of(thin, obese);
+  w.sample.q_source = ag::reshape(clip_rot6d(input), {1, T, 22, 6});
+  w.sample.root_source = Tensor<float>::empty({1, T, 3});
+  for (int64_t t = 0; t < T; ++t)
+    for (int k = 0; k < 3; ++k) w.sample.root_source.data()[t * 3 + k] = float(input.root(t, k));
+  prepare_sample(w.sample, make_dmi_layout(thin.sensors.coords), w.prepared);
+  w.queries = make_penetration_queries<float>(obese.character);
+  w.obstacle = make_penetration_obstacle(obese.character);
+  w.feet = make_foot_points<float>(obese.character);
+  // A start such as a network's: Copy with both elbows bent by a further 60 degrees, which takes
+  // the hands off the belly.
+  geo::MixamoClip bent = input;
+  for (int64_t t = 0; t < T; ++t)
+    for (const int joint : {geo::LeftForeArm, geo::RightForeArm}) {
+      const auto row = bent.Q.row(t * 22 + joint);
+      const Eigen::Quaterniond q(row(0), row(1), row(2), row(3));
+      const Eigen::Quaterniond turned = q * Eigen::Quaterniond(Eigen::AngleAxisd(1.05, Eigen::Vector3d::UnitZ()));
+      bent.Q.row(t * 22 + joint) << turned.w(), turned.x(), turned.y(), turned.z();
+    }
+  const Tensor<float> far = ag::reshape(clip_rot6d(bent), {1, T, 22, 6});
+
+  RefineOptions o;
+  const RefineTargets<float> from_copy = refine_targets(w.problem(w.sample.q_source, thin, obese), o);
+  const RefineTargets<float> from_far = refine_targets(w.problem(far, thin, obese), o);
+  int64_t pairs_copy = 0, pairs_far = 0;
+  for (int g = 0; g < kGroups; ++g) pairs_copy += from_copy.contact[g].size(), pairs_far += from_far.contact[g].size();
+  CHECK(pairs_copy > 0);  // the case is what it claims to be: Copy's hands are on the belly
+  // The contacts that are pulled in are those Copy is near, wherever the start is.
+  CHECK(pairs_far == pairs_copy);
+  // And the bent start is far from them: its contact term is many times Copy's.
+  const Tensor<float> zero_r = Tensor<float>::zeros({T, 21, 3}), zero_lift = Tensor<float>::zeros({T});
+  const double contact_copy =
+      refine_objective(w.problem(w.sample.q_source, thin, obese), from_copy, zero_r, zero_lift, o).contact.item();
+  const double contact_far = refine_objective(w.problem(far, thin, obese), from_far, zero_r, zero_lift, o).contact.item();
+  MESSAGE("contact pairs " << pairs_copy << "; contact term at Copy " << contact_copy << ", at the bent start "
+                           << contact_far);
+  CHECK(contact_far > 10 * contact_copy + 1e-4);
+  // Refined from the bent start, the hands come back toward the belly.
+  o.iterations = 20;
+  const RefineResult<float> refined = refine_window(w.problem(far, thin, obese), o);
+  RefineTargets<float> at_refined = refine_targets(w.problem(refined.q, thin, obese), o);
+  at_refined.contact = from_far.contact;  // the same pairs, measured at the refined pose
+  const double contact_refined =
+      refine_objective(w.problem(refined.q, thin, obese), at_refined, zero_r, refined.root_lift, o).contact.item();
+  CHECK(contact_refined < 0.5 * contact_far);
+}
