@@ -126,11 +126,14 @@ TEST_CASE("the contact gate: a start that moved the hands off a contact Copy nea
   CHECK(pairs_copy > 0);  // the case is what it claims to be: Copy's hands are on the belly
   // The contacts that are pulled in are those Copy is near, wherever the start is.
   CHECK(pairs_far == pairs_copy);
-  // And the bent start is far from them: its contact term is many times Copy's.
+  // And the bent start is far from them: on Copy's pairs, its contact term is many times Copy's.
   const Tensor<float> zero_r = Tensor<float>::zeros({T, 21, 3}), zero_lift = Tensor<float>::zeros({T});
   const double contact_copy =
       refine_objective(w.problem(w.sample.q_source, thin, obese), from_copy, zero_r, zero_lift, o).contact.item();
-  const double contact_far = refine_objective(w.problem(far, thin, obese), from_far, zero_r, zero_lift, o).contact.item();
+  RefineTargets<float> far_on_copy_pairs = from_far;
+  far_on_copy_pairs.contact = from_copy.contact;
+  const double contact_far =
+      refine_objective(w.problem(far, thin, obese), far_on_copy_pairs, zero_r, zero_lift, o).contact.item();
   MESSAGE("contact pairs " << pairs_copy << "; contact term at Copy " << contact_copy << ", at the bent start "
                            << contact_far);
   CHECK(contact_far > 10 * contact_copy + 1e-4);
@@ -138,8 +141,10 @@ TEST_CASE("the contact gate: a start that moved the hands off a contact Copy nea
   o.iterations = 20;
   const RefineResult<float> refined = refine_window(w.problem(far, thin, obese), o);
   RefineTargets<float> at_refined = refine_targets(w.problem(refined.q, thin, obese), o);
-  at_refined.contact = from_far.contact;  // the same pairs, measured at the refined pose
+  at_refined.contact = from_copy.contact;  // the same pairs, measured at the refined pose
   const double contact_refined =
       refine_objective(w.problem(refined.q, thin, obese), at_refined, zero_r, refined.root_lift, o).contact.item();
+  MESSAGE("contact term after refining the bent start " << contact_refined);
   CHECK(contact_refined < 0.5 * contact_far);
+  CHECK(contact_refined < 2 * contact_copy);  // back to about where Copy is (gated on the start alone, as before, 32.4 fell only to 30.1)
 }
