@@ -87,7 +87,7 @@ if(MESHRET_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-foreach(dir files autograd nn geometry synth meshret train bench tools)
+foreach(dir files autograd nn geometry synth meshret train bench tools examples)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

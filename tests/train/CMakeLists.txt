@@ -90,3 +90,9 @@ if(MESHRET_WITH_MPI AND MPIEXEC_EXECUTABLE)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_parity.sh $<TARGET_FILE:meshret_cli> $<TARGET_FILE:checkpoint_diff>
                    ${CMAKE_CURRENT_BINARY_DIR}/mpi_parity)
 endif()
+
+# examples/first_loss on two characters and a clip of a small synthetic dataset written here.
+add_test(NAME example_first_loss
+         COMMAND bash -c "set -e; d=$1; rm -rf $d; $0 synth --out $d --characters 2 --clips 2 --triangles 3000 --no-ground-truth >/dev/null; a=$(ls $d/characters/*.npz | head -1); b=$(ls $d/characters/*.npz | tail -1); $2 $a $b $(ls $d/motions/$(basename $a .npz)/*.bvh | head -1)"
+                 $<TARGET_FILE:meshret_cli> ${CMAKE_CURRENT_BINARY_DIR}/example_first_loss $<TARGET_FILE:first_loss>)
+set_tests_properties(example_first_loss PROPERTIES PASS_REGULAR_EXPRESSION "DMI pairs: loss [0-9.]+ .*\\|gradient\\| [0-9]")
