@@ -49,8 +49,8 @@ geo::Character character(double girth) {
 }
 
 Tensor<float> random_rotations(ag::Rng& rng, int64_t B, int64_t T) {
-  Tensor<float> q = Tensor<float>::zeros({B, T, 22, 6});
-  for (int64_t i = 0; i < B * T * 22; ++i) {
+  Tensor<float> q = Tensor<float>::zeros({B, T, kJoints, 6});
+  for (int64_t i = 0; i < B * T * kJoints; ++i) {
     q.data()[i * 6] = 1, q.data()[i * 6 + 4] = 1;
     for (int k = 0; k < 6; ++k) q.data()[i * 6 + k] += float(0.2 * rng.normal());
   }
@@ -118,7 +118,7 @@ void random_input(MeshRetModel<T>& model, int64_t S, int64_t B, ag::Rng& rng, bo
     in.d_source[g] = random({p.N, p.K, p.P, kPairFeatures});
   }
   in.pairs = &pairs;
-  in.q_source = random({B, frames, 22, 6});
+  in.q_source = random({B, frames, kJoints, 6});
   in.geometry_source = random({B, S, kGeometryFeatures});
   in.geometry_target = random({B, S, kGeometryFeatures});
   in.valid_source = in.valid_target = ag::Mask(ag::Shape{B, S}, std::vector<uint8_t>(B * S, 1));
@@ -301,8 +301,8 @@ int main(int argc, char** argv) {
   SensorSet sa, sb;
   const double t_sensors = median_seconds(repeats, [&] { sa = derive_sensors(a); });
   sb = derive_sensors(b);
-  std::printf("%-52s %9.2f ms  (%d triangles)\n", "sensor derivation, 288 sensors, one character", t_sensors * 1e3,
-              a.face_count());
+  const std::string what = "sensor derivation, " + std::to_string(sa.size()) + " sensors, one character";
+  std::printf("%-52s %9.2f ms  (%d triangles)\n", what.c_str(), t_sensors * 1e3, a.face_count());
 
   const Rig<float> ra = make_rig<float>(a, sa), rb = make_rig<float>(b, sb);
   ag::Rng rng(1);
@@ -312,13 +312,13 @@ int main(int argc, char** argv) {
   const DmiLayout layout = make_dmi_layout(sa.coords, 20);
   const double t_dmi = median_seconds(repeats, [&] {
     ag::NoGradGuard no_grad;
-    const PosedSensors<float> p = pose_sensors(ra, pose_skeleton(ra, rot6d_to_matrix(ag::reshape(q, {frames, 22, 6})), root));
+    const PosedSensors<float> p = pose_sensors(ra, pose_skeleton(ra, rot6d_to_matrix(ag::reshape(q, {frames, kJoints, 6})), root));
     const DmiPairs pairs = select_pairs(p.p, sa.valid, layout);
     for (int g = 0; g < kGroups; ++g) pair_vectors(p, pairs.groups[g]);
   });
   std::printf("%-52s %9.0f frames/s\n", "DMI field extraction (pose, select, vectors), L = 20", frames / t_dmi);
 
-  Eigen::MatrixX4d Q = geo::identity_rotations(30, 22);
+  Eigen::MatrixX4d Q = geo::identity_rotations(30, kJoints);
   Eigen::MatrixX3d R = a.rest_joints.row(0).replicate(30, 1);
   const double t_pen = median_seconds(repeats, [&] { penetration_percent(a, Q, R); });
   std::printf("%-52s %9.0f frames/s  (%d vertices)\n", "penetration metric", 30 / t_pen, a.vertex_count());
@@ -333,7 +333,7 @@ int main(int argc, char** argv) {
     const int64_t B = name == "paper" ? 1 : (name == "small" ? 4 : 8), T = config.window;
     ag::Rng mrng(2);
     MeshRetModel<float> model(config, sa.coords, mrng);
-    nn::TemporalDiscriminator<float> disc(22 * 6, config.discriminator_channels, mrng);
+    nn::TemporalDiscriminator<float> disc(kJoints * 6, config.discriminator_channels, mrng);
     Sample<float> s;
     s.source = &a, s.target = &b, s.rig_source = &ra, s.rig_target = &rb;
     s.geometry_source = geometry_features<float>(a, sa);

@@ -28,7 +28,7 @@ int main(int argc, char** argv) try {
 
   // One sample: the source's window as 6-D rotations and root positions, the two bodies.
   Sample<float> sample = sample_of(source, target);
-  sample.q_source = ag::reshape(clip_rot6d(window), {1, T, 22, 6});
+  sample.q_source = ag::reshape(clip_rot6d(window), {1, T, kJoints, 6});
   sample.root_source = Tensor<float>::empty({1, T, 3});
   for (int64_t t = 0; t < T; ++t)
     for (int k = 0; k < 3; ++k) sample.root_source.data()[3 * t + k] = float(window.root(t, k));

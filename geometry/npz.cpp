@@ -220,14 +220,15 @@ std::string parse_npy(const std::string& b, const std::string& name, NpyArray& o
 
 NpzReadResult read_npz_bytes(const std::string& b, const std::string& name) {
   NpzReadResult res;
-  // End of central directory: last 22 bytes + comment (up to 64 KiB).
-  if (b.size() < 22) {
+  // End of central directory: its fixed kEocdSize bytes + a comment of up to 64 KiB, at the end.
+  constexpr size_t kEocdSize = 22;
+  if (b.size() < kEocdSize) {
     res.error = name + ": too short to be a zip/npz file (" + std::to_string(b.size()) + " bytes)";
     return res;
   }
   size_t eocd = std::string::npos;
-  const size_t lo = b.size() > 22 + 65535 ? b.size() - 22 - 65535 : 0;
-  for (size_t p = b.size() - 22 + 1; p-- > lo;)
+  const size_t lo = b.size() > kEocdSize + 65535 ? b.size() - kEocdSize - 65535 : 0;
+  for (size_t p = b.size() - kEocdSize + 1; p-- > lo;)
     if (u32(b, p) == 0x06054b50) {
       eocd = p;
       break;

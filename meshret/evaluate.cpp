@@ -83,7 +83,7 @@ void write_clip(const std::string& path, const geo::Character& target, const geo
 geo::MixamoClip resample_clip(const geo::MixamoClip& clip, double fps) {
   geo::MixamoClip out = clip;
   out.frame_time = 1.0 / fps;
-  geo::resample_clip(clip.Q, clip.root, 22, clip.frame_time, out.frame_time, out.Q, out.root);
+  geo::resample_clip(clip.Q, clip.root, kJoints, clip.frame_time, out.frame_time, out.Q, out.root);
   return out;
 }
 
@@ -96,7 +96,7 @@ PosedSensors<double> posed_sensors(const Rig<double>& rig, const geo::MixamoClip
   Tensor<double> root = Tensor<double>::empty({T, 3});
   for (int64_t t = 0; t < T; ++t)
     for (int k = 0; k < 3; ++k) root.at({t, k}) = clip.root(t, k);
-  return pose_sensors(rig, pose_skeleton(rig, quaternions_to_matrices<double>(clip.Q, {T, 22}), root));
+  return pose_sensors(rig, pose_skeleton(rig, quaternions_to_matrices<double>(clip.Q, {T, kJoints}), root));
 }
 
 }  // namespace

@@ -22,8 +22,8 @@ std::vector<int> foot_vertices(const geo::Character& c, int foot) {
 
 FootTrack foot_track(const geo::Character& c, const geo::Matrix3dList& R, const Eigen::MatrixX3d& P,
                      double frame_time) {
-  const int T = int(P.rows() / 22);
-  AG_CHECK(T > 0 && P.rows() == int64_t(T) * 22 && R.size() == size_t(P.rows()), "foot_track: ", R.size(),
+  const int T = int(P.rows() / geo::kMixamoJoints);
+  AG_CHECK(T > 0 && P.rows() == int64_t(T) * geo::kMixamoJoints && R.size() == size_t(P.rows()), "foot_track: ", R.size(),
            " rotations and ", P.rows(), " positions (expected T*22 of each)");
   AG_CHECK(frame_time > 0, "foot_track: frame time ", frame_time);
   FootTrack out;
@@ -54,7 +54,7 @@ FootTrack foot_track(const geo::Character& c, const geo::Matrix3dList& R, const 
 
 FootTrack foot_track(const geo::Character& c, const Eigen::MatrixX4d& Q, const Eigen::MatrixX3d& root,
                      double frame_time) {
-  AG_CHECK(Q.rows() == root.rows() * 22, "foot_track: ", Q.rows(), " rotations for ", root.rows(),
+  AG_CHECK(Q.rows() == root.rows() * geo::kMixamoJoints, "foot_track: ", Q.rows(), " rotations for ", root.rows(),
            " frames of 22 joints");
   geo::Matrix3dList R;
   Eigen::MatrixX3d P;

@@ -31,7 +31,7 @@ template <typename T>
 Tensor<T> foot_penalty(const FootPoints<T>& feet, const FootContacts& planted, const Tensor<T>& transforms, double R,
                        double speed_weight, double below_weight) {
   AG_CHECK(R > 0, "foot_penalty: the length R is ", R, ", expected > 0");
-  AG_CHECK(transforms.rank() == 4 && transforms.dim(1) == 22, "foot_penalty: transforms of shape ", transforms.shape(),
+  AG_CHECK(transforms.rank() == 4 && transforms.dim(1) == kJoints, "foot_penalty: transforms of shape ", transforms.shape(),
            " (expected [T, 22, 3, 4])");
   const int64_t frames = transforms.dim(0), P = feet.size();
   for (int f = 0; f < kFeet; ++f)
@@ -67,9 +67,9 @@ Tensor<T> foot_penalty(const FootPoints<T>& feet, const FootContacts& planted, c
 template <typename T>
 FootContacts planted_frames(const geo::Character& source, const Tensor<T>& transforms, double frame_time,
                             const FootContactOptions& options) {
-  AG_CHECK(transforms.rank() == 4 && transforms.dim(1) == 22 && transforms.dim(2) == 3 && transforms.dim(3) == 4,
+  AG_CHECK(transforms.rank() == 4 && transforms.dim(1) == kJoints && transforms.dim(2) == 3 && transforms.dim(3) == 4,
            "planted_frames: transforms of shape ", transforms.shape(), " (expected [T, 22, 3, 4])");
-  const int64_t n = transforms.dim(0) * 22;
+  const int64_t n = transforms.dim(0) * kJoints;
   geo::Matrix3dList R(static_cast<size_t>(n));
   Eigen::MatrixX3d P(n, 3);
   const T* G = transforms.data();

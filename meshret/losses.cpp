@@ -121,7 +121,7 @@ void prepare_sample(const Sample<T>& s, const DmiLayout& layout, PreparedSample<
   std::array<Tensor<T>, kGroups> features;
   {
     ag::NoGradGuard no_grad;
-    p.transforms_a = pose_skeleton(*s.rig_source, rot6d_to_matrix(ag::reshape(s.q_source, {N, 22, 6})),
+    p.transforms_a = pose_skeleton(*s.rig_source, rot6d_to_matrix(ag::reshape(s.q_source, {N, kJoints, 6})),
                                    ag::reshape(s.root_source, {N, 3}));
     const PosedSensors<T> posed_a = pose_sensors(*s.rig_source, p.transforms_a);
     p.sensors_a = posed_a.p;
@@ -229,7 +229,7 @@ LossTerms<T> sample_terms(const Tensor<T>& q_pred, const PreparedSample<T>& p, c
   LossTerms<T> out;
   const Tensor<T> root_a = ag::reshape(s.root_source, {N, 3});
   const Tensor<T> root_b = ag::mul_scalar(root_a, T(s.target->hip_height / s.source->hip_height));
-  const Tensor<T> transforms_b = pose_skeleton(*s.rig_target, rot6d_to_matrix(ag::reshape(q_pred, {N, 22, 6})), root_b);
+  const Tensor<T> transforms_b = pose_skeleton(*s.rig_target, rot6d_to_matrix(ag::reshape(q_pred, {N, kJoints, 6})), root_b);
   const PosedSensors<T> posed_b = pose_sensors(*s.rig_target, transforms_b);
   const DmiPairs target_pairs = restrict_to_target(p.pairs, s.rig_target->valid);
   std::array<Tensor<T>, kGroups> d_pred;
@@ -248,7 +248,7 @@ LossTerms<T> sample_terms(const Tensor<T>& q_pred, const PreparedSample<T>& p, c
     {
       ag::NoGradGuard no_grad;
       sensors_teacher =
-          pose_sensors(*s.rig_target, pose_skeleton(*s.rig_target, rot6d_to_matrix(ag::reshape(s.q_teacher, {N, 22, 6})),
+          pose_sensors(*s.rig_target, pose_skeleton(*s.rig_target, rot6d_to_matrix(ag::reshape(s.q_teacher, {N, kJoints, 6})),
                                                     root_b))
               .p;
     }
@@ -314,7 +314,7 @@ LossTerms<T> prediction_loss(const Tensor<T>& q_pred, const PreparedBatch<T>& p,
   for (int t = 1; t < 5; ++t) out.total = ag::add(out.total, ag::mul_scalar(*terms[t], T(weights[t])));
   if (w.distill > 0 && taught > 0) out.total = ag::add(out.total, ag::mul_scalar(out.distill, T(w.distill)));
   if (discriminator) {
-    out.adv = loss_adv_generator(discriminator->forward(ag::reshape(q_pred, {windows, frames, 22 * 6})));
+    out.adv = loss_adv_generator(discriminator->forward(ag::reshape(q_pred, {windows, frames, kJoints * 6})));
     if (all_windows != windows) out.adv = ag::mul_scalar(out.adv, T(double(windows) / double(all_windows)));
     out.total = ag::add(out.total, ag::mul_scalar(out.adv, T(w.adv)));
   } else {

@@ -113,7 +113,7 @@ template <typename Visit>
 void visit_penetration_frames(const geo::Character& c, const Eigen::MatrixX4d& Q, const Eigen::MatrixX3d& root,
                               const std::vector<int>& frames, const std::vector<int>& arm_vertices, Visit visit) {
   const int T = int(root.rows());
-  AG_CHECK(T > 0 && Q.rows() == int64_t(T) * 22, "penetration_percent: ", Q.rows(), " rotations for ", T,
+  AG_CHECK(T > 0 && Q.rows() == int64_t(T) * kJoints, "penetration_percent: ", Q.rows(), " rotations for ", T,
            " frames of 22 joints");
   const std::vector<int> torso_faces = c.faces_of_part(geo::BodyPart::Torso);
   if (torso_faces.empty() || arm_vertices.empty()) return;

@@ -16,9 +16,9 @@ namespace meshret {
 
 // Mean over frames, joints and axes of (P_pred - P_true)^2 / h^2 (the squared distance over the
 // squared target height, as SAN's evaluation; the paper writes 1/h).
-double mse_global(const Eigen::MatrixX3d& P_pred, const Eigen::MatrixX3d& P_true, double height, int joints = 22);
+double mse_global(const Eigen::MatrixX3d& P_pred, const Eigen::MatrixX3d& P_true, double height, int joints = geo::kMixamoJoints);
 // The same with every frame's joints taken relative to its root joint (joint 0).
-double mse_local(const Eigen::MatrixX3d& P_pred, const Eigen::MatrixX3d& P_true, double height, int joints = 22);
+double mse_local(const Eigen::MatrixX3d& P_pred, const Eigen::MatrixX3d& P_true, double height, int joints = geo::kMixamoJoints);
 
 // "contact 2R", the project's first contact error (docs/DESIGN.md section 5): over the arm groups'
 // selected pairs (an arm sensor against the head; a forearm or hand sensor against the other arm

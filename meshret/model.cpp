@@ -6,7 +6,6 @@
 namespace meshret {
 
 namespace {
-constexpr int kJoints = geo::kMixamoJoints;  // the one joint count (geometry/skeleton.h)
 const char* kRegionNames[4] = {"body", "head", "arms", "legs"};
 
 bool in_region(int region, geo::BodyPart part) {

@@ -15,6 +15,9 @@ namespace meshret {
 
 using ag::Tensor;
 
+// The joints of every pose tensor ([.., J, 6], [.., J, 3, 4]): geometry's one joint count.
+constexpr int kJoints = geo::kMixamoJoints;
+
 // 6-D rotations [.., 6] (first two columns of R, column-major: a1 then a2) -> [.., 3, 3]:
 // b1 = a1 / |a1|, b2 = normalise(a2 - (b1.a2) b1), b3 = b1 x b2, R = [b1 b2 b3].
 template <typename T>

@@ -18,7 +18,7 @@ PreparedCharacter prepare_character(const geo::Character& character, const std::
 
 Tensor<float> clip_rot6d(const geo::MixamoClip& clip) {
   const int64_t T = clip.frame_count();
-  const Tensor<float> R = quaternions_to_matrices<float>(clip.Q, {T, 22});
+  const Tensor<float> R = quaternions_to_matrices<float>(clip.Q, {T, kJoints});
   ag::NoGradGuard no_grad;
   return matrix_to_rot6d(R);
 }

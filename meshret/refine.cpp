@@ -8,8 +8,6 @@ namespace meshret {
 
 namespace {
 
-constexpr int kJoints = geo::kMixamoJoints;  // the one joint count (geometry/skeleton.h)
-
 // The paper's metric's "in touch": a source pair closer than a tenth of the limb diameter.
 constexpr double kTouch = 0.1;
 

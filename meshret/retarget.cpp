@@ -18,7 +18,7 @@ namespace meshret {
 
 namespace {
 
-constexpr int64_t kValues = 22 * 6;  // 6-D rotations of one frame
+constexpr int64_t kValues = kJoints * 6;  // 6-D rotations of one frame
 
 // Window starts: every W/2 frames, the last one aligned with the end (clips shorter than a
 // window are padded by holding their last frame).
@@ -33,7 +33,7 @@ std::vector<int64_t> window_starts(int64_t T, int64_t W) {
 // Frames [start, start + W) of q6 [T, 22, 6] as [1, W, 22, 6], the last frame held past the end.
 Tensor<float> window_of(const Tensor<float>& q6, int64_t start, int64_t W) {
   const int64_t T = q6.dim(0);
-  Tensor<float> out = Tensor<float>::empty({1, W, 22, 6});
+  Tensor<float> out = Tensor<float>::empty({1, W, kJoints, 6});
   for (int64_t t = 0; t < W; ++t)
     std::copy_n(q6.data() + std::min(T - 1, start + t) * kValues, kValues, out.data() + t * kValues);
   return out;
@@ -65,7 +65,7 @@ Tensor<float> blend_windows(int64_t T, int64_t W, const std::function<Tensor<flo
     ++done;
     if (progress) progress(std::min(T, start + W), T, std::to_string(done) + "/" + std::to_string(starts.size()) + " windows");
   }
-  Tensor<float> out = Tensor<float>::empty(values == kValues ? ag::Shape{T, 22, 6} : ag::Shape{T, values});
+  Tensor<float> out = Tensor<float>::empty(values == kValues ? ag::Shape{T, kJoints, 6} : ag::Shape{T, values});
   for (int64_t t = 0; t < T; ++t)
     for (int k = 0; k < values; ++k) out.data()[t * values + k] = float(blended[t * values + k] / weight[t]);
   return out;
@@ -91,15 +91,15 @@ geo::MixamoClip finish_clip(const Tensor<float>& q6, const std::vector<double>& 
   out.skeleton = target.character.skeleton;
   out.root = clip30.root * (target.character.hip_height / source.character.hip_height);
   for (size_t t = 0; t < root_lift.size(); ++t) out.root(Eigen::Index(t), 1) += root_lift[t];
-  out.Q = quaternion_rows(q6.data(), int64_t(clip30.frame_count()) * 22);
+  out.Q = quaternion_rows(q6.data(), int64_t(clip30.frame_count()) * kJoints);
   if (std::abs(input.frame_time - out.frame_time) < 1e-9) return out;
   // Back to the input's frame time, with exactly its frame count (the last frame held).
   geo::MixamoClip back = resample_clip(out, 1.0 / input.frame_time);
   const int64_t have = back.frame_count(), want = input.frame_count();
-  back.Q.conservativeResize(want * 22, 4);
+  back.Q.conservativeResize(want * kJoints, 4);
   back.root.conservativeResize(want, 3);
   for (int64_t t = have; t < want; ++t) {
-    back.Q.middleRows(t * 22, 22) = back.Q.middleRows((have - 1) * 22, 22);
+    back.Q.middleRows(t * kJoints, kJoints) = back.Q.middleRows((have - 1) * kJoints, kJoints);
     back.root.row(t) = back.root.row(have - 1);
   }
   return back;
@@ -115,7 +115,7 @@ geo::MixamoClip window_clip(const Tensor<float>& q, const Tensor<float>& lift, c
   const double scale = target.character.hip_height / source.character.hip_height;
   geo::MixamoClip out;
   out.skeleton = target.character.skeleton;
-  out.Q = quaternion_rows(q.data(), W * 22);
+  out.Q = quaternion_rows(q.data(), W * kJoints);
   out.root.resize(W, 3);
   for (int64_t t = 0; t < W; ++t) {
     out.root.row(t) = clip30.root.row(std::min(T - 1, first + t)) * scale;
@@ -172,7 +172,7 @@ geo::MixamoClip retarget_clip(const PreparedCharacter& source, const PreparedCha
     // rather than write a clip (or a metric) made of them.
     const float* v = q.data();
     for (int64_t i = 0; i < q.numel(); ++i)
-      AG_CHECK(std::isfinite(v[i]), "the model's output is not finite (", v[i], " at frame ", i / (22 * 6),
+      AG_CHECK(std::isfinite(v[i]), "the model's output is not finite (", v[i], " at frame ", i / (kJoints * 6),
                " at 30 fps): a damaged or diverged checkpoint?");
   }
   std::vector<double> root_lift;
@@ -235,7 +235,7 @@ geo::MixamoClip retarget_clip(const PreparedCharacter& source, const PreparedCha
       *o.guard_log << "refinement guard: " << guard_refined_again << " of " << guard_windows
                    << " windows refined again with weaker interaction terms, " << guard_kept_start
                    << " kept as they started\n";
-    q = ag::reshape(ag::slice(refined, 1, 0, kValues), {T, 22, 6});
+    q = ag::reshape(ag::slice(refined, 1, 0, kValues), {T, kJoints, 6});
     root_lift.resize(size_t(T));
     for (int64_t t = 0; t < T; ++t) root_lift[size_t(t)] = refined.data()[t * (kValues + 1) + kValues];
   }

@@ -38,8 +38,8 @@ int main(int argc, char** argv) {
       }
       chars[k] = r.character;
       sensors[k] = derive_sensors(chars[k]);
-      std::printf("%s: height %.1f cm, hips %.1f cm, %d/288 valid sensors, arm radius %.2f cm\n", names[k].c_str(),
-                  chars[k].height, chars[k].hip_height, sensors[k].valid_count(), sensors[k].arm_radius);
+      std::printf("%s: height %.1f cm, hips %.1f cm, %d/%d valid sensors, arm radius %.2f cm\n", names[k].c_str(),
+                  chars[k].height, chars[k].hip_height, sensors[k].valid_count(), sensors[k].size(), sensors[k].arm_radius);
     }
     std::printf("\n%-9s %-9s %-22s %7s %10s %10s %10s %10s %9s %9s\n", "source", "target", "motion", "frames", "MSE",
                 "MSE local", "contact", "contact 2R", "pen. %", "src pen %");

@@ -107,7 +107,7 @@ int main(int argc, char** argv) {
       const PreparedCharacter &a = d.characters[clip.character], &b = d.characters[target];
       const int start = (clip.clip.frame_count() - frames) / 2;
       Sample<float> s = sample_of(a, b);
-      s.q_source = ag::reshape(ag::slice(clip.q6, 0, start, start + frames), {1, frames, 22, 6});
+      s.q_source = ag::reshape(ag::slice(clip.q6, 0, start, start + frames), {1, frames, kJoints, 6});
       s.root_source = Tensor<float>::empty({1, frames, 3});
       for (int t = 0; t < frames; ++t)
         for (int k = 0; k < 3; ++k) s.root_source.data()[t * 3 + k] = float(clip.clip.root(start + t, k));

@@ -45,20 +45,20 @@ namespace {
 // World transforms [T, J, 3, 4] of a clip on a character's skeleton.
 Tensor<double> world_transforms(const geo::Character& c, const geo::MixamoClip& clip) {
   const int64_t T = clip.frame_count();
-  Tensor<double> offsets = Tensor<double>::empty({22, 3}), root = Tensor<double>::empty({T, 3});
-  for (int j = 0; j < 22; ++j)
+  Tensor<double> offsets = Tensor<double>::empty({kJoints, 3}), root = Tensor<double>::empty({T, 3});
+  for (int j = 0; j < kJoints; ++j)
     for (int k = 0; k < 3; ++k) offsets.data()[j * 3 + k] = c.skeleton.offsets(j, k);
   for (int64_t t = 0; t < T; ++t)
     for (int k = 0; k < 3; ++k) root.data()[t * 3 + k] = clip.root(t, k);
-  return ag::forward_kinematics(quaternions_to_matrices<double>(clip.Q, {T, 22}), offsets, root, c.skeleton.parents);
+  return ag::forward_kinematics(quaternions_to_matrices<double>(clip.Q, {T, kJoints}), offsets, root, c.skeleton.parents);
 }
 
 // The character's vertices posed by frame t of transforms [T, J, 3, 4] (V x 3).
 Eigen::MatrixX3d posed_mesh(const geo::Character& c, const Eigen::SparseMatrix<double, Eigen::RowMajor>& lbs,
                             const Tensor<double>& G, int64_t t) {
   Eigen::MatrixXd A(88, 3);
-  for (int j = 0; j < 22; ++j) {
-    Eigen::Map<const Eigen::Matrix<double, 3, 4, Eigen::RowMajor>> Gj(G.data() + (t * 22 + j) * 12);
+  for (int j = 0; j < kJoints; ++j) {
+    Eigen::Map<const Eigen::Matrix<double, 3, 4, Eigen::RowMajor>> Gj(G.data() + (t * kJoints + j) * 12);
     A.block(4 * j, 0, 3, 3) = Gj.leftCols<3>().transpose();
     A.row(4 * j + 3) = (Gj.col(3) - Gj.leftCols<3>() * c.rest_joints.row(j).transpose()).transpose();
   }
@@ -232,7 +232,7 @@ void junction(const std::vector<geo::Character>& targets, const std::vector<Sour
     // The rest pose: identity rotations at the rest joints.
     geo::MixamoClip rest;
     rest.skeleton = c.skeleton;
-    rest.Q = geo::identity_rotations(1, 22);
+    rest.Q = geo::identity_rotations(1, kJoints);
     rest.root = c.rest_joints.row(0);
     const Tensor<double> G0 = world_transforms(c, rest);
     const ObstacleTargets<double> o = nearest_obstacles(obstacle, q, G0);

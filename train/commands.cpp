@@ -542,7 +542,7 @@ int run_inspect_command(int argc, char** argv) {
       std::cout << path << ": character, " << ch.skeleton.joint_count() << " joints, " << ch.vertex_count()
                 << " vertices, " << ch.face_count() << " triangles\n"
                 << "  height " << ch.height << " cm, hip height " << ch.hip_height << " cm\n"
-                << "  sensors: " << sensors.valid_count() << " of 288 valid, arm radius " << sensors.arm_radius
+                << "  sensors: " << sensors.valid_count() << " of " << sensors.size() << " valid, arm radius " << sensors.arm_radius
                 << " cm\n";
       if (!ch.assumed.empty()) std::cout << "  " << ch.assumed << "\n";
       for (const std::string& w : warnings) std::cout << "  warning: " << w << "\n";

@@ -113,7 +113,8 @@ Dataset load_dataset(const std::string& dir, const LoadOptions& options, std::os
     if (d.find_character(name) >= 0) continue;  // the same character in two split folders
     try {
       d.characters.push_back(load_character(f.string(), options.read));
-      if (log) *log << "  character " << name << ": " << d.characters.back().sensors.valid_count() << "/288 sensors\n";
+      if (log) *log << "  character " << name << ": " << d.characters.back().sensors.valid_count() << "/"
+                      << d.characters.back().sensors.size() << " sensors\n";
     } catch (const std::exception& e) {
       d.skipped.push_back(e.what());
     }

@@ -63,7 +63,7 @@ DistillTargets make_distill_targets(const data::Dataset& d, const std::vector<co
       for (const Job& j : jobs) {
         const data::ClipData& clip = *(j.mirrored ? mirrored : clips)[size_t(j.pick)];
         out.teachers_[{j.pick, j.mirrored, j.target}] = cache.tensor<float>(
-            teacher_name(j.pick, j.mirrored, j.target), ag::Shape{clip.clip.frame_count(), 22, 6});
+            teacher_name(j.pick, j.mirrored, j.target), ag::Shape{clip.clip.frame_count(), kJoints, 6});
       }
       log << "distillation: " << jobs.size() << " teachers read from " << cache_path << "\n";
       return out;

@@ -89,15 +89,15 @@ TrainingSet training_set(const data::Dataset& d, int window) {
 // [T, 22, 6] into q_teacher when there is one (else q_teacher is left undefined).
 void draw_windows(const data::ClipData& clip, const Tensor<float>* teacher, int64_t B, int64_t frames, ag::Rng& rng,
                   Tensor<float>& q, Tensor<float>& root, Tensor<float>& q_teacher) {
-  q = Tensor<float>::empty({B, frames, 22, 6});
+  q = Tensor<float>::empty({B, frames, kJoints, 6});
   root = Tensor<float>::empty({B, frames, 3});
-  if (teacher) q_teacher = Tensor<float>::empty({B, frames, 22, 6});
+  if (teacher) q_teacher = Tensor<float>::empty({B, frames, kJoints, 6});
   const int64_t span = clip.clip.frame_count() - frames;
   for (int64_t b = 0; b < B; ++b) {
     const int64_t start = int64_t(rng.below(uint64_t(span + 1)));
-    std::copy_n(clip.q6.data() + start * 22 * 6, frames * 22 * 6, q.data() + b * frames * 22 * 6);
+    std::copy_n(clip.q6.data() + start * kJoints * 6, frames * kJoints * 6, q.data() + b * frames * kJoints * 6);
     if (teacher)
-      std::copy_n(teacher->data() + start * 22 * 6, frames * 22 * 6, q_teacher.data() + b * frames * 22 * 6);
+      std::copy_n(teacher->data() + start * kJoints * 6, frames * kJoints * 6, q_teacher.data() + b * frames * kJoints * 6);
     for (int64_t t = 0; t < frames; ++t)
       for (int k = 0; k < 3; ++k) root.data()[(b * frames + t) * 3 + k] = float(clip.clip.root(start + t, k));
   }
@@ -203,7 +203,7 @@ TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostr
   fs::create_directories(o.out);
   ag::Rng init(o.seed);
   MeshRetModel<float> model(config, default_sensor_coords(), init);
-  nn::TemporalDiscriminator<float> disc(22 * 6, config.discriminator_channels, init);
+  nn::TemporalDiscriminator<float> disc(kJoints * 6, config.discriminator_channels, init);
   nn::Adam<float> adam_g(model.named_parameters(), nn::AdamOptions{.lr = o.lr});
   nn::Adam<float> adam_d(disc.named_parameters(), nn::AdamOptions{.lr = o.lr});
   ag::Rng rng(o.seed * 7919 + 1);
@@ -413,8 +413,8 @@ TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostr
       const int64_t windows = terms.q_pred.dim(0), T = config.window;
       std::vector<Tensor<float>> sources;
       for (const Sample<float>& s : batch) sources.push_back(s.q_source);
-      const Tensor<float> real = ag::reshape(ag::concat(sources, 0), {windows, T, 22 * 6});
-      const Tensor<float> fake_scores = disc.forward(ag::reshape(terms.q_pred.detach(), {windows, T, 22 * 6}));
+      const Tensor<float> real = ag::reshape(ag::concat(sources, 0), {windows, T, kJoints * 6});
+      const Tensor<float> fake_scores = disc.forward(ag::reshape(terms.q_pred.detach(), {windows, T, kJoints * 6}));
       Tensor<float> loss = loss_adv_discriminator(disc.forward(real), fake_scores);
       if (parallel) loss = ag::mul_scalar(loss, float(double(windows) / double(totals.windows)));  // this share's part
       d_loss = loss.item();
