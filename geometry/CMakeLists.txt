@@ -35,6 +35,7 @@ add_library(geometry STATIC
   assimp_scene.cpp
   character_fbx.cpp
   motion_fbx.cpp
+  file_formats.cpp
 )
 target_include_directories(geometry PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(geometry PUBLIC Eigen3::Eigen files)

@@ -1,82 +1,24 @@
 #include "meshret/evaluate.h"
 
-#include <cctype>
 #include <cmath>
-#include <filesystem>
 
-#include "geometry/bvh_file.h"
+#include "geometry/file_formats.h"
 #include "geometry/forward_kinematics.h"
-#include "geometry/gltf_writer.h"
-#include "geometry/motion_fbx.h"
-#include "geometry/motion_gltf.h"
 #include "geometry/resample.h"
-#include "geometry/rest_pose.h"
 #include "geometry/rotation.h"
 
 namespace meshret {
 
-std::string lower_extension(const std::string& path) {
-  std::string e = std::filesystem::path(path).extension().string();
-  for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return e;
-}
-
-bool is_motion_file(const std::string& path) {
-  const std::string e = lower_extension(path);
-  return e == ".bvh" || e == ".fbx" || e == ".dae" || e == ".glb" || e == ".gltf";
-}
-
 geo::MixamoClip load_clip(const std::string& path, std::vector<std::string>* warnings,
                           const geo::JointNameMap& joint_map) {
-  const std::string ext = lower_extension(path);
-  geo::MixamoClip clip;
-  if (ext == ".glb" || ext == ".gltf") {
-    geo::GltfMotionOptions o;
-    o.joint_map = joint_map;
-    const geo::GltfMotionResult read = geo::load_motion_gltf(path, o);
-    AG_CHECK(read.ok(), read.error);
-    if (warnings) warnings->insert(warnings->end(), read.warnings.begin(), read.warnings.end());
-    clip = read.clip;
-  } else {
-    geo::BvhReadResult read;
-    if (ext == ".bvh") {
-      read = geo::read_bvh(path);
-    } else {
-      geo::FbxMotionOptions o;
-      o.joint_map = joint_map;
-      read = geo::read_fbx_motion(path, o);
-    }
-    AG_CHECK(read.ok(), read.error);
-    geo::MixamoReductionOptions ro;
-    ro.name_map = joint_map;
-    const geo::MixamoReductionResult reduced = geo::reduce_to_mixamo(read.bvh, path, ro);
-    AG_CHECK(reduced.ok(), reduced.error);
-    if (warnings) {
-      warnings->insert(warnings->end(), read.warnings.begin(), read.warnings.end());
-      warnings->insert(warnings->end(), reduced.warnings.begin(), reduced.warnings.end());
-    }
-    clip = reduced.clip;
-  }
-  // A clip recorded on an A-posed rig measures its rotations from that rest pose; the method's
-  // characters are in the T-pose, so the clip is re-expressed from the T rest (world poses kept).
-  const geo::RestPoseChange change = geo::t_pose_change(clip.skeleton);
-  if (!change.active()) return clip;
-  if (warnings)
-    warnings->push_back(path + ": the clip's rest pose is not a T-pose (an arm bone " + std::to_string(change.max_angle_deg) +
-                        " degrees off); its rotations are re-expressed from the T-pose");
-  return geo::clip_to_t_pose(clip, change);
+  geo::ClipReadResult read = geo::read_clip_file(path, joint_map);
+  AG_CHECK(read.ok(), read.error);
+  if (warnings) warnings->insert(warnings->end(), read.warnings.begin(), read.warnings.end());
+  return std::move(read.clip);
 }
 
 void write_clip(const std::string& path, const geo::Character& target, const geo::MixamoClip& clip) {
-  const std::string ext = std::filesystem::path(path).extension().string();
-  std::string error;
-  if (ext == ".bvh") {
-    error = geo::write_bvh(path, geo::make_bvh(clip.skeleton, clip.Q, clip.root, clip.frame_time));
-  } else if (ext == ".glb" || ext == ".gltf") {
-    error = geo::write_gltf(path, target, &clip);
-  } else {
-    error = path + ": the output's extension must be .bvh, .glb or .gltf";
-  }
+  const std::string error = geo::write_clip_file(path, target, clip);
   AG_CHECK(error.empty(), error);
 }
 

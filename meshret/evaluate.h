@@ -15,18 +15,11 @@
 
 namespace meshret {
 
-// Reads a motion file by its extension: a BVH, or an FBX (or another format assimp reads),
-// reduced to the 22 joints, or the animation of a skinned .glb/.gltf; joints through the joint
-// map (empty: Mixamo names, else a guessed convention); a clip on an A-posed rig is re-expressed
-// from the T-pose. Fails with the file's message.
+// geo::read_clip_file and geo::write_clip_file (geometry/file_formats.h, where the format is
+// chosen by the extension), failing with the file's message; the reader's warnings are appended
+// to `warnings` when given.
 geo::MixamoClip load_clip(const std::string& path, std::vector<std::string>* warnings = nullptr,
                           const geo::JointNameMap& joint_map = {});
-// The file's extension in lower case (".FBX" -> ".fbx"), by which file formats are told apart.
-std::string lower_extension(const std::string& path);
-// True for the extensions load_clip reads: .bvh, .fbx, .dae, .glb, .gltf (any case).
-bool is_motion_file(const std::string& path);
-// Writes a clip on `target` by the extension: .bvh (the clip's skeleton and motion) or .glb/.gltf
-// (the target's mesh and skin with the clip as its animation); fails with the file's message.
 void write_clip(const std::string& path, const geo::Character& target, const geo::MixamoClip& clip);
 // Resamples to `fps` (slerp of rotations, linear root); exact every-k-th-frame where the rates divide.
 geo::MixamoClip resample_clip(const geo::MixamoClip& clip, double fps);

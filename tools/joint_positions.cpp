@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
     geo::Character character;
     const bool with_mesh = argc > 4 && std::string(argv[2]) == "--mesh";
     if (with_mesh) {
-      const geo::CharacterLoadResult r = meshret::data::read_character_file(argv[3]);
+      const geo::CharacterLoadResult r = geo::read_character_file(argv[3]);
       if (!r.ok()) throw std::runtime_error(r.error);
       character = r.character;
       clip.skeleton = character.skeleton;

@@ -126,7 +126,7 @@ void write_summary(const std::string& out_dir, const BatchReport& report) {
 std::vector<std::string> motion_files(const std::string& file_or_folder) {
   std::error_code ec;
   if (!fs::is_directory(file_or_folder, ec)) return {file_or_folder};
-  std::vector<std::string> found = sorted_files_of(file_or_folder, is_motion_file);
+  std::vector<std::string> found = sorted_files_of(file_or_folder, geo::is_motion_file);
   AG_CHECK(!found.empty(), file_or_folder, ": no motion files in this folder (.bvh, .fbx, .dae, .glb, .gltf)");
   return found;
 }
@@ -134,7 +134,7 @@ std::vector<std::string> motion_files(const std::string& file_or_folder) {
 std::vector<std::string> character_files(const std::string& list_or_folder) {
   std::error_code ec;
   if (fs::is_directory(list_or_folder, ec)) {
-    std::vector<std::string> found = sorted_files_of(list_or_folder, data::is_character_file);
+    std::vector<std::string> found = sorted_files_of(list_or_folder, geo::is_character_file);
     AG_CHECK(!found.empty(), list_or_folder, ": no character files in this folder (.npz, .glb, .gltf, .obj, .fbx)");
     return found;
   }
@@ -146,9 +146,9 @@ std::vector<std::string> character_files(const std::string& list_or_folder) {
   return list;
 }
 
-BatchReport retarget_batch(const PreparedCharacter& source, const data::CharacterReadOptions& source_read,
+BatchReport retarget_batch(const PreparedCharacter& source, const geo::CharacterReadOptions& source_read,
                            const std::vector<std::string>& clips, const std::vector<std::string>& targets,
-                           const data::CharacterReadOptions& target_read, const BatchOptions& options,
+                           const geo::CharacterReadOptions& target_read, const BatchOptions& options,
                            std::ostream& log) {
   check_unique_stems(clips, "clips");
   check_unique_stems(targets, "characters");

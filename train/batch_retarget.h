@@ -52,9 +52,9 @@ struct BatchReport {
 
 // Retargets every clip onto every target (targets outer, clips inner), writes the outputs, their
 // records and the summary. `log` gets one line per clip and the failures' reasons.
-BatchReport retarget_batch(const PreparedCharacter& source, const data::CharacterReadOptions& source_read,
+BatchReport retarget_batch(const PreparedCharacter& source, const geo::CharacterReadOptions& source_read,
                            const std::vector<std::string>& clips, const std::vector<std::string>& targets,
-                           const data::CharacterReadOptions& target_read, const BatchOptions& options,
+                           const geo::CharacterReadOptions& target_read, const BatchOptions& options,
                            std::ostream& log);
 
 }  // namespace meshret::cli

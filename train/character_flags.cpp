@@ -5,9 +5,7 @@
 #include <sstream>
 
 #include "autograd/check.h"
-#include "geometry/bvh_file.h"
-#include "geometry/character_fbx.h"
-#include "geometry/character_gltf.h"
+#include "geometry/file_formats.h"
 #include "geometry/mixamo_reduction.h"
 #include "geometry/motion_fbx.h"
 #include "geometry/motion_gltf.h"
@@ -36,8 +34,8 @@ std::set<std::string> with_character_flags(std::set<std::string> flags) {
   return flags;
 }
 
-data::CharacterReadOptions character_read_options(const Args& args, const std::string& prefix) {
-  data::CharacterReadOptions o;
+geo::CharacterReadOptions character_read_options(const Args& args, const std::string& prefix) {
+  geo::CharacterReadOptions o;
   if (args.has(prefix + "joint-map")) {
     const std::string e = geo::read_joint_name_map(args.get(prefix + "joint-map"), o.joint_map);
     AG_CHECK(e.empty(), "--", prefix, "joint-map: ", e);
@@ -57,26 +55,15 @@ data::CharacterReadOptions character_read_options(const Args& args, const std::s
   return o;
 }
 
-data::CharacterReadOptions source_read_options(const Args& args) {
-  data::CharacterReadOptions o = character_read_options(args, "source-");
+geo::CharacterReadOptions source_read_options(const Args& args) {
+  geo::CharacterReadOptions o = character_read_options(args, "source-");
   if (o.joint_map.empty()) o.joint_map = character_read_options(args).joint_map;
   return o;
 }
 
 void print_joint_map_guess(const std::string& file, const std::string& out, std::ostream& os) {
   std::vector<std::string> names;
-  const std::string ext = lower_extension(file);
-  if (ext == ".bvh") {
-    const geo::BvhReadResult r = geo::read_bvh(file);
-    if (!r.ok()) return;
-    for (const geo::BvhJoint& j : r.bvh.joints) names.push_back(j.name);
-  } else if (ext == ".fbx" || ext == ".dae") {
-    if (!geo::fbx_node_names(file, names).empty()) return;
-  } else if (ext == ".glb" || ext == ".gltf") {
-    if (!geo::gltf_node_names(file, names).empty()) return;
-  } else {
-    return;
-  }
+  if (!geo::file_joint_names(file, names).empty()) return;  // no skeleton to guess from
   const geo::JointMapGuess g = geo::guess_joint_map(names);
   if (g.convention == "mixamo" && g.missing.empty() && out.empty()) return;
   const std::string text = geo::format_joint_map(g, file);
@@ -114,7 +101,7 @@ bool print_no_animation(const std::string& file, const std::string& error, const
 }  // namespace
 
 bool print_file_animation(const std::string& file, const geo::JointNameMap& joint_map, std::ostream& os) {
-  const std::string ext = lower_extension(file);
+  const std::string ext = geo::lower_extension(file);
   if (ext == ".glb" || ext == ".gltf") {
     geo::GltfMotionOptions o;
     o.joint_map = joint_map;

@@ -17,11 +17,11 @@ std::set<std::string> character_flags(const std::string& prefix = "");
 // `flags` with character_flags() added.
 std::set<std::string> with_character_flags(std::set<std::string> flags);
 // Reads them; a bad value fails naming the flag.
-data::CharacterReadOptions character_read_options(const Args& args, const std::string& prefix = "");
+geo::CharacterReadOptions character_read_options(const Args& args, const std::string& prefix = "");
 
 // retarget's source: the --source-* flags, the joint map falling back to --joint-map (one map
 // file may hold the names of several rigs).
-data::CharacterReadOptions source_read_options(const Args& args);
+geo::CharacterReadOptions source_read_options(const Args& args);
 
 // The help text of the flags, for the commands' --help.
 extern const char* kCharacterFlagsHelp;

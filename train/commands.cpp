@@ -408,7 +408,7 @@ RetargetOptions retarget_options(const Args& args, int fallback) {
 
 // Every clip of --motion (a folder, or one file) onto every character of --target (a folder, or a
 // comma list), into the folder --out (train/batch_retarget.h). Exit status 1 when a clip failed.
-int run_batch_retarget(const Args& args, const PreparedCharacter& source, const data::CharacterReadOptions& source_read,
+int run_batch_retarget(const Args& args, const PreparedCharacter& source, const geo::CharacterReadOptions& source_read,
                        const std::vector<std::string>& targets, RetargetOptions ro) {
   const std::string out = args.required("out");
   std::error_code ec;
@@ -458,7 +458,7 @@ int run_retarget_command(int argc, char** argv) {
     const std::vector<std::string> targets = character_files(args.required("target"));
     std::error_code ec;
     const bool batch = fs::is_directory(motion, ec) || targets.size() > 1;
-    const data::CharacterReadOptions source_read = source_read_options(args);
+    const geo::CharacterReadOptions source_read = source_read_options(args);
     const PreparedCharacter a = data::load_character(args.required("source"), source_read);
     LoadedModel m;
     if (method == "model") {
@@ -494,7 +494,7 @@ int run_inspect_command(int argc, char** argv) {
     flags.insert("joint-map-out");
     const Args args(argc, argv, 2, flags, {"json"});
     const bool json = args.has("json");
-    const data::CharacterReadOptions read_options = character_read_options(args);
+    const geo::CharacterReadOptions read_options = character_read_options(args);
     if (!json) print_joint_map_guess(path, args.get("joint-map-out"), std::cout);
     if (fs::path(path).extension() == ".bvh") {
       const geo::BvhReadResult read = geo::read_bvh(path);
@@ -516,7 +516,7 @@ int run_inspect_command(int argc, char** argv) {
       return reduced.ok() ? 0 : 1;
     }
     const bool motion = !json && print_file_animation(path, read_options.joint_map, std::cout);
-    const geo::CharacterLoadResult r = data::read_character_file(path, read_options);
+    const geo::CharacterLoadResult r = geo::read_character_file(path, read_options);
     if (!r.ok() && motion) return std::cout << "  no character in it (" << r.error << ")\n", 0;
     AG_CHECK(r.ok(), r.error);
     const geo::Character& ch = r.character;

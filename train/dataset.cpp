@@ -7,10 +7,6 @@
 #include <iterator>
 #include <ostream>
 
-#include "geometry/character_fbx.h"
-#include "geometry/character_gltf.h"
-#include "geometry/character_npz.h"
-#include "geometry/character_obj.h"
 #include "geometry/reproportion.h"
 #include "meshret/evaluate.h"
 #include "meshret/model.h"
@@ -26,40 +22,8 @@ int Dataset::find_character(const std::string& name) const {
 }
 
 
-bool is_character_file(const std::string& path) {
-  const std::string e = meshret::lower_extension(path);
-  return e == ".npz" || e == ".glb" || e == ".gltf" || e == ".obj" || e == ".fbx" || e == ".dae";
-}
-
-geo::CharacterLoadResult read_character_file(const std::string& path, const CharacterReadOptions& options) {
-  const std::string ext = meshret::lower_extension(path);
-  geo::CharacterLoadResult r;
-  if (ext == ".npz") {
-    r = geo::load_character_npz(path);
-  } else if (ext == ".glb" || ext == ".gltf") {
-    geo::GltfCharacterOptions o;
-    o.convention = options.convention;
-    o.joint_map = options.joint_map;
-    r = geo::load_character_gltf(path, o);
-  } else if (ext == ".fbx" || ext == ".dae") {
-    geo::FbxCharacterOptions o;
-    o.convention = options.convention;
-    o.joint_map = options.joint_map;
-    r = geo::load_character_fbx(path, o);
-  } else if (ext == ".obj") {
-    geo::ObjCharacterOptions o;
-    o.convention = options.convention;
-    const fs::path weights = fs::path(path).replace_extension(".weights");
-    if (fs::exists(weights)) o.weights_path = weights.string();
-    r = geo::load_character_obj(path, o);
-  } else {
-    ag::fail(path, ": not a character file (expected .npz, .glb, .gltf, .obj or .fbx)");
-  }
-  return r;
-}
-
-PreparedCharacter load_character(const std::string& path, const CharacterReadOptions& options) {
-  const geo::CharacterLoadResult r = read_character_file(path, options);
+PreparedCharacter load_character(const std::string& path, const geo::CharacterReadOptions& options) {
+  const geo::CharacterLoadResult r = geo::read_character_file(path, options);
   AG_CHECK(r.ok(), r.error);
   AG_CHECK(!r.character.partial_mesh, path,
            ": the mesh does not cover the body (a partial mesh), so its sensors and "
@@ -105,7 +69,7 @@ Dataset load_dataset(const std::string& dir, const LoadOptions& options, std::os
   d.dir = dir;
   std::vector<fs::path> files;
   for (const auto& e : fs::recursive_directory_iterator(fs::path(dir) / "characters")) {
-    if (e.is_regular_file() && is_character_file(e.path().string())) files.push_back(e.path());
+    if (e.is_regular_file() && geo::is_character_file(e.path().string())) files.push_back(e.path());
   }
   std::sort(files.begin(), files.end());
   for (const fs::path& f : files) {
@@ -129,7 +93,7 @@ Dataset load_dataset(const std::string& dir, const LoadOptions& options, std::os
       const int index = d.find_character(who);
       std::vector<fs::path> bvhs;
       for (const auto& e : fs::directory_iterator(performer.path()))
-        if (e.is_regular_file() && is_motion_file(e.path().string())) bvhs.push_back(e.path());
+        if (e.is_regular_file() && geo::is_motion_file(e.path().string())) bvhs.push_back(e.path());
       std::sort(bvhs.begin(), bvhs.end());
       for (const fs::path& f : bvhs) {
         if (index < 0) {

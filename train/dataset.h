@@ -14,8 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "geometry/character_convention.h"
-#include "geometry/joint_map.h"
+#include "geometry/file_formats.h"
 #include "geometry/mixamo_reduction.h"
 #include "meshret/prepared_character.h"
 #include "train/split.h"
@@ -38,30 +37,19 @@ struct Dataset {
   int find_character(const std::string& name) const;
 };
 
-// How to read a character file that is not in the Mixamo conventions (the --joint-map, --units,
-// --up and --forward flags); the defaults read Mixamo-like files.
-struct CharacterReadOptions {
-  geo::JointNameMap joint_map;        // glTF and FBX (npz and OBJ files carry the 22 names)
-  geo::ConventionOptions convention;  // glTF, FBX and OBJ
-};
-
 struct LoadOptions {
   int min_frames = 8;  // shorter clips are skipped
   double fps = 30;
   std::string split_file;  // a JSON file with a "split" object (as in manifest.json); overrides it
-  CharacterReadOptions read;  // every character file; its joint map also for the clips
+  geo::CharacterReadOptions read;  // every character file; its joint map also for the clips
 };
 
 // Loads and checks every character and clip; fails only when nothing usable is left.
 Dataset load_dataset(const std::string& dir, const LoadOptions& options = {}, std::ostream* log = nullptr);
 
-// A character file read by its extension (npz, glb/gltf, obj, fbx/dae through assimp), with the
-// loader's warnings; fails on an unknown extension.
-geo::CharacterLoadResult read_character_file(const std::string& path, const CharacterReadOptions& options = {});
-// The same, checked for use (no partial mesh, a valid arm sensor), with its sensors and rig.
-PreparedCharacter load_character(const std::string& path, const CharacterReadOptions& options = {});
-// True for the extensions read_character_file reads.
-bool is_character_file(const std::string& path);
+// A character file (geo::read_character_file), checked for use (no partial mesh, a valid arm
+// sensor), with its sensors and rig.
+PreparedCharacter load_character(const std::string& path, const geo::CharacterReadOptions& options = {});
 
 // The dataset with `copies` re-proportioned versions of each training character added as training
 // characters (geometry/reproportion.h; named NAME~1, NAME~2, ...), their proportions drawn from

@@ -68,7 +68,7 @@ int run_render_command(int argc, char** argv) {
     const std::string out = args.required("out");
     const long long height = args.integer("height", 360);
     AG_CHECK(height >= 60 && height <= 4000, "--height wants 60..4000 pixels, got ", height);
-    const geo::CharacterLoadResult loaded = data::read_character_file(args.required("character"));
+    const geo::CharacterLoadResult loaded = geo::read_character_file(args.required("character"));
     AG_CHECK(loaded.ok(), loaded.error);
     const geo::Character& c = loaded.character;
     geo::MixamoClip clip = load_clip(args.required("motion"));
