@@ -287,7 +287,7 @@ LossTerms<T> prediction_loss(const Tensor<T>& q_pred, const PreparedBatch<T>& p,
   const int64_t windows = q_pred.dim(0), frames = q_pred.dim(1);
   LossTerms<T> out;
   out.q_pred = q_pred;
-  Tensor<T>* terms[5] = {&out.rec, &out.dmi, &out.ee_velocity, &out.spine, &out.global_pose};
+  const std::array<Tensor<T>*, kLossTerms> terms = out.values();  // adv is summed apart, below
   for (Tensor<T>* t : terms) *t = Tensor<T>::scalar(0);
   out.distill = Tensor<T>::scalar(0);
   int64_t taught = 0;  // windows with a teacher
@@ -300,18 +300,20 @@ LossTerms<T> prediction_loss(const Tensor<T>& q_pred, const PreparedBatch<T>& p,
     const int64_t B = batch[k].q_source.dim(0);
     AG_CHECK(first + B <= windows, "prediction_loss: ", windows, " predicted windows for more samples");
     const LossTerms<T> one = sample_terms(ag::slice(q_pred, 0, first, first + B), *p.samples[k], batch[k]);
-    const Tensor<T>* values[5] = {&one.rec, &one.dmi, &one.ee_velocity, &one.spine, &one.global_pose};
+    const std::array<const Tensor<T>*, kLossTerms> values = one.values();
     const T share = T(double(B) / double(all_windows));  // each term is then the mean over all windows
-    for (int t = 0; t < 5; ++t) *terms[t] = ag::add(*terms[t], ag::mul_scalar(*values[t], share));
+    for (int t = 0; t < kLossTerms; ++t)
+      if (t != kAdvTerm) *terms[t] = ag::add(*terms[t], ag::mul_scalar(*values[t], share));
     if (one.distill.defined())
       out.distill = ag::add(out.distill, ag::mul_scalar(one.distill, T(double(B) / double(all_taught))));
     out.dmi_pairs += one.dmi_pairs;
     first += B;
   }
   AG_CHECK(first == windows, "prediction_loss: ", windows, " predicted windows for ", first);
-  out.total = ag::mul_scalar(out.rec, T(w.rec));
-  const double weights[5] = {w.rec, w.dmi, w.ee_velocity, w.spine, w.global_pose};
-  for (int t = 1; t < 5; ++t) out.total = ag::add(out.total, ag::mul_scalar(*terms[t], T(weights[t])));
+  const std::array<double, kLossTerms> weights = w.values();
+  out.total = ag::mul_scalar(*terms[0], T(weights[0]));
+  for (int t = 1; t < kLossTerms; ++t)
+    if (t != kAdvTerm) out.total = ag::add(out.total, ag::mul_scalar(*terms[t], T(weights[t])));
   if (w.distill > 0 && taught > 0) out.total = ag::add(out.total, ag::mul_scalar(out.distill, T(w.distill)));
   if (discriminator) {
     out.adv = loss_adv_generator(discriminator->forward(ag::reshape(q_pred, {windows, frames, kJoints * 6})));

@@ -80,12 +80,20 @@ template <typename T>
 Tensor<T> loss_distill(const Tensor<T>& q_pred, const Tensor<T>& q_teacher, const Tensor<T>& sensors_pred,
                        const Tensor<T>& sensors_teacher, double arm_radius);
 
+// The released loss's terms in one order, by the names log.csv's columns carry. The weights'
+// values(), the terms' values(), the --weights flag, the first step's gradient log, log.csv and
+// the loss plot all list the terms from here.
+inline constexpr int kLossTerms = 6;
+inline constexpr std::array<const char*, kLossTerms> kLossTermNames = {"rec",         "dmi",   "adv",
+                                                                       "ee_velocity", "spine", "global_pose"};
+inline constexpr int kAdvTerm = 2;  // the adversarial term: computed apart, from the discriminator
+
 // The released code's weights (meshret_config.yaml), and the distillation weight (0: off).
 struct LossWeights {
   double rec = 1, dmi = 5, adv = 1, ee_velocity = 1, spine = 200, global_pose = 5;
   double distill = 0;  // not one of the released terms: outside values(), set by train --distill
-  static constexpr int kTerms = 6;
-  // rec, dmi, adv, ee_velocity, spine, global_pose, in that order.
+  static constexpr int kTerms = kLossTerms;
+  // In kLossTermNames' order.
   std::array<double*, kTerms> values() { return {&rec, &dmi, &adv, &ee_velocity, &spine, &global_pose}; }
   std::array<double, kTerms> values() const { return {rec, dmi, adv, ee_velocity, spine, global_pose}; }
 };
@@ -111,6 +119,11 @@ template <typename T>
 struct LossTerms {
   Tensor<T> total;                                          // weighted sum
   Tensor<T> rec, dmi, adv, ee_velocity, spine, global_pose;  // unweighted terms
+  // The unweighted terms in kLossTermNames' order.
+  std::array<Tensor<T>*, kLossTerms> values() { return {&rec, &dmi, &adv, &ee_velocity, &spine, &global_pose}; }
+  std::array<const Tensor<T>*, kLossTerms> values() const {
+    return {&rec, &dmi, &adv, &ee_velocity, &spine, &global_pose};
+  }
   Tensor<T> distill;  // unweighted; over the windows with a teacher (0 when none has one)
   Tensor<T> q_pred;                                         // [B, T, J, 6], the batch's samples in order
   int64_t dmi_pairs = 0;

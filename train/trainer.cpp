@@ -284,9 +284,11 @@ TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostr
     csv.open(csv_path, o.resume ? std::ios::app : std::ios::trunc);
     AG_CHECK(csv, "train: cannot write ", csv_path);
   }
-  if (root && !o.resume)
-    csv << "step,total,rec,dmi,adv,ee_velocity,spine,global_pose,discriminator,disc_updated,dmi_pairs"
-        << (distill ? ",distill" : "") << "\n";
+  if (root && !o.resume) {
+    csv << "step,total";
+    for (const char* name : kLossTermNames) csv << ',' << name;
+    csv << ",discriminator,disc_updated,dmi_pairs" << (distill ? ",distill" : "") << "\n";
+  }
   csv << std::setprecision(9);
   // OUT/loss.png with every checkpoint. The picture is a convenience: a failure to draw it is
   // reported once and never stops training.
@@ -388,16 +390,15 @@ TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostr
       const std::array<double, LossWeights::kTerms> g =
           output_gradient_norms(terms.q_pred, prepared, batch, o.adversarial ? &disc : nullptr, o.weights);
       log << "gradient norms at the network's output, first step (" << self_count << " of " << drawn.size()
-          << " samples self-retargeting): rec " << g[0] << ", dmi " << g[1] << ", adv " << g[2] << ", ee_velocity "
-          << g[3] << ", spine " << g[4] << ", global_pose " << g[5];
+          << " samples self-retargeting):";
+      for (int k = 0; k < LossWeights::kTerms; ++k) log << (k ? ", " : " ") << kLossTermNames[k] << ' ' << g[k];
       if (distill) log << ", distill " << distill_gradient_norm(terms.q_pred, prepared, batch, o.weights.distill);
       log << "\n";
     }
-    const std::pair<const char*, const Tensor<float>*> named_terms[] = {
-        {"rec", &terms.rec},     {"dmi", &terms.dmi},     {"adv", &terms.adv},         {"ee_velocity", &terms.ee_velocity},
-        {"spine", &terms.spine}, {"global_pose", &terms.global_pose}, {"distill", &terms.distill},
-        {"total", &terms.total}};
-    for (const auto& [name, term] : named_terms) stop_if_not_finite(std::string("the loss term '") + name + "'", term->item());
+    for (int k = 0; k < kLossTerms; ++k)
+      stop_if_not_finite(std::string("the loss term '") + kLossTermNames[k] + "'", terms.values()[k]->item());
+    stop_if_not_finite("the loss term 'distill'", terms.distill.item());
+    stop_if_not_finite("the loss term 'total'", terms.total.item());
     terms.total.backward();
     allreduce_seconds += sum_gradients(model.named_parameters());
     for (const auto& [name, p] : model.named_parameters()) {
@@ -429,10 +430,10 @@ TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostr
     }
     ++step;
     // The logged terms: this rank's parts, summed over the ranks into the batch's means.
-    std::vector<double> logged = {terms.total.item(),       terms.rec.item(),   terms.dmi.item(),
-                                  terms.adv.item(),         terms.ee_velocity.item(), terms.spine.item(),
-                                  terms.global_pose.item(), d_loss,             double(terms.dmi_pairs),
-                                  terms.distill.item()};
+    // In log.csv's order: total, the terms, the discriminator, the pairs, distill.
+    std::vector<double> logged = {terms.total.item()};
+    for (const Tensor<float>* term : terms.values()) logged.push_back(term->item());
+    logged.insert(logged.end(), {d_loss, double(terms.dmi_pairs), terms.distill.item()});
     distributed::sum(logged);
     const double total = logged[0];
     if (result.steps_done == 0) result.first_loss = total;
@@ -440,10 +441,10 @@ TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostr
     if (recent.size() > 10) recent.erase(recent.begin());
     ++result.steps_done;
     if (root) {
-      csv << step << ',' << total << ',' << float(logged[1]) << ',' << float(logged[2]) << ',' << float(logged[3])
-          << ',' << float(logged[4]) << ',' << float(logged[5]) << ',' << float(logged[6]) << ',' << logged[7] << ','
-          << d_updated << ',' << int64_t(logged[8]);
-      if (distill) csv << ',' << float(logged[9]);
+      csv << step << ',' << total;
+      for (int k = 1; k <= kLossTerms; ++k) csv << ',' << float(logged[k]);
+      csv << ',' << logged[kLossTerms + 1] << ',' << d_updated << ',' << int64_t(logged[kLossTerms + 2]);
+      if (distill) csv << ',' << float(logged[kLossTerms + 3]);
       csv << '\n';
     }
     if (o.progress && root) {
