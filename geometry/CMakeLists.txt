@@ -7,6 +7,7 @@ add_library(geometry STATIC
   forward_kinematics.cpp
   skinning.cpp
   bvh_file.cpp
+  mixamo_clip.cpp
   mixamo_reduction.cpp
   reproportion.cpp
   npz.cpp

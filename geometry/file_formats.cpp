@@ -9,6 +9,7 @@
 #include "geometry/character_npz.h"
 #include "geometry/character_obj.h"
 #include "geometry/gltf_writer.h"
+#include "geometry/mixamo_reduction.h"
 #include "geometry/motion_fbx.h"
 #include "geometry/motion_gltf.h"
 #include "geometry/rest_pose.h"

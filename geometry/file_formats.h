@@ -14,7 +14,7 @@
 #include "geometry/character.h"
 #include "geometry/character_convention.h"
 #include "geometry/joint_map.h"
-#include "geometry/mixamo_reduction.h"
+#include "geometry/mixamo_clip.h"
 
 namespace geo {
 

@@ -16,7 +16,7 @@
 #include <string>
 
 #include "geometry/character.h"
-#include "geometry/mixamo_reduction.h"
+#include "geometry/mixamo_clip.h"
 
 namespace geo {
 

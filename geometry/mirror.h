@@ -15,7 +15,7 @@
 
 #include <array>
 
-#include "geometry/mixamo_reduction.h"
+#include "geometry/mixamo_clip.h"
 
 namespace geo {
 

@@ -9,7 +9,7 @@
 // when the dropped in-between joints have zero OFFSET or do not rotate; the reduction measures
 // how far world positions moved and warns when that exceeds position_tolerance.
 //
-// Legend: T frames.  Q: T*22 x 4 (w, x, y, z), root: T x 3.
+// The clip it gives is geometry/mixamo_clip.h's.
 #pragma once
 
 #include <map>
@@ -17,21 +17,10 @@
 #include <vector>
 
 #include "geometry/bvh_file.h"
+#include "geometry/mixamo_clip.h"
 #include "geometry/skeleton.h"
 
 namespace geo {
-
-// A clip on the 22-joint skeleton.
-struct MixamoClip {
-  Skeleton skeleton;  // the 22 joints; offsets from the file's rest pose
-  Eigen::MatrixX4d Q;
-  Eigen::MatrixX3d root;
-  double frame_time = 1.0 / 30.0;
-  int frame_count() const { return static_cast<int>(root.rows()); }
-};
-
-// Frames [start, start + count) of a clip, cut at its end (start within the clip, count >= 0).
-MixamoClip clip_frames(const MixamoClip& clip, int start, int count);
 
 struct MixamoReductionOptions {
   // Optional joint-name map (file joint name, prefix stripped or not, -> one of the 22 names),

@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "geometry/joint_map.h"
-#include "geometry/mixamo_reduction.h"
+#include "geometry/mixamo_clip.h"
 
 namespace geo {
 

@@ -15,7 +15,7 @@
 // Legend: J = 22 joints, T frames.  Q: T*J x 4 (w, x, y, z).
 #pragma once
 
-#include "geometry/mixamo_reduction.h"
+#include "geometry/mixamo_clip.h"
 #include "geometry/skeleton.h"
 
 #include <Eigen/Core>

@@ -8,7 +8,7 @@
 
 #include "geometry/character.h"
 #include "geometry/joint_map.h"
-#include "geometry/mixamo_reduction.h"
+#include "geometry/mixamo_clip.h"
 #include "meshret/feet.h"
 #include "meshret/metrics.h"
 #include "meshret/prepared_character.h"

@@ -9,7 +9,7 @@
 
 #include "autograd/tensor.h"
 #include "geometry/character.h"
-#include "geometry/mixamo_reduction.h"
+#include "geometry/mixamo_clip.h"
 #include "meshret/dmi.h"
 
 namespace meshret {

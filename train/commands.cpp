@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "geometry/bvh_file.h"
+#include "geometry/mixamo_reduction.h"
 #include "meshret/retarget.h"
 #include "synth/dataset.h"
 #include "train/args.h"

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "geometry/file_formats.h"
-#include "geometry/mixamo_reduction.h"
+#include "geometry/mixamo_clip.h"
 #include "meshret/prepared_character.h"
 #include "train/split.h"
 

@@ -9,7 +9,7 @@
 
 #include "geometry/character.h"
 #include "geometry/image.h"
-#include "geometry/mixamo_reduction.h"
+#include "geometry/mixamo_clip.h"
 
 namespace meshret::cli {
 

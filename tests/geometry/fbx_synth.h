@@ -10,7 +10,7 @@
 
 #include "geometry/character.h"
 #include "geometry/forward_kinematics.h"
-#include "geometry/mixamo_reduction.h"
+#include "geometry/mixamo_clip.h"
 #include "geometry/rotation.h"
 #include "geometry/skeleton.h"
 

@@ -2,7 +2,7 @@
 #pragma once
 
 #include "geometry/forward_kinematics.h"
-#include "geometry/mixamo_reduction.h"
+#include "geometry/mixamo_clip.h"
 #include "geometry/rotation.h"
 
 #include <Eigen/Geometry>

@@ -6,6 +6,7 @@
 #include "geometry/character.h"
 #include "geometry/skeleton.h"
 
+#include <Eigen/Geometry>
 #include <cmath>
 
 namespace geo_test {

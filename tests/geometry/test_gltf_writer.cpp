@@ -1,9 +1,11 @@
 // glTF output (geometry/gltf_writer) read back by the project's own loaders: the character by
 // load_character_gltf, the animation by load_motion_gltf.
+#include "geometry/bvh_file.h"
 #include "geometry/character_gltf.h"
 #include "geometry/character_npz.h"
 #include "geometry/forward_kinematics.h"
 #include "geometry/gltf_writer.h"
+#include "geometry/mixamo_reduction.h"
 #include "geometry/motion_gltf.h"
 #include "geometry/skinning.h"
 

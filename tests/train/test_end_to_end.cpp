@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "geometry/bvh_file.h"
+#include "geometry/mixamo_reduction.h"
 #include "meshret/evaluate.h"
 #include "meshret/retarget.h"
 #include "nn/checkpoint.h"
