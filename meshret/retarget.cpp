@@ -205,13 +205,16 @@ geo::MixamoClip retarget_clip(const PreparedCharacter& source, const PreparedCha
             // Copy's, whichever is larger: a model's start that penetrates less than Copy would
             // otherwise leave its refinement less room than Copy's gets, and a contact that
             // Copy+refine keeps would be given up (docs/QUALITY.md).
-            double before = window_penetration(problem.q_start, {}, clip, first, W, source, target);
-            if (o.model) before = std::max(before, window_penetration(s.q_source, {}, clip, first, W, source, target));
             const auto penetration_of = [&](const RefineResult<float>& x) {
               return window_penetration(x.q, x.root_lift, clip, first, W, source, target);
             };
+            const auto allowed_over = [&](double p) { return p * (1 + o.guard_relative) + o.guard_tolerance; };
             double after = penetration_of(r);
-            const double allowed = before * (1 + o.guard_relative) + o.guard_tolerance;
+            double allowed = allowed_over(window_penetration(problem.q_start, {}, clip, first, W, source, target));
+            // Copy's budget is needed only where the start's is exceeded (the larger one is the
+            // budget), which saves posing and measuring Copy in most windows.
+            if (o.model && after > allowed)
+              allowed = std::max(allowed, allowed_over(window_penetration(s.q_source, {}, clip, first, W, source, target)));
             ++guard_windows;
             if (after > allowed) ++guard_refined_again;
             for (const double scale : o.guard_interaction_scales) {
