@@ -185,6 +185,20 @@ geo::MixamoClip retarget_clip(const PreparedCharacter& source, const PreparedCha
     ro.iterations = o.refine;
     const Tensor<float> start = q;
     int64_t guard_windows = 0, guard_refined_again = 0, guard_kept_start = 0;
+    // The guard's budget starts from the start's penetration, measured here once per frame: the
+    // windows overlap by half, so measured per window every frame would be measured twice.
+    std::vector<double> start_penetration;
+    if (o.guard) {
+      const geo::MixamoClip whole = window_clip(start, {}, clip, 0, T, source, target);
+      start_penetration = penetration_per_frame(target.character, whole.Q, whole.root);
+    }
+    // A window's mean, frame by frame as penetration_percent sums it (the last window repeats
+    // the clip's last frame, as window_of does).
+    const auto start_penetration_of = [&](int64_t first, int64_t W) {
+      double total = 0;
+      for (int64_t t = 0; t < W; ++t) total += start_penetration[size_t(std::min(T - 1, first + t))];
+      return total / double(W);
+    };
     // Per frame the 132 rotation values and the root lift, blended together.
     const Tensor<float> refined = blend_windows(
         T, o.window,
@@ -210,7 +224,7 @@ geo::MixamoClip retarget_clip(const PreparedCharacter& source, const PreparedCha
             };
             const auto allowed_over = [&](double p) { return p * (1 + o.guard_relative) + o.guard_tolerance; };
             double after = penetration_of(r);
-            double allowed = allowed_over(window_penetration(problem.q_start, {}, clip, first, W, source, target));
+            double allowed = allowed_over(start_penetration_of(first, W));
             // Copy's budget is needed only where the start's is exceeded (the larger one is the
             // budget), which saves posing and measuring Copy in most windows.
             if (o.model && after > allowed)
