@@ -186,14 +186,167 @@ void export_model(const std::string& checkpoint, const std::string& out) {
   nn::save_checkpoint(out, weights);
 }
 
-TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostream& log) {
-  data::Dataset augmented;
-  if (o.augment_bodies > 0) augmented = data::with_reproportioned(dataset, o.augment_bodies, o.augment_spread, o.seed, log);
-  const data::Dataset& d = o.augment_bodies > 0 ? augmented : dataset;
+namespace {
+
+// The network a run trains: the preset, with the --head and --extra-inputs overrides.
+ModelConfig training_config(const TrainOptions& o) {
   ModelConfig config = ModelConfig::from_preset(o.preset);
   if (!o.head.empty()) config.head = o.head;
   if (o.extra_inputs >= 0) config.extra_inputs = o.extra_inputs == 1;
   config.check();
+  return config;
+}
+
+// What else must match for a resumed run to continue the same sequence of steps.
+std::string sampling_description(const TrainOptions& o) {
+  std::ostringstream text;
+  text << "seed " << o.seed << " batch " << o.batch << (o.shared_sample ? " shared" : " independent") << " lr " << o.lr
+       << " adversarial " << o.adversarial << " disc " << o.disc_every << ',' << o.disc_margin << " warmup " << o.warmup
+       << " self " << o.self_fraction << " mirror " << o.mirror << " weights";
+  for (const double w : o.weights.values()) text << ' ' << w;
+  // Said only when on, so that runs from before these options existed still resume.
+  if (o.augment_bodies > 0) text << " bodies " << o.augment_bodies << " spread " << o.augment_spread;
+  if (o.weights.distill > 0) text << " distill " << o.weights.distill << " teachers " << describe_refinement(o.distill_refinement);
+  return text.str();
+}
+
+// What a run learns and draws with, saved to and restored from its checkpoint together: the
+// network and the discriminator (initialised in that order from `init`), their optimisers, the
+// sampler's generator and the step count.
+struct Learner {
+  Learner(const ModelConfig& config, const TrainOptions& o, ag::Rng& init)
+      : model(config, default_sensor_coords(), init),
+        disc(kJoints * 6, config.discriminator_channels, init),
+        adam_g(model.named_parameters(), nn::AdamOptions{.lr = o.lr}),
+        adam_d(disc.named_parameters(), nn::AdamOptions{.lr = o.lr}),
+        rng(o.seed * 7919 + 1) {}
+  MeshRetModel<float> model;
+  nn::TemporalDiscriminator<float> disc;
+  nn::Adam<float> adam_g, adam_d;
+  ag::Rng rng;
+  int64_t step = 0;
+};
+
+// The learner as the run's checkpoint holds it, with what a resume checks.
+nn::Checkpoint learner_checkpoint(Learner& l, const ModelConfig& config, const TrainOptions& o,
+                                  const std::string& sampling, const std::string& data_dir) {
+  nn::Checkpoint c;
+  c.metadata["kind"] = "meshret-train";
+  c.metadata["recipe"] = std::to_string(kRecipe);
+  c.metadata["config"] = config.describe();
+  c.metadata["preset"] = config.preset;
+  c.metadata["parameters"] = std::to_string(l.model.parameter_count());
+  c.metadata["step"] = std::to_string(l.step);
+  c.metadata["seed"] = std::to_string(o.seed);
+  c.metadata["sampling"] = sampling;
+  c.metadata["distill"] = std::to_string(o.weights.distill);
+  c.metadata["data"] = data_dir;
+  nn::save_module(c, l.model, "model.");
+  nn::save_module(c, l.disc, "disc.");
+  l.adam_g.save_state(c, "adam_g.");
+  l.adam_d.save_state(c, "adam_d.");
+  save_rng(c, l.rng);
+  return c;
+}
+
+// The learner read back from the run's checkpoint; one made with another recipe, configuration or
+// options is refused, since it would not continue the same sequence of steps.
+void resume_learner(Learner& l, const std::string& ckpt_path, const ModelConfig& config, const std::string& sampling,
+                    std::ostream& log) {
+  const nn::Checkpoint c = nn::load_checkpoint(ckpt_path);
+  check_recipe(c, ckpt_path);
+  // Read back and described again: a checkpoint written before a key existed (extra_inputs) holds its default.
+  AG_CHECK(c.metadata.count("config") &&
+               ModelConfig::from_description(c.metadata.at("config")).describe() == config.describe(),
+           "train --resume: ", ckpt_path,
+           " was trained with another configuration (", c.metadata.count("config") ? c.metadata.at("config") : "none",
+           ")");
+  AG_CHECK(!c.metadata.count("sampling") || c.metadata.at("sampling") == sampling, "train --resume: ", ckpt_path,
+           " was trained with other options (", c.metadata.at("sampling"), "; now ", sampling, ")");
+  nn::load_module(c, l.model, "model.");
+  nn::load_module(c, l.disc, "disc.");
+  l.adam_g.load_state(c, "adam_g.");
+  l.adam_d.load_state(c, "adam_d.");
+  load_rng(c, l.rng);
+  l.step = std::stoll(c.metadata.at("step"));
+  log << "resuming " << ckpt_path << " at step " << l.step << "\n";
+}
+
+// The distillation teachers of the training clips and their mirrors, computed once: rank 0 makes
+// and caches them in the run folder, the other ranks read that cache.
+DistillTargets distillation_teachers(const data::Dataset& d, const TrainingSet& set,
+                                     const std::vector<data::ClipData>& mirrored, const TrainOptions& o,
+                                     std::ostream& log) {
+  std::vector<const data::ClipData*> clips, mirrors;
+  for (int i : set.clips) clips.push_back(&d.clips[size_t(i)]);
+  for (const data::ClipData& m : mirrored) mirrors.push_back(&m);
+  const bool root = distributed::is_root();
+  const auto make = [&] {
+    return make_distill_targets(d, clips, mirrors, set.characters, o.distill_refinement,
+                                (fs::path(o.out) / "distill_targets.ckpt").string(), log, o.progress && root);
+  };
+  DistillTargets teachers;
+  if (root) teachers = make();
+  distributed::barrier();
+  if (!root) teachers = make();
+  return teachers;
+}
+
+// One step of the per-frame discriminator: the batch's source windows are real, the generator's
+// output (detached) fake. It is updated only while it scores some fake frame above the margin
+// (a logit), so that it does not run away from the generator. Under MPI the loss is this share's
+// part and the gradients are summed over the ranks.
+struct DiscriminatorStep {
+  double loss = 0;
+  bool updated = false;
+  double allreduce_seconds = 0;
+};
+DiscriminatorStep discriminator_step(Learner& l, const std::vector<Sample<float>>& batch, const Tensor<float>& q_pred,
+                                     int64_t all_windows, float margin_logit) {
+  DiscriminatorStep out;
+  l.disc.zero_grad();  // the generator's adversarial term reached the discriminator too
+  const int64_t windows = q_pred.dim(0), T = q_pred.dim(1);
+  std::vector<Tensor<float>> sources;
+  for (const Sample<float>& s : batch) sources.push_back(s.q_source);
+  const Tensor<float> real = ag::reshape(ag::concat(sources, 0), {windows, T, kJoints * 6});
+  const Tensor<float> fake_scores = l.disc.forward(ag::reshape(q_pred.detach(), {windows, T, kJoints * 6}));
+  Tensor<float> loss = loss_adv_discriminator(l.disc.forward(real), fake_scores);
+  if (distributed::size() > 1) loss = ag::mul_scalar(loss, float(double(windows) / double(all_windows)));  // this share's part
+  out.loss = loss.item();
+  const std::vector<float> scores = fake_scores.to_vector();
+  if (distributed::max(*std::max_element(scores.begin(), scores.end())) > margin_logit) {
+    loss.backward();
+    out.allreduce_seconds = sum_gradients(l.disc.named_parameters());
+    l.adam_d.step();
+    out.updated = true;
+  }
+  l.adam_d.zero_grad();
+  return out;
+}
+
+// log.csv: a header naming the columns, then per step the total, the terms (kLossTermNames), the
+// discriminator's loss, whether it was updated, the DMI pairs and, with distillation, its term.
+void write_log_header(std::ostream& csv, bool distill) {
+  csv << "step,total";
+  for (const char* name : kLossTermNames) csv << ',' << name;
+  csv << ",discriminator,disc_updated,dmi_pairs" << (distill ? ",distill" : "") << "\n";
+}
+// `logged` in that order: total, the terms, the discriminator, the pairs, distill.
+void write_log_row(std::ostream& csv, int64_t step, const std::vector<double>& logged, bool d_updated, bool distill) {
+  csv << step << ',' << logged[0];
+  for (int k = 1; k <= kLossTerms; ++k) csv << ',' << float(logged[k]);
+  csv << ',' << logged[kLossTerms + 1] << ',' << d_updated << ',' << int64_t(logged[kLossTerms + 2]);
+  if (distill) csv << ',' << float(logged[kLossTerms + 3]);
+  csv << '\n';
+}
+
+}  // namespace
+
+TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostream& log) {
+  data::Dataset augmented;
+  if (o.augment_bodies > 0) augmented = data::with_reproportioned(dataset, o.augment_bodies, o.augment_spread, o.seed, log);
+  const data::Dataset& d = o.augment_bodies > 0 ? augmented : dataset;
+  const ModelConfig config = training_config(o);
   const TrainingSet set = training_set(d, config.window);
   AG_CHECK(distributed::size() == 1 || !o.shared_sample, "train: --shared-sample draws one sample a step, which "
            "cannot be shared out over ", distributed::size(), " ranks; data-parallel training takes independent samples");
@@ -202,48 +355,20 @@ TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostr
   const bool root = distributed::is_root();  // the rank that writes the log, the plot and the checkpoints
   fs::create_directories(o.out);
   ag::Rng init(o.seed);
-  MeshRetModel<float> model(config, default_sensor_coords(), init);
-  nn::TemporalDiscriminator<float> disc(kJoints * 6, config.discriminator_channels, init);
-  nn::Adam<float> adam_g(model.named_parameters(), nn::AdamOptions{.lr = o.lr});
-  nn::Adam<float> adam_d(disc.named_parameters(), nn::AdamOptions{.lr = o.lr});
-  ag::Rng rng(o.seed * 7919 + 1);
-  int64_t step = 0;
-  // What else must match for a resumed run to continue the same sequence of steps.
-  std::ostringstream sampling_text;
-  sampling_text << "seed " << o.seed << " batch " << o.batch << (o.shared_sample ? " shared" : " independent")
-                << " lr " << o.lr << " adversarial " << o.adversarial << " disc " << o.disc_every << ','
-                << o.disc_margin << " warmup " << o.warmup << " self " << o.self_fraction << " mirror " << o.mirror
-                << " weights";
-  for (const double w : o.weights.values()) sampling_text << ' ' << w;
-  // Said only when on, so that runs from before these options existed still resume.
-  if (o.augment_bodies > 0) sampling_text << " bodies " << o.augment_bodies << " spread " << o.augment_spread;
-  if (o.weights.distill > 0)
-    sampling_text << " distill " << o.weights.distill << " teachers " << describe_refinement(o.distill_refinement);
-  const std::string sampling = sampling_text.str();
+  Learner learner(config, o, init);
+  MeshRetModel<float>& model = learner.model;
+  nn::TemporalDiscriminator<float>& disc = learner.disc;
+  nn::Adam<float>& adam_g = learner.adam_g;
+  nn::Adam<float>& adam_d = learner.adam_d;
+  ag::Rng& rng = learner.rng;
+  int64_t& step = learner.step;
+  const std::string sampling = sampling_description(o);
   const std::string ckpt_path = checkpoint_path(o.out), csv_path = (fs::path(o.out) / "log.csv").string();
   // A run killed while writing its checkpoint leaves the temporary file of that write behind.
   if (root)
     for (const std::string& f : nn::remove_stale_checkpoint_temps(ckpt_path))
       log << "removed " << f << ", the unfinished checkpoint write of a run that was stopped\n";
-  if (o.resume) {
-    const nn::Checkpoint c = nn::load_checkpoint(ckpt_path);
-    check_recipe(c, ckpt_path);
-    // Read back and described again: a checkpoint written before a key existed (extra_inputs) holds its default.
-    AG_CHECK(c.metadata.count("config") &&
-                 ModelConfig::from_description(c.metadata.at("config")).describe() == config.describe(),
-             "train --resume: ", ckpt_path,
-             " was trained with another configuration (", c.metadata.count("config") ? c.metadata.at("config") : "none",
-             ")");
-    AG_CHECK(!c.metadata.count("sampling") || c.metadata.at("sampling") == sampling, "train --resume: ", ckpt_path,
-             " was trained with other options (", c.metadata.at("sampling"), "; now ", sampling, ")");
-    nn::load_module(c, model, "model.");
-    nn::load_module(c, disc, "disc.");
-    adam_g.load_state(c, "adam_g.");
-    adam_d.load_state(c, "adam_d.");
-    load_rng(c, rng);
-    step = std::stoll(c.metadata.at("step"));
-    log << "resuming " << ckpt_path << " at step " << step << "\n";
-  }
+  if (o.resume) resume_learner(learner, ckpt_path, config, sampling, log);
   log << "model " << config.describe() << "\n"
       << "parameters: " << model.parameter_count() << " (discriminator " << disc.parameter_count() << ")\n"
       << "training on " << set.characters.size() << " characters and " << set.clips.size() << " clips; batch "
@@ -258,23 +383,7 @@ TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostr
   int64_t saved_step = o.resume ? step : 0;  // the step of the checkpoint on disk
   auto save = [&]() {
     if (!root) return;
-    nn::Checkpoint c;
-    c.metadata["kind"] = "meshret-train";
-    c.metadata["recipe"] = std::to_string(kRecipe);
-    c.metadata["config"] = config.describe();
-    c.metadata["preset"] = config.preset;
-    c.metadata["parameters"] = std::to_string(model.parameter_count());
-    c.metadata["step"] = std::to_string(step);
-    c.metadata["seed"] = std::to_string(o.seed);
-    c.metadata["sampling"] = sampling;
-    c.metadata["distill"] = std::to_string(o.weights.distill);
-    c.metadata["data"] = d.dir;
-    nn::save_module(c, model, "model.");
-    nn::save_module(c, disc, "disc.");
-    adam_g.save_state(c, "adam_g.");
-    adam_d.save_state(c, "adam_d.");
-    save_rng(c, rng);
-    nn::save_checkpoint(ckpt_path, c);
+    nn::save_checkpoint(ckpt_path, learner_checkpoint(learner, config, o, sampling, d.dir));
     saved_step = step;
   };
 
@@ -284,11 +393,7 @@ TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostr
     csv.open(csv_path, o.resume ? std::ios::app : std::ios::trunc);
     AG_CHECK(csv, "train: cannot write ", csv_path);
   }
-  if (root && !o.resume) {
-    csv << "step,total";
-    for (const char* name : kLossTermNames) csv << ',' << name;
-    csv << ",discriminator,disc_updated,dmi_pairs" << (distill ? ",distill" : "") << "\n";
-  }
+  if (root && !o.resume) write_log_header(csv, distill);
   csv << std::setprecision(9);
   // OUT/loss.png with every checkpoint. The picture is a convenience: a failure to draw it is
   // reported once and never stops training.
@@ -311,20 +416,7 @@ TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostr
                                 .base_lr = o.lr,
                                 .warmup_steps = o.warmup};
   const std::vector<data::ClipData> mirrored = o.mirror ? mirrored_clips(d, set) : std::vector<data::ClipData>{};
-  DistillTargets teachers;
-  if (distill) {
-    std::vector<const data::ClipData*> clips, mirrors;
-    for (int i : set.clips) clips.push_back(&d.clips[size_t(i)]);
-    for (const data::ClipData& m : mirrored) mirrors.push_back(&m);
-    // Computed once: rank 0 makes and caches them, the others read that cache.
-    const auto make = [&] {
-      return make_distill_targets(d, clips, mirrors, set.characters, o.distill_refinement,
-                                  (fs::path(o.out) / "distill_targets.ckpt").string(), log, o.progress && root);
-    };
-    if (root) teachers = make();
-    distributed::barrier();
-    if (!root) teachers = make();
-  }
+  const DistillTargets teachers = distill ? distillation_teachers(d, set, mirrored, o, log) : DistillTargets{};
   // One sample: a clip (mirrored half of the time), a target and `windows` windows of the clip.
   const auto draw_sample = [&](int64_t windows, bool& self) {
     const size_t pick = rng.below(set.clips.size());
@@ -407,27 +499,12 @@ TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostr
     }
     adam_g.step();
     adam_g.zero_grad();
-    double d_loss = 0;
-    bool d_updated = false;
-    if (o.adversarial && step % o.disc_every == 0) {
-      disc.zero_grad();  // the generator's adversarial term reached the discriminator too
-      const int64_t windows = terms.q_pred.dim(0), T = config.window;
-      std::vector<Tensor<float>> sources;
-      for (const Sample<float>& s : batch) sources.push_back(s.q_source);
-      const Tensor<float> real = ag::reshape(ag::concat(sources, 0), {windows, T, kJoints * 6});
-      const Tensor<float> fake_scores = disc.forward(ag::reshape(terms.q_pred.detach(), {windows, T, kJoints * 6}));
-      Tensor<float> loss = loss_adv_discriminator(disc.forward(real), fake_scores);
-      if (parallel) loss = ag::mul_scalar(loss, float(double(windows) / double(totals.windows)));  // this share's part
-      d_loss = loss.item();
-      const std::vector<float> scores = fake_scores.to_vector();
-      if (distributed::max(*std::max_element(scores.begin(), scores.end())) > margin_logit) {
-        loss.backward();
-        allreduce_seconds += sum_gradients(disc.named_parameters());
-        adam_d.step();
-        d_updated = true;
-      }
-      adam_d.zero_grad();
-    }
+    const DiscriminatorStep d_step = o.adversarial && step % o.disc_every == 0
+                                         ? discriminator_step(learner, batch, terms.q_pred, totals.windows, margin_logit)
+                                         : DiscriminatorStep{};
+    allreduce_seconds += d_step.allreduce_seconds;
+    const double d_loss = d_step.loss;
+    const bool d_updated = d_step.updated;
     ++step;
     // The logged terms: this rank's parts, summed over the ranks into the batch's means.
     // In log.csv's order: total, the terms, the discriminator, the pairs, distill.
@@ -440,13 +517,7 @@ TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostr
     recent.push_back(total);
     if (recent.size() > 10) recent.erase(recent.begin());
     ++result.steps_done;
-    if (root) {
-      csv << step << ',' << total;
-      for (int k = 1; k <= kLossTerms; ++k) csv << ',' << float(logged[k]);
-      csv << ',' << logged[kLossTerms + 1] << ',' << d_updated << ',' << int64_t(logged[kLossTerms + 2]);
-      if (distill) csv << ',' << float(logged[kLossTerms + 3]);
-      csv << '\n';
-    }
+    if (root) write_log_row(csv, step, logged, d_updated, distill);
     if (o.progress && root) {
       std::ostringstream text;
       text << std::setprecision(4) << "loss " << total << " rec " << float(logged[1]) << " dmi " << float(logged[2])
