@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "geometry/median_split.h"
+
 namespace geo {
 
 void AabbTree::build(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const Eigen::VectorXi& labels) {
@@ -31,34 +33,13 @@ void AabbTree::build(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const
     centroids[f] = (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))).transpose() / 3.0;
   }
   nodes_.clear();
-  nodes_.reserve(2 * static_cast<size_t>(nF / 4 + 1));
-  if (nF > 0) build_node(0, static_cast<int>(nF), centroids);
+  for (const SplitNode& n : median_split(order_, centroids, 4)) {
+    Node node;
+    node.first = n.count > 0 ? n.first : n.right;
+    node.count = n.count;
+    nodes_.push_back(node);
+  }
   if (nF > 0) refit_all();
-}
-
-int AabbTree::build_node(int begin, int end, std::vector<Eigen::Vector3d>& c) {
-  const int self = static_cast<int>(nodes_.size());
-  nodes_.push_back(Node{});
-  if (end - begin <= 4) {
-    nodes_[self].first = begin;
-    nodes_[self].count = end - begin;
-    return self;
-  }
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  for (int i = begin; i < end; ++i) {
-    lo = lo.cwiseMin(c[order_[i]]);
-    hi = hi.cwiseMax(c[order_[i]]);
-  }
-  int axis;
-  (hi - lo).maxCoeff(&axis);
-  const int mid = (begin + end) / 2;
-  std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
-                   [&](int a, int b) { return c[a][axis] < c[b][axis]; });
-  build_node(begin, mid, c);
-  const int right = build_node(mid, end, c);
-  nodes_[self].first = right;
-  nodes_[self].count = 0;
-  return self;
 }
 
 void AabbTree::refit_all() {

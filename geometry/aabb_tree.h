@@ -59,7 +59,6 @@ class AabbTree {
   template <class Allow>
   RayHit query(const Eigen::Vector3d& o, const Eigen::Vector3d& d, uint64_t mask, const Allow& allow, double tmin,
                double tmax) const;
-  int build_node(int begin, int end, std::vector<Eigen::Vector3d>& centroids);
   void refit_all();
 
   Eigen::MatrixX3d V_;

@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "geometry/median_split.h"
+
 namespace geo {
 
 Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
@@ -87,36 +89,13 @@ void ClosestPointTree::build(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& 
   std::vector<Eigen::Vector3d> centroids(F.rows(), Eigen::Vector3d::Zero());
   for (int f : faces) centroids[f] = (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))).transpose() / 3.0;
   nodes_.clear();
-  nodes_.reserve(2 * (faces.size() / 4 + 1));
-  if (!faces.empty()) {
-    build_node(0, static_cast<int>(faces.size()), centroids);
-    refit_all();
+  for (const SplitNode& n : median_split(order_, centroids, 4)) {
+    Node node;
+    node.first = n.count > 0 ? n.first : n.right;
+    node.count = n.count;
+    nodes_.push_back(node);
   }
-}
-
-int ClosestPointTree::build_node(int begin, int end, const std::vector<Eigen::Vector3d>& c) {
-  const int self = static_cast<int>(nodes_.size());
-  nodes_.push_back(Node{});
-  if (end - begin <= 4) {
-    nodes_[self].first = begin;
-    nodes_[self].count = end - begin;
-    return self;
-  }
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  for (int i = begin; i < end; ++i) {
-    lo = lo.cwiseMin(c[order_[i]]);
-    hi = hi.cwiseMax(c[order_[i]]);
-  }
-  int axis;
-  (hi - lo).maxCoeff(&axis);
-  const int mid = (begin + end) / 2;
-  std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
-                   [&](int a, int b) { return c[a][axis] < c[b][axis]; });
-  build_node(begin, mid, c);
-  const int right = build_node(mid, end, c);
-  nodes_[self].first = right;
-  nodes_[self].count = 0;
-  return self;
+  if (!faces.empty()) refit_all();
 }
 
 void ClosestPointTree::refit_all() {

@@ -54,7 +54,6 @@ class ClosestPointTree {
     int first = 0;  // leaf: first index into order_; inner: index of the right child
     int count = 0;  // leaf: number of triangles; 0 marks an inner node (left child = self + 1)
   };
-  int build_node(int begin, int end, const std::vector<Eigen::Vector3d>& centroids);
   void refit_all();
 
   Eigen::MatrixX3d V_;

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "geometry/median_split.h"
+
 namespace geo {
 
 namespace {
@@ -65,34 +67,17 @@ void WindingNumberTree::build(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i&
   std::vector<Eigen::Vector3d> c(F.rows());
   for (int f : tri_) c[f] = (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))).transpose() / 3.0;
   nodes_.clear();
-  if (!tri_.empty()) build_node(0, static_cast<int>(tri_.size()), c);
+  for (const SplitNode& n : median_split(tri_, c, kLeafSize)) {
+    Node node;
+    node.first = n.first;
+    node.count = n.count;
+    node.right = n.right;
+    nodes_.push_back(node);
+  }
   // Each leaf's distinct corners, in leaf order, so that every node's corners are one range.
   corners_.clear();
   if (!nodes_.empty()) collect_corners(0);
   fit();
-}
-
-int WindingNumberTree::build_node(int begin, int end, const std::vector<Eigen::Vector3d>& c) {
-  const int self = static_cast<int>(nodes_.size());
-  nodes_.push_back(Node{});
-  if (end - begin <= kLeafSize) {
-    nodes_[self].first = begin;
-    nodes_[self].count = end - begin;
-    return self;
-  }
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  for (int i = begin; i < end; ++i) {
-    lo = lo.cwiseMin(c[tri_[i]]);
-    hi = hi.cwiseMax(c[tri_[i]]);
-  }
-  int axis;
-  (hi - lo).maxCoeff(&axis);
-  const int mid = (begin + end) / 2;
-  std::nth_element(tri_.begin() + begin, tri_.begin() + mid, tri_.begin() + end,
-                   [&](int a, int b) { return c[a][axis] < c[b][axis]; });
-  build_node(begin, mid, c);
-  nodes_[self].right = build_node(mid, end, c);
-  return self;
 }
 
 void WindingNumberTree::collect_corners(int i) {

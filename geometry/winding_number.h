@@ -91,7 +91,6 @@ class WindingNumberTree {
   void fit_leaf(int i);
   void pack(int i);
   void collect_corners(int i);
-  int build_node(int begin, int end, const std::vector<Eigen::Vector3d>& c);
 
   Eigen::MatrixX3d V_;
   Eigen::MatrixX3i F_;
