@@ -1,63 +1,41 @@
 #include "geometry/segment_axes.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
 namespace geo {
 
-namespace {
-// The child that carries a joint's axis, -1 for leaves.
-int axis_child(int j) {
+int bone_axis_child(int j) {
   switch (j) {
     case Hips: return Spine;
     case Spine2: return Neck;
     case Head: case LeftHand: case RightHand: case LeftToeBase: case RightToeBase: return -1;
-    default: {
-      for (int k = j + 1; k < kMixamoJoints; ++k)
-        if (mixamo_parents()[k] == j) return k;
-      return -1;
-    }
+    default: return j + 1;  // the next joint down each chain of the 22-joint order
   }
 }
-}  // namespace
 
-Eigen::VectorXd leaf_extents(const Character& c) {
-  if (c.rest_joints.rows() != kMixamoJoints || c.vertex_segment.size() != c.V.rows())
-    throw std::invalid_argument("leaf_extents: run finalize_character first");
-  Eigen::VectorXd e = Eigen::VectorXd::Zero(kMixamoJoints);
-  for (int j = 0; j < kMixamoJoints; ++j) {
-    if (axis_child(j) >= 0) continue;
-    const Eigen::RowVector3d pj = c.rest_joints.row(j);
-    const Eigen::RowVector3d u = (pj - c.rest_joints.row(mixamo_parents()[j])).normalized();
-    const bool toe = j == LeftToeBase || j == RightToeBase;
-    double best = 0;
-    for (Eigen::Index v = 0; v < c.V.rows(); ++v) {
-      if ((toe ? c.vertex_joint[v] : c.vertex_segment[v]) != j) continue;
-      best = std::max(best, (c.V.row(v) - pj).dot(u));
-    }
-    e[j] = best;
+void bone_axis(const Character& c, int j, Eigen::Vector3d& start, Eigen::Vector3d& end) {
+  if (c.rest_joints.rows() != kMixamoJoints || c.vertex_segment.size() != c.V.rows() || j < 0 || j >= kMixamoJoints)
+    throw std::invalid_argument("bone_axis: joint " + std::to_string(j) + " of a character not finalised (run finalize_character)");
+  start = c.rest_joints.row(j).transpose();
+  const int child = bone_axis_child(j);
+  if (child >= 0) {
+    end = c.rest_joints.row(child).transpose();
+    return;
   }
-  return e;
-}
-
-void segment_axes(const Eigen::MatrixX3d& P, const Eigen::VectorXd& extents, Eigen::MatrixX3d& start,
-                  Eigen::MatrixX3d& end) {
-  if (P.rows() != kMixamoJoints || extents.size() != kMixamoJoints)
-    throw std::invalid_argument("segment_axes: needs 22 joint positions and 22 extents, got " +
-                                std::to_string(P.rows()) + " and " + std::to_string(extents.size()));
-  start = P;
-  end.resize(kMixamoJoints, 3);
-  for (int j = 0; j < kMixamoJoints; ++j) {
-    const int c = axis_child(j);
-    if (c >= 0) {
-      end.row(j) = P.row(c);
-    } else {
-      const Eigen::RowVector3d d = P.row(j) - P.row(mixamo_parents()[j]);
-      const double n = d.norm();
-      end.row(j) = n > 0 ? Eigen::RowVector3d(P.row(j) + extents[j] * d / n) : Eigen::RowVector3d(P.row(j));
-    }
+  const Eigen::Vector3d dir = (start - c.rest_joints.row(c.skeleton.parents[j]).transpose()).normalized();
+  const int segment = segment_of_joint(j);
+  double extent = 0;
+  for (int v = 0; v < c.vertex_count(); ++v)
+    if (c.vertex_segment[v] == segment) extent = std::max(extent, (c.V.row(v).transpose() - start).dot(dir));
+  if (extent == 0) {
+    const BodyPart part = body_part_of_joint(j);
+    for (int v = 0; v < c.vertex_count(); ++v)
+      if (c.vertex_part[v] == int(part)) extent = std::max(extent, (c.V.row(v).transpose() - start).dot(dir));
   }
+  end = start + extent * dir;
 }
 
 Eigen::Vector3d facing_direction(const Eigen::MatrixX3d& P, const Eigen::Vector3d& up_in) {

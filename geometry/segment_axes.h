@@ -1,13 +1,13 @@
-// Bone-segment axes and sensor ray directions (docs/DESIGN.md section 5), the plain geometry under
-// meshret's semantic sensors (b, l, phi).
+// Bone axes and sensor ray directions (docs/DESIGN.md section 5), the plain geometry under
+// meshret's semantic sensors (b, l, phi) and synth/'s surface anchors, which both take their
+// axes from bone_axis.
 //
-// Legend: J = 22 joints.   P  J x 3 joint positions (rest or posed)
-//
-// Axis of joint j's segment: from P_j to its child joint (Spine2 -> Neck, Hips -> Spine,
-// Foot -> ToeBase, Shoulder -> Arm, ...). For a leaf (Head, the hands, the toe bases) the axis
-// continues the parent-to-joint direction u from P_j over the leaf extent e_j: the largest
-// projection (v - P_j).u over the segment's rest vertices (0 when it has none, e.g. Mutant's
-// LeftHand; then the axis is degenerate and sensors on it are invalid).
+// Axis of joint j: from P_j to its axis child (Hips -> Spine, Spine2 -> Neck, Shoulder -> Arm,
+// Foot -> ToeBase, otherwise the next joint down its chain). A leaf (Head, the hands, the toe
+// bases) continues the parent-to-joint direction u from P_j over its extent: the largest
+// projection (v - P_j).u over the rest vertices of its segment (a toe base's is its foot's), or,
+// where that segment has no vertex (Mutant's LeftHand is weighted to the forearm), over the
+// vertices of its body part.
 #pragma once
 
 #include "geometry/character.h"
@@ -17,13 +17,12 @@
 
 namespace geo {
 
-// J extents (0 for joints that are not leaves). Leaf vertices: vertex_segment == j for Head and
-// the hands; vertex_joint == j for the toe bases (whose weight joins the foot segment).
-Eigen::VectorXd leaf_extents(const Character& c);
+// The joint whose position ends joint j's axis, or -1 for a leaf.
+int bone_axis_child(int j);
 
-// Axis start and end points (J x 3 each) for joint positions P (rest or posed) and extents.
-void segment_axes(const Eigen::MatrixX3d& P, const Eigen::VectorXd& extents, Eigen::MatrixX3d& start,
-                  Eigen::MatrixX3d& end);
+// Joint j's axis on the rest character (see above): start = P_j, end = the axis child's rest
+// position, or P_j + extent u for a leaf (end = start when the leaf has no extent at all).
+void bone_axis(const Character& c, int j, Eigen::Vector3d& start, Eigen::Vector3d& end);
 
 // The character's facing direction: cross(across, up) with across = (LeftArm - RightArm) +
 // (LeftUpLeg - RightUpLeg) made orthogonal to up, as R2ET estimates heading (+Z for a Mixamo

@@ -6,6 +6,7 @@
 
 #include "geometry/aabb_tree.h"
 #include "geometry/normals.h"
+#include "geometry/segment_axes.h"
 #include "geometry/skeleton.h"
 #include "geometry/surface_frame.h"
 
@@ -21,44 +22,6 @@ const std::array<int, kSensorBones>& sensor_bones() {
   return bones;
 }
 
-int sensor_bone_end(int bone) {
-  using namespace geo;
-  switch (bone) {
-    case Hips:
-      return Spine;
-    case Spine:
-      return Spine1;
-    case Spine1:
-      return Spine2;
-    case Spine2:
-      return Neck;
-    case Neck:
-      return Head;
-    case LeftArm:
-      return LeftForeArm;
-    case LeftForeArm:
-      return LeftHand;
-    case RightArm:
-      return RightForeArm;
-    case RightForeArm:
-      return RightHand;
-    case LeftUpLeg:
-      return LeftLeg;
-    case LeftLeg:
-      return LeftFoot;
-    case LeftFoot:
-      return LeftToeBase;
-    case RightUpLeg:
-      return RightLeg;
-    case RightLeg:
-      return RightFoot;
-    case RightFoot:
-      return RightToeBase;
-    default:
-      return -1;  // Head, LeftHand, RightHand (and non-sensor joints)
-  }
-}
-
 std::vector<SensorCoord> default_sensor_coords() {
   std::vector<SensorCoord> coords;
   for (int bone : sensor_bones())
@@ -71,29 +34,6 @@ int SensorSet::valid_count() const {
   int n = 0;
   for (uint8_t v : valid) n += v;
   return n;
-}
-
-void sensor_bone_axis(const geo::Character& c, int bone, Vector3d& start, Vector3d& end) {
-  start = c.rest_joints.row(bone).transpose();
-  const int child = sensor_bone_end(bone);
-  if (child >= 0) {
-    end = c.rest_joints.row(child).transpose();
-    return;
-  }
-  // A leaf continues the parent-to-joint direction up to the farthest vertex of its segment.
-  const int parent = c.skeleton.parents[bone];
-  const Vector3d dir = (start - c.rest_joints.row(parent).transpose()).normalized();
-  double extent = 0;
-  for (int v = 0; v < c.vertex_count(); ++v)
-    if (c.vertex_segment[v] == bone) extent = std::max(extent, (c.V.row(v).transpose() - start).dot(dir));
-  if (extent == 0) {
-    // An empty leaf segment (Mutant's hand is weighted to the forearm): the extent of its body
-    // part's vertices beyond the joint instead.
-    const geo::BodyPart part = geo::body_part_of_joint(bone);
-    for (int v = 0; v < c.vertex_count(); ++v)
-      if (c.vertex_part[v] == int(part)) extent = std::max(extent, (c.V.row(v).transpose() - start).dot(dir));
-  }
-  end = start + extent * dir;
 }
 
 SensorSet derive_sensors(const geo::Character& c, const std::vector<SensorCoord>& coords, const SensorOptions& options,
@@ -118,7 +58,7 @@ SensorSet derive_sensors(const geo::Character& c, const std::vector<SensorCoord>
   for (int i = 0; i < S; ++i) {
     const SensorCoord& sc = coords[i];
     Vector3d start, end;
-    sensor_bone_axis(c, sc.bone, start, end);
+    geo::bone_axis(c, sc.bone, start, end);
     const Vector3d axis = end - start;
     if (axis.norm() < 1e-9) continue;  // a degenerate bone has no rays
     const Vector3d d = axis.normalized();

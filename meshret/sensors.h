@@ -23,9 +23,7 @@ inline constexpr int kSensorBones = 18;
 // The 18 sensor bones (joint indices): torso, head, arms, legs; toe bases and shoulders carry
 // none (their triangles join the foot and Spine2 segments).
 const std::array<int, kSensorBones>& sensor_bones();
-// The end of a sensor bone's axis: its child joint, or -1 for the leaves Head, LeftHand,
-// RightHand, whose axis continues the parent-to-joint direction over the segment's extent.
-int sensor_bone_end(int bone);
+// A sensor bone's axis is geo::bone_axis (geometry/segment_axes.h).
 
 struct SensorCoord {
   int bone;    // joint index, one of sensor_bones()
@@ -75,9 +73,5 @@ SensorSet derive_sensors(const geo::Character& c, const std::vector<SensorCoord>
 // complete ring (every phi of one l valid) with opposite sensors.
 double limb_diameter_of(const SensorSet& s, int bone);
 
-// The axis of a sensor bone on the character: start (the joint) and end. A leaf's axis continues
-// the parent-to-joint direction up to the farthest vertex of its segment along it (of its body
-// part where the segment is empty).
-void sensor_bone_axis(const geo::Character& c, int bone, Eigen::Vector3d& start, Eigen::Vector3d& end);
 
 }  // namespace meshret

@@ -2,39 +2,17 @@
 
 #include <cmath>
 
+#include "geometry/segment_axes.h"
+
 namespace synth {
 
 using Eigen::Vector3d;
-
-namespace {
-int axis_child(int bone) {
-  switch (bone) {
-    case geo::Hips: return geo::Spine;
-    case geo::Spine2: return geo::Neck;
-    case geo::Head: case geo::LeftHand: case geo::RightHand: case geo::LeftToeBase: case geo::RightToeBase: return -1;
-    default: return bone + 1;  // the next joint down each chain of the 22-joint order
-  }
-}
-}  // namespace
 
 AnchorRig::AnchorRig(const geo::Character& c) : character(c), tree(c.V, c.F, c.face_part) {
   const int J = geo::kMixamoJoints;
   axis_start.resize(J);
   axis_end.resize(J);
-  for (int b = 0; b < J; ++b) {
-    const Vector3d start = c.rest_joints.row(b).transpose();
-    axis_start[size_t(b)] = start;
-    const int child = axis_child(b);
-    if (child >= 0) {
-      axis_end[size_t(b)] = c.rest_joints.row(child).transpose();
-      continue;
-    }
-    const Vector3d dir = (start - c.rest_joints.row(c.skeleton.parents[size_t(b)]).transpose()).normalized();
-    double extent = 0;
-    for (int v = 0; v < c.vertex_count(); ++v)
-      if (c.vertex_segment[v] == geo::segment_of_joint(b)) extent = std::max(extent, (c.V.row(v).transpose() - start).dot(dir));
-    axis_end[size_t(b)] = start + extent * dir;
-  }
+  for (int b = 0; b < J; ++b) geo::bone_axis(c, b, axis_start[size_t(b)], axis_end[size_t(b)]);
 }
 
 SurfaceAnchor find_anchor(const AnchorRig& rig, const SemanticPoint& s) {

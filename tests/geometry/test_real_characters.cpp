@@ -68,13 +68,17 @@ TEST_CASE("real characters: every npz loads, skeleton inside the mesh box, rest 
       CHECK(has_warning(c, "no skinning weight at all on LeftHand"));
       CHECK(c.warnings.size() == 1);
     }
-    // Leaf extents: positive where the leaf has vertices (Mutant's LeftHand and XBot's Head have none).
-    // (Mousey's cartoon head reaches 61 cm above its head joint, 46 % of its height.)
-    const Eigen::VectorXd e = leaf_extents(c);
+    // Leaf extents, from the leaf's segment, or its body part where the segment is empty
+    // (Mutant's LeftHand: 0.37 h over its arm). (Mousey's cartoon head reaches 61 cm above its
+    // head joint, 46 % of its height.)
     for (int j : {Head, LeftHand, RightHand}) {
-      const bool empty = (xbot && j == Head) || (mutant && j == LeftHand);
-      if (empty) CHECK(e[j] == 0.0);
-      else CHECK_MESSAGE((e[j] > 0.02 * c.height && e[j] < 0.5 * c.height), name, " ", mixamo_joint_names()[j], " ", e[j]);
+      Eigen::Vector3d start, end;
+      bone_axis(c, j, start, end);
+      const double e = (end - start).norm();
+      if (xbot && j == Head)
+        CHECK(e == 0.0);  // a partial mesh: no head vertex at all (XBot is skipped for use)
+      else
+        CHECK_MESSAGE((e > 0.02 * c.height && e < 0.5 * c.height), name, " ", mixamo_joint_names()[j], " ", e);
     }
     CHECK((facing_direction(c.rest_joints) - Eigen::Vector3d::UnitZ()).norm() < 0.1);
     if (!xbot && !mutant) CHECK_MESSAGE(c.warnings.empty(), name, ": ", (c.warnings.empty() ? "" : c.warnings[0]));

@@ -5,22 +5,27 @@
 
 using namespace geo;
 
-TEST_CASE("segment axes: children, leaf extents, facing, sensor ray directions") {
+TEST_CASE("bone axes: children, leaf extents, facing, sensor ray directions") {
   Character c = geo_test::synth_character();
   REQUIRE(finalize_character(c).empty());
-  const Eigen::VectorXd e = leaf_extents(c);
-  // The synthetic leaves are tubes of length 18 (head), 16 (hands), 8 (toes) from the joint.
-  CHECK(e[Head] == doctest::Approx(18));
-  CHECK(e[LeftHand] == doctest::Approx(16));
-  CHECK(e[LeftToeBase] == doctest::Approx(8));
-  CHECK(e[Spine] == 0);
-  Eigen::MatrixX3d S, E;
-  segment_axes(c.rest_joints, e, S, E);
+  Eigen::MatrixX3d S(kMixamoJoints, 3), E(kMixamoJoints, 3);
+  for (int j = 0; j < kMixamoJoints; ++j) {
+    Eigen::Vector3d start, end;
+    bone_axis(c, j, start, end);
+    S.row(j) = start.transpose();
+    E.row(j) = end.transpose();
+  }
+  CHECK(S == c.rest_joints);
   CHECK(E.row(Spine2) == c.rest_joints.row(Neck));
   CHECK(E.row(Hips) == c.rest_joints.row(Spine));
   CHECK(E.row(LeftFoot) == c.rest_joints.row(LeftToeBase));
+  CHECK(E.row(LeftShoulder) == c.rest_joints.row(LeftArm));
+  // The synthetic leaves are tubes of length 18 (head), 16 (hands), 8 (toes) from the joint.
   CHECK((E.row(Head) - (c.rest_joints.row(Head) + Eigen::RowVector3d(0, 18, 0))).norm() < 1e-9);
   CHECK((E.row(LeftHand) - (c.rest_joints.row(LeftHand) + Eigen::RowVector3d(16, 0, 0))).norm() < 1e-9);
+  CHECK((E.row(LeftToeBase) - S.row(LeftToeBase)).norm() == doctest::Approx(8));
+  Eigen::Vector3d a, b;
+  CHECK_THROWS_AS(bone_axis(c, kMixamoJoints, a, b), std::invalid_argument);
   CHECK((facing_direction(c.rest_joints) - Eigen::Vector3d::UnitZ()).norm() < 1e-12);
 
   // Ray directions: unit, orthogonal to the bone, phi = 0 is forward, phi = pi/2 is f x b.

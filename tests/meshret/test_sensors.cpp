@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "geometry/character_npz.h"
+#include "geometry/segment_axes.h"
 #include "meshret/sensors.h"
 #include "synth/character_generator.h"
 #include "tests/geometry/synth_character.h"
@@ -29,9 +30,9 @@ TEST_CASE("the default sensor set is 18 bones x 4 positions x 4 angles") {
   CHECK(coords[5].l == 0.25);
   CHECK(coords[5].phi == doctest::Approx(0.5 * M_PI));
   CHECK(coords[287].bone == geo::RightFoot);
-  CHECK(sensor_bone_end(geo::Spine2) == geo::Neck);
-  CHECK(sensor_bone_end(geo::LeftFoot) == geo::LeftToeBase);
-  CHECK(sensor_bone_end(geo::Head) == -1);
+  CHECK(geo::bone_axis_child(geo::Spine2) == geo::Neck);
+  CHECK(geo::bone_axis_child(geo::LeftFoot) == geo::LeftToeBase);
+  CHECK(geo::bone_axis_child(geo::Head) == -1);
 }
 
 TEST_CASE("sensors on a tube character sit on the tube around their bone") {
@@ -111,7 +112,7 @@ TEST_CASE("sensors on the real Mixamo characters") {
         continue;
       }
       // docs/DESIGN.md section 5: 241 to 264 of 288 on these characters (Mutant, whose LeftHand has
-      // no weights, through the empty-leaf rule of sensor_bone_axis).
+      // no weights, through the empty-leaf rule of geo::bone_axis).
       CHECK(s.valid_count() >= 240);
       CHECK(s.valid_count() <= 270);
       CHECK(s.arm_radius > 2);
