@@ -1,5 +1,6 @@
 #include "geometry/bone_weights.h"
 
+#include "geometry/segment_axes.h"
 #include "geometry/skeleton.h"
 
 #include <algorithm>
@@ -13,12 +14,12 @@ Eigen::MatrixXd bone_distance_weights(const Eigen::MatrixX3d& V0, const Eigen::M
                                       const BoneWeightOptions& o) {
   if (P0.rows() != kMixamoJoints) throw std::invalid_argument("bone_distance_weights: needs the 22 joints");
   const auto& parents = mixamo_parents();
-  const auto children = joint_children(std::vector<int>(parents.begin(), parents.end()));
+  // The bones' axes (geometry/segment_axes.h), except that a leaf, having no segment of vertices
+  // yet, reaches half its parent bone's length.
   Eigen::MatrixX3d A(kMixamoJoints, 3), B(kMixamoJoints, 3);
   for (int j = 0; j < kMixamoJoints; ++j) {
     A.row(j) = P0.row(j);
-    if (!children[j].empty()) {
-      const int c = j == Spine2 ? Neck : children[j][0];
+    if (const int c = bone_axis_child(j); c >= 0) {
       B.row(j) = P0.row(c);
     } else {
       const Eigen::RowVector3d d = P0.row(j) - P0.row(parents[j]);
