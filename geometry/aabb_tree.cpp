@@ -52,12 +52,8 @@ void AabbTree::refit_all() {
       node.hi = -node.lo;
       node.labels = 0;
       for (int k = node.first; k < node.first + node.count; ++k) {
-        const int f = order_[k];
-        for (int q = 0; q < 3; ++q) {
-          node.lo = node.lo.cwiseMin(V_.row(F_(f, q)).transpose());
-          node.hi = node.hi.cwiseMax(V_.row(F_(f, q)).transpose());
-        }
-        node.labels |= uint64_t{1} << label_[f];
+        grow_box(V_, F_, order_[k], node.lo, node.hi);
+        node.labels |= uint64_t{1} << label_[order_[k]];
       }
     } else {
       const Node& l = nodes_[i + 1];

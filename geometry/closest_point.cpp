@@ -105,11 +105,7 @@ void ClosestPointTree::refit_all() {
     if (node.count > 0) {
       node.lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
       node.hi = -node.lo;
-      for (int k = node.first; k < node.first + node.count; ++k)
-        for (int q = 0; q < 3; ++q) {
-          node.lo = node.lo.cwiseMin(V_.row(F_(order_[k], q)).transpose());
-          node.hi = node.hi.cwiseMax(V_.row(F_(order_[k], q)).transpose());
-        }
+      for (int k = node.first; k < node.first + node.count; ++k) grow_box(V_, F_, order_[k], node.lo, node.hi);
     } else {
       node.lo = nodes_[i + 1].lo.cwiseMin(nodes_[node.first].lo);
       node.hi = nodes_[i + 1].hi.cwiseMax(nodes_[node.first].hi);

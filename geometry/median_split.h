@@ -1,7 +1,7 @@
-// How the box trees of geometry/ (aabb_tree.h, closest_point.h, winding_number.h) divide their
-// triangles, in one place: each node of more than `leaf_size` triangles splits at the median of
-// their centroids along the widest axis of the centroids' bounds. The trees keep their own node
-// data (boxes, labels, far-field sums) beside this shape.
+// What the box trees of geometry/ (aabb_tree.h, closest_point.h, winding_number.h) share, in one
+// place: how they divide their triangles (each node of more than `leaf_size` triangles splits at
+// the median of their centroids along the widest axis of the centroids' bounds), and their leaf
+// boxes. The trees keep their own node data (boxes, labels, far-field sums) beside this shape.
 #pragma once
 
 #include <vector>
@@ -19,5 +19,14 @@ struct SplitNode {
 // that every leaf's triangles are one range of it. Empty for an empty `order`.
 std::vector<SplitNode> median_split(std::vector<int>& order, const std::vector<Eigen::Vector3d>& centroids,
                                     int leaf_size);
+
+// Grows the box [lo, hi] to hold triangle f's three corners (the trees' leaf boxes).
+inline void grow_box(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, int f, Eigen::Vector3d& lo,
+                     Eigen::Vector3d& hi) {
+  for (int q = 0; q < 3; ++q) {
+    lo = lo.cwiseMin(V.row(F(f, q)).transpose());
+    hi = hi.cwiseMax(V.row(F(f, q)).transpose());
+  }
+}
 
 }  // namespace geo
