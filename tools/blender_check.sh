@@ -6,19 +6,16 @@
 #
 #   tools/blender_check.sh MESHRET JOINT_POSITIONS WORK_DIR [SOURCE TARGET MOTION]
 # Without SOURCE TARGET MOTION a small synthetic dataset is made in WORK_DIR. Exits 77 (skipped)
-# when blender is not installed: Blender is never a dependency of the build or of the tests.
-# MESHRET_BLENDER names another Blender binary.
+# when blender is not installed (tools/client_check.sh). MESHRET_BLENDER names another Blender.
 set -euo pipefail
 meshret=$1 joint_positions=$2 work=$3
 blender=${MESHRET_BLENDER:-blender}
-if ! command -v "$blender" > /dev/null; then
-  echo "skipped: $blender is not installed (apt-get install blender to run this check)"
-  exit 77
-fi
+here=$(cd "$(dirname "$0")" && pwd)
+source "$here/client_check.sh"
+command -v "$blender" > /dev/null || client_missing "$blender" "apt-get install blender"
 for tool in "$meshret" "$joint_positions"; do
   [ -x "$tool" ] || { echo "blender check: $tool is not built (cmake --build BUILD --target meshret_cli joint_positions)"; exit 1; }
 done
-here=$(cd "$(dirname "$0")" && pwd)
 rm -rf "$work" && mkdir -p "$work"
 if [ $# -ge 6 ]; then
   source=$4 target=$5 motion=$6

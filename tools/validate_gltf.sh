@@ -1,17 +1,16 @@
 #!/usr/bin/env bash
 # Writes a retargeted clip of a small synthetic dataset as .glb and as .gltf and validates both
 # with the Khronos glTF validator (tools/validate_gltf.js). Exits 77 (skipped) without node or
-# the validator: neither is a dependency of the build or of the tests.
+# the validator (tools/client_check.sh): neither is a dependency of the build or of the tests.
 #
 #   tools/validate_gltf.sh MESHRET WORK_DIR
 set -euo pipefail
 meshret=$1 work=$2
-if ! command -v node > /dev/null; then
-  echo "skipped: node is not installed"
-  exit 77
-fi
 here=$(cd "$(dirname "$0")" && pwd)
+source "$here/client_check.sh"
+command -v node > /dev/null || client_missing node "apt-get install nodejs npm"
 export NODE_PATH=${NODE_PATH:-$(npm root -g 2> /dev/null || true)}
+node -e 'require("gltf-validator")' 2> /dev/null || client_missing "npm's gltf-validator" "npm install -g gltf-validator"
 rm -rf "$work" && mkdir -p "$work"
 "$meshret" synth --out "$work/data" --characters 2 --clips 2 --no-ground-truth > /dev/null 2>&1
 for ext in glb gltf; do

@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # ctest: the Blender add-on (blender/meshret_retarget.py) run headless in Debian's Blender on two
 # synthetic characters; tests/blender/test_addon.py says what it checks. Exits 77 (skipped) when
-# blender is not installed.
+# blender is not installed (tools/client_check.sh).
 #   tests/blender/addon_check.sh MESHRET JOINT_POSITIONS WORK_DIR
 set -euo pipefail
 meshret=$1 joint_positions=$2 work=$3
 blender=${MESHRET_BLENDER:-blender}
-command -v "$blender" > /dev/null || { echo "skipped: $blender is not installed"; exit 77; }
 top=$(cd "$(dirname "$0")/../.." && pwd)
+source "$top/tools/client_check.sh"
+command -v "$blender" > /dev/null || client_missing "$blender" "apt-get install blender"
 rm -rf "$work" && mkdir -p "$work/run"
 "$meshret" synth --out "$work/data" --characters 2 --clips 2 --triangles 3000 --no-ground-truth > /dev/null 2>&1
 chars=$work/data/characters

@@ -83,6 +83,16 @@ add_test(NAME gltf_validator
          COMMAND bash ${PROJECT_SOURCE_DIR}/tools/validate_gltf.sh $<TARGET_FILE:meshret_cli>
                  ${CMAKE_CURRENT_BINARY_DIR}/gltf_validator)
 set_tests_properties(gltf_validator PROPERTIES SKIP_RETURN_CODE 77 PASS_REGULAR_EXPRESSION "glTF validation: OK")
+# A missing client skips its check, except where MESHRET_REQUIRE_CLIENTS=1 (CI) makes it fail
+# (tools/client_check.sh); here with a Blender that does not exist.
+add_test(NAME client_missing_skips
+         COMMAND env MESHRET_BLENDER=/nonexistent/blender MESHRET_REQUIRE_CLIENTS=0 bash ${PROJECT_SOURCE_DIR}/tools/blender_check.sh
+                 $<TARGET_FILE:meshret_cli> $<TARGET_FILE:joint_positions> ${CMAKE_CURRENT_BINARY_DIR}/client_missing_skips)
+set_tests_properties(client_missing_skips PROPERTIES PASS_REGULAR_EXPRESSION "^skipped: /nonexistent/blender is not installed")
+add_test(NAME client_missing_fails_when_required
+         COMMAND bash -c "out=$(\"$@\"); rc=$?; echo \"$out\"; [ $rc -eq 1 ] && [[ $out == failed:* ]]" _
+                 env MESHRET_BLENDER=/nonexistent/blender MESHRET_REQUIRE_CLIENTS=1 bash ${PROJECT_SOURCE_DIR}/tools/blender_check.sh
+                 $<TARGET_FILE:meshret_cli> $<TARGET_FILE:joint_positions> ${CMAKE_CURRENT_BINARY_DIR}/client_missing_fails)
 
 # Data-parallel training over MPI against one process (only in a build with MPI: train/).
 if(MESHRET_WITH_MPI AND MPIEXEC_EXECUTABLE)
