@@ -3,7 +3,7 @@
 // (a planted foot that slides) and floor penetration (a foot below the floor). Plain Eigen, no
 // gradient; the refinement's differentiable foot term is in meshret/foot_term.h.
 //
-// Definitions (README "What the numbers mean"):
+// Definitions (docs/METRICS.md, "The metrics"):
 // - A foot is the mesh of its segment (LeftFoot or RightFoot after the toe bases are merged in:
 //   vertex_segment). Per frame its contact point is its lowest posed vertex.
 // - The floor is the character's rest floor, floor_y (its lowest rest vertex: the project's
@@ -31,12 +31,12 @@ namespace meshret {
 constexpr int kFeet = 2;
 
 struct FootContactOptions {
-  // Chosen on the real Mousey and Ortiz clips (tools/foot_survey, README "What the numbers
-  // mean"): their feet meet the floor within about a centimetre of it (the lowest foot vertex's
-  // 5th to 50th percentiles per clip lie between -1.1 and +1.4 cm), and 0.02 h is 2.7 cm on
-  // Mousey, 3.7 on Ortiz. Within that band the speeds run on without a gap (33 % below
-  // 0.01 h/s, 60 % below 0.05, 71 % below 0.1, 12 % above 0.5: dancers pivot and slide), so
-  // 0.1 h/s (13 and 19 cm/s) keeps the slow pivots and leaves out the steps in passing.
+  // Chosen on the real Mousey and Ortiz clips (tools/foot_survey, docs/METRICS.md, "Where the
+  // foot thresholds come from"): their feet meet the floor within about a centimetre of it (the
+  // lowest foot vertex's 5th to 50th percentiles per clip lie between -1.1 and +1.4 cm), and
+  // 0.02 h is 2.7 cm on Mousey, 3.7 on Ortiz. Within that band the speeds run on without a gap
+  // (33 % below 0.01 h/s, 60 % below 0.05, 71 % below 0.1, 12 % above 0.5: dancers pivot and
+  // slide), so 0.1 h/s (13 and 19 cm/s) keeps the slow pivots and leaves out the steps in passing.
   double height_band = 0.02;  // x h
   double speed_limit = 0.1;   // x h per second
 };

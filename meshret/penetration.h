@@ -14,7 +14,7 @@
 // (see ObstacleTargets). u, n and counted are data: refresh them (nearest_obstacles) every few
 // steps as the pose moves. The winding-number inside test of the penetration metric (metrics.h)
 // is the reference the sign of s is measured against (tools/penetration_agreement.cpp; the
-// README has the table: 98.8 % agreement on real copy-retargeted clips).
+// table, 98.8 % agreement on real copy-retargeted clips, is in docs/DESIGN.md section 9).
 //
 // Legend: [..] leading axes N (frames, batch x frames), J = 22 joints, Q query points,
 // K influences per query point.

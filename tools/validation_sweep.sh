@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The validation sweep of the refinement's settings (docs/QUALITY.md, README "Refinement"): every
-# setting runs on the validation split only, which holds training characters and clips:
+# The validation sweep of the refinement's settings (docs/QUALITY.md, "The guard, and the sweep
+# that chose its settings"; the refinement itself: docs/DESIGN.md section 9): every setting runs
+# on the validation split only, which holds training characters and clips:
 # Mousey's six training clips retargeted onto the six other training characters (AJ,
 # Big_Vegas, Goblin_D_Shareyko, Kaya, Peasant_Man, Warrok_W_Kurniawan), first FRAMES frames. No
 # unseen character (Ortiz, Castle_Guard, Man, Mutant) and no unseen clip takes part, so the
