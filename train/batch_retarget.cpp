@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -12,6 +13,7 @@
 #include "files/atomic_file.h"
 #include "files/input_file.h"
 #include "meshret/evaluate.h"
+#include "train/distributed.h"
 #include "train/progress.h"
 
 namespace meshret::cli {
@@ -121,6 +123,47 @@ void write_summary(const std::string& out_dir, const BatchReport& report) {
   }
 }
 
+// One line of the log per clip: what happened to it, and its numbers or why it failed.
+std::string row_line(const BatchRow& row) {
+  std::ostringstream line;
+  line << row.status << "  " << row.clip << " on " << row.target;
+  if (row.status == "failed")
+    line << ": " << row.reason;
+  else
+    line << ": " << row.frames << " frames, penetration " << row.penetration << " % (source "
+         << row.source_penetration << " %), contact " << row.contact;
+  line << "\n";
+  return line.str();
+}
+
+// Every rank's rows at rank 0, in job order (one process's order); the other ranks get none.
+std::vector<BatchRow> gathered_rows(const std::vector<BatchRow>& mine, const std::vector<size_t>& jobs) {
+  nlohmann::json records = nlohmann::json::array();
+  for (size_t k = 0; k < mine.size(); ++k) {
+    const BatchRow& r = mine[k];
+    nlohmann::json j = row_numbers(r);
+    j.update({{"job", jobs[k]}, {"target", r.target}, {"clip", r.clip}, {"output", r.output},
+              {"status", r.status}, {"reason", r.reason}});
+    records.push_back(j);
+  }
+  std::vector<std::pair<size_t, BatchRow>> all;
+  for (const std::string& text : distributed::gather_at_root(records.dump()))
+    for (const nlohmann::json& j : nlohmann::json::parse(text)) {
+      // JSON has no NaN: nlohmann writes it as null.
+      const auto number = [&](const char* name) { return j.at(name).is_null() ? NAN : j.at(name).get<double>(); };
+      BatchRow r;
+      r.target = j.at("target"), r.clip = j.at("clip"), r.output = j.at("output");
+      r.status = j.at("status"), r.reason = j.at("reason");
+      r.frames = j.at("frames"), r.seconds = number("seconds"), r.penetration = number("penetration");
+      r.source_penetration = number("source_penetration"), r.contact = number("contact");
+      all.push_back({j.at("job").get<size_t>(), std::move(r)});
+    }
+  std::sort(all.begin(), all.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  std::vector<BatchRow> rows;
+  for (auto& [job, row] : all) rows.push_back(std::move(row));
+  return rows;
+}
+
 }  // namespace
 
 std::vector<std::string> motion_files(const std::string& file_or_folder) {
@@ -172,66 +215,83 @@ BatchReport retarget_batch(const PreparedCharacter& source, const geo::Character
     loaded.push_back(std::move(c));
   }
 
+  // Job j is clip j % clips onto target j / clips (targets outer, clips inner). Under mpirun
+  // every rank takes every size()-th job and writes its outputs; rank 0 gathers the rows, prints
+  // them in job order (one process prints each as it is done) and writes the summary.
+  const int rank = distributed::rank(), ranks = distributed::size();
+  const size_t job_count = targets.size() * loaded.size();
   const Subject source_subject = subject_of(source);
   std::map<std::string, double> source_penetration;  // by clip: the same on every target
-  BatchReport report;
-  ProgressBar bar(int64_t(clips.size() * targets.size()), "clips");
+  std::vector<BatchRow> mine;
+  std::vector<size_t> job_of_mine;
+  ProgressBar bar(int64_t((job_count + size_t(ranks) - 1 - size_t(rank)) / size_t(ranks)), "clips");
+  const bool progress = options.progress && distributed::is_root();
   int64_t done = 0;
-  for (const std::string& target_path : targets) {
+  std::optional<PreparedCharacter> target;
+  std::string target_error;
+  size_t target_index = targets.size();  // the one `target` holds
+  for (size_t j = size_t(rank); j < job_count; j += size_t(ranks)) {
+    const Clip& c = loaded[j % loaded.size()];
+    const std::string& target_path = targets[j / loaded.size()];
     const std::string target_name = fs::path(target_path).stem().string();
     const fs::path folder = fs::path(options.out_dir) / target_name;
-    std::optional<PreparedCharacter> target;
-    std::string target_error;
-    try {
-      target = data::load_character(target_path, target_read);
-      fs::create_directories(folder);
-    } catch (const std::exception& e) {
-      target_error = e.what();
-    }
-    for (const Clip& c : loaded) {
-      if (options.progress) bar.update(done, c.name + " on " + target_name);
-      BatchRow row;
-      row.target = target_name, row.clip = c.name;
-      row.output = (folder / (c.name + options.extension)).string();
-      const std::string key = shared_key + "\nclip " + file_identity(c.path) + "\ntarget " + file_identity(target_path);
+    if (j / loaded.size() != target_index) {
+      target_index = j / loaded.size();
+      target.reset(), target_error.clear();
       try {
-        AG_CHECK(target_error.empty(), target_error);
-        AG_CHECK(c.error.empty(), c.error);
-        if (std::optional<BatchRow> kept = up_to_date(row, key)) {
-          row = *kept;
-        } else {
-          const auto start = std::chrono::steady_clock::now();
-          const geo::MixamoClip result = retarget_or_copy(source, *target, c.clip, options.retarget);
-          row.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-          row.frames = result.frame_count();
-          const Subject target_subject = subject_of(*target);
-          const auto known = source_penetration.find(c.name);
-          const RetargetMetrics m =
-              evaluate_retarget(source_subject, target_subject, c.clip, result, nullptr, 20,
-                                known == source_penetration.end() ? std::nullopt : std::optional(known->second));
-          source_penetration[c.name] = m.source_penetration;
-          row.penetration = m.penetration, row.source_penetration = m.source_penetration, row.contact = m.contact;
-          write_on_file_rig(row.output, *target, result);
-          write_record(row, key);  // after the output: a crash in between only redoes the clip
-          row.status = "retargeted";
-        }
+        target = data::load_character(target_path, target_read);
+        fs::create_directories(folder);
       } catch (const std::exception& e) {
-        row.status = "failed", row.reason = e.what(), row.output.clear();
+        target_error = e.what();
       }
-      ++done;
-      (row.status == "failed" ? report.failed : row.status == "up to date" ? report.up_to_date : report.retargeted)++;
-      log << row.status << "  " << row.clip << " on " << row.target;
-      if (row.status == "failed")
-        log << ": " << row.reason;
-      else
-        log << ": " << row.frames << " frames, penetration " << row.penetration << " % (source "
-            << row.source_penetration << " %), contact " << row.contact;
-      log << "\n";
-      report.rows.push_back(std::move(row));
     }
+    if (progress) bar.update(done, c.name + " on " + target_name);
+    BatchRow row;
+    row.target = target_name, row.clip = c.name;
+    row.output = (folder / (c.name + options.extension)).string();
+    const std::string key = shared_key + "\nclip " + file_identity(c.path) + "\ntarget " + file_identity(target_path);
+    try {
+      AG_CHECK(target_error.empty(), target_error);
+      AG_CHECK(c.error.empty(), c.error);
+      if (std::optional<BatchRow> kept = up_to_date(row, key)) {
+        row = *kept;
+      } else {
+        const auto start = std::chrono::steady_clock::now();
+        const geo::MixamoClip result = retarget_or_copy(source, *target, c.clip, options.retarget);
+        row.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        row.frames = result.frame_count();
+        const Subject target_subject = subject_of(*target);
+        const auto known = source_penetration.find(c.name);
+        const RetargetMetrics m =
+            evaluate_retarget(source_subject, target_subject, c.clip, result, nullptr, 20,
+                              known == source_penetration.end() ? std::nullopt : std::optional(known->second));
+        source_penetration[c.name] = m.source_penetration;
+        row.penetration = m.penetration, row.source_penetration = m.source_penetration, row.contact = m.contact;
+        write_on_file_rig(row.output, *target, result);
+        write_record(row, key);  // after the output: a crash in between only redoes the clip
+        row.status = "retargeted";
+      }
+    } catch (const std::exception& e) {
+      row.status = "failed", row.reason = e.what(), row.output.clear();
+    }
+    ++done;
+    if (ranks == 1) log << row_line(row);
+    mine.push_back(std::move(row));
+    job_of_mine.push_back(j);
   }
-  if (options.progress) bar.finish();
-  write_summary(options.out_dir, report);
+  if (progress) bar.finish();
+
+  BatchReport report;
+  report.rows = ranks > 1 ? gathered_rows(mine, job_of_mine) : std::move(mine);
+  for (const BatchRow& row : report.rows) {
+    if (ranks > 1) log << row_line(row);
+    (row.status == "failed" ? report.failed : row.status == "up to date" ? report.up_to_date : report.retargeted)++;
+  }
+  if (distributed::is_root()) write_summary(options.out_dir, report);
+  // Every rank returns rank 0's counts, so that all of them exit with the same status.
+  std::vector<double> counts{double(report.retargeted), double(report.up_to_date), double(report.failed)};
+  distributed::sum(counts);
+  report.retargeted = int(counts[0]), report.up_to_date = int(counts[1]), report.failed = int(counts[2]);
   return report;
 }
 

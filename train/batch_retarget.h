@@ -6,7 +6,8 @@
 // numbers, so that a rerun skips what is already written with the same settings and an
 // interrupted batch resumes where it stopped. The summary (OUT_DIR/summary.csv and .json) lists
 // every clip with its frames, time, penetration and contact against the source: numbers that
-// need no ground truth.
+// need no ground truth. Under mpirun the clips are shared out over the ranks and rank 0 writes the
+// one summary (train/distributed.h).
 
 #include <iosfwd>
 #include <string>
@@ -51,7 +52,8 @@ struct BatchReport {
 };
 
 // Retargets every clip onto every target (targets outer, clips inner), writes the outputs, their
-// records and the summary. `log` gets one line per clip and the failures' reasons.
+// records and the summary. `log` gets one line per clip and the failures' reasons (at rank 0,
+// which also gets every row; every rank gets the counts).
 BatchReport retarget_batch(const PreparedCharacter& source, const geo::CharacterReadOptions& source_read,
                            const std::vector<std::string>& clips, const std::vector<std::string>& targets,
                            const geo::CharacterReadOptions& target_read, const BatchOptions& options,

@@ -162,7 +162,8 @@ character that fails is reported with its reason and skipped; the rest go on, an
 status is 1 if any failed. Beside each output, CLIP.EXT.meshret.json records the settings and
 input files that made it: a rerun skips what is up to date and redoes the rest, so an
 interrupted batch resumes. OUTDIR/summary.csv and summary.json list every clip with its frames,
-time, penetration % and contact error against the source (no ground truth needed).
+time, penetration % and contact error against the source (no ground truth needed). Under
+mpirun (or srun) a batch's clips are shared out over the ranks, and rank 0 writes the summary.
 
 options:
   --model CKPT            a training checkpoint (default: the shipped model,
@@ -419,6 +420,9 @@ int run_batch_retarget(const Args& args, const PreparedCharacter& source, const 
            " looks like a file name, but a folder of clips or more than one target writes a folder "
            "OUT/TARGET/CLIP.EXT: give a folder name (and --format bvh|glb|gltf)");
   fs::create_directories(out);
+  // Under mpirun the ranks share the clips out (train/batch_retarget.h); rank 0 speaks.
+  std::ostream discarded(nullptr);
+  std::ostream& log = distributed::is_root() ? std::cout : discarded;
   BatchOptions bo;
   bo.out_dir = out;
   const std::string format = args.get("format", "bvh");
@@ -433,12 +437,12 @@ int run_batch_retarget(const Args& args, const PreparedCharacter& source, const 
   bo.inputs.push_back(source.file);
   if (ro.model) bo.inputs.push_back(args.has("model") ? args.get("model") : shipped_model_path());
   const std::vector<std::string> clips = motion_files(args.required("motion"));
-  std::cout << "retargeting " << clips.size() << " clip" << (clips.size() == 1 ? "" : "s") << " onto " << targets.size()
-            << " character" << (targets.size() == 1 ? "" : "s") << " into " << out << "/TARGET/CLIP" << bo.extension
-            << "\n";
-  const BatchReport report =
-      retarget_batch(source, source_read, clips, targets, character_read_options(args), bo, std::cout);
-  std::cout << report.retargeted << " retargeted, " << report.up_to_date << " up to date (kept), " << report.failed
+  log << "retargeting " << clips.size() << " clip" << (clips.size() == 1 ? "" : "s") << " onto " << targets.size()
+      << " character" << (targets.size() == 1 ? "" : "s") << " into " << out << "/TARGET/CLIP" << bo.extension;
+  if (distributed::size() > 1) log << ", shared out over " << distributed::size() << " ranks";
+  log << "\n";
+  const BatchReport report = retarget_batch(source, source_read, clips, targets, character_read_options(args), bo, log);
+  log << report.retargeted << " retargeted, " << report.up_to_date << " up to date (kept), " << report.failed
             << " failed; summary " << (fs::path(out) / "summary.csv").string() << " and summary.json\n";
   return report.failed ? 1 : 0;
 }
@@ -459,11 +463,15 @@ int run_retarget_command(int argc, char** argv) {
     const std::vector<std::string> targets = character_files(args.required("target"));
     std::error_code ec;
     const bool batch = fs::is_directory(motion, ec) || targets.size() > 1;
+    AG_CHECK(batch || distributed::size() == 1, "one clip onto one character is not shared out over ranks: run it "
+             "without mpirun (a folder of clips or several targets is)");
     const geo::CharacterReadOptions source_read = source_read_options(args);
     const PreparedCharacter a = data::load_character(args.required("source"), source_read);
     LoadedModel m;
     if (method == "model") {
-      m = args.has("model") ? load_model(args.get("model")) : load_shipped_model(std::cout);
+      std::ostream discarded(nullptr);  // one line from rank 0, not one per rank
+      m = args.has("model") ? load_model(args.get("model"))
+                            : load_shipped_model(distributed::is_root() ? std::cout : discarded);
       ro.model = m.model.get();
     }
     if (batch) return run_batch_retarget(args, a, source_read, targets, ro);

@@ -41,6 +41,31 @@ cmp "$work/eval_one.csv" "$work/eval_two.csv"
 diff "$work/eval_one.txt" "$work/eval_two.txt"
 echo "eval over 2 ranks: the same $(($(wc -l < "$work/eval_one.csv") - 1)) rows as one process"
 
+# Batch retargeting shares its clips out over the ranks: the same outputs, bit for bit, and the
+# same summary (its times aside, column 5) as one process, a corrupt clip reported in both, and
+# a rerun under mpirun keeps every finished clip.
+characters=("$work"/data/characters/*.npz)
+mkdir -p "$work/clips"
+cp "$work"/data/motions/"$(basename "${characters[0]}" .npz)"/*.bvh "$work/clips/"
+echo "not a motion" > "$work/clips/zz_corrupt.bvh"
+batch=(retarget --method copy --refine 3 --source "${characters[0]}" --motion "$work/clips"
+       --target "${characters[1]},${characters[2]}")
+set +e
+"$meshret" "${batch[@]}" --out "$work/batch_one" > "$work/batch_one.txt" 2> /dev/null
+one_code=$?
+"${mpi[@]}" "$meshret" "${batch[@]}" --out "$work/batch_two" > "$work/batch_two.txt" 2> /dev/null
+two_code=$?
+set -e
+[ $one_code -eq 1 ] && [ $two_code -eq 1 ] || { echo "a batch with a corrupt clip: exit $one_code and $two_code, not 1"; exit 1; }
+grep -q "shared out over 2 ranks" "$work/batch_two.txt" || { cat "$work/batch_two.txt"; exit 1; }
+for f in "$work"/batch_one/*/*.bvh; do cmp "$f" "${f/batch_one/batch_two}"; done
+summary() { cut -d, -f1-4,6-9 "$1/summary.csv" | sed "s#$1#OUT#g"; }
+diff <(summary "$work/batch_one") <(summary "$work/batch_two")
+grep -q "failed.*zz_corrupt" "$work/batch_two/summary.csv" || { cat "$work/batch_two/summary.csv"; exit 1; }
+rerun=$("${mpi[@]}" "$meshret" "${batch[@]}" --out "$work/batch_two" 2> /dev/null || true)  # exit 1: the corrupt clip
+grep "^0 retargeted, [1-9][0-9]* up to date (kept), 2 failed" <<< "$rerun" || { echo "$rerun"; exit 1; }
+echo "batch retargeting over 2 ranks: the same $(ls "$work"/batch_one/*/*.bvh | wc -l) outputs and summary as one process"
+
 # Faults. Bad input stops every rank with its message (here a batch too small to share out).
 if "${mpi[@]}" "$meshret" "${train[@]}" --steps 2 --batch 1 --out "$work/bad" > "$work/bad.log" 2>&1; then
   echo "a batch of 1 on 2 ranks should have failed"; exit 1
