@@ -12,7 +12,7 @@ add_executable(refine_unseen refine_unseen.cpp)
 target_link_libraries(refine_unseen PRIVATE train)
 # One real pair before and after the refinement, pictured (docs/refine_before_after.png).
 add_executable(refine_picture refine_picture.cpp)
-target_link_libraries(refine_picture PRIVATE train)
+target_link_libraries(refine_picture PRIVATE cli)
 # How the real clips' feet meet the floor: the foot contact's thresholds (meshret/feet.h).
 add_executable(foot_survey foot_survey.cpp)
 target_link_libraries(foot_survey PRIVATE meshret)

@@ -21,9 +21,9 @@
 #include <string>
 #include <vector>
 
+#include "cli/args.h"
 #include "meshret/evaluate.h"
 #include "meshret/retarget.h"
-#include "train/args.h"
 #include "train/dataset.h"
 #include "train/pictures.h"
 #include "train/progress.h"

@@ -17,7 +17,7 @@ add_executable(test_train test_end_to_end.cpp test_retarget_real.cpp test_eval_p
                           test_eval_table.cpp test_shipped_model.cpp)
 find_package(assimp REQUIRED)
 # assimp only to write the FBX test files (tests/geometry/fbx_synth.h).
-target_link_libraries(test_train PRIVATE train test_main assimp::assimp)
+target_link_libraries(test_train PRIVATE cli train test_main assimp::assimp)
 target_compile_definitions(test_train PRIVATE MESHRET_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}"
                                               MESHRET_SHARED_DATA="${MESHRET_SHARED_DATA}"
                                               MESHRET_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

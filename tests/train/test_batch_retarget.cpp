@@ -6,12 +6,12 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "cli/commands.h"
 #include "geometry/bvh_file.h"
 #include "meshret/evaluate.h"
 #include "tests/train/run_command.h"
 #include "tests/train/synthetic_pair.h"
 #include "train/batch_retarget.h"
-#include "train/commands.h"
 
 using namespace meshret;
 namespace fs = std::filesystem;

@@ -9,6 +9,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "cli/commands.h"
 #include "geometry/bvh_file.h"
 #include "geometry/character_gltf.h"
 #include "geometry/gltf_writer.h"
@@ -20,7 +21,6 @@
 #include "tests/geometry/random_clip.h"
 #include "tests/geometry/synth_character.h"
 #include "tests/train/run_command.h"
-#include "train/commands.h"
 
 using namespace geo;
 using meshret_test::run;

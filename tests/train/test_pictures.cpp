@@ -4,11 +4,11 @@
 
 #include <filesystem>
 
+#include "cli/render_command.h"
 #include "meshret/evaluate.h"
 #include "synth/dataset.h"
 #include "train/dataset.h"
 #include "train/pictures.h"
-#include "train/render_command.h"
 
 using namespace meshret;
 using namespace meshret::cli;

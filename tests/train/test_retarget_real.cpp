@@ -8,11 +8,11 @@
 #include <string>
 #include <vector>
 
+#include "cli/commands.h"
 #include "geometry/bvh_file.h"
 #include "meshret/model.h"
 #include "meshret/model_config.h"
 #include "nn/checkpoint.h"
-#include "train/commands.h"
 #include "train/dataset.h"
 
 namespace fs = std::filesystem;

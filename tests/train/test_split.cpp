@@ -6,8 +6,8 @@
 #include <iostream>
 #include <sstream>
 
+#include "cli/commands.h"
 #include "tests/train/run_command.h"
-#include "train/commands.h"
 #include "train/split.h"
 
 using meshret::data::read_split_json;

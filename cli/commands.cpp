@@ -1,4 +1,4 @@
-#include "train/commands.h"
+#include "cli/commands.h"
 
 #include <chrono>
 #include <cmath>
@@ -9,13 +9,13 @@
 #include <iostream>
 #include <sstream>
 
+#include "cli/args.h"
+#include "cli/character_flags.h"
 #include "geometry/bvh_file.h"
 #include "geometry/mixamo_reduction.h"
 #include "meshret/retarget.h"
 #include "synth/dataset.h"
-#include "train/args.h"
 #include "train/batch_retarget.h"
-#include "train/character_flags.h"
 #include "train/distributed.h"
 #include "train/evaluation.h"
 #include "train/frame_picture.h"

@@ -1,4 +1,4 @@
-#include "train/render_command.h"
+#include "cli/render_command.h"
 
 #include <cstdio>
 #include <iostream>
@@ -6,10 +6,10 @@
 #include <string>
 #include <vector>
 
+#include "cli/args.h"
 #include "geometry/image.h"
 #include "meshret/evaluate.h"
 #include "meshret/metrics.h"
-#include "train/args.h"
 #include "train/dataset.h"
 #include "train/pictures.h"
 

@@ -7,7 +7,7 @@
 #include <set>
 #include <string>
 
-#include "train/args.h"
+#include "cli/args.h"
 #include "train/dataset.h"
 
 namespace meshret::cli {

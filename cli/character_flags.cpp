@@ -1,4 +1,4 @@
-#include "train/character_flags.h"
+#include "cli/character_flags.h"
 
 #include <fstream>
 #include <ostream>

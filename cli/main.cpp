@@ -3,11 +3,11 @@
 #include <iostream>
 #include <string>
 
-#include "train/commands.h"
+#include "cli/commands.h"
+#include "cli/render_command.h"
+#include "cli/self_check.h"
+#include "cli/synth_command.h"
 #include "train/distributed.h"
-#include "train/render_command.h"
-#include "train/self_check.h"
-#include "train/synth_command.h"
 
 namespace {
 

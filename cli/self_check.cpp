@@ -1,4 +1,4 @@
-#include "train/self_check.h"
+#include "cli/self_check.h"
 
 #include <chrono>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "train/synth_command.h"
+#include "cli/synth_command.h"
 
 #include "train/pictures.h"
 

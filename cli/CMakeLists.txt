@@ -1,0 +1,17 @@
+# cli: the meshret command-line program: its commands and the argument parser (library `cli`), and
+# the program (target meshret_cli, since the meshret/ library owns the name meshret; the program
+# itself is build/bin/meshret). Depends on train.
+add_library(cli STATIC
+  args.cpp
+  character_flags.cpp
+  commands.cpp
+  render_command.cpp
+  self_check.cpp
+  synth_command.cpp
+)
+target_include_directories(cli PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(cli PUBLIC train)
+
+add_executable(meshret_cli main.cpp)
+target_link_libraries(meshret_cli PRIVATE cli)
+set_target_properties(meshret_cli PROPERTIES OUTPUT_NAME meshret RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
