@@ -1,10 +1,15 @@
-# cli: the meshret command-line program: its commands and the argument parser (library `cli`), and
-# the program (target meshret_cli, since the meshret/ library owns the name meshret; the program
-# itself is build/bin/meshret). Depends on train.
+# cli: the meshret command-line program: one file per command, the argument parser (library `cli`),
+# and the program (target meshret_cli, since the meshret/ library owns the name meshret; the program
+# itself is build/bin/meshret), whose main.cpp holds the table of the commands. Depends on train.
 add_library(cli STATIC
   args.cpp
   character_flags.cpp
-  commands.cpp
+  command_common.cpp
+  train_command.cpp
+  retarget_command.cpp
+  inspect_command.cpp
+  eval_command.cpp
+  demo_command.cpp
   render_command.cpp
   self_check.cpp
   synth_command.cpp

@@ -1,6 +1,8 @@
 #pragma once
 // The meshret program's commands; each takes its own argv (argv[0] is the command's name) and
-// returns the exit code. Errors are printed to stderr.
+// returns the exit code. Errors are printed to stderr. One file each: cli/train_command.cpp,
+// cli/retarget_command.cpp, cli/inspect_command.cpp, cli/eval_command.cpp, cli/demo_command.cpp
+// (what they share: cli/command_common.h); render, synth and self-check have their own headers.
 
 namespace meshret::cli {
 

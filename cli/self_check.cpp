@@ -2,7 +2,8 @@
 
 #include <chrono>
 #include <cmath>
-#include <ostream>
+#include <cstring>
+#include <iostream>
 
 #include "autograd/ops.h"
 
@@ -81,6 +82,15 @@ int run_self_check(std::ostream& out) {
   ok = ok && fitted && same;
   out << (ok ? "self-check passed\n" : "self-check FAILED\n");
   return ok ? 0 : 1;
+}
+
+int run_self_check_command(int argc, char** argv) {
+  if (argc > 1 && (!std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h"))) {
+    std::cout << "usage: meshret self-check\n\nRuns a short check of this build (under a minute) and prints what "
+                 "it checked; exit code 0 when it passed.\n";
+    return 0;
+  }
+  return run_self_check(std::cout);
 }
 
 }  // namespace meshret::cli

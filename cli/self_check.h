@@ -9,4 +9,8 @@ namespace meshret::cli {
 // Prints what it checks to `out`; returns 0 when everything passed, 1 otherwise.
 int run_self_check(std::ostream& out);
 
+// The command: argv[0] is "self-check"; with --help (or -h) as argv[1] prints the usage and
+// returns 0, else runs run_self_check(std::cout) (further arguments are ignored).
+int run_self_check_command(int argc, char** argv);
+
 }  // namespace meshret::cli
