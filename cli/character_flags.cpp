@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "autograd/check.h"
+#include "files/extension.h"
 #include "geometry/file_formats.h"
 #include "geometry/mixamo_reduction.h"
 #include "geometry/motion_fbx.h"
@@ -101,7 +102,7 @@ bool print_no_animation(const std::string& file, const std::string& error, const
 }  // namespace
 
 bool print_file_animation(const std::string& file, const geo::JointNameMap& joint_map, std::ostream& os) {
-  const std::string ext = geo::lower_extension(file);
+  const std::string ext = files::lower_extension(file);
   if (ext == ".glb" || ext == ".gltf") {
     geo::GltfMotionOptions o;
     o.joint_map = joint_map;

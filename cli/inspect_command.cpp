@@ -7,6 +7,7 @@
 #include "cli/args.h"
 #include "cli/character_flags.h"
 #include "cli/command_common.h"
+#include "files/extension.h"
 #include "geometry/bvh_file.h"
 #include "geometry/mixamo_reduction.h"
 #include "meshret/sensors.h"
@@ -42,7 +43,7 @@ int run_inspect_command(int argc, char** argv) {
     const bool json = args.has("json");
     const geo::CharacterReadOptions read_options = character_read_options(args);
     if (!json) print_joint_map_guess(path, args.get("joint-map-out"), std::cout);
-    if (fs::path(path).extension() == ".bvh") {
+    if (files::lower_extension(path) == ".bvh") {
       const geo::BvhReadResult read = geo::read_bvh(path);
       AG_CHECK(read.ok(), read.error);
       const geo::MixamoReductionResult reduced = geo::reduce_to_mixamo(read.bvh, path, {read_options.joint_map});

@@ -9,6 +9,7 @@
 #include "cli/args.h"
 #include "cli/character_flags.h"
 #include "cli/command_common.h"
+#include "files/extension.h"
 #include "meshret/evaluate.h"
 #include "meshret/retarget.h"
 #include "train/batch_retarget.h"
@@ -150,7 +151,7 @@ int run_retarget_command(int argc, char** argv) {
     const geo::MixamoClip result = retarget_or_copy(a, b, input, ro);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const std::string out = args.required("out");
-    const bool bvh = fs::path(out).extension() == ".bvh";
+    const bool bvh = files::lower_extension(out) == ".bvh";
     write_on_file_rig(out, b, result);
     std::cout << "wrote " << out << ": " << result.frame_count() << " frames on " << b.name << "'s "
               << (bvh ? "skeleton" : "mesh") << " (" << method

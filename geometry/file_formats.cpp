@@ -3,6 +3,7 @@
 #include <cctype>
 #include <filesystem>
 
+#include "files/extension.h"
 #include "geometry/bvh_file.h"
 #include "geometry/character_fbx.h"
 #include "geometry/character_gltf.h"
@@ -16,13 +17,9 @@
 
 namespace geo {
 
-namespace fs = std::filesystem;
+using files::lower_extension;
 
-std::string lower_extension(const std::string& path) {
-  std::string e = fs::path(path).extension().string();
-  for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return e;
-}
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -107,9 +104,9 @@ ClipReadResult read_clip_file(const std::string& path, const JointNameMap& joint
 }
 
 std::string write_clip_file(const std::string& path, const Character& target, const MixamoClip& clip) {
-  const std::string ext = fs::path(path).extension().string();
+  const std::string ext = lower_extension(path);
   if (ext == ".bvh") return write_bvh(path, make_bvh(clip.skeleton, clip.Q, clip.root, clip.frame_time));
-  if (ext == ".glb" || ext == ".gltf") return write_gltf(path, target, &clip);
+  if (is_gltf(ext)) return write_gltf(path, target, &clip);
   return path + ": the output's extension must be .bvh, .glb or .gltf";
 }
 

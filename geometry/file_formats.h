@@ -18,8 +18,7 @@
 
 namespace geo {
 
-// The file's extension in lower case (".FBX" -> ".fbx"), by which formats are told apart.
-std::string lower_extension(const std::string& path);
+// Formats are told apart by files::lower_extension (files/extension.h): ".FBX" is ".fbx".
 // True for the extensions read_character_file reads.
 bool is_character_file(const std::string& path);
 // True for the extensions read_clip_file reads.

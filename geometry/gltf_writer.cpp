@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "files/atomic_file.h"
+#include "files/extension.h"
 #include "geometry/normals.h"
 #include "geometry/rotation.h"
 
@@ -125,7 +126,7 @@ std::string glb_bytes(std::string json_text, std::string bin) {
 
 std::string write_gltf(const std::string& path, const Character& c, const MixamoClip* clip,
                        const GltfWriteOptions& options) {
-  const std::string ext = std::filesystem::path(path).extension().string();
+  const std::string ext = files::lower_extension(path);
   if (ext != ".glb" && ext != ".gltf") return path + ": a glTF file must end in .glb or .gltf";
   const int J = c.skeleton.joint_count();
   if (J != kMixamoJoints || c.W.cols() != J || c.W.rows() != c.V.rows() || c.rest_joints.rows() != J)

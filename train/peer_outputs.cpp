@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <ostream>
 
+#include "files/extension.h"
+
 namespace meshret::cli {
 
 namespace fs = std::filesystem;
@@ -71,7 +73,7 @@ PeerSearch find_peer_outputs(const data::Dataset& d) {
     const std::string method = method_name(folder.filename().string());
     std::vector<fs::path> files;
     for (const auto& e : fs::directory_iterator(folder))
-      if (e.is_regular_file() && e.path().extension() == ".bvh") files.push_back(e.path());
+      if (e.is_regular_file() && files::lower_extension(e.path().string()) == ".bvh") files.push_back(e.path());
     std::sort(files.begin(), files.end());
     for (const fs::path& f : files) {
       auto skip = [&](const std::string& why) { out.skipped.push_back(f.string() + ": " + why); };

@@ -3,6 +3,7 @@
 #include "geometry/bvh_file.h"
 #include "geometry/character_gltf.h"
 #include "geometry/character_npz.h"
+#include "geometry/file_formats.h"
 #include "geometry/forward_kinematics.h"
 #include "geometry/gltf_writer.h"
 #include "geometry/mixamo_reduction.h"
@@ -85,6 +86,22 @@ TEST_CASE("glTF writer: a synthetic character and its animation round trip as .g
   const MixamoClip clip = wavy_clip(c, 17, 3);
   check_round_trip(c, clip, "written.glb");
   check_round_trip(c, clip, "written.gltf");
+}
+
+TEST_CASE("write_clip_file and read_clip_file tell formats apart whatever the case of the extension") {
+  Character c = geo_test::synth_character();
+  REQUIRE(finalize_character(c).empty());
+  const MixamoClip clip = wavy_clip(c, 9, 5);
+  for (const char* name : {"UPPER.BVH", "UPPER.GLB", "Mixed.GlTf"}) {
+    const std::string path = geo_test::tmp_path(name);
+    std::filesystem::remove(path);
+    CHECK_MESSAGE(write_clip_file(path, c, clip) == "", name);
+    const ClipReadResult read = read_clip_file(path);
+    REQUIRE_MESSAGE(read.ok(), name, ": ", read.error);
+    CHECK(read.clip.frame_count() == 9);
+    CHECK((read.clip.root - clip.root).cwiseAbs().maxCoeff() < 1e-3);
+  }
+  CHECK(write_clip_file(geo_test::tmp_path("clip.txt"), c, clip).find("must be .bvh, .glb or .gltf") != std::string::npos);
 }
 
 TEST_CASE("glTF writer: a real Mixamo character with a real clip round trips") {
