@@ -47,6 +47,13 @@ long long Args::integer(const std::string& name, long long fallback) const {
   ag::fail("--", name, " needs an integer, got '", get(name), "'");
 }
 
+long long Args::integer_in(const std::string& name, long long fallback, long long lo, long long hi) const {
+  const long long v = integer(name, fallback);
+  AG_CHECK(!has(name) || (v >= lo && v <= hi), "--", name, " takes a whole number in ", lo, "..", hi, ", not '",
+           get(name), "'");
+  return v;
+}
+
 double Args::number(const std::string& name, double fallback) const {
   if (!has(name)) return fallback;
   try {

@@ -16,6 +16,8 @@ class Args {
   std::string get(const std::string& name, const std::string& fallback = "") const;
   std::string required(const std::string& name) const;  // fails naming the flag when absent
   long long integer(const std::string& name, long long fallback) const;
+  // An integer in [lo, hi]; fails naming the flag and the range otherwise.
+  long long integer_in(const std::string& name, long long fallback, long long lo, long long hi) const;
   double number(const std::string& name, double fallback) const;
   // "a,b,c" as {a, b, c} (empty items dropped); empty when the flag is absent.
   std::vector<std::string> list(const std::string& name) const;

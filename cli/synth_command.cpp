@@ -1,10 +1,12 @@
 #include "cli/synth_command.h"
 
+#include "cli/args.h"
+#include "cli/command_common.h"
 #include "train/pictures.h"
+#include "train/progress.h"
 
 #include <chrono>
 #include <cstdio>
-#include <cstring>
 #include <iostream>
 #include <string>
 
@@ -41,75 +43,11 @@ example:
   meshret synth --out /tmp/synth8 --characters 8 --clips 40 --seed 1
 )";
 
-bool parse_int(const char* s, long long lo, long long hi, long long& out) {
-  char* end = nullptr;
-  const long long v = std::strtoll(s, &end, 10);
-  if (!end || *end || end == s || v < lo || v > hi) return false;
-  out = v;
-  return true;
-}
-
-}  // namespace
-
-int run_synth_command(int argc, char** argv) {
-  synth::DatasetOptions opt;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](const char* what) -> const char* {
-      if (i + 1 >= argc) {
-        std::cerr << "meshret synth: " << a << " needs " << what << "; meshret synth --help\n";
-        return nullptr;
-      }
-      return argv[++i];
-    };
-    long long v = 0;
-    if (a == "--help" || a == "-h") {
-      std::cout << kSynthUsage;
-      return 0;
-    } else if (a == "--out") {
-      const char* s = value("a folder");
-      if (!s) return 2;
-      opt.out = s;
-    } else if (a == "--characters" || a == "--clips" || a == "--triangles" || a == "--seed") {
-      const char* s = value("a number");
-      if (!s) return 2;
-      const long long lo = a == "--characters" ? 1 : (a == "--triangles" ? 3000 : 0);
-      const long long hi =
-          a == "--characters" ? 99 : (a == "--triangles" ? 15000 : (a == "--clips" ? 100000 : (1ll << 62)));
-      if (!parse_int(s, lo, hi, v)) {
-        std::cerr << "meshret synth: " << a << " takes a whole number in " << lo << ".." << hi << ", not '" << s
-                  << "'\n";
-        return 2;
-      }
-      if (a == "--characters") opt.characters = int(v);
-      if (a == "--clips") opt.clips = int(v);
-      if (a == "--triangles") opt.build.target_triangles = int(v);
-      if (a == "--seed") opt.seed = uint64_t(v);
-    } else if (a == "--no-ground-truth") {
-      opt.ground_truth = false;
-    } else {
-      std::cerr << "meshret synth: unknown option '" << a << "'; meshret synth --help lists them\n";
-      return 2;
-    }
-  }
-  if (opt.out.empty()) {
-    std::cerr << "meshret synth: --out DIR is required; meshret synth --help\n";
-    return 2;
-  }
+// Writes the dataset with a progress bar, then its summary and pictures; the exit code.
+int write_synth_dataset(const synth::DatasetOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
-  int last_width = -1;
-  auto progress = [&](int done, int total, const std::string& what) {
-    const int width = 30, filled = total ? width * done / total : width;
-    if (filled == last_width && done != total && done % 10) return;
-    last_width = filled;
-    std::string bar(size_t(filled), '#');
-    bar.resize(width, '.');
-    std::string label = what;
-    if (label.size() > 48) label.replace(0, label.size() - 45, "...");
-    std::fprintf(stderr, "\rsynth [%s] %4d/%d  %-48s", bar.c_str(), done, total, label.c_str());
-    if (done == total) std::fprintf(stderr, "\n");
-    std::fflush(stderr);
-  };
+  const auto bar = progress_bar_report("files");
+  const auto progress = [&](int done, int total, const std::string& what) { bar(done, total, what); };
   const synth::DatasetReport r = synth::write_dataset(opt, progress);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!r.ok()) {
@@ -130,6 +68,23 @@ int run_synth_command(int argc, char** argv) {
     std::fprintf(stderr, "meshret synth: no pictures: %s\n", e.what());
   }
   return 0;
+}
+
+}  // namespace
+
+int run_synth_command(int argc, char** argv) {
+  return guarded("synth", [&] {
+    const Args args(argc, argv, 1, {"out", "characters", "clips", "seed", "triangles"}, {"no-ground-truth"});
+    if (args.help()) return std::cout << kSynthUsage, 0;
+    synth::DatasetOptions opt;
+    opt.out = args.required("out");
+    opt.characters = int(args.integer_in("characters", opt.characters, 1, 99));
+    opt.clips = int(args.integer_in("clips", opt.clips, 0, 100000));
+    opt.build.target_triangles = int(args.integer_in("triangles", opt.build.target_triangles, 3000, 15000));
+    opt.seed = uint64_t(args.integer_in("seed", int64_t(opt.seed), 0, 1ll << 62));
+    opt.ground_truth = !args.has("no-ground-truth");
+    return write_synth_dataset(opt);
+  });
 }
 
 }  // namespace meshret::cli

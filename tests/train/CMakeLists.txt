@@ -23,6 +23,11 @@ target_compile_definitions(test_train PRIVATE MESHRET_TEST_TMP="${CMAKE_CURRENT_
                                               MESHRET_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_include_directories(test_train PRIVATE ${PROJECT_SOURCE_DIR}/tests/geometry)
 doctest_discover_tests(test_train)
+# synth reads its flags through the one parser (cli/args.h): a range error and an unknown flag.
+add_test(NAME meshret_synth_bad_triangles COMMAND meshret_cli synth --out /tmp/never --triangles 12)
+set_tests_properties(meshret_synth_bad_triangles PROPERTIES PASS_REGULAR_EXPRESSION "--triangles takes a whole number in 3000..15000, not '12'")
+add_test(NAME meshret_synth_unknown_flag COMMAND meshret_cli synth --out /tmp/never --charakters 3)
+set_tests_properties(meshret_synth_unknown_flag PROPERTIES PASS_REGULAR_EXPRESSION "unknown flag --charakters")
 add_test(NAME meshret_retarget_bad_refine COMMAND meshret_cli retarget --method copy --refine -3)
 set_tests_properties(meshret_retarget_bad_refine PROPERTIES PASS_REGULAR_EXPRESSION "--refine wants a number of steps")
 add_test(NAME meshret_retarget_bad_refine_weights COMMAND meshret_cli retarget --method copy --refine-weights 1,2)
