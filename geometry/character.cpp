@@ -1,7 +1,10 @@
 #include "geometry/character.h"
 
 #include "geometry/forward_kinematics.h"
+#include "geometry/rotation.h"
 #include "geometry/skinning.h"
+
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <cmath>
@@ -210,6 +213,30 @@ Character character_as_in_file(const Character& c) {
   }
   if (c.file_joint_names.size() == size_t(kMixamoJoints)) out.skeleton.names = c.file_joint_names;
   return out;
+}
+
+std::string pose_into_rest(Character& c, const Eigen::MatrixX4d& Q) {
+  Matrix3dList R;
+  Eigen::MatrixX3d P;
+  forward_kinematics(c.skeleton, Q, c.skeleton.offsets.row(0), R, P);
+  c.V = linear_blend_skinning(c.V, c.W, rest_joint_positions(c.skeleton), R, P);
+  Eigen::MatrixX3d offsets(kMixamoJoints, 3);
+  for (int k = 0; k < kMixamoJoints; ++k) {
+    const int p = mixamo_parents()[size_t(k)];
+    offsets.row(k) = P.row(k) - (p >= 0 ? Eigen::RowVector3d(P.row(p)) : Eigen::RowVector3d::Zero());
+  }
+  c.skeleton = make_mixamo_skeleton(offsets);
+  c.warnings.clear();
+  return finalize_character(c);
+}
+
+Eigen::MatrixX4d arms_lowered(double degrees) {
+  Eigen::MatrixX4d Q = identity_rotations(1, kMixamoJoints);
+  const double a = degrees * M_PI / 180;
+  // The character faces +Z with its left arm along +X: lowering the left arm turns it about -Z.
+  Q.row(LeftArm) = quat_to_row(Eigen::Quaterniond(Eigen::AngleAxisd(-a, Eigen::Vector3d::UnitZ()))).transpose();
+  Q.row(RightArm) = quat_to_row(Eigen::Quaterniond(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()))).transpose();
+  return Q;
 }
 
 }  // namespace geo

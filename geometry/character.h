@@ -91,6 +91,16 @@ std::string finalize_character(Character& c, const CharacterCheckOptions& option
 // says by how much.
 void to_t_pose(Character& c, std::vector<std::string>& warnings, double tolerance_deg = kTPoseToleranceDeg);
 
+// The character as a file saved in another rest pose would hold it: its rest mesh skinned by the
+// local rotations Q (22 x 4) and that pose made its rest skeleton, then finalised. For making
+// A-posed copies of a character (tests, tools/rest_pose_table). Returns finalize_character's
+// error, or "".
+std::string pose_into_rest(Character& c, const Eigen::MatrixX4d& Q);
+
+// The local rotations (22 x 4) of an A-pose: both upper arms turned down by `degrees` about the
+// forward axis, every other joint at rest.
+Eigen::MatrixX4d arms_lowered(double degrees);
+
 // The character as its file holds it, for output only: the rest mesh and skeleton from before
 // to_t_pose (when it changed them) and the file's own joint names (when the loader kept them).
 // The labels derived from weights and faces still hold; height, floor and sensors-to-be are the

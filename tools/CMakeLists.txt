@@ -25,3 +25,6 @@ target_link_libraries(export_model PRIVATE train)
 # How far apart two checkpoints' weights are (the data-parallel test compares N ranks with one).
 add_executable(checkpoint_diff checkpoint_diff.cpp)
 target_link_libraries(checkpoint_diff PRIVATE nn)
+# Whether a result depends on the rest pose a target's file was saved in (issue 29): T, A20, A40.
+add_executable(rest_pose_table rest_pose_table.cpp)
+target_link_libraries(rest_pose_table PRIVATE train)
