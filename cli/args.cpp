@@ -1,27 +1,55 @@
 #include "cli/args.h"
 
+#include <cstdio>
+#include <exception>
 #include <sstream>
-
-#include "autograd/check.h"
 
 namespace meshret::cli {
 
+long long parse_integer(const std::string& text, const std::string& what) {
+  try {
+    size_t used = 0;
+    const long long v = std::stoll(text, &used);
+    if (used == text.size()) return v;
+  } catch (const std::exception&) {
+  }
+  usage_fail(what, " needs an integer, got '", text, "'");
+}
+
+double parse_number(const std::string& text, const std::string& what) {
+  try {
+    size_t used = 0;
+    const double v = std::stod(text, &used);
+    if (used == text.size()) return v;
+  } catch (const std::exception&) {
+  }
+  usage_fail(what, " needs a number, got '", text, "'");
+}
+
 Args::Args(int argc, char** argv, int first, const std::set<std::string>& known,
-           const std::set<std::string>& booleans) {
+           const std::set<std::string>& booleans, int positionals) {
   for (int i = first; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--help" || a == "-h") {
       help_ = true;
       continue;
     }
-    AG_CHECK(a.rfind("--", 0) == 0, "unexpected argument '", a, "' (flags start with --; see --help)");
+    if (a.rfind("--", 0) != 0) {
+      if (positionals == kAnyNumber || int(positional_.size()) < positionals) {
+        positional_.push_back(a);
+        continue;
+      }
+      if (positionals == 0) usage_fail("unexpected argument '", a, "' (flags start with --; see --help)");
+      usage_fail("unexpected argument '", a, "' (at most ", positionals, positionals == 1 ? " argument" : " arguments",
+                 " besides the flags, which start with --; see --help)");
+    }
     const std::string name = a.substr(2);
-    AG_CHECK(known.count(name) || booleans.count(name), "unknown flag --", name, " (see --help)");
+    if (!known.count(name) && !booleans.count(name)) usage_fail("unknown flag --", name, " (see --help)");
     if (booleans.count(name)) {
       values_[name] = "1";
       continue;
     }
-    AG_CHECK(i + 1 < argc, "flag --", name, " needs a value");
+    if (i + 1 >= argc) usage_fail("flag --", name, " needs a value");
     values_[name] = argv[++i];
   }
 }
@@ -32,37 +60,23 @@ std::string Args::get(const std::string& name, const std::string& fallback) cons
 }
 
 std::string Args::required(const std::string& name) const {
-  AG_CHECK(has(name), "missing --", name, " (see --help)");
+  if (!has(name)) usage_fail("missing --", name, " (see --help)");
   return get(name);
 }
 
 long long Args::integer(const std::string& name, long long fallback) const {
-  if (!has(name)) return fallback;
-  try {
-    size_t used = 0;
-    const long long v = std::stoll(get(name), &used);
-    if (used == get(name).size()) return v;
-  } catch (const std::exception&) {
-  }
-  ag::fail("--", name, " needs an integer, got '", get(name), "'");
+  return has(name) ? parse_integer(get(name), "--" + name) : fallback;
 }
 
 long long Args::integer_in(const std::string& name, long long fallback, long long lo, long long hi) const {
   const long long v = integer(name, fallback);
-  AG_CHECK(!has(name) || (v >= lo && v <= hi), "--", name, " takes a whole number in ", lo, "..", hi, ", not '",
-           get(name), "'");
+  if (has(name) && (v < lo || v > hi))
+    usage_fail("--", name, " takes a whole number in ", lo, "..", hi, ", not '", get(name), "'");
   return v;
 }
 
 double Args::number(const std::string& name, double fallback) const {
-  if (!has(name)) return fallback;
-  try {
-    size_t used = 0;
-    const double v = std::stod(get(name), &used);
-    if (used == get(name).size()) return v;
-  } catch (const std::exception&) {
-  }
-  ag::fail("--", name, " needs a number, got '", get(name), "'");
+  return has(name) ? parse_number(get(name), "--" + name) : fallback;
 }
 
 std::vector<std::string> Args::list(const std::string& name) const {
@@ -71,6 +85,18 @@ std::vector<std::string> Args::list(const std::string& name) const {
   for (std::string item; std::getline(in, item, ',');)
     if (!item.empty()) items.push_back(item);
   return items;
+}
+
+int run_tool(const char* name, const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "%s: %s\n", name, e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", name, e.what());
+    return 1;
+  }
 }
 
 }  // namespace meshret::cli

@@ -14,37 +14,30 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
-#include <exception>
 #include <string>
-
 #include <vector>
 
+#include "cli/args.h"
 #include "nn/checkpoint.h"
 
 int main(int argc, char** argv) {
-  if (argc < 3) {
-    std::fprintf(stderr, "usage: checkpoint_diff A.ckpt B.ckpt [--prefix model.] [--tol 1e-6]\n");
-    return 2;
-  }
-  std::string prefix = "model.", from;
-  double tol = 1e-6;
-  for (int i = 3; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--prefix")) prefix = argv[i + 1];
-    else if (!std::strcmp(argv[i], "--tol")) tol = std::atof(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--from")) from = argv[i + 1];
-    else return std::fprintf(stderr, "checkpoint_diff: unknown option %s\n", argv[i]), 2;
-  }
-  try {
-    const nn::Checkpoint a = nn::load_checkpoint(argv[1]), b = nn::load_checkpoint(argv[2]);
+  const char* usage = "usage: checkpoint_diff A.ckpt B.ckpt [--prefix model.] [--tol 1e-6]\n";
+  return meshret::cli::run_tool("checkpoint_diff", [&] {
+    const meshret::cli::Args args(argc, argv, 1, {"prefix", "tol", "from"}, {}, 2);
+    if (args.help()) return std::printf("%s", usage), 0;
+    if (args.positional().size() != 2) return std::fprintf(stderr, "%s", usage), 2;
+    const std::string& a_file = args.positional()[0];
+    const std::string& b_file = args.positional()[1];
+    const std::string prefix = args.get("prefix", "model."), from = args.get("from");
+    const double tol = args.number("tol", 1e-6);
+    const nn::Checkpoint a = nn::load_checkpoint(a_file), b = nn::load_checkpoint(b_file);
     const nn::Checkpoint start = from.empty() ? nn::Checkpoint{} : nn::load_checkpoint(from);
     double worst = 0, identical = 1, diff2 = 0, norm2 = 0;
     std::string worst_name;
     int compared = 0;
     for (const nn::StoredTensor& t : a.tensors()) {
       if (t.name.rfind(prefix, 0) != 0 || t.dtype != nn::DType::f32) continue;
-      if (!b.has(t.name)) return std::fprintf(stderr, "checkpoint_diff: %s has no %s\n", argv[2], t.name.c_str()), 1;
+      if (!b.has(t.name)) return std::fprintf(stderr, "checkpoint_diff: %s has no %s\n", b_file.c_str(), t.name.c_str()), 1;
       const std::vector<float> x = a.tensor<float>(t.name).to_vector(), y = b.tensor<float>(t.name, t.shape).to_vector();
       const std::vector<float> x0 =
           from.empty() ? std::vector<float>(x.size(), 0.0f) : start.tensor<float>(t.name, t.shape).to_vector();
@@ -65,8 +58,5 @@ int main(int argc, char** argv) {
     std::printf("%d tensors %s*: |a - b| / |a%s| = %.3g%s (tolerance %g); per tensor at most %.3g (%s)\n", compared,
                 prefix.c_str(), from.empty() ? "" : " - a0", overall, identical ? ", bit-identical" : "", tol, worst, worst_name.c_str());
     return overall <= tol ? 0 : 1;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "checkpoint_diff: %s\n", e.what());
-    return 1;
-  }
+  });
 }

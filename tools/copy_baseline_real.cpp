@@ -4,10 +4,11 @@
 //
 //   copy_baseline_real [DATA_DIR] [--frames N]     (default ../shared/data/mixamo, all frames)
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 
+#include "cli/args.h"
 #include "geometry/character_npz.h"
 #include "meshret/evaluate.h"
 
@@ -15,27 +16,20 @@ namespace fs = std::filesystem;
 using namespace meshret;
 
 int main(int argc, char** argv) {
-  std::string dir = "../shared/data/mixamo";
-  int max_frames = 0;
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--frames") && i + 1 < argc)
-      max_frames = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--help")) {
+  return cli::run_tool("copy_baseline_real", [&] {
+    const cli::Args args(argc, argv, 1, {"frames"}, {}, 1);
+    if (args.help()) {
       std::printf("copy_baseline_real [DATA_DIR] [--frames N]: the Copy baseline on the real Mousey/Ortiz pairs\n");
       return 0;
-    } else
-      dir = argv[i];
-  }
-  try {
+    }
+    const std::string dir = args.positional().empty() ? "../shared/data/mixamo" : args.positional()[0];
+    const int max_frames = int(args.integer("frames", 0));
     const std::string names[2] = {"Mousey", "Ortiz"};
     geo::Character chars[2];
     SensorSet sensors[2];
     for (int k = 0; k < 2; ++k) {
       const geo::CharacterLoadResult r = geo::load_character_npz(dir + "/characters/test/" + names[k] + ".npz");
-      if (!r.ok()) {
-        std::fprintf(stderr, "%s\n", r.error.c_str());
-        return 1;
-      }
+      if (!r.ok()) throw std::runtime_error(r.error);
       chars[k] = r.character;
       sensors[k] = derive_sensors(chars[k]);
       std::printf("%s: height %.1f cm, hips %.1f cm, %d/%d valid sensors, arm radius %.2f cm\n", names[k].c_str(),
@@ -78,8 +72,5 @@ int main(int argc, char** argv) {
       std::printf("%-9s %-9s %-22s %7s %10.5f %10.5f %10.3f %10.5f %9.2f %9.2f\n", "mean", "", "", "", sums[0] / rows,
                   sums[1] / rows, sums[2] / rows, sums[3] / rows, sums[4] / rows, sums[5] / rows);
     return 0;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "copy_baseline_real: %s\n", e.what());
-    return 1;
-  }
+  });
 }

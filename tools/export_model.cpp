@@ -5,23 +5,23 @@
 //
 //   export_model RUN/checkpoint.ckpt OUT.ckpt
 #include <cstdio>
-#include <exception>
+#include <string>
 
+#include "cli/args.h"
 #include "train/trainer.h"
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::fprintf(stderr, "usage: export_model RUN/checkpoint.ckpt OUT.ckpt\n");
-    return 2;
-  }
-  try {
-    meshret::cli::export_model(argv[1], argv[2]);
-    const meshret::cli::LoadedModel m = meshret::cli::load_model(argv[2]);
-    std::printf("wrote %s: the %s model after %lld steps, %lld parameters\n", argv[2], m.config.preset.c_str(),
+  const char* usage = "usage: export_model RUN/checkpoint.ckpt OUT.ckpt\n";
+  return meshret::cli::run_tool("export_model", [&] {
+    const meshret::cli::Args args(argc, argv, 1, {}, {}, 2);
+    if (args.help()) return std::printf("%s", usage), 0;
+    if (args.positional().size() != 2) return std::fprintf(stderr, "%s", usage), 2;
+    const std::string& in = args.positional()[0];
+    const std::string& out = args.positional()[1];
+    meshret::cli::export_model(in, out);
+    const meshret::cli::LoadedModel m = meshret::cli::load_model(out);
+    std::printf("wrote %s: the %s model after %lld steps, %lld parameters\n", out.c_str(), m.config.preset.c_str(),
                 (long long)m.step, (long long)m.model->parameter_count());
     return 0;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "export_model: %s\n", e.what());
-    return 1;
-  }
+  });
 }

@@ -10,10 +10,11 @@
 //       (default ../shared/data/mixamo, the FootContactOptions defaults, all frames)
 #include <algorithm>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 
+#include "cli/args.h"
 #include "geometry/character_npz.h"
 #include "meshret/evaluate.h"
 #include "meshret/foot_term.h"
@@ -32,24 +33,18 @@ double percentile(std::vector<double> v, double p) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string dir = "../shared/data/mixamo";
-  FootContactOptions o;
-  int max_frames = 0;
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--height-band") && i + 1 < argc)
-      o.height_band = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--speed-limit") && i + 1 < argc)
-      o.speed_limit = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--frames") && i + 1 < argc)
-      max_frames = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--help")) {
+  return cli::run_tool("foot_survey", [&] {
+    const cli::Args args(argc, argv, 1, {"height-band", "speed-limit", "frames"}, {}, 1);
+    if (args.help()) {
       std::printf("foot_survey [DATA_DIR] [--height-band X] [--speed-limit X] [--frames N]: how the real clips' feet "
                   "meet the floor\n");
       return 0;
-    } else
-      dir = argv[i];
-  }
-  try {
+    }
+    const std::string dir = args.positional().empty() ? "../shared/data/mixamo" : args.positional()[0];
+    FootContactOptions o;
+    o.height_band = args.number("height-band", o.height_band);
+    o.speed_limit = args.number("speed-limit", o.speed_limit);
+    const int max_frames = int(args.integer("frames", 0));
     std::printf("contact: lowest foot vertex within %.3f h of the floor, slower than %.3f h/s\n\n", o.height_band,
                 o.speed_limit);
     std::printf("%-8s %-22s %6s %28s %22s %9s %11s\n", "char", "clip", "frames", "lowest cm p5 / p25 / p50",
@@ -57,10 +52,7 @@ int main(int argc, char** argv) {
     std::vector<double> all_slow;  // speeds in the height band, every clip, h/s
     for (const std::string name : {"Mousey", "Ortiz"}) {
       const geo::CharacterLoadResult r = geo::load_character_npz(dir + "/characters/test/" + name + ".npz");
-      if (!r.ok()) {
-        std::fprintf(stderr, "%s\n", r.error.c_str());
-        return 1;
-      }
+      if (!r.ok()) throw std::runtime_error(r.error);
       const geo::Character& c = r.character;
       std::vector<fs::path> files;
       for (const auto& e : fs::directory_iterator(dir + "/motions/" + name)) files.push_back(e.path());
@@ -117,9 +109,6 @@ int main(int argc, char** argv) {
         std::printf("\n");
       }
     }
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "foot_survey: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+    return 0;
+  });
 }

@@ -12,11 +12,10 @@
 //
 // Pairs: the clips in order, each onto another character than its performer (cycling through them).
 #include <cstdio>
-#include <cstring>
-#include <iostream>
 #include <memory>
 #include <string>
 
+#include "cli/args.h"
 #include "geometry/rotation.h"
 #include "meshret/evaluate.h"
 #include "meshret/losses.h"
@@ -42,50 +41,26 @@ geo::MixamoClip clip_from_rot6d(const Tensor<float>& q6, const geo::MixamoClip& 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string dir, only_clip, preset;
-  int pairs = 6, frames = 30, steps = 200;
-  double lr = 1e-2;
-  LossWeights weights;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) throw std::runtime_error(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "--data")
-      dir = next();
-    else if (a == "--pairs")
-      pairs = std::stoi(next());
-    else if (a == "--frames")
-      frames = std::stoi(next());
-    else if (a == "--steps")
-      steps = std::stoi(next());
-    else if (a == "--lr")
-      lr = std::stod(next());
-    else if (a == "--clip")
-      only_clip = next();
-    else if (a == "--model")
-      preset = next();
-    else if (a == "--weights") {
-      const std::string w = next();
-      std::array<double*, LossWeights::kTerms> v = weights.values();
-      if (std::sscanf(w.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf", v[0], v[1], v[2], v[3], v[4], v[5]) != 6) {
-        std::fprintf(stderr, "--weights wants rec,dmi,adv,velocity,spine,pose (e.g. 1,5,1,1,200,5), not '%s'\n",
-                     w.c_str());
-        return 2;
-      }
-    } else {
+  return cli::run_tool("loss_optimum", [&] {
+    const cli::Args args(argc, argv, 1, {"data", "pairs", "frames", "steps", "lr", "clip", "model", "weights"}, {});
+    if (args.help()) {
       std::printf(
           "loss_optimum --data DIR [--pairs N] [--frames T] [--steps K] [--lr X] [--weights r,d,a,v,s,p] [--clip NAME] "
           "[--model PRESET]\n");
-      return a == "--help" ? 0 : 2;
+      return 0;
     }
-  }
-  if (dir.empty()) {
-    std::fprintf(stderr, "loss_optimum: --data DIR is required\n");
-    return 2;
-  }
-  try {
+    const std::string dir = args.get("data"), only_clip = args.get("clip"), preset = args.get("model");
+    const int pairs = int(args.integer("pairs", 6)), frames = int(args.integer("frames", 30)),
+              steps = int(args.integer("steps", 200));
+    const double lr = args.number("lr", 1e-2);
+    LossWeights weights;
+    if (args.has("weights")) {
+      const std::string w = args.get("weights");
+      std::array<double*, LossWeights::kTerms> v = weights.values();
+      if (std::sscanf(w.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf", v[0], v[1], v[2], v[3], v[4], v[5]) != 6)
+        cli::usage_fail("--weights wants rec,dmi,adv,velocity,spine,pose (e.g. 1,5,1,1,200,5), not '", w, "'");
+    }
+    if (dir.empty()) cli::usage_fail("--data DIR is required");
     const data::Dataset d = data::load_dataset(dir);
     const ModelConfig config = ModelConfig::from_preset(preset.empty() ? "small" : preset);
     const DmiLayout layout = make_dmi_layout(default_sensor_coords(), config.pairs_per_part);
@@ -164,9 +139,6 @@ int main(int argc, char** argv) {
           "mean over %d pairs: contact Copy %.3f, optimum %.3f; penetration Copy %.2f %%, optimum %.2f %%, the source "
           "clips on their own characters %.2f %%\n",
           done, sum_c[0] / done, sum_c[1] / done, sum_p[0] / done, sum_p[1] / done, sum_p[2] / done);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "loss_optimum: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+    return 0;
+  });
 }

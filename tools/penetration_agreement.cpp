@@ -22,12 +22,12 @@
 //   penetration_agreement [DATA_DIR] [--windows N] [--characters A,B,..] [--junction]
 #include <chrono>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <map>
-#include <sstream>
 #include <string>
+#include <vector>
 
+#include "cli/args.h"
 #include "geometry/character_npz.h"
 #include "geometry/skinning.h"
 #include "geometry/winding_number.h"
@@ -286,26 +286,21 @@ void junction(const std::vector<geo::Character>& targets, const std::vector<Sour
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string dir = "../shared/data/mixamo";
-  std::string names = "Mousey,Ortiz,AJ,Big_Vegas,Castle_Guard,Kaya,Warrok_W_Kurniawan";
-  int windows = 2;
-  bool junction_table = false;
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--windows") && i + 1 < argc)
-      windows = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--characters") && i + 1 < argc)
-      names = argv[++i];
-    else if (!std::strcmp(argv[i], "--junction"))
-      junction_table = true;
-    else if (!std::strcmp(argv[i], "--help")) {
+  return cli::run_tool("penetration_agreement", [&] {
+    const cli::Args args(argc, argv, 1, {"windows", "characters"}, {"junction"}, 1);
+    if (args.help()) {
       std::printf(
           "penetration_agreement [DATA_DIR] [--windows N] [--characters A,B,..] [--junction]\n"
           "  sign of the penetration term against the winding-number inside test, on real clips\n");
       return 0;
-    } else
-      dir = argv[i];
-  }
-  try {
+    }
+    const std::string dir = args.positional().empty() ? "../shared/data/mixamo" : args.positional()[0];
+    const std::vector<std::string> names =
+        args.has("characters") ? args.list("characters")
+                               : std::vector<std::string>{"Mousey", "Ortiz", "AJ", "Big_Vegas", "Castle_Guard", "Kaya",
+                                                          "Warrok_W_Kurniawan"};
+    const int windows = int(args.integer("windows", 2));
+    const bool junction_table = args.has("junction");
     auto load = [&](const std::string& name) {
       for (const char* split : {"test", "train"}) {
         const std::string path = dir + "/characters/" + split + "/" + name + ".npz";
@@ -329,8 +324,7 @@ int main(int argc, char** argv) {
       }
     }
     std::vector<geo::Character> targets;
-    std::stringstream list(names);
-    for (std::string name; std::getline(list, name, ',');) targets.push_back(load(name));
+    for (const std::string& name : names) targets.push_back(load(name));
     std::printf("%zu clips (Mousey's and Ortiz's, copy-retargeted), %d windows of 30 frames each, %zu characters\n\n",
                 sources.size(), windows, targets.size());
     if (junction_table)
@@ -338,8 +332,5 @@ int main(int argc, char** argv) {
     else
       agreement(targets, sources, windows);
     return 0;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "penetration_agreement: %s\n", e.what());
-    return 1;
-  }
+  });
 }

@@ -56,7 +56,7 @@ std::string upper(std::string s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
+  return cli::run_tool("refine_picture", [&] {
     const cli::Args args(argc, argv, 1, {"source", "target", "motion", "frames", "refine", "height", "out"},
                          {"survey"});
     if (args.help()) return std::cout << kHelp, 0;
@@ -131,8 +131,5 @@ int main(int argc, char** argv) {
                 mean(per_source), mean(per_copy), mean(per_refined));
     std::printf("wrote %s (%lld bytes)\n", out.c_str(), (long long)fs::file_size(out));
     return 0;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "refine_picture: %s\n", e.what());
-    return 1;
-  }
+  });
 }

@@ -11,11 +11,11 @@
 // `meshret eval --model none --targets ... --sources Mousey,Ortiz --by target` gives the same
 // comparison per target with the means over Copy's.
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
-#include <sstream>
 #include <string>
+#include <vector>
 
+#include "cli/args.h"
 #include "meshret/evaluate.h"
 #include "meshret/retarget.h"
 #include "train/dataset.h"
@@ -24,32 +24,21 @@ namespace fs = std::filesystem;
 using namespace meshret;
 
 int main(int argc, char** argv) {
-  std::string dir = "../shared/data/mixamo", targets = "Castle_Guard,Man,Mutant";
-  int frames = 300, steps = RefineOptions{}.iterations;
-  bool no_feet = false, no_guard = false;
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--frames") && i + 1 < argc)
-      frames = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--refine") && i + 1 < argc)
-      steps = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--targets") && i + 1 < argc)
-      targets = argv[++i];
-    else if (!std::strcmp(argv[i], "--no-feet"))
-      no_feet = true;
-    else if (!std::strcmp(argv[i], "--no-guard"))
-      no_guard = true;
-    else if (!std::strcmp(argv[i], "--help")) {
+  return cli::run_tool("refine_unseen", [&] {
+    const cli::Args args(argc, argv, 1, {"frames", "refine", "targets"}, {"no-feet", "no-guard"}, 1);
+    if (args.help()) {
       std::printf("refine_unseen [DATA_DIR] [--frames N] [--refine STEPS] [--targets A,B,C] [--no-feet] [--no-guard]\n");
       return 0;
-    } else
-      dir = argv[i];
-  }
-  try {
+    }
+    const std::string dir = args.positional().empty() ? "../shared/data/mixamo" : args.positional()[0];
+    const std::vector<std::string> targets =
+        args.has("targets") ? args.list("targets") : std::vector<std::string>{"Castle_Guard", "Man", "Mutant"};
+    const int frames = int(args.integer("frames", 300)), steps = int(args.integer("refine", RefineOptions{}.iterations));
+    const bool no_feet = args.has("no-feet"), no_guard = args.has("no-guard");
     const std::string sources[2] = {"Mousey", "Ortiz"};
     std::vector<PreparedCharacter> from, to;
     for (const std::string& s : sources) from.push_back(data::load_character(dir + "/characters/test/" + s + ".npz"));
-    std::stringstream list(targets);
-    for (std::string t; std::getline(list, t, ',');) to.push_back(data::load_character(dir + "/characters/test/" + t + ".npz"));
+    for (const std::string& t : targets) to.push_back(data::load_character(dir + "/characters/test/" + t + ".npz"));
     RetargetOptions o;
     o.refine = steps;
     if (no_feet) o.refine_options.weights.feet = 0, o.refine_options.leg_step = 1;
@@ -90,8 +79,5 @@ int main(int argc, char** argv) {
           "mean", "", "", rows, sum[0] / rows, "", sum[1] / rows, sum[2] / rows, sum[3] / rows, sum[4] / rows,
           sum[5] / rows, sum[6] / rows, sum[7] / rows, sum[8] / rows, sum[9] / rows);
     return 0;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "refine_unseen: %s\n", e.what());
-    return 1;
-  }
+  });
 }

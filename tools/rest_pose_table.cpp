@@ -10,11 +10,10 @@
 //   (default ../shared/data/mixamo, 300 frames, the default refinement, Mousey's Angry onto
 //    Ortiz and a synthetic average body; "synthetic" names the latter in --targets)
 #include <cstdio>
-#include <cstring>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "cli/args.h"
 #include "geometry/forward_kinematics.h"
 #include "geometry/resample.h"
 #include "meshret/evaluate.h"
@@ -59,29 +58,17 @@ PreparedCharacter saved_in_rest(geo::Character c, double degrees, const std::str
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string dir = "../shared/data/mixamo", clip_name = "Angry", targets = "Ortiz,synthetic";
-  int frames = 300, steps = RefineOptions{}.iterations;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help") {
+  return cli::run_tool("rest_pose_table", [&] {
+    const cli::Args args(argc, argv, 1, {"frames", "refine", "clip", "targets"}, {}, 1);
+    if (args.help()) {
       std::printf("rest_pose_table [DATA_DIR] [--frames N] [--refine STEPS] [--clip NAME] [--targets A,B]\n");
       return 0;
-    } else if (a == "--frames" && i + 1 < argc) {
-      frames = std::atoi(argv[++i]);
-    } else if (a == "--refine" && i + 1 < argc) {
-      steps = std::atoi(argv[++i]);
-    } else if (a == "--clip" && i + 1 < argc) {
-      clip_name = argv[++i];
-    } else if (a == "--targets" && i + 1 < argc) {
-      targets = argv[++i];
-    } else if (a.rfind("--", 0) == 0) {
-      std::fprintf(stderr, "rest_pose_table: unknown flag %s (see --help)\n", a.c_str());
-      return 2;
-    } else {
-      dir = a;
     }
-  }
-  try {
+    const std::string dir = args.positional().empty() ? "../shared/data/mixamo" : args.positional()[0];
+    const std::string clip_name = args.get("clip", "Angry");
+    const std::vector<std::string> targets =
+        args.has("targets") ? args.list("targets") : std::vector<std::string>{"Ortiz", "synthetic"};
+    const int frames = int(args.integer("frames", 300)), steps = int(args.integer("refine", RefineOptions{}.iterations));
     const PreparedCharacter source = data::load_character(dir + "/characters/test/Mousey.npz");
     geo::MixamoClip input =
         geo::clip_frames(resample_clip(load_clip(dir + "/motions/Mousey/" + clip_name + ".bvh"), 30), 0, frames);
@@ -96,8 +83,7 @@ int main(int argc, char** argv) {
                 clip_name.c_str(), input.frame_count());
     std::printf("| target | arms in its own rest (deg) | saved as | Copy | Copy+refine (%d steps) |\n", steps);
     std::printf("| --- | ---: | --- | ---: | ---: |\n");
-    std::stringstream list(targets);
-    for (std::string name; std::getline(list, name, ',');) {
+    for (const std::string& name : targets) {
       const geo::Character base = name == "synthetic"
                                       ? synthetic_average()
                                       : data::load_character(dir + "/characters/test/" + name + ".npz").character;
@@ -123,9 +109,6 @@ int main(int argc, char** argv) {
         std::fflush(stdout);
       }
     }
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "rest_pose_table: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+    return 0;
+  });
 }

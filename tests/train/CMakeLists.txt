@@ -14,7 +14,7 @@ set_tests_properties(meshret_train_missing_data PROPERTIES PASS_REGULAR_EXPRESSI
 
 add_executable(test_train test_end_to_end.cpp test_retarget_real.cpp test_eval_peers.cpp test_refine_clip.cpp test_batch_retarget.cpp
                           test_pictures.cpp test_loss_plot.cpp test_split.cpp test_fbx_cli.cpp
-                          test_eval_table.cpp test_shipped_model.cpp)
+                          test_eval_table.cpp test_shipped_model.cpp test_args.cpp)
 find_package(assimp REQUIRED)
 # assimp only to write the FBX test files (tests/geometry/fbx_synth.h).
 target_link_libraries(test_train PRIVATE cli train test_main assimp::assimp)
