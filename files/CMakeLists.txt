@@ -5,5 +5,6 @@ add_library(files STATIC
   input_file.cpp
   atomic_file.cpp
   extension.cpp
+  child_process.cpp
 )
 target_include_directories(files PUBLIC ${PROJECT_SOURCE_DIR})

@@ -8,11 +8,13 @@
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 
+#include "files/child_process.h"
 #include "files/input_file.h"
 #include "geometry/rotation.h"
 
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <sstream>
 
 namespace geo {
@@ -56,18 +58,36 @@ std::string signed_axis(int axis, int sign) {
   return std::string(sign < 0 ? "-" : "+") + char('X' + axis);
 }
 
+std::shared_ptr<Assimp::Importer> configured_importer() {
+  auto importer = std::make_shared<Assimp::Importer>();
+  importer->SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
+  importer->SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_CAMERAS, false);
+  importer->SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_LIGHTS, false);
+  importer->SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_TEXTURES, false);
+  return importer;
+}
+
+constexpr unsigned kImportFlags = aiProcess_Triangulate | aiProcess_ValidateDataStructure;
+
 }  // namespace
 
 std::string read_assimp_file(const std::string& path, AssimpFile& f, const std::string* bytes) {
   f.path = path;
   std::error_code ec;
   if (!bytes && !std::filesystem::is_regular_file(path, ec)) return files::cannot_open_message(path);
-  f.importer = std::make_shared<Assimp::Importer>();
-  f.importer->SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
-  f.importer->SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_CAMERAS, false);
-  f.importer->SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_LIGHTS, false);
-  f.importer->SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_TEXTURES, false);
-  const unsigned flags = aiProcess_Triangulate | aiProcess_ValidateDataStructure;
+  // A file from disk may come from anywhere, and assimp (Debian's build, not fuzzed with our
+  // instrumentation) can crash on a malformed one. It is parsed once in a child process first,
+  // so that a crash there is this file's error rather than the end of a batch. This parses the
+  // file twice; assimp is deterministic, so the second parse, here, ends as the first did. In
+  // memory (the fuzzers) the bytes are parsed here only, so that a crash is the fuzzer's to see.
+  if (!bytes) {
+    const std::string crash = files::crash_in_child([&] { configured_importer()->ReadFile(path, kImportFlags); });
+    if (!crash.empty())
+      return path + ": assimp crashed while reading it (the parse, run in a child process, was " + crash +
+             "); the file is corrupt, or assimp has a bug: re-export it";
+  }
+  f.importer = configured_importer();
+  const unsigned flags = kImportFlags;
   if (bytes) {
     std::string hint = std::filesystem::path(path).extension().string();
     if (!hint.empty()) hint.erase(0, 1);  // "fbx"
