@@ -58,6 +58,9 @@ options:
                           rotations plus every sensor's position over the arm radius; the
                           teachers are computed once, before the first step, and cached in
                           RUNDIR/distill_targets.ckpt
+  --distill-teacher CKPT  make the teachers with this model followed by the refinement
+                          (model+refine) instead of Copy+refine: train on a model's own
+                          refined results (default: Copy+refine)
   --augment-bodies N      add N re-proportioned copies of every training character as targets
                           (bone lengths and girth per body region scaled within 1 +- S, girth
                           within 1 +- 2S, the mesh carried by its skin; default 0)
@@ -80,7 +83,7 @@ int run_train_command(int argc, char** argv) {
     Args args(argc, argv, 1,
               with_character_flags({"data", "preset", "steps", "batch", "lr", "seed", "out", "checkpoint-every", "split", "split-file",
                                     "weights", "warmup", "self-fraction", "head", "extra-inputs", "disc-every",
-                                    "disc-margin", "distill", "augment-bodies", "augment-spread"}),
+                                    "disc-margin", "distill", "distill-teacher", "augment-bodies", "augment-spread"}),
               {"resume", "no-adversarial", "no-mirror", "shared-sample"});
     if (args.help()) return std::cout << kTrainHelp, 0;
     TrainOptions o;
@@ -101,6 +104,8 @@ int run_train_command(int argc, char** argv) {
     o.augment_bodies = int(args.integer("augment-bodies", 0));
     o.augment_spread = args.number("augment-spread", o.augment_spread);
     o.weights.distill = args.number("distill", 0);
+    o.distill_teacher = args.get("distill-teacher");
+    AG_CHECK(o.distill_teacher.empty() || o.weights.distill > 0, "--distill-teacher needs --distill W (a weight above 0)");
     AG_CHECK(o.weights.distill >= 0 && std::isfinite(o.weights.distill), "--distill wants a weight of 0 or more, not ",
              o.weights.distill);
     if (args.has("extra-inputs")) {

@@ -26,7 +26,9 @@ const Tensor<float>* DistillTargets::find(int pick, bool mirrored, int target) c
 DistillTargets make_distill_targets(const data::Dataset& d, const std::vector<const data::ClipData*>& clips,
                                     const std::vector<const data::ClipData*>& mirrored,
                                     const std::vector<int>& characters, const RetargetOptions& refine,
-                                    const std::string& cache_path, std::ostream& log, bool progress) {
+                                    const std::string& teacher, const std::string& cache_path, std::ostream& log,
+                                    bool progress) {
+  AG_CHECK(!refine.model == teacher.empty(), "distill: a teacher model needs its description, and only then");
   AG_CHECK(mirrored.empty() || mirrored.size() == clips.size(), "distill: ", mirrored.size(), " mirrored clips for ",
            clips.size());
   AG_CHECK(refine.refine > 0, "distill: the teachers need refinement steps (got ", refine.refine, ")");
@@ -49,6 +51,7 @@ DistillTargets make_distill_targets(const data::Dataset& d, const std::vector<co
         << b.V.sum();
   }
   key << "; mirrored " << !mirrored.empty();
+  if (!teacher.empty()) key << "; teacher model " << teacher;  // absent for Copy+refine: old caches stay valid
   for (size_t i = 0; i < clips.size(); ++i)
     for (const bool m : {false, true}) {
       if (m && mirrored.empty()) continue;
@@ -72,7 +75,7 @@ DistillTargets make_distill_targets(const data::Dataset& d, const std::vector<co
   }
   int64_t frames = 0;
   for (const Job& j : jobs) frames += (j.mirrored ? mirrored : clips)[size_t(j.pick)]->clip.frame_count();
-  log << "distillation: computing " << jobs.size() << " teachers (" << frames << " frames of Copy+refine, "
+  log << "distillation: computing " << jobs.size() << " teachers (" << frames << " frames of " << (refine.model ? "model+refine" : "Copy+refine") << ", "
       << refine.refine << " steps per window)" << std::endl;
   ProgressBar bar(frames, "frames");
   int64_t done = 0;

@@ -32,17 +32,21 @@ class DistillTargets {
  private:
   friend DistillTargets make_distill_targets(const data::Dataset&, const std::vector<const data::ClipData*>&,
                                              const std::vector<const data::ClipData*>&, const std::vector<int>&,
-                                             const RetargetOptions&, const std::string&, std::ostream&, bool);
+                                             const RetargetOptions&, const std::string&, const std::string&,
+                                             std::ostream&, bool);
   std::map<std::tuple<int, bool, int>, Tensor<float>> teachers_;
 };
 
 // clips[i] is the i-th training clip as the trainer draws it and mirrored[i] its mirror (empty:
 // no mirroring); characters the training characters (indices into d.characters). Computes, or
 // reads from `cache_path`, the teacher of every (clip, mirrored, character) whose character is
-// not the clip's performer. A progress bar on stderr with `progress`.
+// not the clip's performer. A progress bar on stderr with `progress`. The teachers are
+// retarget_clip with `refine`: Copy+refine, or model+refine when refine.model is set; then
+// `teacher` describes that model for the cache's key (its identity, not its path).
 DistillTargets make_distill_targets(const data::Dataset& d, const std::vector<const data::ClipData*>& clips,
                                     const std::vector<const data::ClipData*>& mirrored,
                                     const std::vector<int>& characters, const RetargetOptions& refine,
-                                    const std::string& cache_path, std::ostream& log, bool progress);
+                                    const std::string& teacher, const std::string& cache_path, std::ostream& log,
+                                    bool progress);
 
 }  // namespace meshret::cli

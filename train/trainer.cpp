@@ -197,6 +197,19 @@ ModelConfig training_config(const TrainOptions& o) {
   return config;
 }
 
+// What identifies a teacher model by its content, not its path: preset, step, and every weight
+// summed (17 digits), so that a moved file still resumes and a changed one does not.
+std::string model_identity(const std::string& checkpoint) {
+  LoadedModel m = load_model(checkpoint);
+  double sum = 0;
+  for (const auto& [name, p] : m.model->named_parameters())
+    for (int64_t i = 0; i < p->numel(); ++i) sum += double(p->data()[i]);
+  std::ostringstream text;
+  text << std::setprecision(17) << m.config.preset << " step " << m.step << " parameters "
+       << m.model->parameter_count() << " sum " << sum;
+  return text.str();
+}
+
 // What else must match for a resumed run to continue the same sequence of steps.
 std::string sampling_description(const TrainOptions& o) {
   std::ostringstream text;
@@ -207,6 +220,7 @@ std::string sampling_description(const TrainOptions& o) {
   // Said only when on, so that runs from before these options existed still resume.
   if (o.augment_bodies > 0) text << " bodies " << o.augment_bodies << " spread " << o.augment_spread;
   if (o.weights.distill > 0) text << " distill " << o.weights.distill << " teachers " << describe_refinement(o.distill_refinement);
+  if (o.weights.distill > 0 && !o.distill_teacher.empty()) text << " teacher-model " << model_identity(o.distill_teacher);
   return text.str();
 }
 
@@ -281,8 +295,18 @@ DistillTargets distillation_teachers(const data::Dataset& d, const TrainingSet& 
   for (int i : set.clips) clips.push_back(&d.clips[size_t(i)]);
   for (const data::ClipData& m : mirrored) mirrors.push_back(&m);
   const bool root = distributed::is_root();
+  // The iteration: teachers made by a model followed by the refinement, instead of Copy+refine.
+  LoadedModel teacher_model;
+  RetargetOptions refine = o.distill_refinement;
+  std::string teacher;
+  if (!o.distill_teacher.empty()) {
+    teacher_model = load_model(o.distill_teacher);
+    refine.model = teacher_model.model.get();
+    teacher = model_identity(o.distill_teacher);
+    log << "distillation: the teachers are " << o.distill_teacher << " (" << teacher << ") + the refinement\n";
+  }
   const auto make = [&] {
-    return make_distill_targets(d, clips, mirrors, set.characters, o.distill_refinement,
+    return make_distill_targets(d, clips, mirrors, set.characters, refine, teacher,
                                 (fs::path(o.out) / "distill_targets.ckpt").string(), log, o.progress && root);
   };
   DistillTargets teachers;

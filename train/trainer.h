@@ -47,6 +47,9 @@ struct TrainOptions {
   double augment_spread = 0.15;  // ... their scales within 1 +- this (girths twice as far)
   LossWeights weights;  // weights.distill > 0: the distillation term, toward distill_refinement's teachers
   RetargetOptions distill_refinement = default_refinement();  // how the teachers are made (train/distill.h)
+  // Empty: the teachers are Copy+refine. A checkpoint: they are that model followed by the
+  // refinement (model+refine, as `meshret retarget` runs it), the iteration of issue 26.
+  std::string distill_teacher;
   bool progress = true;
 };
 

@@ -204,6 +204,50 @@ TEST_CASE("distillation: teachers computed once, cached in the run folder, read 
   CHECK_THROWS_WITH(train(d, other, log), doctest::Contains("was trained with other options"));
 }
 
+TEST_CASE("distillation from a model: teachers by model+refine, not Copy+refine, keyed by the model's weights") {
+  const data::Dataset& d = dataset();
+  std::ostringstream log;
+  fs::remove_all(tmp("e2e_teacher_model"));
+  fs::remove_all(tmp("e2e_teacher_copy"));
+  fs::remove_all(tmp("e2e_teacher_iterated"));
+  const TrainResult teacher_run = train(d, options("e2e_teacher_model", 3), log);
+  const auto distilled = [&](const std::string& out, int64_t steps, const std::string& teacher) {
+    TrainOptions o = options(out, steps);
+    o.weights.distill = 10;
+    o.distill_refinement.refine = 1;
+    o.distill_teacher = teacher;
+    return o;
+  };
+  train(d, distilled("e2e_teacher_copy", 1, ""), log);
+  std::ostringstream iterated_log;
+  train(d, distilled("e2e_teacher_iterated", 1, teacher_run.checkpoint), iterated_log);
+  INFO(iterated_log.str());
+  CHECK(iterated_log.str().find("frames of model+refine") != std::string::npos);
+  CHECK(iterated_log.str().find("the teachers are " + teacher_run.checkpoint) != std::string::npos);
+  // The model moved the starts, so the refined teachers differ from Copy+refine's.
+  const nn::Checkpoint copy = nn::load_checkpoint(tmp("e2e_teacher_copy/distill_targets.ckpt"));
+  const nn::Checkpoint iterated = nn::load_checkpoint(tmp("e2e_teacher_iterated/distill_targets.ckpt"));
+  CHECK(copy.metadata.at("key") != iterated.metadata.at("key"));
+  CHECK(iterated.metadata.at("key").find("teacher model tiny step 3") != std::string::npos);
+  double largest = 0;
+  for (const nn::StoredTensor& stored : copy.tensors()) {
+    REQUIRE(iterated.has(stored.name));
+    const Tensor<float> a = copy.tensor<float>(stored.name), b = iterated.tensor<float>(stored.name);
+    REQUIRE(a.numel() == b.numel());
+    for (int64_t i = 0; i < a.numel(); ++i) largest = std::max(largest, std::abs(double(a.data()[i] - b.data()[i])));
+  }
+  CHECK(largest > 1e-3);
+  // A resume must use the same teacher: another model's weights are another run.
+  TrainOptions other = distilled("e2e_teacher_iterated", 2, checkpoint_path(tmp("e2e_teacher_copy")));
+  other.resume = true;
+  CHECK_THROWS_WITH(train(d, other, log), doctest::Contains("was trained with other options"));
+  TrainOptions same = distilled("e2e_teacher_iterated", 2, teacher_run.checkpoint);
+  same.resume = true;
+  std::ostringstream same_log;
+  train(d, same, same_log);
+  CHECK(same_log.str().find("teachers read from") != std::string::npos);
+}
+
 TEST_CASE("a shipped model: the weights alone, read back as the checkpoint, and an error naming it when missing or damaged") {
   const data::Dataset& d = dataset();
   std::ostringstream log;
