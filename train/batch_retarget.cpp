@@ -59,6 +59,14 @@ nlohmann::json row_numbers(const BatchRow& r) {
           {"contact", r.contact}};
 }
 
+// row_numbers read back (JSON has no NaN: nlohmann writes it as null).
+void read_row_numbers(const nlohmann::json& j, BatchRow& r) {
+  const auto number = [&](const char* name) { return j.at(name).is_null() ? NAN : j.at(name).get<double>(); };
+  r.frames = j.at("frames").get<int64_t>();
+  r.seconds = number("seconds"), r.penetration = number("penetration");
+  r.source_penetration = number("source_penetration"), r.contact = number("contact");
+}
+
 // The earlier run's numbers for this output when it was written with the same key.
 std::optional<BatchRow> up_to_date(const BatchRow& row, const std::string& key) {
   std::error_code ec;
@@ -70,11 +78,7 @@ std::optional<BatchRow> up_to_date(const BatchRow& row, const std::string& key) 
     if (j.at("key").get<std::string>() != key) return std::nullopt;
     BatchRow kept = row;
     kept.status = "up to date";
-    kept.frames = j.at("frames").get<int64_t>();
-    kept.seconds = j.at("seconds").get<double>();
-    kept.penetration = j.at("penetration").get<double>();
-    kept.source_penetration = j.at("source_penetration").get<double>();
-    kept.contact = j.at("contact").get<double>();
+    read_row_numbers(j, kept);
     return kept;
   } catch (const std::exception&) {
     return std::nullopt;  // an unreadable record: redo the clip
@@ -149,13 +153,10 @@ std::vector<BatchRow> gathered_rows(const std::vector<BatchRow>& mine, const std
   std::vector<std::pair<size_t, BatchRow>> all;
   for (const std::string& text : distributed::gather_at_root(records.dump()))
     for (const nlohmann::json& j : nlohmann::json::parse(text)) {
-      // JSON has no NaN: nlohmann writes it as null.
-      const auto number = [&](const char* name) { return j.at(name).is_null() ? NAN : j.at(name).get<double>(); };
       BatchRow r;
       r.target = j.at("target"), r.clip = j.at("clip"), r.output = j.at("output");
       r.status = j.at("status"), r.reason = j.at("reason");
-      r.frames = j.at("frames"), r.seconds = number("seconds"), r.penetration = number("penetration");
-      r.source_penetration = number("source_penetration"), r.contact = number("contact");
+      read_row_numbers(j, r);
       all.push_back({j.at("job").get<size_t>(), std::move(r)});
     }
   std::sort(all.begin(), all.end(), [](const auto& x, const auto& y) { return x.first < y.first; });

@@ -199,8 +199,7 @@ ModelConfig training_config(const TrainOptions& o) {
 
 // What identifies a teacher model by its content, not its path: preset, step, and every weight
 // summed (17 digits), so that a moved file still resumes and a changed one does not.
-std::string model_identity(const std::string& checkpoint) {
-  LoadedModel m = load_model(checkpoint);
+std::string model_identity(const LoadedModel& m) {
   double sum = 0;
   for (const auto& [name, p] : m.model->named_parameters())
     for (int64_t i = 0; i < p->numel(); ++i) sum += double(p->data()[i]);
@@ -220,7 +219,7 @@ std::string sampling_description(const TrainOptions& o) {
   // Said only when on, so that runs from before these options existed still resume.
   if (o.augment_bodies > 0) text << " bodies " << o.augment_bodies << " spread " << o.augment_spread;
   if (o.weights.distill > 0) text << " distill " << o.weights.distill << " teachers " << describe_refinement(o.distill_refinement);
-  if (o.weights.distill > 0 && !o.distill_teacher.empty()) text << " teacher-model " << model_identity(o.distill_teacher);
+  if (o.weights.distill > 0 && !o.distill_teacher.empty()) text << " teacher-model " << model_identity(load_model(o.distill_teacher));
   return text.str();
 }
 
@@ -302,7 +301,7 @@ DistillTargets distillation_teachers(const data::Dataset& d, const TrainingSet& 
   if (!o.distill_teacher.empty()) {
     teacher_model = load_model(o.distill_teacher);
     refine.model = teacher_model.model.get();
-    teacher = model_identity(o.distill_teacher);
+    teacher = model_identity(teacher_model);  // the file is read once here
     log << "distillation: the teachers are " << o.distill_teacher << " (" << teacher << ") + the refinement\n";
   }
   const auto make = [&] {
