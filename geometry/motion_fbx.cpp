@@ -83,34 +83,31 @@ bool finite_keys(const aiNodeAnim* ch) {
   return true;
 }
 
-}  // namespace
-
-namespace {
-
-BvhReadResult read_fbx_motion_from(const std::string& path, const std::string* bytes, const FbxMotionOptions& o) {
-  BvhReadResult res;
-  AssimpFile f;
-  if (std::string e = read_assimp_file(path, f, bytes); !e.empty()) return res.error = e, res;
-  const aiScene* s = f.scene;
-
-  // The animation.
-  const aiAnimation* anim = nullptr;
+// The animation to read: the one asked for, else the first with an animated node; an error or "".
+std::string choose_animation(const aiScene* s, const std::string& path, const FbxMotionOptions& o,
+                             const aiAnimation*& anim, BvhReadResult& res) {
+  anim = nullptr;
   if (o.animation >= 0) {
     if (unsigned(o.animation) >= s->mNumAnimations)
-      return res.error = path + ": has " + std::to_string(s->mNumAnimations) + " animation(s), no animation " +
-                         std::to_string(o.animation),
-             res;
+      return path + ": has " + std::to_string(s->mNumAnimations) + " animation(s), no animation " +
+             std::to_string(o.animation);
     anim = s->mAnimations[o.animation];
   } else {
     for (unsigned a = 0; a < s->mNumAnimations && !anim; ++a)
       if (s->mAnimations[a]->mNumChannels) anim = s->mAnimations[a];
   }
   if (!anim || anim->mNumChannels == 0)
-    return res.error = path + ": no animation (no animated node): a motion file needs an animation take", res;
+    return path + ": no animation (no animated node): a motion file needs an animation take";
   if (s->mNumAnimations > 1)
     res.warnings.push_back(path + ": " + std::to_string(s->mNumAnimations) + " animations; using '" +
                            std::string(anim->mName.C_Str()) + "'");
-  std::unordered_map<int, const aiNodeAnim*> channel;  // node -> channel
+  return "";
+}
+
+// The animation's channels by the node they move; an error or "".
+using Channels = std::unordered_map<int, const aiNodeAnim*>;
+std::string animation_channels(const AssimpFile& f, const aiAnimation* anim, const std::string& path, Channels& channel,
+                               BvhReadResult& res) {
   for (unsigned c = 0; c < anim->mNumChannels; ++c) {
     const aiNodeAnim* ch = anim->mChannels[c];
     const int n = f.find(ch->mNodeName.C_Str());
@@ -118,11 +115,17 @@ BvhReadResult read_fbx_motion_from(const std::string& path, const std::string* b
       res.warnings.push_back(path + ": animation channel for '" + std::string(ch->mNodeName.C_Str()) + "', which is no node; ignored");
       continue;
     }
-    if (!finite_keys(ch)) return res.error = path + ": animation channel of '" + f.nodes[size_t(n)].name + "' has non-finite keys", res;
+    if (!finite_keys(ch)) return path + ": animation channel of '" + f.nodes[size_t(n)].name + "' has non-finite keys";
     channel[n] = ch;
   }
+  if (channel.empty()) return path + ": no animation channel of '" + std::string(anim->mName.C_Str()) + "' moves a node of the file";
+  return "";
+}
 
-  // The skeleton: the subtree of the node standing for Hips.
+// The node standing for Hips: by the joint map, else by a guessed map, else the shallowest
+// animated node (with a warning).
+int skeleton_root(const AssimpFile& f, const Channels& channel, const std::string& path, const FbxMotionOptions& o,
+                  BvhReadResult& res) {
   int root = -1;
   for (size_t n = 0; n < f.nodes.size() && root < 0; ++n)
     if (mapped_joint_name(f.nodes[n].name, o.joint_map) == "Hips") root = int(n);
@@ -141,7 +144,14 @@ BvhReadResult read_fbx_motion_from(const std::string& path, const std::string* b
     res.warnings.push_back(path + ": no joint named Hips; the skeleton is taken from the shallowest animated node '" +
                            f.nodes[size_t(root)].name + "'");
   }
-  std::vector<int> joint_of_node(f.nodes.size(), -1), nodes;  // skeleton joint <-> node
+  return root;
+}
+
+// The skeleton: the nodes of root's subtree, meshes parented to a bone left out, in file order.
+// joint_of_node maps a node to its joint (-1 outside).
+std::vector<int> skeleton_nodes(const AssimpFile& f, int root, std::vector<int>& joint_of_node) {
+  std::vector<int> nodes;
+  joint_of_node.assign(f.nodes.size(), -1);
   for (size_t n = size_t(root); n < f.nodes.size(); ++n) {
     const bool top = int(n) == root;
     const int p = f.nodes[n].parent;
@@ -150,21 +160,16 @@ BvhReadResult read_fbx_motion_from(const std::string& path, const std::string* b
     joint_of_node[n] = int(nodes.size());
     nodes.push_back(int(n));
   }
-  const int J = int(nodes.size());
+  return nodes;
+}
 
-  std::vector<Eigen::Matrix4d> bind;
-  std::vector<char> is_bone;
-  if (std::string e = bind_pose(f, bind, &is_bone); !e.empty()) return res.error = e, res;
-  const bool skinned = std::any_of(is_bone.begin(), is_bone.end(), [](char b) { return b != 0; });
-
-  // Units and axes applied to world poses: p' = A p, R' = C R C^T with C = axes.
-  const double unit = o.unit_scale > 0 ? o.unit_scale : (f.unit_cm > 0 ? f.unit_cm : 1.0);
-  const Eigen::Matrix3d C = o.use_file_axes ? f.axes : Eigen::Matrix3d::Identity();
-  const Eigen::Matrix3d A = unit * C;
-  res.warnings.push_back(describe_units_and_axes(f, o.unit_scale > 0 ? o.unit_scale : f.unit_cm, o.use_file_axes) +
-                         (skinned ? "; rest pose: the bind pose" : "; rest pose: the node transforms (no skin)"));
-
-  // Sampling times.
+// When the frames are sampled, in the animation's ticks.
+struct SampleTimes {
+  double fps = 30, t0 = 0, step = 1;
+  int frames = 0;
+};
+std::string sample_times(const aiAnimation* anim, const Channels& channel, const std::string& path, SampleTimes& out,
+                         BvhReadResult& res) {
   double tps = anim->mTicksPerSecond;
   double fps = tps;
   if (!(tps > 0) || !std::isfinite(tps)) {
@@ -180,22 +185,19 @@ BvhReadResult read_fbx_motion_from(const std::string& path, const std::string* b
     for (unsigned i : {0u, ch->mNumRotationKeys - 1})
       if (ch->mNumRotationKeys) t0 = std::min(t0, ch->mRotationKeys[i].mTime), t1 = std::max(t1, ch->mRotationKeys[i].mTime);
   }
-  if (t0 > t1) return res.error = path + ": the animation '" + std::string(anim->mName.C_Str()) + "' has no keys", res;
+  if (t0 > t1) return path + ": the animation '" + std::string(anim->mName.C_Str()) + "' has no keys";
   const double step = tps / fps;
   const int T = int(std::floor((t1 - t0) / step + 1e-6)) + 1;
-  if (T > 10000000) return res.error = path + ": implausibly long animation (" + std::to_string(T) + " frames)", res;
+  if (T > 10000000) return path + ": implausibly long animation (" + std::to_string(T) + " frames)";
+  out = {fps, t0, step, T};
+  return "";
+}
 
-  // The nodes whose transforms a skeleton joint's world pose depends on.
-  std::vector<char> needed(f.nodes.size(), 0);
-  for (int n : nodes)
-    for (int a = n; a >= 0 && !needed[size_t(a)]; a = f.nodes[size_t(a)].parent) needed[size_t(a)] = 1;
-
-  BvhFile& bvh = res.bvh;
-  bvh.frame_time = 1.0 / fps;
-  if (o.read.snap_frame_time) {
-    const double r = std::round(fps);
-    if (r > 0 && std::abs(fps - r) <= o.read.snap_tolerance * fps) bvh.frame_time = 1.0 / r;
-  }
+// The BVH hierarchy of the skeleton nodes: offsets from the bind pose in project units and axes
+// (A), end sites on the leaves.
+void bvh_hierarchy(const AssimpFile& f, const std::vector<int>& nodes, const std::vector<int>& joint_of_node,
+                   const std::vector<Eigen::Matrix4d>& bind, const Eigen::Matrix3d& A, BvhFile& bvh) {
+  const int J = int(nodes.size());
   for (int j = 0; j < J; ++j) {
     const int n = nodes[size_t(j)];
     BvhJoint bj;
@@ -213,7 +215,20 @@ BvhReadResult read_fbx_motion_from(const std::string& path, const std::string* b
       const Eigen::Vector3d& off = bvh.joints[size_t(j)].offset;
       bvh.joints[size_t(j)].end_site = j ? Eigen::Vector3d(0.5 * off) : Eigen::Vector3d(0, 1, 0);
     }
+}
 
+// Samples the animation into the BVH's motion: per frame the world transforms of the needed
+// nodes, then each joint's rotation from its rest, relative to its parent. The largest distance
+// of a joint from its rigid bone is reported, since animated translations and scales are not kept.
+void sample_motion(const AssimpFile& f, const Channels& channel, const std::vector<int>& nodes,
+                   const std::vector<Eigen::Matrix4d>& bind, const Eigen::Matrix3d& C, const Eigen::Matrix3d& A,
+                   const SampleTimes& times, const std::string& path, const FbxMotionOptions& o, BvhReadResult& res) {
+  BvhFile& bvh = res.bvh;
+  const int J = int(nodes.size()), T = times.frames;
+  // The nodes whose transforms a skeleton joint's world pose depends on.
+  std::vector<char> needed(f.nodes.size(), 0);
+  for (int n : nodes)
+    for (int a = n; a >= 0 && !needed[size_t(a)]; a = f.nodes[size_t(a)].parent) needed[size_t(a)] = 1;
   Eigen::MatrixX4d Q(int64_t(T) * J, 4);
   Eigen::MatrixX3d L(int64_t(T) * J, 3);
   std::vector<Eigen::Matrix4d> G(f.nodes.size());
@@ -221,7 +236,7 @@ BvhReadResult read_fbx_motion_from(const std::string& path, const std::string* b
   double worst = 0;
   int worst_t = 0, worst_j = 0;
   for (int t = 0; t < T; ++t) {
-    const double time = t0 + t * step;
+    const double time = times.t0 + t * times.step;
     for (size_t n = 0; n < f.nodes.size(); ++n) {
       if (!needed[n]) continue;
       auto it = channel.find(int(n));
@@ -250,6 +265,41 @@ BvhReadResult read_fbx_motion_from(const std::string& path, const std::string* b
     res.warnings.push_back(path + ": joint '" + bvh.joints[size_t(worst_j)].name + "' moves " + std::to_string(worst) +
                            " cm off its rigid bone at frame " + std::to_string(worst_t) +
                            " (animated bone translations or scales are not kept)");
+}
+
+BvhReadResult read_fbx_motion_from(const std::string& path, const std::string* bytes, const FbxMotionOptions& o) {
+  BvhReadResult res;
+  AssimpFile f;
+  if (std::string e = read_assimp_file(path, f, bytes); !e.empty()) return res.error = e, res;
+  const aiAnimation* anim = nullptr;
+  if (std::string e = choose_animation(f.scene, path, o, anim, res); !e.empty()) return res.error = e, res;
+  Channels channel;
+  if (std::string e = animation_channels(f, anim, path, channel, res); !e.empty()) return res.error = e, res;
+  std::vector<int> joint_of_node;  // skeleton joint <-> node
+  const std::vector<int> nodes = skeleton_nodes(f, skeleton_root(f, channel, path, o, res), joint_of_node);
+
+  std::vector<Eigen::Matrix4d> bind;
+  std::vector<char> is_bone;
+  if (std::string e = bind_pose(f, bind, &is_bone); !e.empty()) return res.error = e, res;
+  const bool skinned = std::any_of(is_bone.begin(), is_bone.end(), [](char b) { return b != 0; });
+
+  // Units and axes applied to world poses: p' = A p, R' = C R C^T with C = axes.
+  const double unit = o.unit_scale > 0 ? o.unit_scale : (f.unit_cm > 0 ? f.unit_cm : 1.0);
+  const Eigen::Matrix3d C = o.use_file_axes ? f.axes : Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d A = unit * C;
+  res.warnings.push_back(describe_units_and_axes(f, o.unit_scale > 0 ? o.unit_scale : f.unit_cm, o.use_file_axes) +
+                         (skinned ? "; rest pose: the bind pose" : "; rest pose: the node transforms (no skin)"));
+
+  SampleTimes times;
+  if (std::string e = sample_times(anim, channel, path, times, res); !e.empty()) return res.error = e, res;
+  BvhFile& bvh = res.bvh;
+  bvh.frame_time = 1.0 / times.fps;
+  if (o.read.snap_frame_time) {
+    const double r = std::round(times.fps);
+    if (r > 0 && std::abs(times.fps - r) <= o.read.snap_tolerance * times.fps) bvh.frame_time = 1.0 / r;
+  }
+  bvh_hierarchy(f, nodes, joint_of_node, bind, A, bvh);
+  sample_motion(f, channel, nodes, bind, C, A, times, path, o, res);
   if (!bvh.motion.allFinite()) return res.error = path + ": the sampled animation is not finite", res;
   return res;
 }

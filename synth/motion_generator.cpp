@@ -330,184 +330,219 @@ void hand_goals(const Program& p, double t, HandGoal g[2]) {
   for (int h = 0; h < 2; ++h) g[h].contact = g[h].active && full && g[h].on_surface;
 }
 
-}  // namespace
-
-Clip perform_clip(const ClipSpec& spec, const AnchorRig& rig) {
-  const geo::Character& c = rig.character;
-  const Program p = draw_program(spec);
-  const int T = spec.frames();
-  Clip clip;
-  clip.spec = spec;
-  clip.Q.resize(Eigen::Index(T) * J, 4);
-  clip.root.resize(T, 3);
-  clip.contact_error.setConstant(T, 2, -1);
-
-  SurfaceAnchor palm[2];
-  double upper[2], lower[2];
-  Vector3d rest_dir[2];
-  for (int h = 0; h < 2; ++h) {
-    palm[h] = find_anchor(rig, palm_point(kHand[h]));
-    if (!palm[h].valid()) clip.targets_found = false;
-    const int arm = kHand[h] - 2;
-    upper[h] = (c.rest_joints.row(arm + 1) - c.rest_joints.row(arm)).norm();
-    lower[h] = (c.rest_joints.row(arm + 2) - c.rest_joints.row(arm + 1)).norm();
-    rest_dir[h] = (c.rest_joints.row(arm + 2) - c.rest_joints.row(arm)).transpose().normalized();
+// Performs one clip on one rig, frame by frame: the program's base pose, then the arms solved by
+// two-bone IK toward the hand goals and blended in by the contact weight, then the contacts
+// measured on the final pose.
+class ClipPerformer {
+ public:
+  ClipPerformer(const ClipSpec& spec, const AnchorRig& rig) : rig_(rig), c_(rig.character), p_(draw_program(spec)) {
+    const int T = spec.frames();
+    clip_.spec = spec;
+    clip_.Q.resize(Eigen::Index(T) * J, 4);
+    clip_.root.resize(T, 3);
+    clip_.contact_error.setConstant(T, 2, -1);
+    for (int h = 0; h < 2; ++h) {
+      palm_[h] = find_anchor(rig, palm_point(kHand[h]));
+      if (!palm_[h].valid()) clip_.targets_found = false;
+      const int arm = kHand[h] - 2;
+      upper_[h] = (c_.rest_joints.row(arm + 1) - c_.rest_joints.row(arm)).norm();
+      lower_[h] = (c_.rest_joints.row(arm + 2) - c_.rest_joints.row(arm + 1)).norm();
+      rest_dir_[h] = (c_.rest_joints.row(arm + 2) - c_.rest_joints.row(arm)).transpose().normalized();
+    }
+    arm_length_ = upper_[0] + lower_[0];
   }
-  const double arm_length = upper[0] + lower[0];
-  const double clearance = 0.2;
 
-  // The semantic targets are found once per distinct point (scratching moves them every frame).
-  struct CachedAnchor {
-    SemanticPoint s;
-    SurfaceAnchor a;
-  };
-  std::vector<CachedAnchor> cache;
-  auto anchor_of = [&](const SemanticPoint& s) {
-    for (const CachedAnchor& ca : cache)
-      if (ca.s.bone == s.bone && ca.s.l == s.l && ca.s.phi == s.phi) return ca.a;
-    CachedAnchor ca{s, find_anchor(rig, s)};
-    if (!ca.a.valid()) clip.targets_found = false;
-    cache.push_back(ca);
-    if (cache.size() > 64) cache.erase(cache.begin());
-    return ca.a;
-  };
+  Clip perform() {
+    const int T = clip_.spec.frames();
+    for (int t = 0; t < T; ++t) {
+      const double time = t / clip_.spec.fps;
+      Eigen::MatrixX4d Qb;
+      Vector3d root;
+      base_pose(p_, c_, time, Qb, root);
+      Frame f;
+      if (clip_kind_has_contact(p_.kind)) hand_goals(p_, time, f.goal);
+      Eigen::MatrixX4d Qk = Qb;
+      if ((f.goal[0].active || f.goal[1].active) && clip_.targets_found) solve_arms(root, f, Qk);
+      const Eigen::MatrixX4d Q = blended(f, time, Qb, Qk);
+      clip_.Q.middleRows(Eigen::Index(t) * J, J) = Q;
+      clip_.root.row(t) = root.transpose();
+      evaluate(Q, root, f);
+      measure_contacts(t, f);
+    }
+    for (int h = 0; h < 2; ++h) close_interval(h, T - 1);
+    std::sort(clip_.contacts.begin(), clip_.contacts.end(), [](const ContactInterval& a, const ContactInterval& b) {
+      return a.first != b.first ? a.first < b.first : a.hand < b.hand;
+    });
+    return clip_;
+  }
 
-  Eigen::MatrixX4d Qb, Qk;
-  Vector3d root;
-  geo::Matrix3dList R;
-  Eigen::MatrixX3d P;
+ private:
+  // One frame's goals, and where its hands' targets and palms are on the pose last evaluated.
+  struct Frame {
+    HandGoal goal[2];
+    Vector3d target[2], palm_pos[2];
+  };
+  // A contact under way: its first frame and its target.
   struct Interval {
     int first = -1;
     SemanticPoint s;
   };
-  Interval open[2];
-  auto close_interval = [&](int h, int last) {
-    if (open[h].first < 0) return;
-    ContactInterval ci;
-    ci.hand = kHand[h];
-    ci.target = open[h].s;
-    char buf[160];
-    const char* hand = h ? "right" : "left";
-    if (p.kind == ClipKind::Clap)
-      std::snprintf(buf, sizeof buf, "%s palm on the %s palm", hand, h ? "left" : "right");
-    else
-      std::snprintf(buf, sizeof buf, "%s palm on %s (l %.2f, phi %.2f)", hand,
-                    geo::mixamo_joint_names()[size_t(open[h].s.bone)].c_str(), open[h].s.l, open[h].s.phi);
-    ci.description = buf;
-    ci.moving = p.kind == ClipKind::ScratchHead;
-    ci.first = open[h].first;
-    ci.last = last;
-    clip.contacts.push_back(ci);
-    open[h].first = -1;
+  struct CachedAnchor {
+    SemanticPoint s;
+    SurfaceAnchor a;
   };
+  static constexpr double kClearance = 0.2;
 
-  for (int t = 0; t < T; ++t) {
-    const double time = t / spec.fps;
-    base_pose(p, c, time, Qb, root);
-    HandGoal goal[2];
-    if (clip_kind_has_contact(p.kind)) hand_goals(p, time, goal);
-    Qk = Qb;
-    const bool any = goal[0].active || goal[1].active;
-    Vector3d target[2], palm_pos[2];
-    auto evaluate = [&](const Eigen::MatrixX4d& Q) {
-      geo::forward_kinematics(c.skeleton, Q, root.transpose(), R, P);
-      const Matrix3d chest = R[geo::Spine2];
-      for (int h = 0; h < 2; ++h) {
-        Vector3d n;
-        if (palm[h].valid()) posed_anchor(c, palm[h], R, P, palm_pos[h], n);
-        if (!goal[h].active) continue;
-        if (goal[h].on_surface) {
-          const SurfaceAnchor a = anchor_of(goal[h].point);
-          if (!a.valid()) {
-            target[h] = palm_pos[h];
-            continue;
-          }
-          Vector3d q, nq;
-          posed_anchor(c, a, R, P, q, nq);
-          target[h] = q + clearance * nq;
-        } else {
-          target[h] = P.row(geo::Spine2).transpose() + chest * (arm_length * goal[h].position);
+  // The semantic targets are found once per distinct point (scratching moves them every frame).
+  SurfaceAnchor anchor_of(const SemanticPoint& s) {
+    for (const CachedAnchor& ca : cache_)
+      if (ca.s.bone == s.bone && ca.s.l == s.l && ca.s.phi == s.phi) return ca.a;
+    CachedAnchor ca{s, find_anchor(rig_, s)};
+    if (!ca.a.valid()) clip_.targets_found = false;
+    cache_.push_back(ca);
+    if (cache_.size() > 64) cache_.erase(cache_.begin());
+    return ca.a;
+  }
+
+  // Poses Q (into R_, P_) and finds the palms and the active hands' targets on that pose.
+  void evaluate(const Eigen::MatrixX4d& Q, const Vector3d& root, Frame& f) {
+    geo::forward_kinematics(c_.skeleton, Q, root.transpose(), R_, P_);
+    const Matrix3d chest = R_[geo::Spine2];
+    for (int h = 0; h < 2; ++h) {
+      Vector3d n;
+      if (palm_[h].valid()) posed_anchor(c_, palm_[h], R_, P_, f.palm_pos[h], n);
+      if (!f.goal[h].active) continue;
+      if (f.goal[h].on_surface) {
+        const SurfaceAnchor a = anchor_of(f.goal[h].point);
+        if (!a.valid()) {
+          f.target[h] = f.palm_pos[h];
+          continue;
         }
-      }
-    };
-    if (any && clip.targets_found) {
-      // A fixed point: the targets move with the pose (arms crossed: each hand's target is on the
-      // other arm). Past the first steps the wrist targets are damped, which settles the mutual
-      // case where plain iteration can oscillate.
-      Vector3d wrist_prev[2];
-      for (int iter = 0; iter < 100; ++iter) {
-        evaluate(Qk);
-        double worst = 0;
-        for (int h = 0; h < 2; ++h)
-          if (goal[h].active && iter > 0) worst = std::max(worst, (palm_pos[h] - target[h]).norm());
-        if (iter > 0 && worst < 1e-4) break;
-        const Matrix3d chest = R[geo::Spine2];
-        for (int h = 0; h < 2; ++h) {
-          if (!goal[h].active) continue;
-          const int hand = kHand[h], arm = hand - 2, fore = hand - 1, shoulder = hand - 3;
-          // Program directions are given in the chest's frame.
-          auto chest_dir = [&](const Vector3d& v) { return Vector3d(chest * v); };
-          // Palm facing the surface (against its normal) or as the program says.
-          Vector3d m;
-          if (goal[h].on_surface) {
-            const SurfaceAnchor a = anchor_of(goal[h].point);
-            Vector3d q, nq;
-            posed_anchor(c, a, R, P, q, nq);
-            m = -nq;
-          } else {
-            m = chest_dir(goal[h].palm_normal).normalized();
-          }
-          const Vector3d fingers = chest_dir(goal[h].finger_hint);
-          Vector3d f = fingers - fingers.dot(m) * m;
-          if (f.norm() < 1e-6) f = m.unitOrthogonal();
-          const Matrix3d Rhand = frame_rotation(Vector3d(0, -1, 0), rest_dir[h], m, f);
-          // Palm offset in the hand's frame at the current pose (the palm point also carries a
-          // little forearm weight, which the iteration absorbs).
-          const Vector3d offset = R[size_t(hand)].transpose() * (palm_pos[h] - P.row(hand).transpose());
-          Vector3d wrist = target[h] - Rhand * offset;
-          if (iter >= 4) wrist = wrist_prev[h] + 0.5 * (wrist - wrist_prev[h]);
-          wrist_prev[h] = wrist;
-          const Vector3d root_arm = P.row(arm).transpose();
-          const Vector3d hinge = rest_dir[h].cross(Vector3d::UnitZ());
-          const TwoBoneIk ik = solve_two_bone_ik(root_arm, upper[h], lower[h], rest_dir[h], hinge, wrist, chest_dir(goal[h].pole));
-          if (!ik.reached && iter > 2) clip.reached = false;
-          const Matrix3d Rs = R[size_t(shoulder)];
-          Qk.row(arm) = geo::quat_to_row(geo::matrix_to_quat(Rs.transpose() * ik.upper));
-          Qk.row(fore) = geo::quat_to_row(geo::matrix_to_quat(ik.upper.transpose() * ik.lower));
-          Qk.row(hand) = geo::quat_to_row(geo::matrix_to_quat(ik.lower.transpose() * Rhand));
-        }
+        Vector3d q, nq;
+        posed_anchor(c_, a, R_, P_, q, nq);
+        f.target[h] = q + kClearance * nq;
+      } else {
+        f.target[h] = P_.row(geo::Spine2).transpose() + chest * (arm_length_ * f.goal[h].position);
       }
     }
-    // Blend the free arms into the solved ones.
-    const double w = clip_kind_has_contact(p.kind) ? contact_weight(p, time) : 0;
+  }
+
+  // A fixed point: the targets move with the pose (arms crossed: each hand's target is on the
+  // other arm). Past the first steps the wrist targets are damped, which settles the mutual case
+  // where plain iteration can oscillate.
+  void solve_arms(const Vector3d& root, Frame& f, Eigen::MatrixX4d& Qk) {
+    Vector3d wrist_prev[2];
+    for (int iter = 0; iter < 100; ++iter) {
+      evaluate(Qk, root, f);
+      double worst = 0;
+      for (int h = 0; h < 2; ++h)
+        if (f.goal[h].active && iter > 0) worst = std::max(worst, (f.palm_pos[h] - f.target[h]).norm());
+      if (iter > 0 && worst < 1e-4) break;
+      const Matrix3d chest = R_[geo::Spine2];
+      for (int h = 0; h < 2; ++h) {
+        if (!f.goal[h].active) continue;
+        const int hand = kHand[h], arm = hand - 2, fore = hand - 1, shoulder = hand - 3;
+        // Program directions are given in the chest's frame.
+        auto chest_dir = [&](const Vector3d& v) { return Vector3d(chest * v); };
+        // Palm facing the surface (against its normal) or as the program says.
+        Vector3d m;
+        if (f.goal[h].on_surface) {
+          const SurfaceAnchor a = anchor_of(f.goal[h].point);
+          Vector3d q, nq;
+          posed_anchor(c_, a, R_, P_, q, nq);
+          m = -nq;
+        } else {
+          m = chest_dir(f.goal[h].palm_normal).normalized();
+        }
+        const Vector3d fingers = chest_dir(f.goal[h].finger_hint);
+        Vector3d fv = fingers - fingers.dot(m) * m;
+        if (fv.norm() < 1e-6) fv = m.unitOrthogonal();
+        const Matrix3d Rhand = frame_rotation(Vector3d(0, -1, 0), rest_dir_[h], m, fv);
+        // Palm offset in the hand's frame at the current pose (the palm point also carries a
+        // little forearm weight, which the iteration absorbs).
+        const Vector3d offset = R_[size_t(hand)].transpose() * (f.palm_pos[h] - P_.row(hand).transpose());
+        Vector3d wrist = f.target[h] - Rhand * offset;
+        if (iter >= 4) wrist = wrist_prev[h] + 0.5 * (wrist - wrist_prev[h]);
+        wrist_prev[h] = wrist;
+        const Vector3d root_arm = P_.row(arm).transpose();
+        const Vector3d hinge = rest_dir_[h].cross(Vector3d::UnitZ());
+        const TwoBoneIk ik =
+            solve_two_bone_ik(root_arm, upper_[h], lower_[h], rest_dir_[h], hinge, wrist, chest_dir(f.goal[h].pole));
+        if (!ik.reached && iter > 2) clip_.reached = false;
+        const Matrix3d Rs = R_[size_t(shoulder)];
+        Qk.row(arm) = geo::quat_to_row(geo::matrix_to_quat(Rs.transpose() * ik.upper));
+        Qk.row(fore) = geo::quat_to_row(geo::matrix_to_quat(ik.upper.transpose() * ik.lower));
+        Qk.row(hand) = geo::quat_to_row(geo::matrix_to_quat(ik.lower.transpose() * Rhand));
+      }
+    }
+  }
+
+  // The free arms (Qb) blended into the solved ones (Qk) by the contact weight.
+  Eigen::MatrixX4d blended(const Frame& f, double time, const Eigen::MatrixX4d& Qb, const Eigen::MatrixX4d& Qk) const {
+    const double w = clip_kind_has_contact(p_.kind) ? contact_weight(p_, time) : 0;
     Eigen::MatrixX4d Q = Qb;
     for (int h = 0; h < 2; ++h) {
-      if (!goal[h].active) continue;
+      if (!f.goal[h].active) continue;
       for (int j = kHand[h] - 2; j <= kHand[h]; ++j)
-        Q.row(j) = geo::quat_to_row(geo::slerp(geo::quat_from_row(Qb.row(j).transpose()), geo::quat_from_row(Qk.row(j).transpose()), w));
+        Q.row(j) = geo::quat_to_row(
+            geo::slerp(geo::quat_from_row(Qb.row(j).transpose()), geo::quat_from_row(Qk.row(j).transpose()), w));
     }
-    clip.Q.middleRows(Eigen::Index(t) * J, J) = Q;
-    clip.root.row(t) = root.transpose();
-    // Measure the contacts on the final pose.
-    evaluate(Q);
+    return Q;
+  }
+
+  // The contacts of frame t on its final pose: their errors, and the intervals they open or close.
+  void measure_contacts(int t, const Frame& f) {
     for (int h = 0; h < 2; ++h) {
-      if (goal[h].contact && clip.targets_found) {
-        const double e = goal[h].on_other_palm ? (palm_pos[0] - palm_pos[1]).norm() : (palm_pos[h] - target[h]).norm();
-        clip.contact_error(t, h) = e;
-        clip.max_contact_error = std::max(clip.max_contact_error, e);
-        if (open[h].first < 0) {
-          open[h].first = t;
-          open[h].s = goal[h].on_other_palm ? palm_point(kHand[1 - h]) : goal[h].point;
+      if (f.goal[h].contact && clip_.targets_found) {
+        const double e =
+            f.goal[h].on_other_palm ? (f.palm_pos[0] - f.palm_pos[1]).norm() : (f.palm_pos[h] - f.target[h]).norm();
+        clip_.contact_error(t, h) = e;
+        clip_.max_contact_error = std::max(clip_.max_contact_error, e);
+        if (open_[h].first < 0) {
+          open_[h].first = t;
+          open_[h].s = f.goal[h].on_other_palm ? palm_point(kHand[1 - h]) : f.goal[h].point;
         }
       } else {
         close_interval(h, t - 1);
       }
     }
   }
-  for (int h = 0; h < 2; ++h) close_interval(h, T - 1);
-  std::sort(clip.contacts.begin(), clip.contacts.end(),
-            [](const ContactInterval& a, const ContactInterval& b) { return a.first != b.first ? a.first < b.first : a.hand < b.hand; });
-  return clip;
-}
+
+  void close_interval(int h, int last) {
+    if (open_[h].first < 0) return;
+    ContactInterval ci;
+    ci.hand = kHand[h];
+    ci.target = open_[h].s;
+    char buf[160];
+    const char* hand = h ? "right" : "left";
+    if (p_.kind == ClipKind::Clap)
+      std::snprintf(buf, sizeof buf, "%s palm on the %s palm", hand, h ? "left" : "right");
+    else
+      std::snprintf(buf, sizeof buf, "%s palm on %s (l %.2f, phi %.2f)", hand,
+                    geo::mixamo_joint_names()[size_t(open_[h].s.bone)].c_str(), open_[h].s.l, open_[h].s.phi);
+    ci.description = buf;
+    ci.moving = p_.kind == ClipKind::ScratchHead;
+    ci.first = open_[h].first;
+    ci.last = last;
+    clip_.contacts.push_back(ci);
+    open_[h].first = -1;
+  }
+
+  const AnchorRig& rig_;
+  const geo::Character& c_;
+  const Program p_;
+  Clip clip_;
+  SurfaceAnchor palm_[2];
+  double upper_[2], lower_[2], arm_length_;
+  Vector3d rest_dir_[2];
+  std::vector<CachedAnchor> cache_;
+  Interval open_[2];
+  geo::Matrix3dList R_;
+  Eigen::MatrixX3d P_;
+};
+
+}  // namespace
+
+Clip perform_clip(const ClipSpec& spec, const AnchorRig& rig) { return ClipPerformer(spec, rig).perform(); }
 
 }  // namespace synth

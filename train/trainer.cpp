@@ -363,6 +363,177 @@ void write_log_row(std::ostream& csv, int64_t step, const std::vector<double>& l
   csv << '\n';
 }
 
+// The run's files on rank 0: log.csv (a row per step), the checkpoint and OUT/loss.png, redrawn
+// with every checkpoint. The picture is a convenience: a failure to draw it is reported once and
+// never stops training.
+class RunFiles {
+ public:
+  RunFiles(const TrainOptions& o, bool distill, int64_t resumed_step)
+      : root_(distributed::is_root()),
+        distill_(distill),
+        ckpt_path_(checkpoint_path(o.out)),
+        csv_path_((fs::path(o.out) / "log.csv").string()),
+        plot_path_((fs::path(o.out) / "loss.png").string()),
+        saved_step_(o.resume ? resumed_step : 0) {
+    if (root_) {
+      csv_.open(csv_path_, o.resume ? std::ios::app : std::ios::trunc);
+      AG_CHECK(csv_, "train: cannot write ", csv_path_);
+    }
+    if (root_ && !o.resume) write_log_header(csv_, distill_);
+    csv_ << std::setprecision(9);
+  }
+  void row(int64_t step, const std::vector<double>& logged, bool d_updated) {
+    if (root_) write_log_row(csv_, step, logged, d_updated, distill_);
+  }
+  void checkpoint(const nn::Checkpoint& c, int64_t step, std::ostream& log) {
+    if (!root_) return;
+    nn::save_checkpoint(ckpt_path_, c);
+    saved_step_ = step;
+    csv_.flush();
+    if (std::string e = write_loss_plot(csv_path_, plot_path_); !e.empty() && !plot_failed_)
+      log << "no loss plot: " << e << "\n", plot_failed_ = true;
+  }
+  void flush() { csv_.flush(); }
+  // What is kept when a run stops on an error, for its message.
+  std::string kept() const {
+    return saved_step_ > 0 ? "the last checkpoint (" + ckpt_path_ + ", step " + std::to_string(saved_step_) + ") is kept"
+                           : std::string("no checkpoint was written yet");
+  }
+  const std::string& checkpoint_file() const { return ckpt_path_; }
+  const std::string& log_file() const { return csv_path_; }
+
+ private:
+  bool root_, distill_;
+  std::string ckpt_path_, csv_path_, plot_path_;
+  int64_t saved_step_;
+  std::ofstream csv_;  // rank 0's alone
+  bool plot_failed_ = false;
+};
+
+// What the run is, said once at its start.
+void log_run(const ModelConfig& config, const TrainOptions& o, Learner& l, const TrainingSet& set,
+             const std::string& sampling, std::ostream& log) {
+  log << "model " << config.describe() << "\n"
+      << "parameters: " << l.model.parameter_count() << " (discriminator " << l.disc.parameter_count() << ")\n"
+      << "training on " << set.characters.size() << " characters and " << set.clips.size() << " clips; batch "
+      << o.batch << (o.shared_sample ? " windows of one clip and target, " : " independent windows of ")
+      << config.window << " frames"
+      << (o.mirror ? ", half of them mirrored left-right" : "") << "\noptions: " << sampling << "\n";
+  if (distributed::size() > 1)
+    log << "data-parallel over " << distributed::size() << " ranks: each computes its share of the batch of "
+        << o.batch << " windows, the gradients are summed (MPI_Allreduce), every rank takes the same Adam step\n";
+  log << std::flush;  // a log file shows it before the run ends
+}
+
+// Draws the samples of a step: a clip (mirrored half of the time), a target and windows of the
+// clip, with the teacher's same windows under distillation.
+struct Sampler {
+  const data::Dataset& d;
+  const TrainingSet& set;
+  const std::vector<data::ClipData>& mirrored;
+  const DistillTargets& teachers;
+  const TrainOptions& o;
+  int64_t window;
+
+  Sample<float> draw(ag::Rng& rng, int64_t windows, bool& self) const {
+    const size_t pick = rng.below(set.clips.size());
+    const bool mirror = o.mirror && rng.uniform() < 0.5;
+    const data::ClipData& clip = mirror ? mirrored[pick] : d.clips[set.clips[pick]];
+    int target = clip.character;
+    if (rng.uniform() >= o.self_fraction && set.characters.size() > 1) {
+      do target = set.characters[rng.below(set.characters.size())];
+      while (target == clip.character);
+    }
+    self = target == clip.character;
+    Sample<float> s = sample_of(d.characters[clip.character], d.characters[target]);
+    const Tensor<float>* teacher = o.weights.distill > 0 ? teachers.find(int(pick), mirror, target) : nullptr;
+    draw_windows(clip, teacher, windows, window, rng, s.q_source, s.root_source, s.q_teacher);
+    return s;
+  }
+};
+
+// A step's whole batch as every rank draws it, so that the sampler's sequence is the same on all
+// of them and a run resumes on any number of ranks; each then computes its share.
+struct DrawnBatch {
+  std::vector<Sample<float>> samples;
+  int self_count = 0;
+  BatchTotals totals;
+};
+DrawnBatch draw_batch(const Sampler& sampler, ag::Rng& rng, const TrainOptions& o) {
+  DrawnBatch b;
+  for (int64_t k = 0; k < (o.shared_sample ? 1 : o.batch); ++k) {
+    bool self = false;
+    b.samples.push_back(sampler.draw(rng, o.shared_sample ? o.batch : 1, self));
+    b.self_count += self;
+  }
+  for (const Sample<float>& s : b.samples) {
+    b.totals.windows += s.q_source.dim(0);
+    if (s.q_teacher.defined()) b.totals.taught += s.q_source.dim(0);
+  }
+  return b;
+}
+
+// Whether each term can move the model: the gradient it sends into the network's output, logged
+// at a run's first step.
+void log_output_gradients(const LossTerms<float>& terms, const PreparedBatch<float>& prepared,
+                          const std::vector<Sample<float>>& batch, const DrawnBatch& drawn, const TrainOptions& o,
+                          nn::TemporalDiscriminator<float>* disc, std::ostream& log) {
+  const std::array<double, LossWeights::kTerms> g = output_gradient_norms(terms.q_pred, prepared, batch, disc, o.weights);
+  log << "gradient norms at the network's output, first step (" << drawn.self_count << " of " << drawn.samples.size()
+      << " samples self-retargeting):";
+  for (int k = 0; k < LossWeights::kTerms; ++k) log << (k ? ", " : " ") << kLossTermNames[k] << ' ' << g[k];
+  if (o.weights.distill > 0) log << ", distill " << distill_gradient_norm(terms.q_pred, prepared, batch, o.weights.distill);
+  log << "\n";
+}
+
+// The generator's step on this rank's share: forward, losses, backward, the gradients summed over
+// the ranks, Adam. A non-finite output, loss or gradient would poison the weights and every later
+// step, so the run stops before the optimiser moves, keeping the last checkpoint written.
+struct GeneratorStep {
+  LossTerms<float> terms;
+  double allreduce_seconds = 0;
+};
+GeneratorStep generator_step(Learner& l, const std::vector<Sample<float>>& batch, const DrawnBatch& drawn,
+                             const TrainOptions& o, bool first_of_run, RunFiles& files, std::ostream& log) {
+  PreparedBatch<float> prepared;
+  prepare_batch(batch, l.model.layout(), prepared);
+  const auto stop_if_not_finite = [&](const std::string& what, double value) {
+    if (std::isfinite(value)) return;
+    files.flush();
+    ag::fail("training stopped at step ", l.step + 1, ": ", what, " is ", value, "; the weights were not updated, and ",
+             files.kept());
+  };
+  nn::TemporalDiscriminator<float>* disc = o.adversarial ? &l.disc : nullptr;
+  const Tensor<float> q_pred = l.model.forward(prepared.in);
+  stop_if_not_finite("the network's output (its squared norm)", squared_norm(q_pred.data(), q_pred.numel()));
+  GeneratorStep out{prediction_loss(q_pred, prepared, batch, disc, o.weights, drawn.totals)};
+  LossTerms<float>& terms = out.terms;
+  if (first_of_run) log_output_gradients(terms, prepared, batch, drawn, o, disc, log);
+  for (int k = 0; k < kLossTerms; ++k)
+    stop_if_not_finite(std::string("the loss term '") + kLossTermNames[k] + "'", terms.values()[k]->item());
+  stop_if_not_finite("the loss term 'distill'", terms.distill.item());
+  stop_if_not_finite("the loss term 'total'", terms.total.item());
+  terms.total.backward();
+  out.allreduce_seconds = sum_gradients(l.model.named_parameters());
+  for (const auto& [name, p] : l.model.named_parameters()) {
+    if (p->has_grad())
+      stop_if_not_finite("the gradient of " + name + " (its squared norm)", squared_norm(p->grad_data(), p->numel()));
+  }
+  l.adam_g.step();
+  l.adam_g.zero_grad();
+  return out;
+}
+
+// The logged terms: this rank's parts, summed over the ranks into the batch's means. In log.csv's
+// order: total, the terms, the discriminator, the pairs, distill.
+std::vector<double> logged_terms(LossTerms<float>& terms, const DiscriminatorStep& d_step) {
+  std::vector<double> logged = {terms.total.item()};
+  for (const Tensor<float>* term : terms.values()) logged.push_back(term->item());
+  logged.insert(logged.end(), {d_step.loss, double(terms.dmi_pairs), terms.distill.item()});
+  distributed::sum(logged);
+  return logged;
+}
+
 }  // namespace
 
 TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostream& log) {
@@ -378,56 +549,20 @@ TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostr
   const bool root = distributed::is_root();  // the rank that writes the log, the plot and the checkpoints
   fs::create_directories(o.out);
   ag::Rng init(o.seed);
-  Learner learner(config, o, init);
-  MeshRetModel<float>& model = learner.model;
-  nn::TemporalDiscriminator<float>& disc = learner.disc;
-  nn::Adam<float>& adam_g = learner.adam_g;
-  nn::Adam<float>& adam_d = learner.adam_d;
-  ag::Rng& rng = learner.rng;
-  int64_t& step = learner.step;
+  Learner l(config, o, init);
   const std::string sampling = sampling_description(o);
-  const std::string ckpt_path = checkpoint_path(o.out), csv_path = (fs::path(o.out) / "log.csv").string();
+  const std::string ckpt_path = checkpoint_path(o.out);
   // A run killed while writing its checkpoint leaves the temporary file of that write behind.
   if (root)
     for (const std::string& f : nn::remove_stale_checkpoint_temps(ckpt_path))
       log << "removed " << f << ", the unfinished checkpoint write of a run that was stopped\n";
-  if (o.resume) resume_learner(learner, ckpt_path, config, sampling, log);
-  log << "model " << config.describe() << "\n"
-      << "parameters: " << model.parameter_count() << " (discriminator " << disc.parameter_count() << ")\n"
-      << "training on " << set.characters.size() << " characters and " << set.clips.size() << " clips; batch "
-      << o.batch << (o.shared_sample ? " windows of one clip and target, " : " independent windows of ")
-      << config.window << " frames"
-      << (o.mirror ? ", half of them mirrored left-right" : "") << "\noptions: " << sampling << "\n";
-  if (distributed::size() > 1)
-    log << "data-parallel over " << distributed::size() << " ranks: each computes its share of the batch of "
-        << o.batch << " windows, the gradients are summed (MPI_Allreduce), every rank takes the same Adam step\n";
-  log << std::flush;  // a log file shows it before the run ends
-
-  int64_t saved_step = o.resume ? step : 0;  // the step of the checkpoint on disk
-  auto save = [&]() {
-    if (!root) return;
-    nn::save_checkpoint(ckpt_path, learner_checkpoint(learner, config, o, sampling, d.dir));
-    saved_step = step;
-  };
+  if (o.resume) resume_learner(l, ckpt_path, config, sampling, log);
+  log_run(config, o, l, set, sampling, log);
 
   const bool distill = o.weights.distill > 0;
-  std::ofstream csv;  // rank 0's alone
-  if (root) {
-    csv.open(csv_path, o.resume ? std::ios::app : std::ios::trunc);
-    AG_CHECK(csv, "train: cannot write ", csv_path);
-  }
-  if (root && !o.resume) write_log_header(csv, distill);
-  csv << std::setprecision(9);
-  // OUT/loss.png with every checkpoint. The picture is a convenience: a failure to draw it is
-  // reported once and never stops training.
-  const std::string plot_path = (fs::path(o.out) / "loss.png").string();
-  bool plot_failed = false;
-  auto checkpoint = [&]() {
-    if (!root) return;
-    save();
-    csv.flush();
-    if (std::string e = write_loss_plot(csv_path, plot_path); !e.empty() && !plot_failed)
-      log << "no loss plot: " << e << "\n", plot_failed = true;
+  RunFiles files(o, distill, l.step);
+  const auto checkpoint = [&] {
+    if (root) files.checkpoint(learner_checkpoint(l, config, o, sampling, d.dir), l.step, log);
   };
   g_interrupted = false;
   auto previous_handler = std::signal(SIGINT, on_interrupt);
@@ -440,23 +575,7 @@ TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostr
                                 .warmup_steps = o.warmup};
   const std::vector<data::ClipData> mirrored = o.mirror ? mirrored_clips(d, set) : std::vector<data::ClipData>{};
   const DistillTargets teachers = distill ? distillation_teachers(d, set, mirrored, o, log) : DistillTargets{};
-  // One sample: a clip (mirrored half of the time), a target and `windows` windows of the clip.
-  const auto draw_sample = [&](int64_t windows, bool& self) {
-    const size_t pick = rng.below(set.clips.size());
-    const bool mirror = o.mirror && rng.uniform() < 0.5;
-    const data::ClipData& clip = mirror ? mirrored[pick] : d.clips[set.clips[pick]];
-    int target = clip.character;
-    if (rng.uniform() >= o.self_fraction && set.characters.size() > 1) {
-      do target = set.characters[rng.below(set.characters.size())];
-      while (target == clip.character);
-    }
-    self = target == clip.character;
-    const PreparedCharacter &a = d.characters[clip.character], &b = d.characters[target];
-    Sample<float> s = sample_of(a, b);
-    const Tensor<float>* teacher = distill ? teachers.find(int(pick), mirror, target) : nullptr;
-    draw_windows(clip, teacher, windows, config.window, rng, s.q_source, s.root_source, s.q_teacher);
-    return s;
-  };
+  const Sampler sampler{d, set, mirrored, teachers, o, config.window};
   // A discriminator that scores some fake frame above the margin (a probability) still has work.
   const float margin_logit = float(std::log(o.disc_margin / (1 - o.disc_margin)));
   const bool parallel = distributed::size() > 1;
@@ -464,90 +583,36 @@ TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostr
   const distributed::Share share = distributed::share_of(o.shared_sample ? 1 : o.batch);
   double allreduce_seconds = 0;
   bool interrupted = false;
-  while (step < o.steps && !interrupted) {
-    // Every rank draws the whole batch, so that the sampler's sequence is the same on all of them
-    // and a run resumes on any number of ranks; each then computes its share.
-    std::vector<Sample<float>> drawn;
-    int self_count = 0;
-    for (int64_t k = 0; k < (o.shared_sample ? 1 : o.batch); ++k) {
-      bool self = false;
-      drawn.push_back(draw_sample(o.shared_sample ? o.batch : 1, self));
-      self_count += self;
-    }
-    BatchTotals totals;
-    for (const Sample<float>& s : drawn) {
-      totals.windows += s.q_source.dim(0);
-      if (s.q_teacher.defined()) totals.taught += s.q_source.dim(0);
-    }
-    const std::vector<Sample<float>> batch(drawn.begin() + share.first, drawn.begin() + share.first + share.count);
-    const double lr = schedule.lr_at(step);
-    adam_g.set_lr(lr);
-    adam_d.set_lr(lr);
+  while (l.step < o.steps && !interrupted) {
+    const DrawnBatch drawn = draw_batch(sampler, l.rng, o);
+    const std::vector<Sample<float>> batch(drawn.samples.begin() + share.first,
+                                           drawn.samples.begin() + share.first + share.count);
+    const double lr = schedule.lr_at(l.step);
+    l.adam_g.set_lr(lr);
+    l.adam_d.set_lr(lr);
     // Dropout differs per rank (its own windows); one process keeps the seeds it always had.
-    model.reseed(reseed_base + uint64_t(step) + (parallel ? uint64_t(distributed::rank()) * 0x9E3779B97F4A7C15ull : 0));
-    PreparedBatch<float> prepared;
-    prepare_batch(batch, model.layout(), prepared);
-    // A non-finite output, loss or gradient would poison the weights and every later step: stop
-    // before the optimiser moves, keeping the last checkpoint written.
-    const auto stop_if_not_finite = [&](const std::string& what, double value) {
-      if (std::isfinite(value)) return;
-      csv.flush();
-      ag::fail("training stopped at step ", step + 1, ": ", what, " is ", value, "; the weights were not updated, and ",
-               saved_step > 0 ? "the last checkpoint (" + ckpt_path + ", step " + std::to_string(saved_step) + ") is kept"
-                              : std::string("no checkpoint was written yet"));
-    };
-    const Tensor<float> q_pred = model.forward(prepared.in);
-    stop_if_not_finite("the network's output (its squared norm)", squared_norm(q_pred.data(), q_pred.numel()));
-    LossTerms<float> terms =
-        prediction_loss(q_pred, prepared, batch, o.adversarial ? &disc : nullptr, o.weights, totals);
-    if (result.steps_done == 0 && !o.resume) {
-      // Whether each term can move the model: the gradient it sends into the network's output.
-      const std::array<double, LossWeights::kTerms> g =
-          output_gradient_norms(terms.q_pred, prepared, batch, o.adversarial ? &disc : nullptr, o.weights);
-      log << "gradient norms at the network's output, first step (" << self_count << " of " << drawn.size()
-          << " samples self-retargeting):";
-      for (int k = 0; k < LossWeights::kTerms; ++k) log << (k ? ", " : " ") << kLossTermNames[k] << ' ' << g[k];
-      if (distill) log << ", distill " << distill_gradient_norm(terms.q_pred, prepared, batch, o.weights.distill);
-      log << "\n";
-    }
-    for (int k = 0; k < kLossTerms; ++k)
-      stop_if_not_finite(std::string("the loss term '") + kLossTermNames[k] + "'", terms.values()[k]->item());
-    stop_if_not_finite("the loss term 'distill'", terms.distill.item());
-    stop_if_not_finite("the loss term 'total'", terms.total.item());
-    terms.total.backward();
-    allreduce_seconds += sum_gradients(model.named_parameters());
-    for (const auto& [name, p] : model.named_parameters()) {
-      if (p->has_grad())
-        stop_if_not_finite("the gradient of " + name + " (its squared norm)", squared_norm(p->grad_data(), p->numel()));
-    }
-    adam_g.step();
-    adam_g.zero_grad();
-    const DiscriminatorStep d_step = o.adversarial && step % o.disc_every == 0
-                                         ? discriminator_step(learner, batch, terms.q_pred, totals.windows, margin_logit)
+    l.model.reseed(reseed_base + uint64_t(l.step) +
+                   (parallel ? uint64_t(distributed::rank()) * 0x9E3779B97F4A7C15ull : 0));
+    GeneratorStep g = generator_step(l, batch, drawn, o, result.steps_done == 0 && !o.resume, files, log);
+    const DiscriminatorStep d_step = o.adversarial && l.step % o.disc_every == 0
+                                         ? discriminator_step(l, batch, g.terms.q_pred, drawn.totals.windows, margin_logit)
                                          : DiscriminatorStep{};
-    allreduce_seconds += d_step.allreduce_seconds;
-    const double d_loss = d_step.loss;
-    const bool d_updated = d_step.updated;
-    ++step;
-    // The logged terms: this rank's parts, summed over the ranks into the batch's means.
-    // In log.csv's order: total, the terms, the discriminator, the pairs, distill.
-    std::vector<double> logged = {terms.total.item()};
-    for (const Tensor<float>* term : terms.values()) logged.push_back(term->item());
-    logged.insert(logged.end(), {d_loss, double(terms.dmi_pairs), terms.distill.item()});
-    distributed::sum(logged);
+    allreduce_seconds += g.allreduce_seconds + d_step.allreduce_seconds;
+    ++l.step;
+    const std::vector<double> logged = logged_terms(g.terms, d_step);
     const double total = logged[0];
     if (result.steps_done == 0) result.first_loss = total;
     recent.push_back(total);
     if (recent.size() > 10) recent.erase(recent.begin());
     ++result.steps_done;
-    if (root) write_log_row(csv, step, logged, d_updated, distill);
+    files.row(l.step, logged, d_step.updated);
     if (o.progress && root) {
       std::ostringstream text;
       text << std::setprecision(4) << "loss " << total << " rec " << float(logged[1]) << " dmi " << float(logged[2])
            << " adv " << float(logged[3]);
-      bar.update(step, text.str());
+      bar.update(l.step, text.str());
     }
-    if (o.checkpoint_every > 0 && step % o.checkpoint_every == 0) checkpoint();
+    if (o.checkpoint_every > 0 && l.step % o.checkpoint_every == 0) checkpoint();
     // Every rank stops at the same step when one of them was interrupted (Ctrl-C reaches all).
     interrupted = distributed::max(g_interrupted ? 1.0 : 0.0) > 0;
   }
@@ -562,8 +627,8 @@ TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostr
   double sum = 0;
   for (double v : recent) sum += v;
   result.last_loss = recent.empty() ? 0 : sum / double(recent.size());
-  log << (result.interrupted ? "interrupted at step " : "finished at step ") << step << "; checkpoint " << ckpt_path
-      << ", losses " << csv_path << "\n";
+  log << (result.interrupted ? "interrupted at step " : "finished at step ") << l.step << "; checkpoint " << ckpt_path
+      << ", losses " << files.log_file() << "\n";
   return result;
 }
 
