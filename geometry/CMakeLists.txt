@@ -14,7 +14,7 @@ add_library(geometry STATIC
   character.cpp
   character_npz.cpp
   ray_triangle.cpp
-  median_split.cpp
+  box_tree.cpp
   aabb_tree.cpp
   normals.cpp
   surface_frame.cpp

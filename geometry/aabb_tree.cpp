@@ -4,7 +4,6 @@
 #include <stdexcept>
 #include <string>
 
-#include "geometry/median_split.h"
 
 namespace geo {
 
@@ -13,65 +12,30 @@ void AabbTree::build(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const
   if (labels.size() != 0 && labels.size() != nF)
     throw std::invalid_argument("AabbTree: " + std::to_string(labels.size()) + " labels for " + std::to_string(nF) +
                                 " triangles");
-  for (Eigen::Index f = 0; f < nF; ++f) {
-    for (int k = 0; k < 3; ++k)
-      if (F(f, k) < 0 || F(f, k) >= V.rows())
-        throw std::invalid_argument("AabbTree: triangle " + std::to_string(f) + " refers to vertex " +
-                                    std::to_string(F(f, k)) + " of " + std::to_string(V.rows()));
-    if (labels.size() && (labels[f] < 0 || labels[f] > 63))
+  for (Eigen::Index f = 0; f < labels.size(); ++f)
+    if (labels[f] < 0 || labels[f] > 63)
       throw std::invalid_argument("AabbTree: label " + std::to_string(labels[f]) + " of triangle " + std::to_string(f) +
                                   " is outside 0..63");
-  }
-  V_ = V;
-  F_ = F;
+  std::vector<int> all(static_cast<size_t>(nF));
+  for (Eigen::Index f = 0; f < nF; ++f) all[size_t(f)] = static_cast<int>(f);
+  tree_.build(V, F, all, "AabbTree");
   label_.assign(nF, 0);
   for (Eigen::Index f = 0; f < labels.size(); ++f) label_[f] = static_cast<uint8_t>(labels[f]);
-  order_.resize(nF);
-  std::vector<Eigen::Vector3d> centroids(nF);
-  for (Eigen::Index f = 0; f < nF; ++f) {
-    order_[f] = static_cast<int>(f);
-    centroids[f] = (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))).transpose() / 3.0;
-  }
-  nodes_.clear();
-  for (const SplitNode& n : median_split(order_, centroids, 4)) {
-    Node node;
-    node.first = n.count > 0 ? n.first : n.right;
-    node.count = n.count;
-    nodes_.push_back(node);
-  }
-  if (nF > 0) refit_all();
-}
-
-void AabbTree::refit_all() {
-  // Children come after their parent in nodes_, so a reverse sweep is a bottom-up order; that
-  // avoids recursion entirely.
-  for (int i = static_cast<int>(nodes_.size()) - 1; i >= 0; --i) {
-    Node& node = nodes_[i];
+  // Bottom-up, as the boxes: children come after their parent.
+  const std::vector<BoxTree::Node>& nodes = tree_.nodes();
+  node_labels_.assign(nodes.size(), 0);
+  for (int i = static_cast<int>(nodes.size()) - 1; i >= 0; --i) {
+    const BoxTree::Node& node = nodes[size_t(i)];
     if (node.count > 0) {
-      node.lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-      node.hi = -node.lo;
-      node.labels = 0;
-      for (int k = node.first; k < node.first + node.count; ++k) {
-        grow_box(V_, F_, order_[k], node.lo, node.hi);
-        node.labels |= uint64_t{1} << label_[order_[k]];
-      }
+      for (int k = node.first; k < node.first + node.count; ++k)
+        node_labels_[size_t(i)] |= uint64_t{1} << label_[size_t(tree_.order()[size_t(k)])];
     } else {
-      const Node& l = nodes_[i + 1];
-      const Node& r = nodes_[node.first];
-      node.lo = l.lo.cwiseMin(r.lo);
-      node.hi = l.hi.cwiseMax(r.hi);
-      node.labels = l.labels | r.labels;
+      node_labels_[size_t(i)] = node_labels_[size_t(i) + 1] | node_labels_[size_t(node.first)];
     }
   }
 }
 
-void AabbTree::refit(const Eigen::MatrixX3d& V) {
-  if (V.rows() != V_.rows())
-    throw std::invalid_argument("AabbTree::refit: " + std::to_string(V.rows()) + " vertices, the tree was built on " +
-                                std::to_string(V_.rows()));
-  V_ = V;
-  if (!nodes_.empty()) refit_all();
-}
+void AabbTree::refit(const Eigen::MatrixX3d& V) { tree_.refit(V, "AabbTree"); }
 
 namespace {
 // Slab test; returns the entry distance or +inf when the box is missed within (tmin, tmax).
@@ -95,8 +59,12 @@ inline double box_entry(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, co
 template <class Allow>
 RayHit AabbTree::query(const Eigen::Vector3d& o, const Eigen::Vector3d& d, uint64_t mask, const Allow& allow,
                        double tmin, double tmax) const {
+  const std::vector<BoxTree::Node>& nodes = tree_.nodes();
+  const std::vector<int>& order = tree_.order();
+  const Eigen::MatrixX3d& V = tree_.V();
+  const Eigen::MatrixX3i& F = tree_.F();
   RayHit best;
-  if (nodes_.empty() || d.squaredNorm() == 0.0) return best;
+  if (nodes.empty() || d.squaredNorm() == 0.0) return best;
   const WatertightRay ray(o, d);
   const Eigen::Vector3d inv(1.0 / d.x(), 1.0 / d.y(), 1.0 / d.z());
   // Boxes are grown by a relative epsilon in the slab test so that rays grazing a flat box
@@ -106,19 +74,20 @@ RayHit AabbTree::query(const Eigen::Vector3d& o, const Eigen::Vector3d& d, uint6
   stack[sp++] = 0;
   double limit = tmax;
   while (sp > 0) {
-    const Node& node = nodes_[stack[--sp]];
-    if (!(node.labels & mask)) continue;
+    const int index = stack[--sp];
+    const BoxTree::Node& node = nodes[size_t(index)];
+    if (!(node_labels_[size_t(index)] & mask)) continue;
     const Eigen::Vector3d pad = 1e-9 * (node.hi - node.lo).cwiseAbs() + Eigen::Vector3d::Constant(1e-12);
     if (box_entry(node.lo - pad, node.hi + pad, o, inv, tmin, limit) == std::numeric_limits<double>::infinity())
       continue;
     if (node.count > 0) {
       for (int k = node.first; k < node.first + node.count; ++k) {
-        const int f = order_[k];
+        const int f = order[size_t(k)];
         if (!((uint64_t{1} << label_[f]) & mask) || !allow(f)) continue;
         double t;
         Eigen::Vector3d b;
-        if (ray_triangle(ray, V_.row(F_(f, 0)).transpose(), V_.row(F_(f, 1)).transpose(),
-                         V_.row(F_(f, 2)).transpose(), tmin, limit, t, b)) {
+        if (ray_triangle(ray, V.row(F(f, 0)).transpose(), V.row(F(f, 1)).transpose(), V.row(F(f, 2)).transpose(),
+                         tmin, limit, t, b)) {
           limit = t;
           best.face = f;
           best.t = t;
@@ -127,9 +96,9 @@ RayHit AabbTree::query(const Eigen::Vector3d& o, const Eigen::Vector3d& d, uint6
       }
     } else {
       // Visit the nearer child first: push it last.
-      const int l = static_cast<int>(&node - nodes_.data()) + 1, r = node.first;
-      const double tl = box_entry(nodes_[l].lo, nodes_[l].hi, o, inv, tmin, limit);
-      const double tr = box_entry(nodes_[r].lo, nodes_[r].hi, o, inv, tmin, limit);
+      const int l = index + 1, r = node.first;
+      const double tl = box_entry(nodes[size_t(l)].lo, nodes[size_t(l)].hi, o, inv, tmin, limit);
+      const double tr = box_entry(nodes[size_t(r)].lo, nodes[size_t(r)].hi, o, inv, tmin, limit);
       if (sp + 2 > 128) throw std::runtime_error("AabbTree: traversal stack overflow (degenerate tree)");
       if (tl < tr) {
         stack[sp++] = r;
@@ -150,9 +119,9 @@ RayHit AabbTree::closest_hit(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
 
 RayHit AabbTree::closest_hit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const std::vector<uint8_t>& allowed,
                              double tmin, double tmax) const {
-  if (static_cast<Eigen::Index>(allowed.size()) != F_.rows())
+  if (static_cast<Eigen::Index>(allowed.size()) != tree_.F().rows())
     throw std::invalid_argument("AabbTree::closest_hit: allow list has " + std::to_string(allowed.size()) +
-                                " entries for " + std::to_string(F_.rows()) + " triangles");
+                                " entries for " + std::to_string(tree_.F().rows()) + " triangles");
   return query(o, d, kAllLabels, [&](int f) { return allowed[f] != 0; }, tmin, tmax);
 }
 

@@ -9,11 +9,12 @@
 // the union of its triangles' labels, so subtrees without a wanted label are skipped), or by an
 // explicit per-triangle allow list.
 //
-// Build: median split of the triangle centroids along the longest axis, leaves of up to 4
-// triangles. refit() updates the boxes after the vertices moved (posed meshes) without
-// rebuilding the topology.
+// Build: the BoxTree of box_tree.h (median split, leaves of up to 4 triangles), with each node's
+// union of labels beside it. refit() updates the boxes after the vertices moved (posed meshes)
+// without rebuilding the topology; the labels do not move.
 #pragma once
 
+#include "geometry/box_tree.h"
 #include "geometry/ray_triangle.h"
 
 #include <Eigen/Core>
@@ -46,26 +47,17 @@ class AabbTree {
                      const std::vector<uint8_t>& allowed, double tmin = 0.0,
                      double tmax = std::numeric_limits<double>::infinity()) const;
 
-  int face_count() const { return static_cast<int>(F_.rows()); }
-  int node_count() const { return static_cast<int>(nodes_.size()); }
+  int face_count() const { return static_cast<int>(tree_.F().rows()); }
+  int node_count() const { return static_cast<int>(tree_.nodes().size()); }
 
  private:
-  struct Node {
-    Eigen::Vector3d lo, hi;
-    int first = 0;   // leaf: first index into order_; inner: index of the right child
-    int count = 0;   // leaf: number of triangles; 0 marks an inner node (left child = self + 1)
-    uint64_t labels = 0;
-  };
   template <class Allow>
   RayHit query(const Eigen::Vector3d& o, const Eigen::Vector3d& d, uint64_t mask, const Allow& allow, double tmin,
                double tmax) const;
-  void refit_all();
 
-  Eigen::MatrixX3d V_;
-  Eigen::MatrixX3i F_;
-  std::vector<uint8_t> label_;  // per face
-  std::vector<int> order_;      // leaf triangle order
-  std::vector<Node> nodes_;
+  BoxTree tree_;
+  std::vector<uint8_t> label_;         // per face
+  std::vector<uint64_t> node_labels_;  // per node: the union of its triangles' label bits
 };
 
 // Brute force over every allowed triangle: the simple version the tree is tested against.

@@ -4,7 +4,6 @@
 #include <stdexcept>
 #include <string>
 
-#include "geometry/median_split.h"
 
 namespace geo {
 
@@ -74,53 +73,6 @@ Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen:
   return a + v * ab + w * ac;
 }
 
-void ClosestPointTree::build(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const std::vector<int>& faces) {
-  for (int f : faces) {
-    if (f < 0 || f >= F.rows())
-      throw std::invalid_argument("ClosestPointTree: face " + std::to_string(f) + " of " + std::to_string(F.rows()));
-    for (int k = 0; k < 3; ++k)
-      if (F(f, k) < 0 || F(f, k) >= V.rows())
-        throw std::invalid_argument("ClosestPointTree: triangle " + std::to_string(f) + " refers to vertex " +
-                                    std::to_string(F(f, k)) + " of " + std::to_string(V.rows()));
-  }
-  V_ = V;
-  F_ = F;
-  order_ = faces;
-  std::vector<Eigen::Vector3d> centroids(F.rows(), Eigen::Vector3d::Zero());
-  for (int f : faces) centroids[f] = (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))).transpose() / 3.0;
-  nodes_.clear();
-  for (const SplitNode& n : median_split(order_, centroids, 4)) {
-    Node node;
-    node.first = n.count > 0 ? n.first : n.right;
-    node.count = n.count;
-    nodes_.push_back(node);
-  }
-  if (!faces.empty()) refit_all();
-}
-
-void ClosestPointTree::refit_all() {
-  // Children come after their parent, so a reverse sweep is bottom-up.
-  for (int i = static_cast<int>(nodes_.size()) - 1; i >= 0; --i) {
-    Node& node = nodes_[i];
-    if (node.count > 0) {
-      node.lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-      node.hi = -node.lo;
-      for (int k = node.first; k < node.first + node.count; ++k) grow_box(V_, F_, order_[k], node.lo, node.hi);
-    } else {
-      node.lo = nodes_[i + 1].lo.cwiseMin(nodes_[node.first].lo);
-      node.hi = nodes_[i + 1].hi.cwiseMax(nodes_[node.first].hi);
-    }
-  }
-}
-
-void ClosestPointTree::refit(const Eigen::MatrixX3d& V) {
-  if (V.rows() != V_.rows())
-    throw std::invalid_argument("ClosestPointTree::refit: " + std::to_string(V.rows()) +
-                                " vertices, the tree was built on " + std::to_string(V_.rows()));
-  V_ = V;
-  refit_all();
-}
-
 namespace {
 double box_squared_distance(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Eigen::Vector3d& q) {
   return (lo - q).cwiseMax(q - hi).cwiseMax(0.0).squaredNorm();
@@ -128,21 +80,25 @@ double box_squared_distance(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi
 }  // namespace
 
 ClosestPoint ClosestPointTree::nearest(const Eigen::Vector3d& q) const {
+  const std::vector<BoxTree::Node>& nodes = tree_.nodes();
+  const std::vector<int>& order = tree_.order();
+  const Eigen::MatrixX3d& V = tree_.V();
+  const Eigen::MatrixX3i& F = tree_.F();
   ClosestPoint best;
-  if (nodes_.empty()) return best;
+  if (nodes.empty()) return best;
   int stack[128];
   int sp = 0;
   stack[sp++] = 0;
   while (sp > 0) {
     const int index = stack[--sp];
-    const Node& node = nodes_[index];
+    const BoxTree::Node& node = nodes[size_t(index)];
     if (box_squared_distance(node.lo, node.hi, q) >= best.squared_distance) continue;
     if (node.count > 0) {
       for (int k = node.first; k < node.first + node.count; ++k) {
-        const int f = order_[k];
+        const int f = order[size_t(k)];
         Eigen::Vector3d bary;
-        const Eigen::Vector3d p = closest_point_on_triangle(
-            q, V_.row(F_(f, 0)).transpose(), V_.row(F_(f, 1)).transpose(), V_.row(F_(f, 2)).transpose(), bary);
+        const Eigen::Vector3d p = closest_point_on_triangle(q, V.row(F(f, 0)).transpose(), V.row(F(f, 1)).transpose(),
+                                                            V.row(F(f, 2)).transpose(), bary);
         const double d2 = (p - q).squaredNorm();
         if (d2 < best.squared_distance) best = {f, p, bary, d2};
       }
@@ -150,8 +106,8 @@ ClosestPoint ClosestPointTree::nearest(const Eigen::Vector3d& q) const {
     }
     // Descend the nearer child first: push it last.
     const int l = index + 1, r = node.first;
-    const double dl = box_squared_distance(nodes_[l].lo, nodes_[l].hi, q);
-    const double dr = box_squared_distance(nodes_[r].lo, nodes_[r].hi, q);
+    const double dl = box_squared_distance(nodes[size_t(l)].lo, nodes[size_t(l)].hi, q);
+    const double dr = box_squared_distance(nodes[size_t(r)].lo, nodes[size_t(r)].hi, q);
     if (sp + 2 > 128) throw std::runtime_error("ClosestPointTree: traversal stack overflow (degenerate tree)");
     stack[sp++] = dl < dr ? r : l;
     stack[sp++] = dl < dr ? l : r;

@@ -6,12 +6,13 @@
 // Legend: V vertices, F triangles.
 //   V  V x 3 vertices,  F  F x 3 triangles,  faces  a subset of F's rows (indices)
 //
-// Tree: axis-aligned boxes, median split of the triangle centroids along the longest axis,
-// leaves of up to 4 triangles (as aabb_tree.h); a query descends the nearer child first and
+// Tree: the BoxTree of box_tree.h (as aabb_tree.h); a query descends the nearer child first and
 // skips every box farther than the best distance so far. refit() moves the boxes with the
 // vertices (a posed mesh) without rebuilding: answers stay exact, only the pruning loosens when
 // the pose is far from the one the tree was built on.
 #pragma once
+
+#include "geometry/box_tree.h"
 
 #include <Eigen/Core>
 #include <limits>
@@ -41,25 +42,17 @@ class ClosestPointTree {
   ClosestPointTree(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const std::vector<int>& faces) {
     build(V, F, faces);
   }
-  void build(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const std::vector<int>& faces);
+  void build(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const std::vector<int>& faces) {
+    tree_.build(V, F, faces, "ClosestPointTree");
+  }
   // Same triangles, moved vertices (same count).
-  void refit(const Eigen::MatrixX3d& V);
+  void refit(const Eigen::MatrixX3d& V) { tree_.refit(V, "ClosestPointTree"); }
 
   ClosestPoint nearest(const Eigen::Vector3d& q) const;
-  int face_count() const { return static_cast<int>(order_.size()); }
+  int face_count() const { return static_cast<int>(tree_.order().size()); }
 
  private:
-  struct Node {
-    Eigen::Vector3d lo, hi;
-    int first = 0;  // leaf: first index into order_; inner: index of the right child
-    int count = 0;  // leaf: number of triangles; 0 marks an inner node (left child = self + 1)
-  };
-  void refit_all();
-
-  Eigen::MatrixX3d V_;
-  Eigen::MatrixX3i F_;
-  std::vector<int> order_;  // rows of F_, leaf order
-  std::vector<Node> nodes_;
+  BoxTree tree_;
 };
 
 // Every listed triangle in turn: the simple version the tree is tested against.

@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "geometry/median_split.h"
+#include "geometry/box_tree.h"
 
 namespace geo {
 
