@@ -9,12 +9,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <cstring>
 #include <fstream>
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "cli/args.h"
 #include "autograd/ops.h"
 #include "bench/timing.h"
 
@@ -28,16 +28,13 @@ using bench::median_seconds;
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  int repeats = 9;
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--repeats") && i + 1 < argc)
-      repeats = std::max(1, std::atoi(argv[++i]));
-    else if (!std::strcmp(argv[i], "--help")) {
-      std::printf("bench_autograd [--repeats N]: matmul GFLOP/s (autograd op vs raw Eigen) and per-op overhead\n");
-      return 0;
-    }
+int run(int argc, char** argv) {
+  const meshret::cli::Args args(argc, argv, 1, {"repeats"}, {});
+  if (args.help()) {
+    std::printf("bench_autograd [--repeats N]: matmul GFLOP/s (autograd op vs raw Eigen) and per-op overhead\n");
+    return 0;
   }
+  const int repeats = int(args.integer_in("repeats", 9, 1, 1000000));
   const int threads = omp_get_max_threads();
   std::printf("machine: %s, %d OpenMP threads; medians of %d runs\n\n", cpu_model().c_str(), threads, repeats);
 
@@ -113,4 +110,8 @@ int main(int argc, char** argv) {
     if (sink == 12345.f) std::printf(" ");
   }
   return 0;
+}
+
+int main(int argc, char** argv) {
+  return meshret::cli::run_tool("bench_autograd", [&] { return run(argc, argv); });
 }

@@ -3,6 +3,7 @@
 // MESHRET_SHARED_DATA is absent. Prints a table; asserts nothing.
 //
 //   bench_geometry [shared_data_dir]
+#include "cli/args.h"
 #include "geometry/aabb_tree.h"
 #include "geometry/bvh_file.h"
 #include "geometry/character_npz.h"
@@ -67,8 +68,14 @@ void row(const char* what, const char* unit, double r1, double r2, const std::st
 }
 }  // namespace
 
-int main(int argc, char** argv) {
-  const std::string data = argc > 1 ? argv[1] : MESHRET_SHARED_DATA;
+int run(int argc, char** argv) {
+  const meshret::cli::Args args(argc, argv, 1, {}, {}, 1);
+  if (args.help()) {
+    std::printf("bench_geometry [DATA_DIR]: posing, skinning, rays and inside tests on Ortiz (DATA_DIR/mixamo; "
+                "default %s)\n", MESHRET_SHARED_DATA);
+    return 0;
+  }
+  const std::string data = args.positional().empty() ? MESHRET_SHARED_DATA : args.positional()[0];
   const std::string npz = data + "/mixamo/characters/test/Ortiz.npz";
   const std::string bvh = data + "/mixamo/motions/Ortiz/Gangnam_Style.bvh";
   if (!std::filesystem::exists(npz) || !std::filesystem::exists(bvh)) {
@@ -241,4 +248,8 @@ int main(int argc, char** argv) {
   row("skinning, plain loop (reference)", "frames/s", rate(skin_plain, TP, 1), rate(skin_plain, TP, T2),
       "per vertex, per nonzero weight");
   return 0;
+}
+
+int main(int argc, char** argv) {
+  return meshret::cli::run_tool("bench_geometry", [&] { return run(argc, argv); });
 }

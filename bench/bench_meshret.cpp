@@ -23,12 +23,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <functional>
 #include <map>
 #include <sstream>
 
+#include "cli/args.h"
 #include "bench/timing.h"
 #include "geometry/forward_kinematics.h"
 #include "geometry/npz.h"
@@ -271,26 +271,24 @@ void time_network(const ModelConfig& config, int64_t B, int repeats, int recompu
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  int repeats = 3;
-  int64_t batch = 1;
-  int recompute = -1;  // the preset's choice
-  std::string presets = "tiny,small,paper", shapes, network, parity, parity_dir, changes;
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--repeats") && i + 1 < argc) repeats = std::max(1, std::atoi(argv[++i]));
-    else if (!std::strcmp(argv[i], "--presets") && i + 1 < argc) presets = argv[++i];
-    else if (!std::strcmp(argv[i], "--shapes") && i + 1 < argc) shapes = argv[++i];
-    else if (!std::strcmp(argv[i], "--network") && i + 1 < argc) network = argv[++i];
-    else if (!std::strcmp(argv[i], "--batch") && i + 1 < argc) batch = std::max(1, std::atoi(argv[++i]));
-    else if (!std::strcmp(argv[i], "--recompute-dmi") && i + 1 < argc) recompute = std::atoi(argv[++i]) ? 1 : 0;
-    else if (!std::strcmp(argv[i], "--parity") && i + 2 < argc) parity = argv[++i], parity_dir = argv[++i];
-    else if (!std::strcmp(argv[i], "--set") && i + 1 < argc) changes = argv[++i];
-    else {
-      std::printf("bench_meshret [--repeats N] [--presets tiny,small,paper] | --shapes PRESET | --network PRESET "
-                  "[--batch B] [--repeats N] [--recompute-dmi 0|1] | --parity PRESET DIR; --set \"key=value ...\"\n");
-      return 0;
-    }
+int run(int argc, char** argv) {
+  // --parity PRESET DIR: the folder is the one argument besides the flags.
+  const meshret::cli::Args args(argc, argv, 1, {"repeats", "presets", "shapes", "network", "batch", "recompute-dmi",
+                                                "parity", "set"}, {}, 1);
+  if (args.help()) {
+    std::printf("bench_meshret [--repeats N] [--presets tiny,small,paper] | --shapes PRESET | --network PRESET "
+                "[--batch B] [--repeats N] [--recompute-dmi 0|1] | --parity PRESET DIR; --set \"key=value ...\"\n");
+    return 0;
   }
+  const int repeats = int(args.integer_in("repeats", 3, 1, 1000000));
+  const int64_t batch = args.integer_in("batch", 1, 1, 1000000);
+  const int recompute = args.has("recompute-dmi") ? (args.integer_in("recompute-dmi", 0, 0, 1) ? 1 : 0) : -1;  // -1: the preset's choice
+  const std::string presets = args.get("presets", "tiny,small,paper"), shapes = args.get("shapes"),
+                    network = args.get("network"), parity = args.get("parity"), changes = args.get("set");
+  if (!parity.empty() && args.positional().empty()) meshret::cli::usage_fail("--parity PRESET DIR needs the folder DIR");
+  if (parity.empty() && !args.positional().empty())
+    meshret::cli::usage_fail("unexpected argument '", args.positional()[0], "' (only --parity takes a folder)");
+  const std::string parity_dir = parity.empty() ? "" : args.positional()[0];
   if (!shapes.empty()) return print_shapes(config_of(shapes, changes), stdout), 0;
   if (!network.empty()) return time_network(config_of(network, changes), batch, repeats, recompute), 0;
   if (!parity.empty()) return write_parity(config_of(parity, changes), parity_dir);
@@ -363,4 +361,8 @@ int main(int argc, char** argv) {
                 (long long)model.parameter_count(), t_fwd * 1e3, t_fb * 1e3);
   }
   return 0;
+}
+
+int main(int argc, char** argv) {
+  return meshret::cli::run_tool("bench_meshret", [&] { return run(argc, argv); });
 }

@@ -20,12 +20,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <cstring>
 #include <fstream>
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "cli/args.h"
 #include "bench/timing.h"
 #include "nn/mlp.h"
 #include "nn/transformer.h"
@@ -112,28 +112,19 @@ void time_model(Table& table, const std::string& name, M& module, const std::fun
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  int repeats = 5;
-  int64_t pointnet_batch = 16;
-  std::string only;
-  bool tsv = false;
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--repeats") && i + 1 < argc)
-      repeats = std::max(1, std::atoi(argv[++i]));
-    else if (!std::strcmp(argv[i], "--pointnet-batch") && i + 1 < argc)
-      pointnet_batch = std::max(1, std::atoi(argv[++i]));
-    else if (!std::strcmp(argv[i], "--only") && i + 1 < argc)
-      only = argv[++i];
-    else if (!std::strcmp(argv[i], "--tsv"))
-      tsv = true;
-    else {
-      std::printf(
-          "bench_nn [--repeats N] [--pointnet-batch B] [--only pointnet|encoder|decoder] [--tsv]\n"
-          "  times nn/ PointNet ([B, 30, 48, 60, 23], width 256, 6 layers; B = 16 by default) and 8-layer\n"
-          "  TransformerEncoder / TransformerDecoder (d 256, 4 heads, ff 256, batch 16, length 31)\n");
-      return std::strcmp(argv[i], "--help") ? 2 : 0;
-    }
+int run(int argc, char** argv) {
+  const meshret::cli::Args args(argc, argv, 1, {"repeats", "pointnet-batch", "only"}, {"tsv"});
+  if (args.help()) {
+    std::printf(
+        "bench_nn [--repeats N] [--pointnet-batch B] [--only pointnet|encoder|decoder] [--tsv]\n"
+        "  times nn/ PointNet ([B, 30, 48, 60, 23], width 256, 6 layers; B = 16 by default) and 8-layer\n"
+        "  TransformerEncoder / TransformerDecoder (d 256, 4 heads, ff 256, batch 16, length 31)\n");
+    return 0;
   }
+  const int repeats = int(args.integer_in("repeats", 5, 1, 1000000));
+  const int64_t pointnet_batch = args.integer_in("pointnet-batch", 16, 1, 1000000);
+  const std::string only = args.get("only");
+  const bool tsv = args.has("tsv");
   std::printf("%smachine: %s, %d OpenMP threads; medians of %d runs after a warm-up\n", tsv ? "# " : "",
               cpu_model().c_str(), omp_get_max_threads(), repeats);
   Table table(tsv);
@@ -173,4 +164,8 @@ int main(int argc, char** argv) {
                [&] { return decoder.forward(x, memory, {}, memory_masks); }, flops, repeats);
   }
   return 0;
+}
+
+int main(int argc, char** argv) {
+  return meshret::cli::run_tool("bench_nn", [&] { return run(argc, argv); });
 }

@@ -8,10 +8,10 @@
 #include <omp.h>
 
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <sstream>
 
+#include "cli/args.h"
 #include "bench/timing.h"
 #include "meshret/evaluate.h"
 #include "meshret/retarget.h"
@@ -20,18 +20,15 @@
 using namespace meshret;
 namespace fs = std::filesystem;
 
-int main(int argc, char** argv) {
-  int repeats = 3, frames = 90;
-  std::string steps_list = "10,20,40";
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--repeats") && i + 1 < argc) repeats = std::max(1, std::atoi(argv[++i]));
-    else if (!std::strcmp(argv[i], "--frames") && i + 1 < argc) frames = std::max(2, std::atoi(argv[++i]));
-    else if (!std::strcmp(argv[i], "--steps") && i + 1 < argc) steps_list = argv[++i];
-    else {
-      std::printf("bench_refine [--repeats N] [--frames T] [--steps 10,20,40]\n");
-      return 0;
-    }
+int run(int argc, char** argv) {
+  const meshret::cli::Args args(argc, argv, 1, {"repeats", "frames", "steps"}, {});
+  if (args.help()) {
+    std::printf("bench_refine [--repeats N] [--frames T] [--steps 10,20,40]\n");
+    return 0;
   }
+  const int repeats = int(args.integer_in("repeats", 3, 1, 1000000));
+  const int frames = int(args.integer_in("frames", 90, 2, 100000000));
+  const std::string steps_list = args.get("steps", "10,20,40");
   const fs::path data = fs::path(MESHRET_SHARED_DATA) / "mixamo";
   if (!fs::exists(data)) {
     std::printf("bench_refine: no real data at %s, nothing measured\n", data.string().c_str());
@@ -68,4 +65,8 @@ int main(int argc, char** argv) {
   }
   omp_set_num_threads(all);
   return 0;
+}
+
+int main(int argc, char** argv) {
+  return meshret::cli::run_tool("bench_refine", [&] { return run(argc, argv); });
 }

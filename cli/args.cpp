@@ -46,7 +46,7 @@ Args::Args(int argc, char** argv, int first, const std::set<std::string>& known,
     const std::string name = a.substr(2);
     if (!known.count(name) && !booleans.count(name)) usage_fail("unknown flag --", name, " (see --help)");
     if (booleans.count(name)) {
-      values_[name] = "1";
+      values_[name].assign(1, '1');  // not = "1": GCC 12 warns falsely (-Wrestrict) on that assignment
       continue;
     }
     if (i + 1 >= argc) usage_fail("flag --", name, " needs a value");
