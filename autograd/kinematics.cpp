@@ -159,11 +159,11 @@ Tensor<T> skin(const Tensor<T>& transforms, const Tensor<T>& rest_points, const 
            ", expected [P, 3]");
   const int64_t P = rest_points.dim(0);
   AG_CHECK(joints.shape.rank() == 2 && joints.shape[0] == P && weights.shape() == joints.shape, "skin: joints ",
-           joints.shape, " and weights ", weights.shape(), " must both be [", P, ", K]");
-  const int64_t K = joints.shape[1];
+           joints.shape, " and weights ", weights.shape(), " must both be [", P, ", W]");
+  const int64_t W = joints.shape[1];
   for (size_t i = 0; i < joints.values.size(); ++i)
     AG_CHECK(joints.values[i] >= 0 && joints.values[i] < J, "skin: joint index ", joints.values[i], " of point ",
-             int64_t(i) / K, " is out of range for ", J, " joints");
+             int64_t(i) / W, " is out of range for ", J, " joints");
   std::vector<int64_t> dims = transforms.shape().dims();
   dims.resize(dims.size() - 3);
   dims.push_back(P);
@@ -178,13 +178,13 @@ Tensor<T> skin(const Tensor<T>& transforms, const Tensor<T>& rest_points, const 
     if (!directions) x -= Eigen::Map<const V3<T>>(pj + j * 3);
     return x;
   };
-  detail::parallel_for(N, N * P * K >= 32768, [&](int64_t n) {
+  detail::parallel_for(N, N * P * W >= 32768, [&](int64_t n) {
     for (int64_t p = 0; p < P; ++p) {
       Eigen::Map<V3<T>> y(py + (n * P + p) * 3);
-      for (int64_t k = 0; k < K; ++k) {
-        const T w = pw[p * K + k];
+      for (int64_t k = 0; k < W; ++k) {
+        const T w = pw[p * W + k];
         if (w == T(0)) continue;
-        const int64_t j = idx[p * K + k];
+        const int64_t j = idx[p * W + k];
         Eigen::Map<const M34<T>> G(pt + (n * J + j) * 12);
         y += w * (G.template leftCols<3>() * local_point(p, j));
         if (!directions) y += w * G.col(3);
@@ -194,7 +194,7 @@ Tensor<T> skin(const Tensor<T>& transforms, const Tensor<T>& rest_points, const 
   // dR_j += w g (x - r_j)^T, dt_j += w g, dx_p += w R_j^T g, dr_j -= w R_j^T g (points),
   // dw_pk = g . (R_j (x - r_j) + t_j).
   record<T>(out, OpKind::skin, {&transforms, &rest_points, &rest_joints, &weights},
-            [N, J, P, K, idx = joints.values, directions](Node<T>& o) {
+            [N, J, P, W, idx = joints.values, directions](Node<T>& o) {
               Node<T>&nt = *o.inputs[0], &nx = *o.inputs[1], &nj = *o.inputs[2], &nw = *o.inputs[3];
               const T *pt = nt.value.data(), *px = nx.value.data(), *pj = nj.value.data(), *pw = nw.value.data();
               const T* g = o.grad.data();
@@ -203,13 +203,13 @@ Tensor<T> skin(const Tensor<T>& transforms, const Tensor<T>& rest_points, const 
               T* gj = nj.requires_grad ? nj.grad_data() : nullptr;
               T* gw = nw.requires_grad ? nw.grad_data() : nullptr;
               // Transform gradients are per chain n (parallel); the shared rest data is summed in order.
-              detail::parallel_for(N, gt && N * P * K >= 32768, [&](int64_t n) {
+              detail::parallel_for(N, gt && N * P * W >= 32768, [&](int64_t n) {
                 if (!gt) return;
                 for (int64_t p = 0; p < P; ++p) {
                   Eigen::Map<const V3<T>> gp(g + (n * P + p) * 3);
-                  for (int64_t k = 0; k < K; ++k) {
-                    const T w = pw[p * K + k];
-                    const int64_t j = idx[p * K + k];
+                  for (int64_t k = 0; k < W; ++k) {
+                    const T w = pw[p * W + k];
+                    const int64_t j = idx[p * W + k];
                     V3<T> x = Eigen::Map<const V3<T>>(px + p * 3);
                     if (!directions) x -= Eigen::Map<const V3<T>>(pj + j * 3);
                     Eigen::Map<M34<T>> dG(gt + (n * J + j) * 12);
@@ -222,9 +222,9 @@ Tensor<T> skin(const Tensor<T>& transforms, const Tensor<T>& rest_points, const 
               for (int64_t n = 0; n < N; ++n)
                 for (int64_t p = 0; p < P; ++p) {
                   Eigen::Map<const V3<T>> gp(g + (n * P + p) * 3);
-                  for (int64_t k = 0; k < K; ++k) {
-                    const T w = pw[p * K + k];
-                    const int64_t j = idx[p * K + k];
+                  for (int64_t k = 0; k < W; ++k) {
+                    const T w = pw[p * W + k];
+                    const int64_t j = idx[p * W + k];
                     Eigen::Map<const M34<T>> G(pt + (n * J + j) * 12);
                     const V3<T> back = G.template leftCols<3>().transpose() * gp;
                     if (gx) Eigen::Map<V3<T>>(gx + p * 3) += w * back;
@@ -234,7 +234,7 @@ Tensor<T> skin(const Tensor<T>& transforms, const Tensor<T>& rest_points, const 
                       if (!directions) x -= Eigen::Map<const V3<T>>(pj + j * 3);
                       V3<T> y = G.template leftCols<3>() * x;
                       if (!directions) y += G.col(3);
-                      gw[p * K + k] += gp.dot(y);
+                      gw[p * W + k] += gp.dot(y);
                     }
                   }
                 }

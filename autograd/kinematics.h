@@ -4,7 +4,7 @@
 // They mirror the plain versions in geometry/ (forward_kinematics.h, skinning.h), which the
 // tests of meshret/ check them against.
 //
-// Legend: [..] leading axes N (frames, batch), J joints, P points, K influences per point.
+// Legend: [..] leading axes N (frames, batch), J joints, P points, W influences per point.
 
 #include <vector>
 
@@ -26,7 +26,7 @@ Tensor<T> forward_kinematics(const Tensor<T>& local, const Tensor<T>& offsets, c
 //   points:     y_p = sum_k w_pk (R_j (x_p - r_j) + t_j),  j = joints[p, k]
 //   directions: y_p = sum_k w_pk R_j x_p
 // rest_joints [J, 3] holds the rest world joint positions r_j (rest rotations are the identity);
-// joints [P, K] and weights [P, K] the influences.
+// joints [P, W] and weights [P, W] the influences.
 template <typename T>
 Tensor<T> skin(const Tensor<T>& transforms, const Tensor<T>& rest_points, const Tensor<T>& rest_joints,
                const Index& joints, const Tensor<T>& weights, bool directions);

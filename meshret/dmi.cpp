@@ -45,8 +45,8 @@ int64_t DmiPairs::valid_count() const {
   return n;
 }
 
-template <typename T>
-DmiPairs select_pairs(const Tensor<T>& p, const std::vector<uint8_t>& valid, const DmiLayout& layout) {
+template <typename Real>
+DmiPairs select_pairs(const Tensor<Real>& p, const std::vector<uint8_t>& valid, const DmiLayout& layout) {
   AG_CHECK(p.rank() == 3 && p.dim(2) == 3 && p.dim(1) == int64_t(valid.size()), "select_pairs: positions of shape ",
            p.shape(), " for ", valid.size(), " sensors");
   const int64_t N = p.dim(0), S = p.dim(1), half = layout.L / 2;
@@ -61,12 +61,12 @@ DmiPairs select_pairs(const Tensor<T>& p, const std::vector<uint8_t>& valid, con
     // depend on the thread count.
 #pragma omp parallel
     {
-      std::vector<std::pair<T, int64_t>> by_distance;
+      std::vector<std::pair<Real, int64_t>> by_distance;
 #pragma omp for schedule(static)
       for (int64_t n = 0; n < N; ++n)
         for (int64_t k = 0; k < gp.K; ++k) {
           const int64_t obs = layout.observers[g][k];
-          const T* pi = p.data() + (n * S + obs) * 3;
+          const Real* pi = p.data() + (n * S + obs) * 3;
           int64_t at = (n * gp.K + k) * gp.P;
           for (const std::vector<int64_t>& set : layout.target_sets[g]) {
             // Valid targets of this part by distance in this frame: the nearest and furthest
@@ -76,8 +76,8 @@ DmiPairs select_pairs(const Tensor<T>& p, const std::vector<uint8_t>& valid, con
             if (valid[obs])
               for (int64_t s : set)
                 if (valid[s]) {
-                  const T* pj = p.data() + (n * S + s) * 3;
-                  const T dx = pj[0] - pi[0], dy = pj[1] - pi[1], dz = pj[2] - pi[2];
+                  const Real* pj = p.data() + (n * S + s) * 3;
+                  const Real dx = pj[0] - pi[0], dy = pj[1] - pi[1], dz = pj[2] - pi[2];
                   by_distance.push_back({dx * dx + dy * dy + dz * dz, s});
                 }
             const int64_t count = int64_t(by_distance.size());
@@ -113,8 +113,8 @@ DmiPairs restrict_to_target(const DmiPairs& source, const std::vector<uint8_t>& 
   return out;
 }
 
-template <typename T>
-Tensor<T> pair_vectors(const PosedSensors<T>& posed, const GroupPairs& pairs) {
+template <typename Real>
+Tensor<Real> pair_vectors(const PosedSensors<Real>& posed, const GroupPairs& pairs) {
   const int64_t N = posed.p.dim(0), S = posed.p.dim(1);
   AG_CHECK(N == pairs.N, "pair_vectors: ", N, " posed frames for pairs selected on ", pairs.N);
   std::vector<int64_t> fi(pairs.i.size()), fj(pairs.j.size());
@@ -127,11 +127,11 @@ Tensor<T> pair_vectors(const PosedSensors<T>& posed, const GroupPairs& pairs) {
   return ag::reshape(pair_vectors_at(posed, fi, fj), {N, pairs.K, pairs.P, 3});
 }
 
-template <typename T>
-Tensor<T> pair_vectors_at(const PosedSensors<T>& posed, const std::vector<int64_t>& fi,
-                          const std::vector<int64_t>& fj) {
+template <typename Real>
+Tensor<Real> pair_vectors_at(const PosedSensors<Real>& posed, const std::vector<int64_t>& fi,
+                             const std::vector<int64_t>& fj) {
   const int64_t NS = posed.p.dim(0) * posed.p.dim(1);
-  const Tensor<T> p = ag::reshape(posed.p, {NS, 3}), t = ag::reshape(posed.t, {NS, 3, 3});
+  const Tensor<Real> p = ag::reshape(posed.p, {NS, 3}), t = ag::reshape(posed.t, {NS, 3, 3});
   const ag::Index index_i(fi), index_j(fj);
   return ag::solve3(ag::index_select(t, 0, index_i),
                     ag::sub(ag::index_select(p, 0, index_j), ag::index_select(p, 0, index_i)));

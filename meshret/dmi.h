@@ -58,19 +58,19 @@ struct DmiPairs {
 // Selects the pairs on the source: p [N, S, 3] posed source sensors, valid_source S. A pair is
 // valid when both sensors are valid; where a part has fewer than L valid sensors the rest are
 // padding (invalid, pointing at the observer itself).
-template <typename T>
-DmiPairs select_pairs(const Tensor<T>& p, const std::vector<uint8_t>& valid_source, const DmiLayout& layout);
+template <typename Real>
+DmiPairs select_pairs(const Tensor<Real>& p, const std::vector<uint8_t>& valid_source, const DmiLayout& layout);
 
 // M_tgt: the same pairs with those touching a sensor invalid on the target dropped.
 DmiPairs restrict_to_target(const DmiPairs& source, const std::vector<uint8_t>& valid_target);
 
 // d = t_i^-1 (p_j - p_i) for every pair of a group on posed sensors ([N, S, 3] and
 // [N, S, 3, 3]): [N, K, P, 3]. Differentiable in the posed sensors.
-template <typename T>
-Tensor<T> pair_vectors(const PosedSensors<T>& posed, const GroupPairs& pairs);
+template <typename Real>
+Tensor<Real> pair_vectors(const PosedSensors<Real>& posed, const GroupPairs& pairs);
 // The same for a list of M pairs given as flat indices n * S + sensor: [M, 3].
-template <typename T>
-Tensor<T> pair_vectors_at(const PosedSensors<T>& posed, const std::vector<int64_t>& flat_i,
-                          const std::vector<int64_t>& flat_j);
+template <typename Real>
+Tensor<Real> pair_vectors_at(const PosedSensors<Real>& posed, const std::vector<int64_t>& flat_i,
+                             const std::vector<int64_t>& flat_j);
 
 }  // namespace meshret

@@ -16,7 +16,7 @@
 // planted feet cannot both reach the floor (legs the residuals do not fit), b decides how much
 // of the compromise goes below it.
 //
-// Legend: T frames, J = 22 joints, P sampled foot points (both feet), K influences per point.
+// Legend: T frames, J = 22 joints, P sampled foot points (both feet), W influences per point.
 
 #include <array>
 
@@ -30,8 +30,8 @@ namespace meshret {
 using ag::Tensor;
 
 // The sampled foot points of a character, ready to be skinned: the left foot's first.
-template <typename T>
-struct FootPoints : SkinnedPoints<T> {  // rest_points [P, 3], joints and weights [P, K]
+template <typename Real>
+struct FootPoints : SkinnedPoints<Real> {  // rest_points [P, 3], joints and weights [P, W]
   std::vector<int> vertices;  // P: rows of the character's V
   int left_count = 0;
   double floor_y = 0;         // the character's rest floor
@@ -39,20 +39,20 @@ struct FootPoints : SkinnedPoints<T> {  // rest_points [P, 3], joints and weight
 };
 // At most points_per_foot per foot, by farthest-point sampling of the foot's vertices (even in
 // space, so that heel, toe tip and sole edges are all there: whichever touches first).
-template <typename T>
-FootPoints<T> make_foot_points(const geo::Character& c, int points_per_foot = 64);
+template <typename Real>
+FootPoints<Real> make_foot_points(const geo::Character& c, int points_per_foot = 64);
 
 // The source's planted frames of one window: per foot, T - 1 flags (foot_contacts).
 using FootContacts = std::array<std::vector<uint8_t>, kFeet>;
 
 // The term above for world transforms [T, J, 3, 4]; a scalar, differentiable in the transforms.
-template <typename T>
-Tensor<T> foot_penalty(const FootPoints<T>& feet, const FootContacts& planted, const Tensor<T>& transforms, double R,
-                       double speed_weight = 1, double below_weight = 1);
+template <typename Real>
+Tensor<Real> foot_penalty(const FootPoints<Real>& feet, const FootContacts& planted, const Tensor<Real>& transforms,
+                          double R, double speed_weight = 1, double below_weight = 1);
 
 // The source's planted frames from its world transforms [T, J, 3, 4] (data, no gradient).
-template <typename T>
-FootContacts planted_frames(const geo::Character& source, const Tensor<T>& transforms, double frame_time,
+template <typename Real>
+FootContacts planted_frames(const geo::Character& source, const Tensor<Real>& transforms, double frame_time,
                             const FootContactOptions& options = {});
 
 }  // namespace meshret

@@ -12,22 +12,22 @@ Sample<float> sample_of(const PreparedCharacter& source, const PreparedCharacter
   return s;
 }
 
-template <typename T>
-Tensor<T> loss_rec(const Tensor<T>& q_pred, const Tensor<T>& q_source) {
-  const Tensor<T> diff = ag::sub(q_pred, q_source);
+template <typename Real>
+Tensor<Real> loss_rec(const Tensor<Real>& q_pred, const Tensor<Real>& q_source) {
+  const Tensor<Real> diff = ag::sub(q_pred, q_source);
   return ag::mean(ag::mul(diff, diff));
 }
 
-template <typename T>
-Tensor<T> loss_spine(const Tensor<T>& q_pred, const Tensor<T>& q_source) {
+template <typename Real>
+Tensor<Real> loss_spine(const Tensor<Real>& q_pred, const Tensor<Real>& q_source) {
   const ag::Index spine(std::vector<int64_t>{geo::Spine, geo::Spine1, geo::Spine2});
   return loss_rec(ag::index_select(q_pred, 2, spine), ag::index_select(q_source, 2, spine));
 }
 
-template <typename T>
-Tensor<T> loss_dmi(const std::array<Tensor<T>, kGroups>& d_source, const std::array<Tensor<T>, kGroups>& d_pred,
-                   const DmiPairs& target_pairs, int64_t batch) {
-  Tensor<T> total = Tensor<T>::scalar(0);
+template <typename Real>
+Tensor<Real> loss_dmi(const std::array<Tensor<Real>, kGroups>& d_source,
+                      const std::array<Tensor<Real>, kGroups>& d_pred, const DmiPairs& target_pairs, int64_t batch) {
+  Tensor<Real> total = Tensor<Real>::scalar(0);
   for (int g = 0; g < kGroups; ++g) {
     const GroupPairs& pairs = target_pairs.groups[g];
     const int64_t n = int64_t(pairs.valid.size());
@@ -37,22 +37,23 @@ Tensor<T> loss_dmi(const std::array<Tensor<T>, kGroups>& d_source, const std::ar
              " samples");
     // Each valid pair weighs 1 / (its sample's valid pairs x batch): the per-sample mean, then the batch mean.
     const int64_t per_sample = n / batch;
-    std::vector<T> weight(n, T(0));
+    std::vector<Real> weight(n, Real(0));
     for (int64_t b = 0; b < batch; ++b) {
       const auto first = pairs.valid.begin() + b * per_sample;
       const int64_t count = std::count(first, first + per_sample, uint8_t(1));
       for (int64_t q = b * per_sample; q < (b + 1) * per_sample; ++q)
-        if (pairs.valid[q]) weight[q] = T(1) / T(count * batch);
+        if (pairs.valid[q]) weight[q] = Real(1) / Real(count * batch);
     }
-    const Tensor<T> cos = ag::cosine_similarity(d_source[g], d_pred[g], -1);  // [N, K, P]
-    total = ag::add(total, ag::sum(ag::mul(ag::add_scalar(ag::neg(cos), T(1)), Tensor<T>::from_values(cos.shape(), weight))));
+    const Tensor<Real> cos = ag::cosine_similarity(d_source[g], d_pred[g], -1);  // [N, K, P]
+    total = ag::add(
+        total, ag::sum(ag::mul(ag::add_scalar(ag::neg(cos), Real(1)), Tensor<Real>::from_values(cos.shape(), weight))));
   }
   return total;
 }
 
-template <typename T>
-Tensor<T> loss_ee(const Tensor<T>& ee_pred, const Tensor<T>& ee_source) {
-  const Tensor<T> diff = ag::sub(ee_pred, ee_source);
+template <typename Real>
+Tensor<Real> loss_ee(const Tensor<Real>& ee_pred, const Tensor<Real>& ee_source) {
+  const Tensor<Real> diff = ag::sub(ee_pred, ee_source);
   return ag::mean(ag::mul(diff, diff));
 }
 
@@ -71,40 +72,40 @@ std::vector<int64_t> end_effector_sensors(const std::vector<int>& bones, const s
   return out;
 }
 
-template <typename T>
-Tensor<T> sensor_velocities(const Tensor<T>& p, const Tensor<T>& root, const std::vector<int64_t>& sensors, int64_t B,
-                            double height) {
+template <typename Real>
+Tensor<Real> sensor_velocities(const Tensor<Real>& p, const Tensor<Real>& root, const std::vector<int64_t>& sensors,
+                               int64_t B, double height) {
   AG_CHECK(p.rank() == 3 && p.dim(2) == 3 && root.shape() == ag::Shape({p.dim(0), 3}) && B > 0 && p.dim(0) % B == 0,
            "sensor_velocities: sensors of shape ", p.shape(), " and root of shape ", root.shape(), " for ", B,
            " windows");
   const int64_t N = p.dim(0), frames = N / B, E = int64_t(sensors.size());
-  const Tensor<T> local = ag::sub(ag::index_select(p, 1, ag::Index(sensors)), ag::reshape(root, {N, 1, 3}));
-  const Tensor<T> x = ag::mul_scalar(ag::reshape(local, {B, frames, E, 3}), T(1 / height));
+  const Tensor<Real> local = ag::sub(ag::index_select(p, 1, ag::Index(sensors)), ag::reshape(root, {N, 1, 3}));
+  const Tensor<Real> x = ag::mul_scalar(ag::reshape(local, {B, frames, E, 3}), Real(1 / height));
   return ag::sub(ag::slice(x, 1, 1, frames), ag::slice(x, 1, 0, frames - 1));
 }
 
-template <typename T>
-Tensor<T> softplus(const Tensor<T>& x) {
+template <typename Real>
+Tensor<Real> softplus(const Tensor<Real>& x) {
   // log(1 + e^x) = max(x, 0) + log(1 + e^-|x|), stable for large |x|.
-  return ag::add(ag::relu(x), ag::log(ag::add_scalar(ag::exp(ag::neg(ag::abs(x))), T(1))));
+  return ag::add(ag::relu(x), ag::log(ag::add_scalar(ag::exp(ag::neg(ag::abs(x))), Real(1))));
 }
 
-template <typename T>
-Tensor<T> loss_adv_generator(const Tensor<T>& fake_scores) {
+template <typename Real>
+Tensor<Real> loss_adv_generator(const Tensor<Real>& fake_scores) {
   return ag::mean(softplus(ag::neg(fake_scores)));
 }
 
-template <typename T>
-Tensor<T> loss_adv_discriminator(const Tensor<T>& real_scores, const Tensor<T>& fake_scores) {
+template <typename Real>
+Tensor<Real> loss_adv_discriminator(const Tensor<Real>& real_scores, const Tensor<Real>& fake_scores) {
   return ag::add(ag::mean(softplus(ag::neg(real_scores))), ag::mean(softplus(fake_scores)));
 }
 
 namespace {
 
 // [B, S, 14] and the [B, S] mask from one character's [S, 14] features.
-template <typename T>
-Tensor<T> repeat_batch(const Tensor<T>& features, int64_t B) {
-  std::vector<Tensor<T>> copies(B, features);
+template <typename Real>
+Tensor<Real> repeat_batch(const Tensor<Real>& features, int64_t B) {
+  std::vector<Tensor<Real>> copies(B, features);
   return ag::stack(copies, 0);
 }
 ag::Mask repeat_mask(const std::vector<uint8_t>& valid, int64_t B) {
@@ -115,15 +116,15 @@ ag::Mask repeat_mask(const std::vector<uint8_t>& valid, int64_t B) {
 
 }  // namespace
 
-template <typename T>
-void prepare_sample(const Sample<T>& s, const DmiLayout& layout, PreparedSample<T>& p) {
+template <typename Real>
+void prepare_sample(const Sample<Real>& s, const DmiLayout& layout, PreparedSample<Real>& p) {
   const int64_t B = s.q_source.dim(0), frames = s.q_source.dim(1), N = B * frames;
-  std::array<Tensor<T>, kGroups> features;
+  std::array<Tensor<Real>, kGroups> features;
   {
     ag::NoGradGuard no_grad;
     p.transforms_a = pose_skeleton(*s.rig_source, rot6d_to_matrix(ag::reshape(s.q_source, {N, kJoints, 6})),
                                    ag::reshape(s.root_source, {N, 3}));
-    const PosedSensors<T> posed_a = pose_sensors(*s.rig_source, p.transforms_a);
+    const PosedSensors<Real> posed_a = pose_sensors(*s.rig_source, p.transforms_a);
     p.sensors_a = posed_a.p;
     p.pairs = select_pairs(posed_a.p, s.rig_source->valid, layout);
     for (int g = 0; g < kGroups; ++g) {
@@ -167,17 +168,17 @@ ag::Mask concat_masks(const std::vector<const ag::Mask*>& parts) {
 
 }  // namespace
 
-template <typename T>
-void prepare_batch(const std::vector<Sample<T>>& batch, const DmiLayout& layout, PreparedBatch<T>& out) {
+template <typename Real>
+void prepare_batch(const std::vector<Sample<Real>>& batch, const DmiLayout& layout, PreparedBatch<Real>& out) {
   AG_CHECK(!batch.empty(), "prepare_batch: no samples");
   out.samples.clear();
-  std::vector<Tensor<T>> q, geometry_source, geometry_target, ee_velocity;
-  std::array<std::vector<Tensor<T>>, kGroups> features;
+  std::vector<Tensor<Real>> q, geometry_source, geometry_target, ee_velocity;
+  std::array<std::vector<Tensor<Real>>, kGroups> features;
   std::array<std::vector<const GroupPairs*>, kGroups> pairs;
   std::vector<const ag::Mask*> valid_source, valid_target;
-  for (const Sample<T>& s : batch) {
-    out.samples.push_back(std::make_unique<PreparedSample<T>>());
-    PreparedSample<T>& p = *out.samples.back();
+  for (const Sample<Real>& s : batch) {
+    out.samples.push_back(std::make_unique<PreparedSample<Real>>());
+    PreparedSample<Real>& p = *out.samples.back();
     prepare_sample(s, layout, p);
     q.push_back(p.in.q_source);
     geometry_source.push_back(p.in.geometry_source);
@@ -200,39 +201,41 @@ void prepare_batch(const std::vector<Sample<T>>& batch, const DmiLayout& layout,
   out.in.ee_velocity_source = ag::concat(ee_velocity, 0);
 }
 
-template <typename T>
-Tensor<T> predict(MeshRetModel<T>& model, const Sample<T>& s) {
-  PreparedSample<T> p;
+template <typename Real>
+Tensor<Real> predict(MeshRetModel<Real>& model, const Sample<Real>& s) {
+  PreparedSample<Real> p;
   prepare_sample(s, model.layout(), p);
   return model.forward(p.in);
 }
 
-template <typename T>
-Tensor<T> end_effector_velocity_input(const Tensor<T>& p, const Tensor<T>& root, const std::vector<int>& sensor_bones,
-                                      const std::vector<uint8_t>& valid, int64_t B, double height) {
+template <typename Real>
+Tensor<Real> end_effector_velocity_input(const Tensor<Real>& p, const Tensor<Real>& root,
+                                         const std::vector<int>& sensor_bones, const std::vector<uint8_t>& valid,
+                                         int64_t B, double height) {
   const std::vector<int64_t> sensors = end_effector_input_sensors(sensor_bones);
   const int64_t frames = p.dim(0) / std::max<int64_t>(B, 1), E = int64_t(sensors.size());
-  if (frames < 2) return Tensor<T>::zeros({B, frames, E, 3});
-  const Tensor<T> v = sensor_velocities(p, root, sensors, B, height);  // [B, T - 1, E, 3]
+  if (frames < 2) return Tensor<Real>::zeros({B, frames, E, 3});
+  const Tensor<Real> v = sensor_velocities(p, root, sensors, B, height);  // [B, T - 1, E, 3]
   std::vector<uint8_t> keep(static_cast<size_t>(E));
   for (int64_t e = 0; e < E; ++e) keep[size_t(e)] = valid[size_t(sensors[size_t(e)])];
-  const Tensor<T> padded = ag::concat<T>({v, ag::slice(v, 1, frames - 2, frames - 1)}, 1);
-  return ag::where(ag::Mask(ag::Shape{1, 1, E, 1}, keep), padded, Tensor<T>::zeros({1}));
+  const Tensor<Real> padded = ag::concat<Real>({v, ag::slice(v, 1, frames - 2, frames - 1)}, 1);
+  return ag::where(ag::Mask(ag::Shape{1, 1, E, 1}, keep), padded, Tensor<Real>::zeros({1}));
 }
 
 namespace {
 
 // The unweighted terms of one sample's prediction q_pred [B, T, J, 6], each a mean over its windows.
-template <typename T>
-LossTerms<T> sample_terms(const Tensor<T>& q_pred, const PreparedSample<T>& p, const Sample<T>& s) {
+template <typename Real>
+LossTerms<Real> sample_terms(const Tensor<Real>& q_pred, const PreparedSample<Real>& p, const Sample<Real>& s) {
   const int64_t B = s.q_source.dim(0), frames = s.q_source.dim(1), N = B * frames;
-  LossTerms<T> out;
-  const Tensor<T> root_a = ag::reshape(s.root_source, {N, 3});
-  const Tensor<T> root_b = ag::mul_scalar(root_a, T(s.target->hip_height / s.source->hip_height));
-  const Tensor<T> transforms_b = pose_skeleton(*s.rig_target, rot6d_to_matrix(ag::reshape(q_pred, {N, kJoints, 6})), root_b);
-  const PosedSensors<T> posed_b = pose_sensors(*s.rig_target, transforms_b);
+  LossTerms<Real> out;
+  const Tensor<Real> root_a = ag::reshape(s.root_source, {N, 3});
+  const Tensor<Real> root_b = ag::mul_scalar(root_a, Real(s.target->hip_height / s.source->hip_height));
+  const Tensor<Real> transforms_b =
+      pose_skeleton(*s.rig_target, rot6d_to_matrix(ag::reshape(q_pred, {N, kJoints, 6})), root_b);
+  const PosedSensors<Real> posed_b = pose_sensors(*s.rig_target, transforms_b);
   const DmiPairs target_pairs = restrict_to_target(p.pairs, s.rig_target->valid);
-  std::array<Tensor<T>, kGroups> d_pred;
+  std::array<Tensor<Real>, kGroups> d_pred;
   for (int g = 0; g < kGroups; ++g) d_pred[g] = pair_vectors(posed_b, target_pairs.groups[g]);
   out.dmi_pairs = target_pairs.valid_count();
 
@@ -244,7 +247,7 @@ LossTerms<T> sample_terms(const Tensor<T>& q_pred, const PreparedSample<T>& p, c
   if (s.q_teacher.defined()) {
     AG_CHECK(s.q_teacher.shape() == q_pred.shape(), "prediction_loss: a teacher of shape ", s.q_teacher.shape(),
              " for a prediction of shape ", q_pred.shape());
-    Tensor<T> sensors_teacher;
+    Tensor<Real> sensors_teacher;
     {
       ag::NoGradGuard no_grad;
       sensors_teacher =
@@ -259,39 +262,39 @@ LossTerms<T> sample_terms(const Tensor<T>& q_pred, const PreparedSample<T>& p, c
     out.ee_velocity = loss_rec(sensor_velocities(posed_b.p, root_b, ends, B, s.target->height),
                                sensor_velocities(p.sensors_a, root_a, ends, B, s.source->height));
   } else {
-    out.ee_velocity = Tensor<T>::scalar(0);
+    out.ee_velocity = Tensor<Real>::scalar(0);
   }
   return out;
 }
 
 }  // namespace
 
-template <typename T>
-Tensor<T> loss_distill(const Tensor<T>& q_pred, const Tensor<T>& q_teacher, const Tensor<T>& sensors_pred,
-                       const Tensor<T>& sensors_teacher, double arm_radius) {
+template <typename Real>
+Tensor<Real> loss_distill(const Tensor<Real>& q_pred, const Tensor<Real>& q_teacher, const Tensor<Real>& sensors_pred,
+                          const Tensor<Real>& sensors_teacher, double arm_radius) {
   AG_CHECK(arm_radius > 0, "loss_distill: the arm radius is ", arm_radius);
   AG_CHECK(sensors_pred.shape() == sensors_teacher.shape(), "loss_distill: sensors of shapes ", sensors_pred.shape(),
            " and ", sensors_teacher.shape());
-  const Tensor<T> rotations = loss_rec(q_pred, q_teacher);
-  const Tensor<T> apart = ag::mul_scalar(ag::sub(sensors_pred, sensors_teacher), T(1 / arm_radius));
+  const Tensor<Real> rotations = loss_rec(q_pred, q_teacher);
+  const Tensor<Real> apart = ag::mul_scalar(ag::sub(sensors_pred, sensors_teacher), Real(1 / arm_radius));
   // Mean over sensors of the squared distance: 3 x the mean over their coordinates.
-  return ag::add(rotations, ag::mul_scalar(ag::mean(ag::mul(apart, apart)), T(3)));
+  return ag::add(rotations, ag::mul_scalar(ag::mean(ag::mul(apart, apart)), Real(3)));
 }
 
-template <typename T>
-LossTerms<T> prediction_loss(const Tensor<T>& q_pred, const PreparedBatch<T>& p, const std::vector<Sample<T>>& batch,
-                             nn::TemporalDiscriminator<T>* discriminator, const LossWeights& w,
-                             const BatchTotals& totals) {
+template <typename Real>
+LossTerms<Real> prediction_loss(const Tensor<Real>& q_pred, const PreparedBatch<Real>& p,
+                                const std::vector<Sample<Real>>& batch, nn::TemporalDiscriminator<Real>* discriminator,
+                                const LossWeights& w, const BatchTotals& totals) {
   AG_CHECK(p.samples.size() == batch.size(), "prediction_loss: ", p.samples.size(), " prepared samples for ",
            batch.size());
   const int64_t windows = q_pred.dim(0), frames = q_pred.dim(1);
-  LossTerms<T> out;
+  LossTerms<Real> out;
   out.q_pred = q_pred;
-  const std::array<Tensor<T>*, kLossTerms> terms = out.values();  // adv is summed apart, below
-  for (Tensor<T>* t : terms) *t = Tensor<T>::scalar(0);
-  out.distill = Tensor<T>::scalar(0);
+  const std::array<Tensor<Real>*, kLossTerms> terms = out.values();  // adv is summed apart, below
+  for (Tensor<Real>* t : terms) *t = Tensor<Real>::scalar(0);
+  out.distill = Tensor<Real>::scalar(0);
   int64_t taught = 0;  // windows with a teacher
-  for (const Sample<T>& s : batch)
+  for (const Sample<Real>& s : batch)
     if (s.q_teacher.defined()) taught += s.q_source.dim(0);
   const int64_t all_windows = totals.windows > 0 ? totals.windows : windows;
   const int64_t all_taught = totals.taught > 0 ? totals.taught : taught;
@@ -299,36 +302,36 @@ LossTerms<T> prediction_loss(const Tensor<T>& q_pred, const PreparedBatch<T>& p,
   for (size_t k = 0; k < batch.size(); ++k) {
     const int64_t B = batch[k].q_source.dim(0);
     AG_CHECK(first + B <= windows, "prediction_loss: ", windows, " predicted windows for more samples");
-    const LossTerms<T> one = sample_terms(ag::slice(q_pred, 0, first, first + B), *p.samples[k], batch[k]);
-    const std::array<const Tensor<T>*, kLossTerms> values = one.values();
-    const T share = T(double(B) / double(all_windows));  // each term is then the mean over all windows
+    const LossTerms<Real> one = sample_terms(ag::slice(q_pred, 0, first, first + B), *p.samples[k], batch[k]);
+    const std::array<const Tensor<Real>*, kLossTerms> values = one.values();
+    const Real share = Real(double(B) / double(all_windows));  // each term is then the mean over all windows
     for (int t = 0; t < kLossTerms; ++t)
       if (t != kAdvTerm) *terms[t] = ag::add(*terms[t], ag::mul_scalar(*values[t], share));
     if (one.distill.defined())
-      out.distill = ag::add(out.distill, ag::mul_scalar(one.distill, T(double(B) / double(all_taught))));
+      out.distill = ag::add(out.distill, ag::mul_scalar(one.distill, Real(double(B) / double(all_taught))));
     out.dmi_pairs += one.dmi_pairs;
     first += B;
   }
   AG_CHECK(first == windows, "prediction_loss: ", windows, " predicted windows for ", first);
   const std::array<double, kLossTerms> weights = w.values();
-  out.total = ag::mul_scalar(*terms[0], T(weights[0]));
+  out.total = ag::mul_scalar(*terms[0], Real(weights[0]));
   for (int t = 1; t < kLossTerms; ++t)
-    if (t != kAdvTerm) out.total = ag::add(out.total, ag::mul_scalar(*terms[t], T(weights[t])));
-  if (w.distill > 0 && taught > 0) out.total = ag::add(out.total, ag::mul_scalar(out.distill, T(w.distill)));
+    if (t != kAdvTerm) out.total = ag::add(out.total, ag::mul_scalar(*terms[t], Real(weights[t])));
+  if (w.distill > 0 && taught > 0) out.total = ag::add(out.total, ag::mul_scalar(out.distill, Real(w.distill)));
   if (discriminator) {
     out.adv = loss_adv_generator(discriminator->forward(ag::reshape(q_pred, {windows, frames, kJoints * 6})));
-    if (all_windows != windows) out.adv = ag::mul_scalar(out.adv, T(double(windows) / double(all_windows)));
-    out.total = ag::add(out.total, ag::mul_scalar(out.adv, T(w.adv)));
+    if (all_windows != windows) out.adv = ag::mul_scalar(out.adv, Real(double(windows) / double(all_windows)));
+    out.total = ag::add(out.total, ag::mul_scalar(out.adv, Real(w.adv)));
   } else {
-    out.adv = Tensor<T>::scalar(0);
+    out.adv = Tensor<Real>::scalar(0);
   }
   return out;
 }
 
-template <typename T>
-std::array<double, LossWeights::kTerms> output_gradient_norms(const Tensor<T>& q_pred, const PreparedBatch<T>& p,
-                                                              const std::vector<Sample<T>>& batch,
-                                                              nn::TemporalDiscriminator<T>* discriminator,
+template <typename Real>
+std::array<double, LossWeights::kTerms> output_gradient_norms(const Tensor<Real>& q_pred, const PreparedBatch<Real>& p,
+                                                              const std::vector<Sample<Real>>& batch,
+                                                              nn::TemporalDiscriminator<Real>* discriminator,
                                                               const LossWeights& w) {
   std::array<double, LossWeights::kTerms> norms{};
   const std::array<double, LossWeights::kTerms> given = w.values();
@@ -337,65 +340,67 @@ std::array<double, LossWeights::kTerms> output_gradient_norms(const Tensor<T>& q
     if (k == kAdv && !discriminator) continue;
     LossWeights only{0, 0, 0, 0, 0, 0};
     *only.values()[k] = given[k];
-    Tensor<T> q = q_pred.detach();
+    Tensor<Real> q = q_pred.detach();
     q.set_requires_grad(true);
     prediction_loss(q, p, batch, k == kAdv ? discriminator : nullptr, only).total.backward();
     double sum = 0;
-    for (const T v : q.grad().to_vector()) sum += double(v) * double(v);
+    for (const Real v : q.grad().to_vector()) sum += double(v) * double(v);
     norms[k] = std::sqrt(sum);
   }
   return norms;
 }
 
-template <typename T>
-double distill_gradient_norm(const Tensor<T>& q_pred, const PreparedBatch<T>& p, const std::vector<Sample<T>>& batch,
-                             double weight) {
+template <typename Real>
+double distill_gradient_norm(const Tensor<Real>& q_pred, const PreparedBatch<Real>& p,
+                             const std::vector<Sample<Real>>& batch, double weight) {
   LossWeights only{0, 0, 0, 0, 0, 0};
   only.distill = weight;
-  Tensor<T> q = q_pred.detach();
+  Tensor<Real> q = q_pred.detach();
   q.set_requires_grad(true);
-  Tensor<T> total = prediction_loss<T>(q, p, batch, nullptr, only).total;
+  Tensor<Real> total = prediction_loss<Real>(q, p, batch, nullptr, only).total;
   if (!total.requires_grad()) return 0;  // no teacher: the total is a constant 0
   total.backward();
   double sum = 0;
-  for (const T v : q.grad().to_vector()) sum += double(v) * double(v);
+  for (const Real v : q.grad().to_vector()) sum += double(v) * double(v);
   return std::sqrt(sum);
 }
 
-template <typename T>
-LossTerms<T> generator_loss(MeshRetModel<T>& model, nn::TemporalDiscriminator<T>* discriminator,
-                            const std::vector<Sample<T>>& batch, const LossWeights& w) {
-  PreparedBatch<T> p;
+template <typename Real>
+LossTerms<Real> generator_loss(MeshRetModel<Real>& model, nn::TemporalDiscriminator<Real>* discriminator,
+                               const std::vector<Sample<Real>>& batch, const LossWeights& w) {
+  PreparedBatch<Real> p;
   prepare_batch(batch, model.layout(), p);
   return prediction_loss(model.forward(p.in), p, batch, discriminator, w);
 }
 
-#define MESHRET_INSTANTIATE(T)                                                                               \
-  template Tensor<T> loss_rec(const Tensor<T>&, const Tensor<T>&);                                           \
-  template Tensor<T> loss_spine(const Tensor<T>&, const Tensor<T>&);                                         \
-  template Tensor<T> loss_dmi(const std::array<Tensor<T>, kGroups>&, const std::array<Tensor<T>, kGroups>&,  \
-                              const DmiPairs&, int64_t);                                                     \
-  template Tensor<T> loss_ee(const Tensor<T>&, const Tensor<T>&);                                            \
-  template Tensor<T> loss_distill(const Tensor<T>&, const Tensor<T>&, const Tensor<T>&, const Tensor<T>&, double); \
-  template Tensor<T> sensor_velocities(const Tensor<T>&, const Tensor<T>&, const std::vector<int64_t>&,      \
-                                       int64_t, double);                                                     \
-  template Tensor<T> end_effector_velocity_input(const Tensor<T>&, const Tensor<T>&, const std::vector<int>&, \
-                                                 const std::vector<uint8_t>&, int64_t, double);              \
-  template Tensor<T> softplus(const Tensor<T>&);                                                             \
-  template Tensor<T> loss_adv_generator(const Tensor<T>&);                                                   \
-  template Tensor<T> loss_adv_discriminator(const Tensor<T>&, const Tensor<T>&);                             \
-  template void prepare_sample(const Sample<T>&, const DmiLayout&, PreparedSample<T>&);                      \
-  template void prepare_batch(const std::vector<Sample<T>>&, const DmiLayout&, PreparedBatch<T>&);           \
-  template Tensor<T> predict(MeshRetModel<T>&, const Sample<T>&);                                            \
-  template LossTerms<T> prediction_loss(const Tensor<T>&, const PreparedBatch<T>&, const std::vector<Sample<T>>&, \
-                                        nn::TemporalDiscriminator<T>*, const LossWeights&, const BatchTotals&);   \
-  template double distill_gradient_norm(const Tensor<T>&, const PreparedBatch<T>&, const std::vector<Sample<T>>&, \
-                                        double);                                                             \
-  template LossTerms<T> generator_loss(MeshRetModel<T>&, nn::TemporalDiscriminator<T>*,                      \
-                                       const std::vector<Sample<T>>&, const LossWeights&);                   \
-  template std::array<double, LossWeights::kTerms> output_gradient_norms(                                    \
-      const Tensor<T>&, const PreparedBatch<T>&, const std::vector<Sample<T>>&, nn::TemporalDiscriminator<T>*, \
-      const LossWeights&);
+#define MESHRET_INSTANTIATE(Real)                                                                                      \
+  template Tensor<Real> loss_rec(const Tensor<Real>&, const Tensor<Real>&);                                            \
+  template Tensor<Real> loss_spine(const Tensor<Real>&, const Tensor<Real>&);                                          \
+  template Tensor<Real> loss_dmi(const std::array<Tensor<Real>, kGroups>&, const std::array<Tensor<Real>, kGroups>&,   \
+                                 const DmiPairs&, int64_t);                                                            \
+  template Tensor<Real> loss_ee(const Tensor<Real>&, const Tensor<Real>&);                                             \
+  template Tensor<Real> loss_distill(const Tensor<Real>&, const Tensor<Real>&, const Tensor<Real>&,                    \
+                                     const Tensor<Real>&, double);                                                     \
+  template Tensor<Real> sensor_velocities(const Tensor<Real>&, const Tensor<Real>&, const std::vector<int64_t>&,       \
+                                          int64_t, double);                                                            \
+  template Tensor<Real> end_effector_velocity_input(const Tensor<Real>&, const Tensor<Real>&, const std::vector<int>&, \
+                                                    const std::vector<uint8_t>&, int64_t, double);                     \
+  template Tensor<Real> softplus(const Tensor<Real>&);                                                                 \
+  template Tensor<Real> loss_adv_generator(const Tensor<Real>&);                                                       \
+  template Tensor<Real> loss_adv_discriminator(const Tensor<Real>&, const Tensor<Real>&);                              \
+  template void prepare_sample(const Sample<Real>&, const DmiLayout&, PreparedSample<Real>&);                          \
+  template void prepare_batch(const std::vector<Sample<Real>>&, const DmiLayout&, PreparedBatch<Real>&);               \
+  template Tensor<Real> predict(MeshRetModel<Real>&, const Sample<Real>&);                                             \
+  template LossTerms<Real> prediction_loss(const Tensor<Real>&, const PreparedBatch<Real>&,                            \
+                                           const std::vector<Sample<Real>>&, nn::TemporalDiscriminator<Real>*,         \
+                                           const LossWeights&, const BatchTotals&);                                    \
+  template double distill_gradient_norm(const Tensor<Real>&, const PreparedBatch<Real>&,                               \
+                                        const std::vector<Sample<Real>>&, double);                                     \
+  template LossTerms<Real> generator_loss(MeshRetModel<Real>&, nn::TemporalDiscriminator<Real>*,                       \
+                                          const std::vector<Sample<Real>>&, const LossWeights&);                       \
+  template std::array<double, LossWeights::kTerms> output_gradient_norms(                                              \
+      const Tensor<Real>&, const PreparedBatch<Real>&, const std::vector<Sample<Real>>&,                               \
+      nn::TemporalDiscriminator<Real>*, const LossWeights&);
 MESHRET_INSTANTIATE(float)
 MESHRET_INSTANTIATE(double)
 

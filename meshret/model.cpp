@@ -32,64 +32,64 @@ nn::TransformerConfig transformer_config(const ModelConfig& c) {
 }
 }  // namespace
 
-template <typename T>
-Tensor<T> geometry_features(const geo::Character& c, const SensorSet& s) {
-  Tensor<T> f = Tensor<T>::zeros({s.size(), kGeometryFeatures});
+template <typename Real>
+Tensor<Real> geometry_features(const geo::Character& c, const SensorSet& s) {
+  Tensor<Real> f = Tensor<Real>::zeros({s.size(), kGeometryFeatures});
   const Eigen::Vector3d hips = c.rest_joints.row(0).transpose();
   for (int i = 0; i < s.size(); ++i) {
-    T* row = f.data() + i * kGeometryFeatures;
+    Real* row = f.data() + i * kGeometryFeatures;
     if (s.valid[i]) {
-      for (int k = 0; k < 3; ++k) row[k] = T((s.position(i, k) - hips[k]) / c.height);
+      for (int k = 0; k < 3; ++k) row[k] = Real((s.position(i, k) - hips[k]) / c.height);
       for (int r = 0; r < 3; ++r)
-        for (int k = 0; k < 3; ++k) row[3 + r * 3 + k] = T(s.frame[i](r, k));
+        for (int k = 0; k < 3; ++k) row[3 + r * 3 + k] = Real(s.frame[i](r, k));
     }
-    row[12] = T(s.coords[i].l);
-    row[13] = T(s.coords[i].phi / (2 * M_PI));
+    row[12] = Real(s.coords[i].l);
+    row[13] = Real(s.coords[i].phi / (2 * M_PI));
   }
   return f;
 }
 
-template <typename T>
-Tensor<T> pair_features(const Tensor<T>& d, double height) {
+template <typename Real>
+Tensor<Real> pair_features(const Tensor<Real>& d, double height) {
   AG_CHECK(d.rank() >= 1 && d.dim(-1) == 3, "pair_features: pair vectors of shape ", d.shape());
   std::vector<int64_t> dims = d.shape().dims();
   dims.back() = kPairFeatures;
-  Tensor<T> f = Tensor<T>::empty(ag::Shape(dims));
-  const T* in = d.data();
-  T* out = f.data();
+  Tensor<Real> f = Tensor<Real>::empty(ag::Shape(dims));
+  const Real* in = d.data();
+  Real* out = f.data();
   for (int64_t q = 0; q < d.numel() / 3; ++q, in += 3, out += kPairFeatures) {
     const double norm = std::sqrt(double(in[0]) * in[0] + double(in[1]) * in[1] + double(in[2]) * in[2]);
     const double inv = norm > 0 ? 1 / norm : 0;
-    for (int k = 0; k < 3; ++k) out[k] = T(in[k] * inv);
-    out[3] = T(norm / height);
+    for (int k = 0; k < 3; ++k) out[k] = Real(in[k] * inv);
+    out[3] = Real(norm / height);
   }
   return f;
 }
 
-template <typename T>
-Tensor<T> with_relative_root(const Tensor<T>& q) {
+template <typename Real>
+Tensor<Real> with_relative_root(const Tensor<Real>& q) {
   AG_CHECK(q.rank() == 4 && q.dim(2) == kJoints && q.dim(3) == 6, "with_relative_root: rotations of shape ",
            q.shape(), ", expected [B, T, 22, 6]");
   const int64_t B = q.dim(0), frames = q.dim(1), stride = kJoints * 6;
-  std::vector<T> v = q.detach().to_vector();
+  std::vector<Real> v = q.detach().to_vector();
   for (int64_t b = 0; b < B; ++b) {
     // R_0 from the first frame's 6-D root (Gram-Schmidt of its two columns); R_0^T applied to both
     // columns of every frame's root gives R_0^T R_t once orthonormalised, since rotations commute
     // with Gram-Schmidt.
-    const T* first = v.data() + b * frames * stride;
+    const Real* first = v.data() + b * frames * stride;
     const Eigen::Vector3d a1(first[0], first[1], first[2]), a2(first[3], first[4], first[5]);
     const Eigen::Vector3d b1 = a1.normalized(), b2 = (a2 - b1.dot(a2) * b1).normalized();
     Eigen::Matrix3d r0;
     r0 << b1, b2, b1.cross(b2);
     for (int64_t t = 0; t < frames; ++t) {
-      T* root = v.data() + (b * frames + t) * stride;
+      Real* root = v.data() + (b * frames + t) * stride;
       for (int c = 0; c < 2; ++c) {
         const Eigen::Vector3d col = r0.transpose() * Eigen::Vector3d(root[3 * c], root[3 * c + 1], root[3 * c + 2]);
-        for (int k = 0; k < 3; ++k) root[3 * c + k] = T(col[k]);
+        for (int k = 0; k < 3; ++k) root[3 * c + k] = Real(col[k]);
       }
     }
   }
-  return Tensor<T>::from_values(q.shape(), v);
+  return Tensor<Real>::from_values(q.shape(), v);
 }
 
 bool is_end_effector_bone(int joint) {
@@ -104,8 +104,8 @@ std::vector<int64_t> end_effector_input_sensors(const std::vector<int>& sensor_b
   return out;
 }
 
-template <typename T>
-MeshRetModel<T>::MeshRetModel(const ModelConfig& c, const std::vector<SensorCoord>& coords, ag::Rng& rng)
+template <typename Real>
+MeshRetModel<Real>::MeshRetModel(const ModelConfig& c, const std::vector<SensorCoord>& coords, ag::Rng& rng)
     : config_(c),
       coords_(coords),
       layout_(make_dmi_layout(coords, c.pairs_per_part)),
@@ -122,8 +122,9 @@ MeshRetModel<T>::MeshRetModel(const ModelConfig& c, const std::vector<SensorCoor
   for (int g = 0; g < kGroups; ++g) {
     const std::string name = "dmi." + interaction_groups()[g].name;
     const int64_t sensor_out = c.dmi_sensor_widths.back();
-    dmi_sensor_.push_back(std::make_unique<nn::BlockPointNet<T>>(pair_features, c.dmi_sensor_widths, sensor_out, rng));
-    dmi_frame_.push_back(std::make_unique<nn::BlockPointNet<T>>(sensor_out, c.dmi_frame_widths, c.d_model, rng));
+    dmi_sensor_.push_back(
+        std::make_unique<nn::BlockPointNet<Real>>(pair_features, c.dmi_sensor_widths, sensor_out, rng));
+    dmi_frame_.push_back(std::make_unique<nn::BlockPointNet<Real>>(sensor_out, c.dmi_frame_widths, c.d_model, rng));
     this->register_module(name + ".per_sensor", dmi_sensor_.back().get());
     this->register_module(name + ".per_frame", dmi_frame_.back().get());
   }
@@ -132,8 +133,8 @@ MeshRetModel<T>::MeshRetModel(const ModelConfig& c, const std::vector<SensorCoor
     for (int64_t s = 0; s < int64_t(coords.size()); ++s)
       if (in_region(r, geo::body_part_of_joint(coords[s].bone))) region_sensors_[r].push_back(s);
     AG_CHECK(!region_sensors_[r].empty(), "MeshRetModel: no sensor in the ", kRegionNames[r], " region");
-    geometry_.push_back(std::make_unique<nn::BlockPointNet<T>>(kGeometryFeatures + c.bone_embedding,
-                                                               c.geometry_widths, c.d_model, rng));
+    geometry_.push_back(std::make_unique<nn::BlockPointNet<Real>>(kGeometryFeatures + c.bone_embedding,
+                                                                  c.geometry_widths, c.d_model, rng));
     this->register_module(std::string("geometry.") + kRegionNames[r], geometry_.back().get());
   }
   this->register_module("geometry.proj", &geometry_proj_);
@@ -146,23 +147,23 @@ MeshRetModel<T>::MeshRetModel(const ModelConfig& c, const std::vector<SensorCoor
   ee_sensor_count_ = int64_t(end_effector_input_sensors(bones).size());
   if (c.extra_inputs) {
     AG_CHECK(ee_sensor_count_ > 0, "MeshRetModel: no sensor on the end-effector bones for the extra inputs");
-    ee_velocity_input_ = std::make_unique<nn::NormMLP<T>>(
+    ee_velocity_input_ = std::make_unique<nn::NormMLP<Real>>(
         std::vector<int64_t>{ee_sensor_count_ * 3, c.d_model, c.d_model}, c.dropout, rng);
     root_rotation_input_ =
-        std::make_unique<nn::NormMLP<T>>(std::vector<int64_t>{6, c.d_model, c.d_model}, c.dropout, rng);
+        std::make_unique<nn::NormMLP<Real>>(std::vector<int64_t>{6, c.d_model, c.d_model}, c.dropout, rng);
     this->register_module("extra.ee_velocity", ee_velocity_input_.get());
     this->register_module("extra.root_rotation", root_rotation_input_.get());
   }
   if (c.head == "residual") {
     // A small head: the untrained model stays close to the Copy baseline.
-    for (int64_t i = 0; i < head_.weight.numel(); ++i) head_.weight.data()[i] *= T(0.01);
-    std::fill_n(head_.bias.data(), head_.bias.numel(), T(0));
+    for (int64_t i = 0; i < head_.weight.numel(); ++i) head_.weight.data()[i] *= Real(0.01);
+    std::fill_n(head_.bias.data(), head_.bias.numel(), Real(0));
   }
 }
 
-template <typename T>
-Tensor<T> MeshRetModel<T>::encode_dmi(const ModelInput<T>& in, int64_t B, int64_t frames) {
-  std::vector<Tensor<T>> per_group;
+template <typename Real>
+Tensor<Real> MeshRetModel<Real>::encode_dmi(const ModelInput<Real>& in, int64_t B, int64_t frames) {
+  std::vector<Tensor<Real>> per_group;
   for (int g = 0; g < kGroups; ++g) {
     const GroupPairs& pairs = in.pairs->groups[g];
     const int64_t N = pairs.N, K = pairs.K, P = pairs.P;
@@ -170,25 +171,25 @@ Tensor<T> MeshRetModel<T>::encode_dmi(const ModelInput<T>& in, int64_t B, int64_
              interaction_groups()[g].name, " pair features of shape ", in.d_source[g].shape(), " for ", N, " frames of ",
              K, " x ", P, " pairs");
     std::vector<int64_t> bone_i(N * K * P), bone_j(N * K * P);
-    std::vector<T> coords4(N * K * P * 4);
+    std::vector<Real> coords4(N * K * P * 4);
     for (int64_t q = 0; q < N * K * P; ++q) {
       const SensorCoord &ci = coords_[pairs.i[q]], &cj = coords_[pairs.j[q]];
       bone_i[q] = ci.bone, bone_j[q] = cj.bone;
-      coords4[q * 4 + 0] = T(ci.l), coords4[q * 4 + 1] = T(cj.l);
-      coords4[q * 4 + 2] = T(ci.phi / (2 * M_PI)), coords4[q * 4 + 3] = T(cj.phi / (2 * M_PI));
+      coords4[q * 4 + 0] = Real(ci.l), coords4[q * 4 + 1] = Real(cj.l);
+      coords4[q * 4 + 2] = Real(ci.phi / (2 * M_PI)), coords4[q * 4 + 3] = Real(cj.phi / (2 * M_PI));
     }
     const ag::Shape pair_shape{N, K, P};
-    const Tensor<T> features = ag::concat<T>(
+    const Tensor<Real> features = ag::concat<Real>(
         {in.d_source[g], bone_embedding_.forward(ag::Index(pair_shape, bone_i)),
-         bone_embedding_.forward(ag::Index(pair_shape, bone_j)), Tensor<T>::from_values({N, K, P, 4}, coords4)},
+         bone_embedding_.forward(ag::Index(pair_shape, bone_j)), Tensor<Real>::from_values({N, K, P, 4}, coords4)},
         -1);
     const ag::Mask pair_valid(pair_shape, pairs.valid);
     std::vector<uint8_t> observer_valid(N * K, 0);
     for (int64_t q = 0; q < N * K * P; ++q) observer_valid[q / P] |= pairs.valid[q];
     const ag::Mask frame_valid(ag::Shape{N, K}, observer_valid);
-    nn::BlockPointNet<T>*sensor_net = dmi_sensor_[g].get(), *frame_net = dmi_frame_[g].get();
-    const auto nets = [sensor_net, frame_net, pair_valid, frame_valid](const std::vector<Tensor<T>>& x) {
-      const Tensor<T> per_sensor = sensor_net->forward(x[0], &pair_valid);  // [N, K, ws]
+    nn::BlockPointNet<Real>*sensor_net = dmi_sensor_[g].get(), *frame_net = dmi_frame_[g].get();
+    const auto nets = [sensor_net, frame_net, pair_valid, frame_valid](const std::vector<Tensor<Real>>& x) {
+      const Tensor<Real> per_sensor = sensor_net->forward(x[0], &pair_valid);  // [N, K, ws]
       return frame_net->forward(per_sensor, &frame_valid);                  // [N, wf]
     };
     if (!config_.recompute_dmi) {
@@ -197,20 +198,20 @@ Tensor<T> MeshRetModel<T>::encode_dmi(const ModelInput<T>& in, int64_t B, int64_
     }
     // The per-sensor net runs over every pair of every frame and the per-frame net over every
     // observation sensor: their intermediate tensors are most of a training step's memory.
-    std::vector<Tensor<T>> weights;
-    for (nn::BlockPointNet<T>* net : {sensor_net, frame_net})
+    std::vector<Tensor<Real>> weights;
+    for (nn::BlockPointNet<Real>* net : {sensor_net, frame_net})
       for (const auto& [name, w] : net->named_parameters()) weights.push_back(*w);
-    per_group.push_back(ag::checkpoint<T>(nets, {features}, weights));
+    per_group.push_back(ag::checkpoint<Real>(nets, {features}, weights));
   }
   return ag::reshape(dmi_proj_.forward(ag::concat(per_group, -1)), {B, frames, config_.d_model});
 }
 
-template <typename T>
-Tensor<T> MeshRetModel<T>::encode_geometry(const Tensor<T>& features, const ag::Mask& valid) {
+template <typename Real>
+Tensor<Real> MeshRetModel<Real>::encode_geometry(const Tensor<Real>& features, const ag::Mask& valid) {
   const int64_t B = features.dim(0), S = features.dim(1);
   AG_CHECK(S == int64_t(coords_.size()) && valid.shape == ag::Shape({B, S}), "MeshRetModel: geometry features ",
            features.shape(), " and mask ", valid.shape, " for ", coords_.size(), " sensors");
-  std::vector<Tensor<T>> pooled;
+  std::vector<Tensor<Real>> pooled;
   for (int r = 0; r < 4; ++r) {
     const std::vector<int64_t>& idx = region_sensors_[r];
     const int64_t Sr = int64_t(idx.size());
@@ -221,7 +222,7 @@ Tensor<T> MeshRetModel<T>::encode_geometry(const Tensor<T>& features, const ag::
         bones[b * Sr + k] = coords_[idx[k]].bone;
         mask[b * Sr + k] = valid.values[b * S + idx[k]];
       }
-    const Tensor<T> x = ag::concat<T>(
+    const Tensor<Real> x = ag::concat<Real>(
         {ag::index_select(features, 1, ag::Index(idx)), bone_embedding_.forward(ag::Index(ag::Shape{B, Sr}, bones))},
         -1);
     const ag::Mask m(ag::Shape{B, Sr}, mask);
@@ -230,16 +231,16 @@ Tensor<T> MeshRetModel<T>::encode_geometry(const Tensor<T>& features, const ag::
   return ag::reshape(geometry_proj_.forward(ag::concat(pooled, -1)), {B, 1, config_.d_model});
 }
 
-template <typename T>
-Tensor<T> MeshRetModel<T>::forward(const ModelInput<T>& in) {
+template <typename Real>
+Tensor<Real> MeshRetModel<Real>::forward(const ModelInput<Real>& in) {
   AG_CHECK(in.pairs, "MeshRetModel: no DMI pairs given");
   AG_CHECK(in.q_source.rank() == 4 && in.q_source.dim(2) == kJoints && in.q_source.dim(3) == 6,
            "MeshRetModel: source rotations of shape ", in.q_source.shape(), ", expected [B, T, 22, 6]");
   const int64_t B = in.q_source.dim(0), frames = in.q_source.dim(1), d = config_.d_model;
-  const Tensor<T> positions = nn::sinusoidal_encoding<T>(frames + 1, d);
-  const Tensor<T> q_relative = with_relative_root(in.q_source);
+  const Tensor<Real> positions = nn::sinusoidal_encoding<Real>(frames + 1, d);
+  const Tensor<Real> q_relative = with_relative_root(in.q_source);
   // Encoder: the target's geometry token, then the source's interaction field frame by frame.
-  Tensor<T> frame_tokens = encode_dmi(in, B, frames);
+  Tensor<Real> frame_tokens = encode_dmi(in, B, frames);
   if (config_.extra_inputs) {
     const int64_t E = ee_sensor_count_;
     AG_CHECK(in.ee_velocity_source.shape() == ag::Shape({B, frames, E, 3}),
@@ -249,18 +250,18 @@ Tensor<T> MeshRetModel<T>::forward(const ModelInput<T>& in) {
     frame_tokens = ag::add(frame_tokens,
                            root_rotation_input_->forward(ag::reshape(ag::slice(q_relative, 2, 0, 1), {B, frames, 6})));
   }
-  const Tensor<T> enc_in =
-      ag::add(ag::concat<T>({encode_geometry(in.geometry_target, in.valid_target), frame_tokens}, 1), positions);
+  const Tensor<Real> enc_in =
+      ag::add(ag::concat<Real>({encode_geometry(in.geometry_target, in.valid_target), frame_tokens}, 1), positions);
   // Decoder: the source's geometry token, then its motion frame by frame.
-  const Tensor<T> motion = motion_encoder_.forward(ag::reshape(q_relative, {B, frames, kJoints * 6}));
-  const Tensor<T> dec_in =
-      ag::add(ag::concat<T>({encode_geometry(in.geometry_source, in.valid_source), motion}, 1), positions);
-  const Tensor<T> memory = encoder_.forward(enc_in);
+  const Tensor<Real> motion = motion_encoder_.forward(ag::reshape(q_relative, {B, frames, kJoints * 6}));
+  const Tensor<Real> dec_in =
+      ag::add(ag::concat<Real>({encode_geometry(in.geometry_source, in.valid_source), motion}, 1), positions);
+  const Tensor<Real> memory = encoder_.forward(enc_in);
   const ag::Mask align = nn::alignment_mask(frames + 1, 1);
-  const Tensor<T> out = decoder_.forward(dec_in, memory, {}, {.attn_mask = &align});
-  Tensor<T> q = ag::reshape(head_.forward(ag::slice(out, 1, 1, frames + 1)), {B, frames, kJoints, 6});
+  const Tensor<Real> out = decoder_.forward(dec_in, memory, {}, {.attn_mask = &align});
+  Tensor<Real> q = ag::reshape(head_.forward(ag::slice(out, 1, 1, frames + 1)), {B, frames, kJoints, 6});
   if (config_.head == "residual") q = ag::add(in.q_source, q);
-  return ag::concat<T>({ag::slice(in.q_source, 2, 0, 1), ag::slice(q, 2, 1, kJoints)}, 2);  // the source's root
+  return ag::concat<Real>({ag::slice(in.q_source, 2, 0, 1), ag::slice(q, 2, 1, kJoints)}, 2);  // the source's root
 }
 
 template Tensor<float> pair_features(const Tensor<float>&, double);

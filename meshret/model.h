@@ -42,41 +42,41 @@ inline constexpr int kPairFeatures = 4;  // unit direction (3), distance / heigh
 inline constexpr int kGeometryFeatures = 14;  // (p - hips) / h (3), t row-major (9), l, phi / 2 pi
 
 // A character's rest sensors as geometry-encoder input: [S, 14].
-template <typename T>
-Tensor<T> geometry_features(const geo::Character& c, const SensorSet& s);
+template <typename Real>
+Tensor<Real> geometry_features(const geo::Character& c, const SensorSet& s);
 
 // The network's view of pair vectors d [N, K, P, 3] of a character of height h: [d / |d|, |d| / h]
 // [N, K, P, 4] (data, no gradient; a zero vector has direction 0).
-template <typename T>
-Tensor<T> pair_features(const Tensor<T>& d, double height);
+template <typename Real>
+Tensor<Real> pair_features(const Tensor<Real>& d, double height);
 
 // Q [B, T, J, 6] with each window's root rotation made relative to its first frame's: R_0^T R_t.
-template <typename T>
-Tensor<T> with_relative_root(const Tensor<T>& q);
+template <typename Real>
+Tensor<Real> with_relative_root(const Tensor<Real>& q);
 
 // The end-effector bones of the released code (hands, shins, head), and the sensors on them
 // (indices into sensor_bones, one per sensor), valid or not: the sensors of the extra input.
 bool is_end_effector_bone(int joint);
 std::vector<int64_t> end_effector_input_sensors(const std::vector<int>& sensor_bones);
 
-template <typename T>
+template <typename Real>
 struct ModelInput {
-  Tensor<T> q_source;                          // [B, T, J, 6]
-  std::array<Tensor<T>, kGroups> d_source;     // [N, K, P, 4]: pair_features of the source
+  Tensor<Real> q_source;                       // [B, T, J, 6]
+  std::array<Tensor<Real>, kGroups> d_source;  // [N, K, P, 4]: pair_features of the source
   const DmiPairs* pairs = nullptr;             // selected on the source; valid is M_src
-  Tensor<T> geometry_source, geometry_target;  // [B, S, 14]
+  Tensor<Real> geometry_source, geometry_target;  // [B, S, 14]
   ag::Mask valid_source, valid_target;         // [B, S]
   // [B, T, E, 3]: the source's end_effector_input_sensors' velocities (losses.h,
   // end_effector_velocity_input); read only with extra_inputs.
-  Tensor<T> ee_velocity_source;
+  Tensor<Real> ee_velocity_source;
 };
 
-template <typename T>
-class MeshRetModel : public nn::Module<T> {
+template <typename Real>
+class MeshRetModel : public nn::Module<Real> {
  public:
   MeshRetModel(const ModelConfig& config, const std::vector<SensorCoord>& coords, ag::Rng& rng);
   // Q^_B [B, T, J, 6].
-  Tensor<T> forward(const ModelInput<T>& in);
+  Tensor<Real> forward(const ModelInput<Real>& in);
   const ModelConfig& config() const { return config_; }
   const DmiLayout& layout() const { return layout_; }
   // The sensors (indices into the coordinates) of the geometry encoders' regions: body, head, arms, legs.
@@ -85,22 +85,22 @@ class MeshRetModel : public nn::Module<T> {
   int64_t end_effector_sensor_count() const { return ee_sensor_count_; }
 
  private:
-  Tensor<T> encode_dmi(const ModelInput<T>& in, int64_t B, int64_t frames);
-  Tensor<T> encode_geometry(const Tensor<T>& features, const ag::Mask& valid);
+  Tensor<Real> encode_dmi(const ModelInput<Real>& in, int64_t B, int64_t frames);
+  Tensor<Real> encode_geometry(const Tensor<Real>& features, const ag::Mask& valid);
 
   ModelConfig config_;
   std::vector<SensorCoord> coords_;
   DmiLayout layout_;
   std::array<std::vector<int64_t>, 4> region_sensors_;  // body, head, arms, legs
-  nn::Embedding<T> bone_embedding_;
-  std::vector<std::unique_ptr<nn::BlockPointNet<T>>> dmi_sensor_, dmi_frame_, geometry_;
-  nn::Linear<T> dmi_proj_, geometry_proj_;
-  nn::MLP<T> motion_encoder_;
-  nn::TransformerEncoder<T> encoder_;
-  nn::TransformerDecoder<T> decoder_;
-  nn::Linear<T> head_;
+  nn::Embedding<Real> bone_embedding_;
+  std::vector<std::unique_ptr<nn::BlockPointNet<Real>>> dmi_sensor_, dmi_frame_, geometry_;
+  nn::Linear<Real> dmi_proj_, geometry_proj_;
+  nn::MLP<Real> motion_encoder_;
+  nn::TransformerEncoder<Real> encoder_;
+  nn::TransformerDecoder<Real> decoder_;
+  nn::Linear<Real> head_;
   int64_t ee_sensor_count_ = 0;                                              // E
-  std::unique_ptr<nn::NormMLP<T>> ee_velocity_input_, root_rotation_input_;  // with extra_inputs
+  std::unique_ptr<nn::NormMLP<Real>> ee_velocity_input_, root_rotation_input_;  // with extra_inputs
 };
 
 }  // namespace meshret

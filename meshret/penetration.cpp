@@ -24,13 +24,13 @@ constexpr ArmJoints kArms[2] = {{geo::BodyPart::LeftArm, geo::LeftArm, geo::Left
 
 // The affine maps of one frame's world transforms [J, 3, 4] stacked for geo::lbs_matrix:
 // rows 4j..4j+2 hold R_j^T, row 4j+3 holds (t_j - R_j r_j)^T (r_j the rest joint position).
-template <typename T>
-Eigen::MatrixXd lbs_affine(const T* G, const Eigen::MatrixX3d& rest_joints) {
+template <typename Real>
+Eigen::MatrixXd lbs_affine(const Real* G, const Eigen::MatrixX3d& rest_joints) {
   const Eigen::Index J = rest_joints.rows();
   Eigen::MatrixXd A(4 * J, 3);
   for (Eigen::Index j = 0; j < J; ++j) {
-    const Eigen::Matrix<T, 3, 4, Eigen::RowMajor> Gj =
-        Eigen::Map<const Eigen::Matrix<T, 3, 4, Eigen::RowMajor>>(G + j * 12);
+    const Eigen::Matrix<Real, 3, 4, Eigen::RowMajor> Gj =
+        Eigen::Map<const Eigen::Matrix<Real, 3, 4, Eigen::RowMajor>>(G + j * 12);
     const Eigen::Matrix3d R = Gj.template leftCols<3>().template cast<double>();
     const Eigen::Vector3d t = Gj.col(3).template cast<double>();
     A.block(4 * j, 0, 3, 3) = R.transpose();
@@ -74,15 +74,15 @@ std::vector<int> farthest_point_sample(const Eigen::MatrixX3d& V, const std::vec
   return taken;
 }
 
-template <typename T>
-PenetrationQueries<T> make_penetration_queries(const geo::Character& c, const PenetrationOptions& o) {
+template <typename Real>
+PenetrationQueries<Real> make_penetration_queries(const geo::Character& c, const PenetrationOptions& o) {
   AG_CHECK(o.points_per_arm > 0, "make_penetration_queries: points_per_arm is ", o.points_per_arm);
   // Arm vertices that are corners of torso or head triangles lie on the obstacle in every pose.
   std::vector<uint8_t> on_obstacle(c.V.rows(), 0);
   for (int f = 0; f < c.face_count(); ++f)
     if (c.face_part[f] == int(geo::BodyPart::Torso) || c.face_part[f] == int(geo::BodyPart::Head))
       for (int k = 0; k < 3; ++k) on_obstacle[c.F(f, k)] = 1;
-  PenetrationQueries<T> q;
+  PenetrationQueries<Real> q;
   for (const ArmJoints& arm : kArms) {
     const Eigen::Vector3d shoulder = c.rest_joints.row(arm.shoulder).transpose();
     const double upper_arm = (c.rest_joints.row(arm.elbow).transpose() - shoulder).norm();
@@ -97,7 +97,7 @@ PenetrationQueries<T> make_penetration_queries(const geo::Character& c, const Pe
   }
   AG_CHECK(!q.vertices.empty(), "make_penetration_queries: character ", c.name,
            " has no arm vertices outside the shoulder junction");
-  static_cast<SkinnedPoints<T>&>(q) = skinned_points<T>(c, q.vertices);
+  static_cast<SkinnedPoints<Real>&>(q) = skinned_points<Real>(c, q.vertices);
   return q;
 }
 
@@ -157,25 +157,25 @@ PenetrationObstacle make_penetration_obstacle(const geo::Character& c) {
   return make_penetration_obstacle(c.V, c.F, c.W, c.rest_joints, faces, on_head);
 }
 
-template <typename T>
-ObstacleTargets<T> nearest_obstacles(const PenetrationObstacle& obstacle, const PenetrationQueries<T>& queries,
-                                     const Tensor<T>& transforms, ObstacleNormal normal) {
+template <typename Real>
+ObstacleTargets<Real> nearest_obstacles(const PenetrationObstacle& obstacle, const PenetrationQueries<Real>& queries,
+                                        const Tensor<Real>& transforms, ObstacleNormal normal) {
   const int64_t J = obstacle.rest_joints.rows(), Q = queries.size();
   AG_CHECK(transforms.rank() >= 3 && transforms.dim(-3) == J && transforms.dim(-2) == 3 && transforms.dim(-1) == 4,
            "nearest_obstacles: transforms of shape ", transforms.shape(), ", expected [.., ", J, ", 3, 4]");
   AG_CHECK(obstacle.F.rows() > 0, "nearest_obstacles: the obstacle has no triangles");
   const int64_t N = transforms.numel() / (J * 12);
-  Tensor<T> v;
+  Tensor<Real> v;
   {
     ag::NoGradGuard no_grad;
     v = ag::skin(transforms, queries.rest_points, queries.rest_joints, queries.joints, queries.weights, false);
   }
-  ObstacleTargets<T> out;
-  out.u = Tensor<T>::empty(v.shape());
-  out.n = Tensor<T>::empty(v.shape());
+  ObstacleTargets<Real> out;
+  out.u = Tensor<Real>::empty(v.shape());
+  out.n = Tensor<Real>::empty(v.shape());
   std::vector<int64_t> dims = v.shape().dims();
   dims.pop_back();
-  out.counted = Tensor<T>::empty(ag::Shape(dims));
+  out.counted = Tensor<Real>::empty(ag::Shape(dims));
   out.face.resize(N * Q);
   out.on_head.resize(N * Q);
   out.on_rim.resize(N * Q);
@@ -226,7 +226,7 @@ ObstacleTargets<T> nearest_obstacles(const PenetrationObstacle& obstacle, const 
       for (int64_t i = 0; i < Q; ++i) {
         const int64_t at = t * Q + i;
         const geo::ClosestPoint cp =
-            tree.nearest(Eigen::Map<const Eigen::Matrix<T, 3, 1>>(v.data() + at * 3).template cast<double>());
+            tree.nearest(Eigen::Map<const Eigen::Matrix<Real, 3, 1>>(v.data() + at * 3).template cast<double>());
         const Eigen::Vector3i tri = obstacle.F.row(cp.face).transpose();
         const Eigen::Vector3d face_normal =
             (posed.row(tri[1]) - posed.row(tri[0])).cross(posed.row(tri[2]) - posed.row(tri[0])).normalized().transpose();
@@ -242,47 +242,48 @@ ObstacleTargets<T> nearest_obstacles(const PenetrationObstacle& obstacle, const 
           if (m.norm() > 1e-9) n = m.normalized();  // opposite normals cancelling: keep the face's
         }
         for (int k = 0; k < 3; ++k) {
-          out.u.data()[at * 3 + k] = T(cp.point[k]);
-          out.n.data()[at * 3 + k] = T(n[k]);
+          out.u.data()[at * 3 + k] = Real(cp.point[k]);
+          out.n.data()[at * 3 + k] = Real(n[k]);
         }
         out.face[at] = cp.face;
         out.on_head[at] = obstacle.on_head[cp.face];
         out.on_rim[at] = on_rim(obstacle, cp);
-        out.counted.data()[at] = out.on_rim[at] ? T(0) : T(1);
+        out.counted.data()[at] = out.on_rim[at] ? Real(0) : Real(1);
       }
     }
   }
   return out;
 }
 
-template <typename T>
-Tensor<T> penetration_depths(const PenetrationQueries<T>& queries, const ObstacleTargets<T>& targets,
-                             const Tensor<T>& transforms) {
-  const Tensor<T> v =
+template <typename Real>
+Tensor<Real> penetration_depths(const PenetrationQueries<Real>& queries, const ObstacleTargets<Real>& targets,
+                                const Tensor<Real>& transforms) {
+  const Tensor<Real> v =
       ag::skin(transforms, queries.rest_points, queries.rest_joints, queries.joints, queries.weights, false);
   AG_CHECK(targets.u.shape() == v.shape() && targets.n.shape() == v.shape(), "penetration_depths: targets of shape ",
            targets.u.shape(), " and ", targets.n.shape(), " for query points of shape ", v.shape());
   return ag::sum(ag::mul(ag::sub(targets.u, v), targets.n), -1);
 }
 
-template <typename T>
-Tensor<T> penetration_penalty(const PenetrationQueries<T>& queries, const ObstacleTargets<T>& targets,
-                              const Tensor<T>& transforms, double R, double margin) {
+template <typename Real>
+Tensor<Real> penetration_penalty(const PenetrationQueries<Real>& queries, const ObstacleTargets<Real>& targets,
+                                 const Tensor<Real>& transforms, double R, double margin) {
   AG_CHECK(R > 0, "penetration_penalty: the length R is ", R, ", expected > 0");
-  const Tensor<T> s = penetration_depths(queries, targets, transforms);
-  const Tensor<T> x = ag::relu(ag::add_scalar(ag::mul_scalar(s, T(1 / R)), T(margin)));
+  const Tensor<Real> s = penetration_depths(queries, targets, transforms);
+  const Tensor<Real> x = ag::relu(ag::add_scalar(ag::mul_scalar(s, Real(1 / R)), Real(margin)));
   AG_CHECK(targets.counted.shape() == s.shape(), "penetration_penalty: counted of shape ", targets.counted.shape(),
            " for depths of shape ", s.shape());
   return ag::mean(ag::mul(targets.counted, ag::mul(x, x)));
 }
 
-#define MESHRET_INSTANTIATE(T)                                                                                      \
-  template PenetrationQueries<T> make_penetration_queries<T>(const geo::Character&, const PenetrationOptions&);     \
-  template ObstacleTargets<T> nearest_obstacles(const PenetrationObstacle&, const PenetrationQueries<T>&,           \
-                                                const Tensor<T>&, ObstacleNormal);                                  \
-  template Tensor<T> penetration_depths(const PenetrationQueries<T>&, const ObstacleTargets<T>&, const Tensor<T>&); \
-  template Tensor<T> penetration_penalty(const PenetrationQueries<T>&, const ObstacleTargets<T>&, const Tensor<T>&, \
-                                         double, double);
+#define MESHRET_INSTANTIATE(Real)                                                                                     \
+  template PenetrationQueries<Real> make_penetration_queries<Real>(const geo::Character&, const PenetrationOptions&); \
+  template ObstacleTargets<Real> nearest_obstacles(const PenetrationObstacle&, const PenetrationQueries<Real>&,       \
+                                                   const Tensor<Real>&, ObstacleNormal);                              \
+  template Tensor<Real> penetration_depths(const PenetrationQueries<Real>&, const ObstacleTargets<Real>&,             \
+                                           const Tensor<Real>&);                                                      \
+  template Tensor<Real> penetration_penalty(const PenetrationQueries<Real>&, const ObstacleTargets<Real>&,            \
+                                            const Tensor<Real>&, double, double);
 MESHRET_INSTANTIATE(float)
 MESHRET_INSTANTIATE(double)
 

@@ -17,7 +17,7 @@
 // table, 98.8 % agreement on real copy-retargeted clips, is in docs/DESIGN.md section 9).
 //
 // Legend: [..] leading axes N (frames, batch x frames), J = 22 joints, Q query points,
-// K influences per query point.
+// W influences per query point.
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
@@ -61,14 +61,14 @@ std::vector<int> farthest_point_sample(const Eigen::MatrixX3d& V, const std::vec
                                        const Eigen::Vector3d& seed);
 
 // The query points of a character: rest positions and skinning influences, as tensors.
-template <typename T>
-struct PenetrationQueries : SkinnedPoints<T> {  // rest_points [Q, 3], joints and weights [Q, K]
+template <typename Real>
+struct PenetrationQueries : SkinnedPoints<Real> {  // rest_points [Q, 3], joints and weights [Q, W]
   std::vector<int> vertices;  // Q: rows of the character's V, the left arm's first
   int left_count = 0;         // how many of them belong to the left arm
   int size() const { return int(vertices.size()); }
 };
-template <typename T>
-PenetrationQueries<T> make_penetration_queries(const geo::Character& c, const PenetrationOptions& options = {});
+template <typename Real>
+PenetrationQueries<Real> make_penetration_queries(const geo::Character& c, const PenetrationOptions& options = {});
 
 // The obstacle surface, ready to be posed: the torso and head triangles over their own vertices.
 struct PenetrationObstacle {
@@ -108,28 +108,29 @@ enum class ObstacleNormal { Interpolated, Face };
 // the rim; counting them, the normal's sign calls 6.4 % of all queries inside where the winding
 // number says outside (0.37 % with them left out), while leaving them out misses 0.32 % that
 // are inside.
-template <typename T>
+template <typename Real>
 struct ObstacleTargets {
-  Tensor<T> u, n;                // [.., Q, 3] nearest points and outward unit normals (leaves, no grad)
-  Tensor<T> counted;             // [.., Q] 1 where the query counts in the penalty, 0 on the rim
+  Tensor<Real> u, n;             // [.., Q, 3] nearest points and outward unit normals (leaves, no grad)
+  Tensor<Real> counted;          // [.., Q] 1 where the query counts in the penalty, 0 on the rim
   std::vector<int> face;         // N*Q: the nearest triangle, a row of the obstacle's F
   std::vector<uint8_t> on_head;  // N*Q: the nearest triangle is on the head
   std::vector<uint8_t> on_rim;   // N*Q: the nearest point is on the obstacle's open rim (an edge or vertex)
 };
-template <typename T>
-ObstacleTargets<T> nearest_obstacles(const PenetrationObstacle& obstacle, const PenetrationQueries<T>& queries,
-                                     const Tensor<T>& transforms, ObstacleNormal normal = ObstacleNormal::Interpolated);
+template <typename Real>
+ObstacleTargets<Real> nearest_obstacles(const PenetrationObstacle& obstacle, const PenetrationQueries<Real>& queries,
+                                        const Tensor<Real>& transforms,
+                                        ObstacleNormal normal = ObstacleNormal::Interpolated);
 
 // Signed depths s = (u - v) . n [.., Q] of the query points v skinned by transforms
 // [.., J, 3, 4]; differentiable in the transforms, u and n held fixed.
-template <typename T>
-Tensor<T> penetration_depths(const PenetrationQueries<T>& queries, const ObstacleTargets<T>& targets,
-                             const Tensor<T>& transforms);
+template <typename Real>
+Tensor<Real> penetration_depths(const PenetrationQueries<Real>& queries, const ObstacleTargets<Real>& targets,
+                                const Tensor<Real>& transforms);
 
 // mean over [..] and Q of counted * relu(s / R + margin)^2: a scalar, differentiable in the
 // transforms (left-out queries count as zero, so the scale does not depend on how many there are).
-template <typename T>
-Tensor<T> penetration_penalty(const PenetrationQueries<T>& queries, const ObstacleTargets<T>& targets,
-                              const Tensor<T>& transforms, double R, double margin = 0.05);
+template <typename Real>
+Tensor<Real> penetration_penalty(const PenetrationQueries<Real>& queries, const ObstacleTargets<Real>& targets,
+                                 const Tensor<Real>& transforms, double R, double margin = 0.05);
 
 }  // namespace meshret

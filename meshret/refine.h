@@ -83,79 +83,80 @@ struct RefineOptions {
 // the observer's surface (normal component d.z < 0) within inside_band x the observer limb's
 // diameter, the surface contact (d.x, d.y, surface_offset x R_A) instead of the inside offset.
 // d_source: per group [N, K, P, 3] pair vectors in the observers' frames (unit: cm).
-template <typename T>
-std::array<Tensor<T>, kGroups> surface_contact_targets(const std::array<Tensor<T>, kGroups>& d_source,
-                                                       const SensorSet& sensors_source, double inside_band,
-                                                       double surface_offset);
+template <typename Real>
+std::array<Tensor<Real>, kGroups> surface_contact_targets(const std::array<Tensor<Real>, kGroups>& d_source,
+                                                          const SensorSet& sensors_source, double inside_band,
+                                                          double surface_offset);
 
 // One window to refine: the prepared sample (source side, M_src), both characters' sensors, the
 // target's penetration queries and obstacle, the starting rotations [1, T, J, 6] and the target's
 // foot points (needed with a feet weight).
-template <typename T>
+template <typename Real>
 struct RefineProblem {
-  const Sample<T>* sample = nullptr;
-  const PreparedSample<T>* prepared = nullptr;
+  const Sample<Real>* sample = nullptr;
+  const PreparedSample<Real>* prepared = nullptr;
   const SensorSet* sensors_source = nullptr;
   const SensorSet* sensors_target = nullptr;
-  const PenetrationQueries<T>* queries = nullptr;
+  const PenetrationQueries<Real>* queries = nullptr;
   const PenetrationObstacle* obstacle = nullptr;
-  Tensor<T> q_start;  // [1, T, J, 6]
-  const FootPoints<T>* feet = nullptr;
+  Tensor<Real> q_start;  // [1, T, J, 6]
+  const FootPoints<Real>* feet = nullptr;
 };
 
 // The objective's terms at residuals r [T, 21, 3] and root lift [T] (weighted total and each
 // unweighted term).
-template <typename T>
+template <typename Real>
 struct RefineTerms {
-  Tensor<T> total, dmi, contact, penetration, ee, pose, spine, size, smooth, feet;
+  Tensor<Real> total, dmi, contact, penetration, ee, pose, spine, size, smooth, feet;
   int64_t contact_pairs = 0;
 };
 
 // Pairs of one group listed by flat sensor indices n * S + sensor (n the frame), with a target
 // per pair: a direction [M, 3] (the dmi term) or a distance [M] (the contact term). Only these
 // pairs' vectors are computed on the target, a small part of the whole field.
-template <typename T>
+template <typename Real>
 struct ListedPairs {
   std::vector<int64_t> i, j;
-  Tensor<T> target;
+  Tensor<Real> target;
   int64_t size() const { return int64_t(i.size()); }
 };
 
 // What the objective needs besides the residuals, computed once per window (data, no gradient).
-template <typename T>
+template <typename Real>
 struct RefineTargets {
-  std::array<ListedPairs<T>, kGroups> near;     // valid on both, near in the source; cleaned directions
-  std::array<ListedPairs<T>, kGroups> contact;  // pulled to contact; target distances on B, cm
-  Tensor<T> start_local;                          // [T, J, 3, 3]
-  Tensor<T> start_positions;                      // [T, J, 3, 1] world joint positions of the start
-  Tensor<T> root_target;                          // [T, 3]
-  ObstacleTargets<T> obstacles;                   // refreshed during the optimisation
+  std::array<ListedPairs<Real>, kGroups> near;     // valid on both, near in the source; cleaned directions
+  std::array<ListedPairs<Real>, kGroups> contact;  // pulled to contact; target distances on B, cm
+  Tensor<Real> start_local;                        // [T, J, 3, 3]
+  Tensor<Real> start_positions;                    // [T, J, 3, 1] world joint positions of the start
+  Tensor<Real> root_target;                        // [T, 3]
+  ObstacleTargets<Real> obstacles;                 // refreshed during the optimisation
   FootContacts planted;                           // the source's planted frames (with a feet weight)
 };
-template <typename T>
-RefineTargets<T> refine_targets(const RefineProblem<T>& problem, const RefineOptions& options);
+template <typename Real>
+RefineTargets<Real> refine_targets(const RefineProblem<Real>& problem, const RefineOptions& options);
 
 // Local rotations [T, J, 3, 3]: the start's, each non-root joint's followed by exp of its residual.
-template <typename T>
-Tensor<T> refined_rotations(const Tensor<T>& start_local, const Tensor<T>& residual);
+template <typename Real>
+Tensor<Real> refined_rotations(const Tensor<Real>& start_local, const Tensor<Real>& residual);
 
 // Root positions [T, 3]: the target's root [T, 3] with its y raised by lift [T] x scale (cm per
 // unit of the lift; the refinement uses root_scale x h_B).
-template <typename T>
-Tensor<T> lifted_root(const Tensor<T>& root_target, const Tensor<T>& lift, double scale);
+template <typename Real>
+Tensor<Real> lifted_root(const Tensor<Real>& root_target, const Tensor<Real>& lift, double scale);
 
-template <typename T>
-RefineTerms<T> refine_objective(const RefineProblem<T>& problem, const RefineTargets<T>& targets,
-                                const Tensor<T>& residual, const Tensor<T>& lift, const RefineOptions& options);
+template <typename Real>
+RefineTerms<Real> refine_objective(const RefineProblem<Real>& problem, const RefineTargets<Real>& targets,
+                                   const Tensor<Real>& residual, const Tensor<Real>& lift,
+                                   const RefineOptions& options);
 
 // The refined window: rotations [1, T, J, 6] (the root's is the start's) and the root's vertical
 // offset [T] in cm (zero without a feet weight).
-template <typename T>
+template <typename Real>
 struct RefineResult {
-  Tensor<T> q, root_lift;
+  Tensor<Real> q, root_lift;
 };
 // Runs the optimisation.
-template <typename T>
-RefineResult<T> refine_window(const RefineProblem<T>& problem, const RefineOptions& options);
+template <typename Real>
+RefineResult<Real> refine_window(const RefineProblem<Real>& problem, const RefineOptions& options);
 
 }  // namespace meshret
