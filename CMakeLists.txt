@@ -3,7 +3,7 @@ project(meshret LANGUAGES CXX)
 
 # meshret: geometry-aware motion retargeting (MeshRet, NeurIPS 2024) on its own autograd.
 # One static library per folder; dependencies point one way (docs/DESIGN.md section 2):
-#   autograd <- nn <- meshret <- train <- cli,   geometry <- meshret.
+#   autograd <- nn <- meshret <- train <- cli,   geometry <- formats <- synth, meshret.
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -87,7 +87,7 @@ if(MESHRET_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-foreach(dir files autograd nn geometry synth meshret train cli bench tools examples)
+foreach(dir files autograd nn geometry formats synth meshret train cli bench tools examples)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

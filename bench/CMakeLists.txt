@@ -11,7 +11,7 @@ else()
   set(_bench_data "${CMAKE_SOURCE_DIR}/../shared/data")
 endif()
 add_executable(bench_geometry bench_geometry.cpp)
-target_link_libraries(bench_geometry PRIVATE args geometry OpenMP::OpenMP_CXX)
+target_link_libraries(bench_geometry PRIVATE args formats OpenMP::OpenMP_CXX)
 target_compile_definitions(bench_geometry PRIVATE MESHRET_SHARED_DATA="${_bench_data}")
 
 # nn benchmark against PyTorch (bench/nn.cmake).

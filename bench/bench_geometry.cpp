@@ -5,10 +5,10 @@
 //   bench_geometry [shared_data_dir]
 #include "cli/args.h"
 #include "geometry/aabb_tree.h"
-#include "geometry/bvh_file.h"
-#include "geometry/character_npz.h"
+#include "formats/bvh_file.h"
+#include "formats/character_npz.h"
 #include "geometry/forward_kinematics.h"
-#include "geometry/mixamo_reduction.h"
+#include "formats/mixamo_reduction.h"
 #include "geometry/skinning.h"
 #include "geometry/winding_number.h"
 

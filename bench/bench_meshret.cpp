@@ -31,7 +31,7 @@
 #include "cli/args.h"
 #include "bench/timing.h"
 #include "geometry/forward_kinematics.h"
-#include "geometry/npz.h"
+#include "formats/npz.h"
 #include "meshret/losses.h"
 #include "meshret/metrics.h"
 #include "tests/geometry/synth_character.h"

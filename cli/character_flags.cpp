@@ -6,10 +6,10 @@
 
 #include "autograd/check.h"
 #include "files/extension.h"
-#include "geometry/file_formats.h"
-#include "geometry/mixamo_reduction.h"
-#include "geometry/motion_fbx.h"
-#include "geometry/motion_gltf.h"
+#include "formats/file_formats.h"
+#include "formats/mixamo_reduction.h"
+#include "formats/motion_fbx.h"
+#include "formats/motion_gltf.h"
 #include "meshret/evaluate.h"
 
 namespace meshret::cli {

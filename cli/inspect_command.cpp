@@ -8,8 +8,8 @@
 #include "cli/character_flags.h"
 #include "cli/command_common.h"
 #include "files/extension.h"
-#include "geometry/bvh_file.h"
-#include "geometry/mixamo_reduction.h"
+#include "formats/bvh_file.h"
+#include "formats/mixamo_reduction.h"
 #include "meshret/sensors.h"
 
 namespace meshret::cli {

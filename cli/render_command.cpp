@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "cli/args.h"
-#include "geometry/image.h"
+#include "formats/image.h"
 #include "meshret/evaluate.h"
 #include "meshret/metrics.h"
 #include "train/dataset.h"

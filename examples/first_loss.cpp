@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <exception>
 
-#include "geometry/character_npz.h"
+#include "formats/character_npz.h"
 #include "meshret/evaluate.h"
 #include "meshret/losses.h"
 

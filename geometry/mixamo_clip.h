@@ -1,5 +1,5 @@
 // A motion on the 22-joint skeleton of docs/DESIGN.md: what every reader of a motion file gives
-// (geometry/file_formats.h), what retargeting takes and returns, what the writers write.
+// (formats/file_formats.h), what retargeting takes and returns, what the writers write.
 //
 // Legend: T frames.  Q: T*22 x 4 local rotations (w, x, y, z), joint-major within a frame;
 // root: T x 3 world positions of the Hips.

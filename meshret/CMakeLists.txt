@@ -1,4 +1,4 @@
-# meshret: sensors, the DMI field, the model, losses and metrics. Depends on autograd, nn, geometry.
+# meshret: sensors, the DMI field, the model, losses and metrics. Depends on autograd, nn, geometry, formats.
 add_library(meshret STATIC
   sensors.cpp
   posing.cpp
@@ -16,6 +16,6 @@ add_library(meshret STATIC
   retarget.cpp
 )
 target_include_directories(meshret PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(meshret PUBLIC autograd nn geometry)
+target_link_libraries(meshret PUBLIC autograd nn geometry formats)
 # Empty unless the top-level compiler check turned GCC's SLP vectorizer off (CMakeLists.txt).
 target_compile_options(meshret PRIVATE ${MESHRET_SLP_SAFE_FLAGS})

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "geometry/file_formats.h"
+#include "formats/file_formats.h"
 #include "geometry/forward_kinematics.h"
 #include "geometry/resample.h"
 #include "geometry/rotation.h"

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "geometry/character.h"
-#include "geometry/joint_map.h"
+#include "formats/joint_map.h"
 #include "geometry/mixamo_clip.h"
 #include "meshret/feet.h"
 #include "meshret/metrics.h"
@@ -15,7 +15,7 @@
 
 namespace meshret {
 
-// geo::read_clip_file and geo::write_clip_file (geometry/file_formats.h, where the format is
+// geo::read_clip_file and geo::write_clip_file (formats/file_formats.h, where the format is
 // chosen by the extension), failing with the file's message; the reader's warnings are appended
 // to `warnings` when given.
 geo::MixamoClip load_clip(const std::string& path, std::vector<std::string>* warnings = nullptr,

@@ -1,5 +1,5 @@
 # synth/: the embedded synthetic data (issue 5): seeded characters, contact-rich motions and
-# their contact-preserving ground truth on every other character. Depends on geometry/ only.
+# their contact-preserving ground truth on every other character. Depends on geometry/ and formats/ only.
 add_library(synth STATIC
   contour_grid.cpp
   mesh_checks.cpp
@@ -10,4 +10,4 @@ add_library(synth STATIC
   dataset.cpp
 )
 target_include_directories(synth PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(synth PUBLIC geometry)
+target_link_libraries(synth PUBLIC geometry formats)

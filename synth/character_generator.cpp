@@ -1,8 +1,8 @@
 #include "synth/character_generator.h"
 
 #include "files/atomic_file.h"
-#include "geometry/npz.h"
-#include "geometry/weights_file.h"
+#include "formats/npz.h"
+#include "formats/weights_file.h"
 #include "geometry/skeleton.h"
 #include "synth/contour_grid.h"
 #include "synth/mesh_checks.h"

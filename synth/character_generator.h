@@ -84,14 +84,14 @@ BodyLayout body_layout(const CharacterParams& params);
 // the largest max_influences are kept and normalised to sum to one.
 Eigen::MatrixXd skin_weights(const Eigen::MatrixX3d& V, const BodyLayout& layout, double sigma, int max_influences);
 
-// The R2ET-style shape file the project's loader (geometry/character_npz.h) reads:
+// The R2ET-style shape file the project's loader (formats/character_npz.h) reads:
 // rest_vertices relative to the rest Hips, rest_faces, skinning_weights, skeleton, joint_names.
 // Returns "" or an error naming the file.
 std::string write_character_npz(const std::string& path, const geo::Character& c);
 
 // The same character as an OBJ mesh and its companion weights file beside it (NAME.weights,
-// with the skeleton's joint lines; format in geometry/weights_file.h), which
-// geometry/character_obj.h reads back. Returns "" or an error naming the file.
+// with the skeleton's joint lines; format in formats/weights_file.h), which
+// formats/character_obj.h reads back. Returns "" or an error naming the file.
 std::string write_character_obj(const std::string& obj_path, const geo::Character& c);
 
 }  // namespace synth

@@ -1,7 +1,7 @@
 #include "synth/dataset.h"
 
 #include "files/atomic_file.h"
-#include "geometry/bvh_file.h"
+#include "formats/bvh_file.h"
 #include "synth/motion_generator.h"
 #include "synth/random.h"
 

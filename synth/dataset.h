@@ -2,7 +2,7 @@
 // of every clip on every other character, with a manifest (layout in synth/README.md).
 #pragma once
 
-#include "geometry/bvh_file.h"
+#include "formats/bvh_file.h"
 #include "synth/character_generator.h"
 
 #include <cstdint>

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "cli/args.h"
-#include "geometry/character_npz.h"
+#include "formats/character_npz.h"
 #include "meshret/evaluate.h"
 
 namespace fs = std::filesystem;

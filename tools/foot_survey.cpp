@@ -15,7 +15,7 @@
 #include <string>
 
 #include "cli/args.h"
-#include "geometry/character_npz.h"
+#include "formats/character_npz.h"
 #include "meshret/evaluate.h"
 #include "meshret/foot_term.h"
 

@@ -28,7 +28,7 @@
 #include <vector>
 
 #include "cli/args.h"
-#include "geometry/character_npz.h"
+#include "formats/character_npz.h"
 #include "geometry/skinning.h"
 #include "geometry/winding_number.h"
 #include "meshret/evaluate.h"

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "geometry/file_formats.h"
+#include "formats/file_formats.h"
 #include "geometry/mixamo_clip.h"
 #include "meshret/prepared_character.h"
 #include "train/split.h"

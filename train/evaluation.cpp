@@ -13,7 +13,7 @@
 #include <tuple>
 
 #include "files/atomic_file.h"
-#include "geometry/bvh_file.h"
+#include "formats/bvh_file.h"
 #include "meshret/retarget.h"
 #include "train/distributed.h"
 #include "train/peer_outputs.h"

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "geometry/image.h"
+#include "formats/image.h"
 
 namespace meshret::cli {
 

@@ -4,9 +4,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "geometry/character_npz.h"
+#include "formats/character_npz.h"
 #include "geometry/forward_kinematics.h"
-#include "geometry/image.h"
+#include "formats/image.h"
 #include "geometry/skinning.h"
 #include "meshret/evaluate.h"
 #include "meshret/metrics.h"

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "geometry/character.h"
-#include "geometry/image.h"
+#include "formats/image.h"
 #include "geometry/mixamo_clip.h"
 
 namespace meshret::cli {
@@ -17,7 +17,7 @@ struct Panel {
   const geo::Character* character = nullptr;
   const geo::MixamoClip* clip = nullptr;  // null: the rest pose
   int frame = 0;
-  // Drawn above the figure, one line per '\n', in the bitmap font of geometry/image.h (letters
+  // Drawn above the figure, one line per '\n', in the bitmap font of formats/image.h (letters
   // as capitals; characters outside the font left blank). The panel widens to fit it.
   std::string label;
   // Paint red the arm triangles with a vertex inside the posed torso (penetration_percent's

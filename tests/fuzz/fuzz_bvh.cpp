@@ -1,8 +1,8 @@
 // libFuzzer target: the BVH reader and what every loaded clip goes through next (pose decoding,
 // the reduction to the 22 Mixamo joints). Any input must give a result or an error naming the
 // file, never a crash or an escaped exception.
-#include "geometry/bvh_file.h"
-#include "geometry/mixamo_reduction.h"
+#include "formats/bvh_file.h"
+#include "formats/mixamo_reduction.h"
 
 #include <cstdint>
 #include <cstdlib>

@@ -6,8 +6,8 @@
 #include <cstdlib>
 #include <string>
 
-#include "geometry/character_fbx.h"
-#include "geometry/motion_fbx.h"
+#include "formats/character_fbx.h"
+#include "formats/motion_fbx.h"
 
 // Debian's assimp 5.2 leaks what its FBX parser had built when a malformed file makes it throw
 // (every frame of those reports is inside libassimp.so). It is not ours to fix, so LeakSanitizer

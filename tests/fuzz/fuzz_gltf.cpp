@@ -1,8 +1,8 @@
 // libFuzzer target: the glTF/glb character loader and the glTF motion reader, from bytes in memory. tinygltf itself is
 // Debian's shared library, not instrumented: coverage counts the project's loader only, though
 // ASan still sees tinygltf's heap accesses through its allocator.
-#include "geometry/character_gltf.h"
-#include "geometry/motion_gltf.h"
+#include "formats/character_gltf.h"
+#include "formats/motion_gltf.h"
 
 #include <cstdint>
 #include <cstdlib>

@@ -1,8 +1,8 @@
 // libFuzzer target: the .npz reader (zip directory, zip64 fields, stored and deflated entries,
 // the .npy headers and data inside), then the character loader on what it read. Any input must
 // give arrays or an error naming the file; a character that loads must be finite.
-#include "geometry/character_npz.h"
-#include "geometry/npz.h"
+#include "formats/character_npz.h"
+#include "formats/npz.h"
 
 #include <cstdint>
 #include <cstdlib>

@@ -3,7 +3,7 @@
 // file, weights from bone distances). Both loaders take paths, so the two parts are written to
 // files under /dev/shm (memory) first. tinyobjloader is Debian's shared library, not
 // instrumented: coverage counts the project's code only.
-#include "geometry/character_obj.h"
+#include "formats/character_obj.h"
 
 #include <unistd.h>
 

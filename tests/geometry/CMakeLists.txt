@@ -25,7 +25,7 @@ add_executable(test_geometry
 find_package(TinyGLTF REQUIRED)
 find_package(assimp REQUIRED)
 # tinygltf and assimp only to write glTF and FBX test assets; the loaders under test live in geometry.
-target_link_libraries(test_geometry PRIVATE test_main geometry TinyGLTF::TinyGLTF assimp::assimp)
+target_link_libraries(test_geometry PRIVATE test_main formats TinyGLTF::TinyGLTF assimp::assimp)
 target_compile_definitions(test_geometry PRIVATE
   MESHRET_SHARED_DATA="${MESHRET_SHARED_DATA}"
   MESHRET_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}"

@@ -2,7 +2,7 @@
 // on each of five fingers per hand) with random rotations, for the reduction tests.
 #pragma once
 
-#include "geometry/bvh_file.h"
+#include "formats/bvh_file.h"
 #include "geometry/skeleton.h"
 
 #include <functional>

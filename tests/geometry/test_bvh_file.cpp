@@ -1,4 +1,4 @@
-#include "geometry/bvh_file.h"
+#include "formats/bvh_file.h"
 #include "geometry/forward_kinematics.h"
 
 #include "test_util.h"

@@ -1,9 +1,9 @@
 #include "geometry/character.h"
-#include "geometry/character_convention.h"
+#include "formats/character_convention.h"
 #include <Eigen/Geometry>
-#include "geometry/character_npz.h"
+#include "formats/character_npz.h"
 #include "geometry/forward_kinematics.h"
-#include "geometry/npz.h"
+#include "formats/npz.h"
 #include "geometry/skinning.h"
 
 #include "synth_character.h"

@@ -1,9 +1,9 @@
-#include "geometry/character_fbx.h"
-#include "geometry/motion_fbx.h"
+#include "formats/character_fbx.h"
+#include "formats/motion_fbx.h"
 
-#include "geometry/bvh_file.h"
+#include "formats/bvh_file.h"
 #include "geometry/forward_kinematics.h"
-#include "geometry/mixamo_reduction.h"
+#include "formats/mixamo_reduction.h"
 
 #include "fbx_synth.h"
 #include "random_clip.h"

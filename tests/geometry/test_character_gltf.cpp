@@ -1,4 +1,4 @@
-#include "geometry/character_gltf.h"
+#include "formats/character_gltf.h"
 
 #include "gltf_synth.h"
 #include "synth_character.h"

@@ -1,7 +1,7 @@
-#include "geometry/bvh_file.h"
-#include "geometry/character_obj.h"
+#include "formats/bvh_file.h"
+#include "formats/character_obj.h"
 #include "geometry/forward_kinematics.h"
-#include "geometry/weights_file.h"
+#include "formats/weights_file.h"
 
 #include "synth_character.h"
 #include "test_util.h"

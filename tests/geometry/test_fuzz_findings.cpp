@@ -1,8 +1,8 @@
 // Regression tests for what the libFuzzer targets (tests/fuzz) found in the geometry loaders:
 // each case holds the smallest input that showed the fault, which crashed before its fix.
-#include "geometry/character_gltf.h"
-#include "geometry/gltf_writer.h"
-#include "geometry/motion_gltf.h"
+#include "formats/character_gltf.h"
+#include "formats/gltf_writer.h"
+#include "formats/motion_gltf.h"
 
 #include "gltf_synth.h"
 #include "synth_character.h"

@@ -1,13 +1,13 @@
-// glTF output (geometry/gltf_writer) read back by the project's own loaders: the character by
+// glTF output (formats/gltf_writer) read back by the project's own loaders: the character by
 // load_character_gltf, the animation by load_motion_gltf.
-#include "geometry/bvh_file.h"
-#include "geometry/character_gltf.h"
-#include "geometry/character_npz.h"
-#include "geometry/file_formats.h"
+#include "formats/bvh_file.h"
+#include "formats/character_gltf.h"
+#include "formats/character_npz.h"
+#include "formats/file_formats.h"
 #include "geometry/forward_kinematics.h"
-#include "geometry/gltf_writer.h"
-#include "geometry/mixamo_reduction.h"
-#include "geometry/motion_gltf.h"
+#include "formats/gltf_writer.h"
+#include "formats/mixamo_reduction.h"
+#include "formats/motion_gltf.h"
 #include "geometry/skinning.h"
 
 #include "synth_character.h"

@@ -1,6 +1,6 @@
 // The picture helpers: the bitmap font (set pixels exactly where the glyph has them, scaling,
 // clipping, characters outside the font left blank), the rasteriser's overlay mode, the PNG file.
-#include "geometry/image.h"
+#include "formats/image.h"
 
 #include <filesystem>
 #include <fstream>

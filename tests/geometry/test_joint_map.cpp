@@ -1,6 +1,6 @@
-#include "geometry/joint_map.h"
+#include "formats/joint_map.h"
 
-#include "geometry/mixamo_reduction.h"
+#include "formats/mixamo_reduction.h"
 #include "geometry/skeleton.h"
 
 #include "mixamo_synth.h"

@@ -1,12 +1,12 @@
 // Loaders on damaged input: truncations at many points and random byte changes of valid files.
 // Each read must either succeed with consistent data or fail with a message naming the file;
 // none may crash (run under MESHRET_SANITIZE=ON to catch memory errors too).
-#include "geometry/bvh_file.h"
-#include "geometry/character_gltf.h"
-#include "geometry/character_npz.h"
-#include "geometry/character_obj.h"
-#include "geometry/mixamo_reduction.h"
-#include "geometry/npz.h"
+#include "formats/bvh_file.h"
+#include "formats/character_gltf.h"
+#include "formats/character_npz.h"
+#include "formats/character_obj.h"
+#include "formats/mixamo_reduction.h"
+#include "formats/npz.h"
 
 #include "gltf_synth.h"
 #include "mixamo_synth.h"

@@ -3,7 +3,7 @@
 #include <functional>
 
 #include "geometry/forward_kinematics.h"
-#include "geometry/mixamo_reduction.h"
+#include "formats/mixamo_reduction.h"
 #include "mixamo_synth.h"
 #include "test_util.h"
 

@@ -1,4 +1,4 @@
-#include "geometry/npz.h"
+#include "formats/npz.h"
 
 #include "test_util.h"
 

@@ -1,5 +1,5 @@
 // Real Mixamo characters (R2ET shape files) from MESHRET_SHARED_DATA; skipped when absent.
-#include "geometry/character_npz.h"
+#include "formats/character_npz.h"
 #include "geometry/forward_kinematics.h"
 #include "geometry/segment_axes.h"
 #include "geometry/skinning.h"

@@ -5,7 +5,7 @@
 
 #include <filesystem>
 
-#include "geometry/character_npz.h"
+#include "formats/character_npz.h"
 #include "meshret/penetration.h"
 #include "meshret/sensors.h"
 #include "synth/character_generator.h"

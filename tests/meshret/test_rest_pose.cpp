@@ -7,7 +7,7 @@
 
 #include <random>
 
-#include "geometry/bvh_file.h"
+#include "formats/bvh_file.h"
 #include "geometry/forward_kinematics.h"
 #include "geometry/rest_pose.h"
 #include "geometry/rotation.h"

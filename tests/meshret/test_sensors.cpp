@@ -5,7 +5,7 @@
 #include <Eigen/Dense>
 #include <filesystem>
 
-#include "geometry/character_npz.h"
+#include "formats/character_npz.h"
 #include "geometry/segment_axes.h"
 #include "meshret/sensors.h"
 #include "synth/character_generator.h"

@@ -3,8 +3,8 @@
 // inside the mesh; the shape file reads back through geometry's loader.
 #include <doctest/doctest.h>
 
-#include "geometry/character_npz.h"
-#include "geometry/character_obj.h"
+#include "formats/character_npz.h"
+#include "formats/character_obj.h"
 #include "geometry/forward_kinematics.h"
 #include "geometry/skinning.h"
 #include "geometry/winding_number.h"

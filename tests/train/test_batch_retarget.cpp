@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
-#include "geometry/bvh_file.h"
+#include "formats/bvh_file.h"
 #include "meshret/evaluate.h"
 #include "tests/train/run_command.h"
 #include "tests/train/synthetic_pair.h"

@@ -7,8 +7,8 @@
 #include <iterator>
 #include <sstream>
 
-#include "geometry/bvh_file.h"
-#include "geometry/mixamo_reduction.h"
+#include "formats/bvh_file.h"
+#include "formats/mixamo_reduction.h"
 #include "meshret/evaluate.h"
 #include "meshret/retarget.h"
 #include "nn/checkpoint.h"

@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "geometry/bvh_file.h"
+#include "formats/bvh_file.h"
 #include "synth/dataset.h"
 #include "tests/geometry/test_util.h"
 #include "tests/train/temporary_dataset.h"

@@ -10,11 +10,11 @@
 #include <sstream>
 
 #include "cli/commands.h"
-#include "geometry/bvh_file.h"
-#include "geometry/character_gltf.h"
-#include "geometry/gltf_writer.h"
-#include "geometry/joint_map.h"
-#include "geometry/mixamo_reduction.h"
+#include "formats/bvh_file.h"
+#include "formats/character_gltf.h"
+#include "formats/gltf_writer.h"
+#include "formats/joint_map.h"
+#include "formats/mixamo_reduction.h"
 #include "meshret/evaluate.h"
 #include "tests/geometry/a_pose.h"
 #include "tests/geometry/fbx_synth.h"

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "cli/commands.h"
-#include "geometry/bvh_file.h"
+#include "formats/bvh_file.h"
 #include "meshret/model.h"
 #include "meshret/model_config.h"
 #include "nn/checkpoint.h"

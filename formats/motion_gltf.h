@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "geometry/joint_map.h"
+#include "formats/joint_map.h"
 #include "geometry/mixamo_clip.h"
 
 namespace geo {

@@ -18,8 +18,8 @@
 // (UnitScaleFactor, UpAxis/CoordAxis), or the given ones, applied to the world poses.
 #pragma once
 
-#include "geometry/bvh_file.h"
-#include "geometry/joint_map.h"
+#include "formats/bvh_file.h"
+#include "formats/joint_map.h"
 
 #include <string>
 

@@ -1,4 +1,4 @@
-#include "geometry/assimp_scene.h"
+#include "formats/assimp_scene.h"
 
 #include <assimp/Importer.hpp>
 #include <assimp/config.h>

@@ -1,9 +1,9 @@
-#include "geometry/character_obj.h"
+#include "formats/character_obj.h"
 
-#include "geometry/bvh_file.h"
+#include "formats/bvh_file.h"
 #include "files/input_file.h"
-#include "geometry/mixamo_reduction.h"
-#include "geometry/weights_file.h"
+#include "formats/mixamo_reduction.h"
+#include "formats/weights_file.h"
 
 #include <tiny_obj_loader.h>
 

@@ -9,7 +9,7 @@
 
 #include "geometry/bone_weights.h"
 #include "geometry/character.h"
-#include "geometry/character_convention.h"
+#include "formats/character_convention.h"
 
 #include <optional>
 #include <string>

@@ -1,6 +1,6 @@
-#include "geometry/character_npz.h"
+#include "formats/character_npz.h"
 
-#include "geometry/npz.h"
+#include "formats/npz.h"
 
 #include <cmath>
 #include <filesystem>

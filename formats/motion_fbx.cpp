@@ -1,6 +1,6 @@
-#include "geometry/motion_fbx.h"
+#include "formats/motion_fbx.h"
 
-#include "geometry/assimp_scene.h"
+#include "formats/assimp_scene.h"
 #include "geometry/rotation.h"
 
 #include <assimp/scene.h>

@@ -7,7 +7,7 @@
 
 #include <Eigen/Core>
 
-#include "geometry/joint_map.h"
+#include "formats/joint_map.h"
 
 #include <map>
 #include <string>

@@ -1,4 +1,4 @@
-#include "geometry/weights_file.h"
+#include "formats/weights_file.h"
 
 #include <charconv>
 #include <cmath>

@@ -1,18 +1,18 @@
-#include "geometry/file_formats.h"
+#include "formats/file_formats.h"
 
 #include <cctype>
 #include <filesystem>
 
 #include "files/extension.h"
-#include "geometry/bvh_file.h"
-#include "geometry/character_fbx.h"
-#include "geometry/character_gltf.h"
-#include "geometry/character_npz.h"
-#include "geometry/character_obj.h"
-#include "geometry/gltf_writer.h"
-#include "geometry/mixamo_reduction.h"
-#include "geometry/motion_fbx.h"
-#include "geometry/motion_gltf.h"
+#include "formats/bvh_file.h"
+#include "formats/character_fbx.h"
+#include "formats/character_gltf.h"
+#include "formats/character_npz.h"
+#include "formats/character_obj.h"
+#include "formats/gltf_writer.h"
+#include "formats/mixamo_reduction.h"
+#include "formats/motion_fbx.h"
+#include "formats/motion_gltf.h"
 #include "geometry/rest_pose.h"
 
 namespace geo {

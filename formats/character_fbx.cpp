@@ -1,6 +1,6 @@
-#include "geometry/character_fbx.h"
+#include "formats/character_fbx.h"
 
-#include "geometry/assimp_scene.h"
+#include "formats/assimp_scene.h"
 
 #include <assimp/scene.h>
 

@@ -1,10 +1,10 @@
-#include "geometry/character_gltf.h"
+#include "formats/character_gltf.h"
 
 #include <cmath>
 #include <filesystem>
 #include <map>
 
-#include "geometry/gltf_scene.h"
+#include "formats/gltf_scene.h"
 #include "files/input_file.h"
 
 namespace geo {

@@ -1,4 +1,4 @@
-#include "geometry/joint_map.h"
+#include "formats/joint_map.h"
 
 #include "geometry/skeleton.h"
 

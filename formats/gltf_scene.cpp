@@ -1,4 +1,4 @@
-#include "geometry/gltf_scene.h"
+#include "formats/gltf_scene.h"
 
 #include <Eigen/Geometry>
 

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "geometry/bvh_file.h"
+#include "formats/bvh_file.h"
 #include "geometry/mixamo_clip.h"
 #include "geometry/skeleton.h"
 

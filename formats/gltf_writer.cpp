@@ -1,4 +1,4 @@
-#include "geometry/gltf_writer.h"
+#include "formats/gltf_writer.h"
 
 #include <nlohmann/json.hpp>
 

@@ -1,4 +1,4 @@
-#include "geometry/motion_gltf.h"
+#include "formats/motion_gltf.h"
 
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
@@ -6,9 +6,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "geometry/character_convention.h"
+#include "formats/character_convention.h"
 #include "geometry/forward_kinematics.h"
-#include "geometry/gltf_scene.h"
+#include "formats/gltf_scene.h"
 #include "files/input_file.h"
 #include "geometry/rotation.h"
 

@@ -1,11 +1,11 @@
-#include "geometry/mixamo_reduction.h"
+#include "formats/mixamo_reduction.h"
 
 #include <algorithm>
 #include <fstream>
 
 #include "geometry/forward_kinematics.h"
 #include "files/input_file.h"
-#include "geometry/joint_map.h"
+#include "formats/joint_map.h"
 #include "geometry/rotation.h"
 
 namespace geo {

@@ -1,4 +1,4 @@
-#include "geometry/image.h"
+#include "formats/image.h"
 
 #include "files/atomic_file.h"
 

@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "geometry/character.h"
-#include "geometry/character_convention.h"
-#include "geometry/joint_map.h"
+#include "formats/character_convention.h"
+#include "formats/joint_map.h"
 #include "geometry/mixamo_clip.h"
 
 namespace geo {

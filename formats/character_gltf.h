@@ -11,8 +11,8 @@
 #pragma once
 
 #include "geometry/character.h"
-#include "geometry/character_convention.h"
-#include "geometry/joint_map.h"
+#include "formats/character_convention.h"
+#include "formats/joint_map.h"
 
 #include <string>
 #include <vector>

@@ -1,4 +1,4 @@
-#include "geometry/character_convention.h"
+#include "formats/character_convention.h"
 
 #include <Eigen/Geometry>
 
