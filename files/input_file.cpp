@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <sstream>
 
 namespace files {
 
@@ -30,6 +31,15 @@ std::string cannot_open_message(const std::string& path) {
   else
     why = "not a regular file";
   return path + ": cannot open file (" + why + ")";
+}
+
+std::string read_input_file(const std::string& path, std::string& bytes) {
+  std::ifstream in = open_input_file(path, std::ios::binary);
+  if (!in) return cannot_open_message(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  bytes = ss.str();
+  return "";
 }
 
 }  // namespace files

@@ -15,4 +15,7 @@ std::ifstream open_input_file(const std::string& path, std::ios::openmode mode =
 // it reads the file system (and errno) to tell the cases apart.
 std::string cannot_open_message(const std::string& path);
 
+// The whole file into `bytes`; returns "" or the message of cannot_open_message.
+std::string read_input_file(const std::string& path, std::string& bytes);
+
 }  // namespace files

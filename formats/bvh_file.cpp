@@ -301,15 +301,13 @@ BvhReadResult read_bvh_text(const std::string& text, const std::string& name, co
 }
 
 BvhReadResult read_bvh(const std::string& path, const BvhReadOptions& options) {
-  std::ifstream in = files::open_input_file(path, std::ios::binary);
-  if (!in) {
+  std::string bytes;
+  if (std::string e = files::read_input_file(path, bytes); !e.empty()) {
     BvhReadResult r;
-    r.error = files::cannot_open_message(path);
+    r.error = e;
     return r;
   }
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return read_bvh_text(ss.str(), path, options);
+  return read_bvh_text(bytes, path, options);
 }
 
 namespace {

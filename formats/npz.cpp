@@ -352,15 +352,13 @@ NpzReadResult read_npz_bytes(const std::string& b, const std::string& name) {
 }
 
 NpzReadResult read_npz(const std::string& path) {
-  std::ifstream in = files::open_input_file(path, std::ios::binary);
-  if (!in) {
+  std::string bytes;
+  if (std::string e = files::read_input_file(path, bytes); !e.empty()) {
     NpzReadResult r;
-    r.error = files::cannot_open_message(path);
+    r.error = e;
     return r;
   }
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return read_npz_bytes(ss.str(), path);
+  return read_npz_bytes(bytes, path);
 }
 
 std::string npy_bytes(const NpyArray& a) {
