@@ -1,5 +1,7 @@
 #include "cli/character_flags.h"
 
+#include "files/atomic_file.h"
+
 #include <fstream>
 #include <ostream>
 #include <sstream>
@@ -69,9 +71,8 @@ void print_joint_map_guess(const std::string& file, const std::string& out, std:
   if (g.convention == "mixamo" && g.missing.empty() && out.empty()) return;
   const std::string text = geo::format_joint_map(g, file);
   if (!out.empty()) {
-    std::ofstream f(out);
-    f << text;
-    AG_CHECK(f.good(), out, ": cannot write the joint map");
+    const std::string error = files::write_file_atomically(out, text);
+    AG_CHECK(error.empty(), "cannot write the joint map: ", error);
     os << "  joint map (" << (g.convention.empty() ? "no known convention" : g.convention + " names") << ") written to "
        << out << "\n";
   } else {

@@ -1,5 +1,7 @@
 #include "formats/weights_file.h"
 
+#include "files/atomic_file.h"
+
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -128,8 +130,7 @@ WeightsReadResult read_weights_file(const std::string& path, long expected_verti
 
 std::string write_weights_file(const std::string& path, const Eigen::MatrixXd& W, const Skeleton* s) {
   if (W.cols() != kMixamoJoints) return path + ": weights must have 22 columns";
-  std::ofstream out(path);
-  if (!out) return path + ": cannot open for writing";
+  std::ostringstream out;  // written whole, atomically: a failed write leaves no half file
   out.precision(9);
   out << "meshret_weights 1\n";
   if (s) {
@@ -144,7 +145,7 @@ std::string write_weights_file(const std::string& path, const Eigen::MatrixXd& W
       if (W(v, k) != 0) out << ' ' << mixamo_joint_names()[k] << ' ' << W(v, k);
     out << '\n';
   }
-  return out ? std::string() : path + ": write failed";
+  return files::write_file_atomically(path, out.str());
 }
 
 }  // namespace geo
