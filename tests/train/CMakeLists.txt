@@ -1,20 +1,8 @@
-# End-to-end runs of the meshret program and of the training pipeline.
-add_test(NAME meshret_help COMMAND meshret_cli --help)
-set_tests_properties(meshret_help PROPERTIES PASS_REGULAR_EXPRESSION "usage: meshret <command>")
-add_test(NAME meshret_unknown_command COMMAND meshret_cli frobnicate)
-set_tests_properties(meshret_unknown_command PROPERTIES WILL_FAIL TRUE)
-add_test(NAME meshret_self_check COMMAND meshret_cli self-check)
-set_tests_properties(meshret_self_check PROPERTIES PASS_REGULAR_EXPRESSION "self-check passed")
-add_test(NAME meshret_train_help COMMAND meshret_cli train --help)
-set_tests_properties(meshret_train_help PROPERTIES PASS_REGULAR_EXPRESSION "--resume")
-add_test(NAME meshret_train_bad_flag COMMAND meshret_cli train --data /nonexistent --frobnicate 1)
-set_tests_properties(meshret_train_bad_flag PROPERTIES PASS_REGULAR_EXPRESSION "unknown flag --frobnicate")
-add_test(NAME meshret_train_missing_data COMMAND meshret_cli train --data /nonexistent)
-set_tests_properties(meshret_train_missing_data PROPERTIES PASS_REGULAR_EXPRESSION "/nonexistent: not a folder")
-
+# End-to-end runs of the training pipeline, evaluation and batch retargeting (the program's own
+# flags and errors are tests/cli/).
 add_executable(test_train test_end_to_end.cpp test_retarget_real.cpp test_eval_peers.cpp test_refine_clip.cpp test_batch_retarget.cpp
-                          test_pictures.cpp test_loss_plot.cpp test_split.cpp test_fbx_cli.cpp
-                          test_eval_table.cpp test_shipped_model.cpp test_args.cpp)
+                          test_pictures.cpp test_loss_plot.cpp test_split.cpp
+                          test_eval_table.cpp test_shipped_model.cpp)
 find_package(assimp REQUIRED)
 # assimp only to write the FBX test files (tests/geometry/fbx_synth.h).
 target_link_libraries(test_train PRIVATE cli train test_main assimp::assimp)
@@ -23,23 +11,6 @@ target_compile_definitions(test_train PRIVATE MESHRET_TEST_TMP="${CMAKE_CURRENT_
                                               MESHRET_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_include_directories(test_train PRIVATE ${PROJECT_SOURCE_DIR}/tests/geometry)
 doctest_discover_tests(test_train)
-# synth reads its flags through the one parser (cli/args.h): a range error and an unknown flag.
-add_test(NAME meshret_synth_bad_triangles COMMAND meshret_cli synth --out /tmp/never --triangles 12)
-set_tests_properties(meshret_synth_bad_triangles PROPERTIES PASS_REGULAR_EXPRESSION "--triangles takes a whole number in 3000..15000, not '12'")
-add_test(NAME meshret_synth_unknown_flag COMMAND meshret_cli synth --out /tmp/never --charakters 3)
-set_tests_properties(meshret_synth_unknown_flag PROPERTIES PASS_REGULAR_EXPRESSION "unknown flag --charakters")
-add_test(NAME meshret_retarget_bad_refine COMMAND meshret_cli retarget --method copy --refine -3)
-set_tests_properties(meshret_retarget_bad_refine PROPERTIES PASS_REGULAR_EXPRESSION "--refine wants a number of steps")
-add_test(NAME meshret_retarget_bad_refine_weights COMMAND meshret_cli retarget --method copy --refine-weights 1,2)
-set_tests_properties(meshret_retarget_bad_refine_weights PROPERTIES PASS_REGULAR_EXPRESSION "--refine-weights wants nine weights")
-# An older list of eight weights (before the feet term) is refused with the way to mend it.
-add_test(NAME meshret_retarget_eight_refine_weights
-         COMMAND meshret_cli retarget --method copy --refine-weights 1,40,10,1,5,100,100,20)
-set_tests_properties(meshret_retarget_eight_refine_weights PROPERTIES PASS_REGULAR_EXPRESSION "the feet weight is new: add ,10")
-add_test(NAME meshret_inspect_missing_file COMMAND meshret_cli inspect /nonexistent/character.npz)
-set_tests_properties(meshret_inspect_missing_file PROPERTIES PASS_REGULAR_EXPRESSION "/nonexistent/character.npz")
-add_test(NAME meshret_retarget_help COMMAND meshret_cli retarget --help)
-set_tests_properties(meshret_retarget_help PROPERTIES PASS_REGULAR_EXPRESSION "--method model\\|copy")
 add_test(NAME meshret_train_ctrl_c COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ctrl_c.sh $<TARGET_FILE:meshret_cli>
                                            ${CMAKE_CURRENT_BINARY_DIR}/ctrl_c)
 set_tests_properties(meshret_train_ctrl_c PROPERTIES PASS_REGULAR_EXPRESSION "resume continued from it")
@@ -47,21 +18,6 @@ set_tests_properties(meshret_train_ctrl_c PROPERTIES PASS_REGULAR_EXPRESSION "re
 add_test(NAME meshret_train_kill_9 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_9.sh $<TARGET_FILE:meshret_cli>
                                           ${CMAKE_CURRENT_BINARY_DIR}/kill_9 5)
 set_tests_properties(meshret_train_kill_9 PROPERTIES PASS_REGULAR_EXPRESSION " 0 failures")
-add_test(NAME meshret_train_bad_weights COMMAND meshret_cli train --data /nonexistent --weights 1,5)
-set_tests_properties(meshret_train_bad_weights PROPERTIES PASS_REGULAR_EXPRESSION "--weights wants six finite non-negative numbers")
-add_test(NAME meshret_train_bad_head COMMAND meshret_cli train --data /nonexistent --head sideways)
-set_tests_properties(meshret_train_bad_head PROPERTIES PASS_REGULAR_EXPRESSION "--head wants absolute or residual")
-add_test(NAME meshret_train_bad_self_fraction COMMAND meshret_cli train --data /nonexistent --self-fraction 1.5)
-set_tests_properties(meshret_train_bad_self_fraction PROPERTIES PASS_REGULAR_EXPRESSION "--self-fraction must be in \\[0, 1\\]")
-add_test(NAME meshret_train_bad_warmup COMMAND meshret_cli train --data /nonexistent --warmup -3)
-set_tests_properties(meshret_train_bad_warmup PROPERTIES PASS_REGULAR_EXPRESSION "--warmup not negative")
-add_test(NAME meshret_render_help COMMAND meshret_cli render --help)
-set_tests_properties(meshret_render_help PROPERTIES PASS_REGULAR_EXPRESSION "--frames a,b,c")
-add_test(NAME meshret_render_missing_character COMMAND meshret_cli render --character /nonexistent/c.npz
-                                                       --motion /nonexistent/m.bvh --out x.png)
-set_tests_properties(meshret_render_missing_character PROPERTIES PASS_REGULAR_EXPRESSION "/nonexistent/c.npz")
-add_test(NAME meshret_demo_help COMMAND meshret_cli demo --help)
-set_tests_properties(meshret_demo_help PROPERTIES PASS_REGULAR_EXPRESSION "Copy\\+refine")
 
 # Checks that bench/meshret_torch.py, the PyTorch twin of the network, still has the C++
 # network's parameter count for every preset, and on `tiny` (two configurations) the same
