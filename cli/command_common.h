@@ -19,12 +19,13 @@ int guarded(const char* command, F body) {
   try {
     return body();
   } catch (const std::exception& e) {
-    if (distributed::size() > 1) {
+    if (train::distributed::size() > 1) {
       // One rank's failure (bad input, a non-finite loss) must stop the others, which would
       // otherwise wait for it in the next sum forever.
-      std::cerr << "meshret " << command << " (rank " << distributed::rank() << " of " << distributed::size()
-                << "): " << e.what() << "\n" << std::flush;
-      distributed::abort_all(1);
+      std::cerr << "meshret " << command << " (rank " << train::distributed::rank() << " of "
+                << train::distributed::size() << "): " << e.what() << "\n"
+                << std::flush;
+      train::distributed::abort_all(1);
     }
     std::cerr << "meshret " << command << ": " << e.what() << "\n";
     return 1;

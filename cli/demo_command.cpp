@@ -67,30 +67,31 @@ int run_demo_command(int argc, char** argv) {
     AG_CHECK(report.ok(), report.error);
     const data::Dataset d = data::load_dataset(so.out, {}, &std::cout);
     std::cout << "2/3 training the tiny preset\n";
-    TrainOptions o;
+    train::TrainOptions o;
     o.out = (fs::path(out) / "run").string();
     o.preset = "tiny";
     o.steps = args.integer("steps", 1000);
     o.batch = 4;
     o.lr = 1e-3;
     o.seed = seed;
-    const TrainResult r = train(d, o, std::cout);
+    const train::TrainResult r = train::train(d, o, std::cout);
     std::cout << "3/3 retargeting the held-out clips onto the held-out characters: Copy, the model, Copy+refine\n";
-    LoadedModel m = load_model(r.checkpoint);
-    EvalOptions eo;
+    train::LoadedModel m = train::load_model(r.checkpoint);
+    train::EvalOptions eo;
     eo.out_dir = (fs::path(out) / "retargeted").string();
     eo.max_frames = 90;  // the first 3 s of each held-out clip keep the demo short
     // Copy+refine too, but not MeshRet+refine: it would double the refinement's time, which is
     // most of the demo's.
     eo.refine.refine = RefineOptions{}.iterations;
     eo.refine_model = false;
-    const std::vector<EvalRow> rows = evaluate_dataset(d, m.model.get(), eo, std::cout);
-    print_table(rows, std::cout);
-    write_csv(rows, (fs::path(out) / "eval.csv").string());
-    write_json(rows, (fs::path(out) / "eval.json").string());
+    const std::vector<train::EvalRow> rows = train::evaluate_dataset(d, m.model.get(), eo, std::cout);
+    train::print_table(rows, std::cout);
+    train::write_csv(rows, (fs::path(out) / "eval.csv").string());
+    train::write_json(rows, (fs::path(out) / "eval.json").string());
 
     // A picture of the held-out triple where Copy penetrates the most (train/frame_picture.h).
-    const FramePicture picture = write_frame_picture((fs::path(out) / "frame.png").string(), d, rows, m.model.get(), eo);
+    const train::FramePicture picture =
+        write_frame_picture((fs::path(out) / "frame.png").string(), d, rows, m.model.get(), eo);
     if (!picture.error.empty())
       std::cerr << "meshret demo: no picture: " << picture.error << "\n";
     else

@@ -77,7 +77,7 @@ int run_eval_command(int argc, char** argv) {
                                                       "targets", "sources", "clips", "by"})),
               {});
     if (args.help()) return std::cout << kEvalHelp, 0;
-    EvalOptions o;
+    train::EvalOptions o;
     o.refine = retarget_options(args, 0);
     AG_CHECK(!args.has("csv") && !args.has("json"), "the tables are written with --csv-out FILE and "
              "--json-out FILE (--json alone is inspect's switch)");
@@ -93,21 +93,21 @@ int run_eval_command(int argc, char** argv) {
     AG_CHECK(!(args.has("targets") && args.has("split")), "--targets and --split choose the triples in two ways: give one");
     // Under mpirun the triples are shared out over the ranks (train/evaluation.h); rank 0 prints.
     std::ostream discarded(nullptr);
-    std::ostream& log = distributed::is_root() ? std::cout : discarded;
+    std::ostream& log = train::distributed::is_root() ? std::cout : discarded;
     const data::Dataset d = data::load_dataset(
         args.required("data"), {.split_file = args.get("split-file"), .read = character_read_options(args)}, &log);
-    LoadedModel m;
+    train::LoadedModel m;
     if (!args.has("model"))
-      m = load_shipped_model(log);
+      m = train::load_shipped_model(log);
     else if (args.get("model") != "none")
-      m = load_model(args.get("model"));
-    const std::vector<EvalRow> rows = evaluate_dataset(d, m.model.get(), o, log);
-    if (!distributed::is_root()) return 0;
-    print_table(rows, std::cout, o.group);
-    if (args.has("csv-out")) write_csv(rows, args.get("csv-out"));
-    if (args.has("json-out")) write_json(rows, args.get("json-out"));
+      m = train::load_model(args.get("model"));
+    const std::vector<train::EvalRow> rows = train::evaluate_dataset(d, m.model.get(), o, log);
+    if (!train::distributed::is_root()) return 0;
+    train::print_table(rows, std::cout, o.group);
+    if (args.has("csv-out")) train::write_csv(rows, args.get("csv-out"));
+    if (args.has("json-out")) train::write_json(rows, args.get("json-out"));
     if (!o.out_dir.empty() && !rows.empty()) {
-      const FramePicture picture =
+      const train::FramePicture picture =
           write_frame_picture((fs::path(o.out_dir) / "frame.png").string(), d, rows, m.model.get(), o);
       if (!picture.error.empty())
         std::cerr << "meshret eval: no picture: " << picture.error << "\n";

@@ -86,9 +86,9 @@ int run_command(int argc, char** argv);
 
 int main(int argc, char** argv) {
   // Under mpirun or srun: one rank of a data-parallel run (train/distributed.h); else nothing.
-  meshret::cli::distributed::start(&argc, &argv);
+  meshret::train::distributed::start(&argc, &argv);
   const int code = run_command(argc, argv);
-  meshret::cli::distributed::finish();
+  meshret::train::distributed::finish();
   return code;
 }
 

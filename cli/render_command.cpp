@@ -86,7 +86,7 @@ int run_render_command(int argc, char** argv) {
     const std::vector<int> frames =
         args.has("frames") ? parse_frames(args.get("frames"), T)
                            : std::vector<int>{0, std::max(0, T / 3), std::max(0, 2 * T / 3), T - 1};
-    std::vector<Panel> front, side;
+    std::vector<train::Panel> front, side;
     for (int f : frames) {
       // Only the shown frames are measured: the inside test is the expensive part.
       const geo::MixamoClip one = geo::clip_frames(clip, f, 1);
@@ -96,7 +96,7 @@ int run_render_command(int argc, char** argv) {
       front.push_back({&c, &clip, f, std::string(label) + "\nFRONT", true, false});
       side.push_back({&c, &clip, f, std::string(label) + "\nSIDE", true, true});
     }
-    const std::string error = geo::write_png(out, draw_sheet({front, side}, int(height)));
+    const std::string error = geo::write_png(out, train::draw_sheet({front, side}, int(height)));
     AG_CHECK(error.empty(), error);
     std::cout << "wrote " << out << ": " << frames.size() << " frames of " << T << " on " << c.name
               << ", front and side; red: arm vertices inside the torso\n";

@@ -89,8 +89,8 @@ int run_batch_retarget(const Args& args, const PreparedCharacter& source, const 
   fs::create_directories(out);
   // Under mpirun the ranks share the clips out (train/batch_retarget.h); rank 0 speaks.
   std::ostream discarded(nullptr);
-  std::ostream& log = distributed::is_root() ? std::cout : discarded;
-  BatchOptions bo;
+  std::ostream& log = train::distributed::is_root() ? std::cout : discarded;
+  train::BatchOptions bo;
   bo.out_dir = out;
   const std::string format = args.get("format", "bvh");
   AG_CHECK(format == "bvh" || format == "glb" || format == "gltf", "--format must be bvh, glb or gltf, got '", format, "'");
@@ -102,13 +102,14 @@ int run_batch_retarget(const Args& args, const PreparedCharacter& source, const 
   for (const auto& [flag, value] : args.values())
     if (flag != "source" && flag != "target" && flag != "motion" && flag != "out") bo.settings += "\n--" + flag + " " + value;
   bo.inputs.push_back(source.file);
-  if (ro.model) bo.inputs.push_back(args.has("model") ? args.get("model") : shipped_model_path());
-  const std::vector<std::string> clips = motion_files(args.required("motion"));
+  if (ro.model) bo.inputs.push_back(args.has("model") ? args.get("model") : train::shipped_model_path());
+  const std::vector<std::string> clips = train::motion_files(args.required("motion"));
   log << "retargeting " << clips.size() << " clip" << (clips.size() == 1 ? "" : "s") << " onto " << targets.size()
       << " character" << (targets.size() == 1 ? "" : "s") << " into " << out << "/TARGET/CLIP" << bo.extension;
-  if (distributed::size() > 1) log << ", shared out over " << distributed::size() << " ranks";
+  if (train::distributed::size() > 1) log << ", shared out over " << train::distributed::size() << " ranks";
   log << "\n";
-  const BatchReport report = retarget_batch(source, source_read, clips, targets, character_read_options(args), bo, log);
+  const train::BatchReport report =
+      retarget_batch(source, source_read, clips, targets, character_read_options(args), bo, log);
   log << report.retargeted << " retargeted, " << report.up_to_date << " up to date (kept), " << report.failed
             << " failed; summary " << (fs::path(out) / "summary.csv").string() << " and summary.json\n";
   return report.failed ? 1 : 0;
@@ -122,23 +123,24 @@ int run_retarget_command(int argc, char** argv) {
     Args args(argc, argv, 1, flags, {});
     if (args.help()) return std::cout << kRetargetHelp, 0;
     RetargetOptions ro = retarget_options(args, RefineOptions{}.iterations);
-    ro.progress = progress_bar_report("frames");
+    ro.progress = train::progress_bar_report("frames");
     ro.guard_log = &std::cout;  // how often the penetration guard acted
     const std::string method = args.get("method", "model");
     AG_CHECK(method == "model" || method == "copy", "--method must be model or copy, got '", method, "'");
     const std::string motion = args.required("motion");
-    const std::vector<std::string> targets = character_files(args.required("target"));
+    const std::vector<std::string> targets = train::character_files(args.required("target"));
     std::error_code ec;
     const bool batch = fs::is_directory(motion, ec) || targets.size() > 1;
-    AG_CHECK(batch || distributed::size() == 1, "one clip onto one character is not shared out over ranks: run it "
+    AG_CHECK(batch || train::distributed::size() == 1,
+             "one clip onto one character is not shared out over ranks: run it "
              "without mpirun (a folder of clips or several targets is)");
     const geo::CharacterReadOptions source_read = source_read_options(args);
     const PreparedCharacter a = data::load_character(args.required("source"), source_read);
-    LoadedModel m;
+    train::LoadedModel m;
     if (method == "model") {
       std::ostream discarded(nullptr);  // one line from rank 0, not one per rank
-      m = args.has("model") ? load_model(args.get("model"))
-                            : load_shipped_model(distributed::is_root() ? std::cout : discarded);
+      m = args.has("model") ? train::load_model(args.get("model"))
+                            : train::load_shipped_model(train::distributed::is_root() ? std::cout : discarded);
       ro.model = m.model.get();
     }
     if (batch) return run_batch_retarget(args, a, source_read, targets, ro);

@@ -46,7 +46,7 @@ example:
 // Writes the dataset with a progress bar, then its summary and pictures; the exit code.
 int write_synth_dataset(const synth::DatasetOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
-  const auto bar = progress_bar_report("files");
+  const auto bar = train::progress_bar_report("files");
   const auto progress = [&](int done, int total, const std::string& what) { bar(done, total, what); };
   const synth::DatasetReport r = synth::write_dataset(opt, progress);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -62,7 +62,7 @@ int write_synth_dataset(const synth::DatasetOptions& opt) {
       "clips with a target out of reach)\n",
       r.max_source_contact_error, r.max_ground_truth_contact_error, r.ground_truth_unreached);
   try {
-    for (const std::string& picture : meshret::cli::write_dataset_pictures(opt.out))
+    for (const std::string& picture : meshret::train::write_dataset_pictures(opt.out))
       std::printf("picture: %s\n", picture.c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "meshret synth: no pictures: %s\n", e.what());

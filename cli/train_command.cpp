@@ -86,7 +86,7 @@ int run_train_command(int argc, char** argv) {
                                     "disc-margin", "distill", "distill-teacher", "augment-bodies", "augment-spread"}),
               {"resume", "no-adversarial", "no-mirror", "shared-sample"});
     if (args.help()) return std::cout << kTrainHelp, 0;
-    TrainOptions o;
+    train::TrainOptions o;
     o.preset = args.get("preset", o.preset);
     o.steps = args.integer("steps", o.steps);
     o.batch = int(args.integer("batch", o.batch));
@@ -136,12 +136,12 @@ int run_train_command(int argc, char** argv) {
     AG_CHECK(!args.has("split"), "the split file is given with --split-file FILE (--split now only picks "
              "eval's triples: test, train or all)");
     std::ostream discarded(nullptr);  // no buffer: what is written to it goes nowhere
-    std::ostream& log = distributed::is_root() ? std::cout : discarded;
+    std::ostream& log = train::distributed::is_root() ? std::cout : discarded;
     const data::Dataset d = data::load_dataset(
         args.required("data"), {.split_file = args.get("split-file"), .read = character_read_options(args)}, &log);
     // Rank 0 alone speaks; the others compute their shares in silence.
-    o.progress = o.progress && distributed::is_root();
-    const TrainResult r = train(d, o, log);
+    o.progress = o.progress && train::distributed::is_root();
+    const train::TrainResult r = train::train(d, o, log);
     log << "generator loss " << r.first_loss << " (first step) -> " << r.last_loss << " (mean of the last 10)\n";
     return r.interrupted ? 130 : 0;
   });

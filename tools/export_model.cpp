@@ -18,8 +18,8 @@ int main(int argc, char** argv) {
     if (args.positional().size() != 2) return std::fprintf(stderr, "%s", usage), 2;
     const std::string& in = args.positional()[0];
     const std::string& out = args.positional()[1];
-    meshret::cli::export_model(in, out);
-    const meshret::cli::LoadedModel m = meshret::cli::load_model(out);
+    meshret::train::export_model(in, out);
+    const meshret::train::LoadedModel m = meshret::train::load_model(out);
     std::printf("wrote %s: the %s model after %lld steps, %lld parameters\n", out.c_str(), m.config.preset.c_str(),
                 (long long)m.step, (long long)m.model->parameter_count());
     return 0;

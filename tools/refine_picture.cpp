@@ -99,7 +99,7 @@ int main(int argc, char** argv) {
     RetargetOptions o;
     o.refine = int(args.integer("refine", RefineOptions{}.iterations));
     AG_CHECK(o.refine > 0, "--refine wants a number of steps, 1 or more, not ", o.refine);
-    o.progress = cli::progress_bar_report("frames");
+    o.progress = train::progress_bar_report("frames");
     const geo::MixamoClip refined = retarget_clip(a, b, input, o);
 
     const std::vector<double> per_source = penetration_per_frame(a.character, input.Q, input.root);
@@ -112,14 +112,14 @@ int main(int argc, char** argv) {
     std::snprintf(pen[1], sizeof pen[1], "%.1f%% INSIDE", per_copy[size_t(frame)]);
     std::snprintf(pen[2], sizeof pen[2], "%.1f%% INSIDE", per_refined[size_t(frame)]);
     const std::string where = upper(clip) + " FRAME " + std::to_string(frame);
-    const std::vector<cli::Panel> panels{
+    const std::vector<train::Panel> panels{
         {&a.character, &input, frame, "SOURCE\n" + upper(a.name) + "\n" + pen[0] + "\n" + where, true},
         {&b.character, &copy, frame, "COPY\n" + upper(b.name) + "\n" + pen[1], true},
         {&b.character, &refined, frame,
          "COPY+REFINE\n" + upper(b.name) + "\n" + pen[2] + "\n" + std::to_string(o.refine) + " STEPS", true}};
     const std::string out = args.get("out", "docs/refine_before_after.png");
     if (fs::path(out).has_parent_path()) fs::create_directories(fs::path(out).parent_path());
-    const std::string error = cli::render_panels(out, panels, int(args.integer("height", 480)));
+    const std::string error = train::render_panels(out, panels, int(args.integer("height", 480)));
     AG_CHECK(error.empty(), error);
     std::printf("%s -> %s, %s, first %d frames at 30 fps, %d refinement steps per window\n", a.name.c_str(),
                 b.name.c_str(), clip.c_str(), input.frame_count(), o.refine);

@@ -16,7 +16,7 @@
 #include "train/distributed.h"
 #include "train/progress.h"
 
-namespace meshret::cli {
+namespace meshret::train {
 
 namespace fs = std::filesystem;
 
@@ -296,4 +296,4 @@ BatchReport retarget_batch(const PreparedCharacter& source, const geo::Character
   return report;
 }
 
-}  // namespace meshret::cli
+}  // namespace meshret::train

@@ -16,7 +16,7 @@
 #include "meshret/retarget.h"
 #include "train/dataset.h"
 
-namespace meshret::cli {
+namespace meshret::train {
 
 // The motion files of a folder (load_clip's extensions, sorted by name), or the one file given.
 std::vector<std::string> motion_files(const std::string& file_or_folder);
@@ -59,4 +59,4 @@ BatchReport retarget_batch(const PreparedCharacter& source, const geo::Character
                            const geo::CharacterReadOptions& target_read, const BatchOptions& options,
                            std::ostream& log);
 
-}  // namespace meshret::cli
+}  // namespace meshret::train

@@ -8,7 +8,7 @@
 #include "nn/checkpoint.h"
 #include "train/progress.h"
 
-namespace meshret::cli {
+namespace meshret::train {
 
 namespace {
 
@@ -99,4 +99,4 @@ DistillTargets make_distill_targets(const data::Dataset& d, const std::vector<co
   return out;
 }
 
-}  // namespace meshret::cli
+}  // namespace meshret::train

@@ -18,7 +18,7 @@
 #include "meshret/retarget.h"
 #include "train/dataset.h"
 
-namespace meshret::cli {
+namespace meshret::train {
 
 class DistillTargets {
  public:
@@ -49,4 +49,4 @@ DistillTargets make_distill_targets(const data::Dataset& d, const std::vector<co
                                     const std::string& teacher, const std::string& cache_path, std::ostream& log,
                                     bool progress);
 
-}  // namespace meshret::cli
+}  // namespace meshret::train

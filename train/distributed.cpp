@@ -7,7 +7,7 @@
 #include <mpi.h>
 #endif
 
-namespace meshret::cli::distributed {
+namespace meshret::train::distributed {
 
 namespace {
 bool g_started = false;
@@ -115,4 +115,4 @@ Share share_of(int global) {
   return s;
 }
 
-}  // namespace meshret::cli::distributed
+}  // namespace meshret::train::distributed

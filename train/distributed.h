@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-namespace meshret::cli::distributed {
+namespace meshret::train::distributed {
 
 // Starts MPI when the process was started by an MPI launcher (its environment says so) and this
 // build has MPI; safe to call more than once. Returns false when running as a single process.
@@ -42,4 +42,4 @@ struct Share {
 };
 Share share_of(int global);
 
-}  // namespace meshret::cli::distributed
+}  // namespace meshret::train::distributed

@@ -19,7 +19,7 @@
 #include "train/peer_outputs.h"
 #include "train/progress.h"
 
-namespace meshret::cli {
+namespace meshret::train {
 
 namespace fs = std::filesystem;
 
@@ -472,4 +472,4 @@ void write_json(const std::vector<EvalRow>& rows, const std::string& path) {
   write_table_file(path, j.dump(2) + "\n");
 }
 
-}  // namespace meshret::cli
+}  // namespace meshret::train

@@ -20,7 +20,7 @@
 #include "meshret/retarget.h"
 #include "train/dataset.h"
 
-namespace meshret::cli {
+namespace meshret::train {
 
 struct EvalRow {
   std::string method, source, target, clip, split;
@@ -81,4 +81,4 @@ void print_table(const std::vector<EvalRow>& rows, std::ostream& out, const std:
 void write_csv(const std::vector<EvalRow>& rows, const std::string& path);
 void write_json(const std::vector<EvalRow>& rows, const std::string& path);
 
-}  // namespace meshret::cli
+}  // namespace meshret::train

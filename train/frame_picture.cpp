@@ -7,7 +7,7 @@
 #include "meshret/retarget.h"
 #include "train/pictures.h"
 
-namespace meshret::cli {
+namespace meshret::train {
 
 FramePicture write_frame_picture(const std::string& path, const data::Dataset& d, const std::vector<EvalRow>& rows,
                                  MeshRetModel<float>* model, const EvalOptions& o) {
@@ -59,4 +59,4 @@ FramePicture write_frame_picture(const std::string& path, const data::Dataset& d
   return result.error = "the clip " + worst->clip + " of " + worst->source + " is not in the dataset", result;
 }
 
-}  // namespace meshret::cli
+}  // namespace meshret::train

@@ -12,7 +12,7 @@
 #include "train/dataset.h"
 #include "train/evaluation.h"
 
-namespace meshret::cli {
+namespace meshret::train {
 
 struct FramePicture {
   std::string path, description;  // what the panels show, for the log
@@ -23,4 +23,4 @@ struct FramePicture {
 FramePicture write_frame_picture(const std::string& path, const data::Dataset& d, const std::vector<EvalRow>& rows,
                                  MeshRetModel<float>* model, const EvalOptions& options);
 
-}  // namespace meshret::cli
+}  // namespace meshret::train

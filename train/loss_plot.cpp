@@ -6,7 +6,7 @@
 #include <fstream>
 #include <sstream>
 
-namespace meshret::cli {
+namespace meshret::train {
 
 namespace {
 
@@ -127,4 +127,4 @@ std::string write_loss_plot(const std::string& csv_path, const std::string& png_
   return geo::write_png(png_path, draw_loss_plot(log));
 }
 
-}  // namespace meshret::cli
+}  // namespace meshret::train

@@ -11,7 +11,7 @@
 
 #include "formats/image.h"
 
-namespace meshret::cli {
+namespace meshret::train {
 
 struct LossLog {
   std::vector<std::string> terms;           // the plotted columns, in the file's order
@@ -29,4 +29,4 @@ geo::Image draw_loss_plot(const LossLog& log);
 // read_loss_log, draw_loss_plot and write_png; "" or an error.
 std::string write_loss_plot(const std::string& csv_path, const std::string& png_path);
 
-}  // namespace meshret::cli
+}  // namespace meshret::train

@@ -7,7 +7,7 @@
 
 #include "files/extension.h"
 
-namespace meshret::cli {
+namespace meshret::train {
 
 namespace fs = std::filesystem;
 
@@ -168,4 +168,4 @@ EvalRow evaluate_peer_output(const data::Dataset& d, const PeerOutput& peer, con
   return row;
 }
 
-}  // namespace meshret::cli
+}  // namespace meshret::train

@@ -31,7 +31,7 @@
 
 #include "train/evaluation.h"
 
-namespace meshret::cli {
+namespace meshret::train {
 
 struct PeerOutput {
   std::string file, method, source, target, clip;  // target: the character's full name
@@ -55,4 +55,4 @@ int match_peer_target(const data::Dataset& d, const std::string& rest, std::stri
 EvalRow evaluate_peer_output(const data::Dataset& d, const PeerOutput& peer, const EvalOptions& options,
                              std::ostream& log);
 
-}  // namespace meshret::cli
+}  // namespace meshret::train

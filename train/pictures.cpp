@@ -11,7 +11,7 @@
 #include "meshret/evaluate.h"
 #include "meshret/metrics.h"
 
-namespace meshret::cli {
+namespace meshret::train {
 
 namespace fs = std::filesystem;
 
@@ -202,4 +202,4 @@ std::vector<std::string> write_dataset_pictures(const std::string& dir) {
   return written;
 }
 
-}  // namespace meshret::cli
+}  // namespace meshret::train

@@ -11,7 +11,7 @@
 #include "formats/image.h"
 #include "geometry/mixamo_clip.h"
 
-namespace meshret::cli {
+namespace meshret::train {
 
 struct Panel {
   const geo::Character* character = nullptr;
@@ -42,4 +42,4 @@ geo::Image draw_sheet(const std::vector<std::vector<Panel>>& rows, int height = 
 // on it, and on the second character by Copy and by the ground truth). Returns the files written.
 std::vector<std::string> write_dataset_pictures(const std::string& dir);
 
-}  // namespace meshret::cli
+}  // namespace meshret::train

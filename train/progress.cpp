@@ -4,7 +4,7 @@
 
 #include <cstdio>
 
-namespace meshret::cli {
+namespace meshret::train {
 
 ProgressBar::ProgressBar(int64_t total, std::string unit)
     : total_(total), unit_(std::move(unit)), tty_(isatty(fileno(stderr))), start_(std::chrono::steady_clock::now()) {}
@@ -53,4 +53,4 @@ std::function<void(int64_t, int64_t, const std::string&)> progress_bar_report(co
   };
 }
 
-}  // namespace meshret::cli
+}  // namespace meshret::train

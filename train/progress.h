@@ -7,7 +7,7 @@
 #include <memory>
 #include <string>
 
-namespace meshret::cli {
+namespace meshret::train {
 
 class ProgressBar {
  public:
@@ -27,4 +27,4 @@ class ProgressBar {
 // report and finished when done reaches total: meshret::RetargetOptions::progress takes one.
 std::function<void(int64_t done, int64_t total, const std::string& note)> progress_bar_report(const std::string& unit);
 
-}  // namespace meshret::cli
+}  // namespace meshret::train

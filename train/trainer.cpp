@@ -21,7 +21,7 @@
 #include "train/loss_plot.h"
 #include "train/progress.h"
 
-namespace meshret::cli {
+namespace meshret::train {
 
 namespace fs = std::filesystem;
 
@@ -632,4 +632,4 @@ TrainResult train(const data::Dataset& dataset, const TrainOptions& o, std::ostr
   return result;
 }
 
-}  // namespace meshret::cli
+}  // namespace meshret::train

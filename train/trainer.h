@@ -23,7 +23,7 @@
 #include "meshret/retarget.h"
 #include "train/dataset.h"
 
-namespace meshret::cli {
+namespace meshret::train {
 
 struct TrainOptions {
   std::string out = "runs/meshret";
@@ -86,4 +86,4 @@ LoadedModel load_shipped_model(std::ostream& log);
 // `out` with its metadata, for shipping: load_model reads it like the checkpoint it came from.
 void export_model(const std::string& checkpoint, const std::string& out);
 
-}  // namespace meshret::cli
+}  // namespace meshret::train

@@ -134,11 +134,12 @@ TEST_CASE("a batch refuses an output that is a file, and names clashing clips") 
   // The same character twice would write one folder twice.
   std::vector<std::string> twice = base;
   twice.insert(twice.end(), {"--out", (root / "out").string()});
-  cli::BatchOptions into_out;
+  train::BatchOptions into_out;
   into_out.out_dir = (root / "out").string();
-  CHECK_THROWS_WITH_AS(cli::retarget_batch(thin, {}, {(root / "clips" / "walk.bvh").string()}, {thin.file, thin.file}, {},
-                                           into_out, std::cout),
+  CHECK_THROWS_WITH_AS(train::retarget_batch(thin, {}, {(root / "clips" / "walk.bvh").string()}, {thin.file, thin.file},
+                                             {}, into_out, std::cout),
                        doctest::Contains("would both be written as 'BatchRefusalThin'"), std::exception);
-  CHECK(cli::character_files(thin.file + "," + thin.file).size() == 2);
-  CHECK(cli::motion_files((root / "clips").string()) == std::vector<std::string>{(root / "clips" / "walk.bvh").string()});
+  CHECK(train::character_files(thin.file + "," + thin.file).size() == 2);
+  CHECK(train::motion_files((root / "clips").string()) ==
+        std::vector<std::string>{(root / "clips" / "walk.bvh").string()});
 }

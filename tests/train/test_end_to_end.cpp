@@ -18,7 +18,7 @@
 #include "train/trainer.h"
 
 using namespace meshret;
-using namespace meshret::cli;
+using namespace meshret::train;
 namespace fs = std::filesystem;
 
 namespace {
@@ -62,7 +62,7 @@ TEST_CASE("a diverging run stops at the first non-finite loss or gradient, namin
   o.checkpoint_every = 1;
   std::string error;
   try {
-    train(d, o, log);
+    meshret::train::train(d, o, log);
   } catch (const ag::Error& e) {
     error = e.what();
   }
@@ -96,7 +96,7 @@ TEST_CASE("train, resume bit-exactly, retarget and evaluate") {
   std::ostringstream log;
   fs::remove_all(tmp("e2e_straight"));
   fs::remove_all(tmp("e2e_resumed"));
-  const TrainResult straight = train(d, options("e2e_straight", 12), log);
+  const TrainResult straight = meshret::train::train(d, options("e2e_straight", 12), log);
   CHECK(straight.steps_done == 12);
   CHECK(std::isfinite(straight.last_loss));
   // Each step draws another clip and target (self-retargeting steps have almost no DMI loss,
@@ -105,10 +105,10 @@ TEST_CASE("train, resume bit-exactly, retarget and evaluate") {
   // tests/meshret/test_model.cpp ("Adam steps on one window ...").
   CHECK(std::isfinite(straight.first_loss));
 
-  train(d, options("e2e_resumed", 6), log);
+  meshret::train::train(d, options("e2e_resumed", 6), log);
   TrainOptions rest = options("e2e_resumed", 12);
   rest.resume = true;
-  const TrainResult resumed = train(d, rest, log);
+  const TrainResult resumed = meshret::train::train(d, rest, log);
   CHECK(resumed.steps_done == 6);
   // The loss plot is redrawn with each checkpoint, from every row of log.csv, resumed ones too.
   LossLog losses;
@@ -120,7 +120,7 @@ TEST_CASE("train, resume bit-exactly, retarget and evaluate") {
   TrainOptions other = options("e2e_resumed", 14);
   other.resume = true;
   other.mirror = false;
-  CHECK_THROWS_WITH(train(d, other, log), doctest::Contains("was trained with other options"));
+  CHECK_THROWS_WITH(meshret::train::train(d, other, log), doctest::Contains("was trained with other options"));
 
   // Retarget a clip with the trained model and with Copy; both read back as BVH on the target.
   LoadedModel m = load_model(straight.checkpoint);
@@ -176,15 +176,15 @@ TEST_CASE("distillation: teachers computed once, cached in the run folder, read 
   };
   fs::remove_all(tmp("e2e_distill_straight"));
   fs::remove_all(tmp("e2e_distill_resumed"));
-  train(d, distilled("e2e_distill_straight", 6), log);
+  meshret::train::train(d, distilled("e2e_distill_straight", 6), log);
   // 4 clips, each with its mirror, onto the 2 characters that did not perform it.
   CHECK(log.str().find("distillation: computing 16 teachers") != std::string::npos);
   CHECK(fs::exists(fs::path(tmp("e2e_distill_straight")) / "distill_targets.ckpt"));
-  train(d, distilled("e2e_distill_resumed", 3), log);
+  meshret::train::train(d, distilled("e2e_distill_resumed", 3), log);
   TrainOptions rest = distilled("e2e_distill_resumed", 6);
   rest.resume = true;
   std::ostringstream resumed_log;
-  train(d, rest, resumed_log);
+  meshret::train::train(d, rest, resumed_log);
   INFO(resumed_log.str());
   CHECK(resumed_log.str().find("distillation: 16 teachers read from") != std::string::npos);
   CHECK(bytes(checkpoint_path(tmp("e2e_distill_straight"))) == bytes(checkpoint_path(tmp("e2e_distill_resumed"))));
@@ -201,7 +201,7 @@ TEST_CASE("distillation: teachers computed once, cached in the run folder, read 
   TrainOptions other = distilled("e2e_distill_resumed", 8);
   other.resume = true;
   other.distill_refinement.refine = 2;
-  CHECK_THROWS_WITH(train(d, other, log), doctest::Contains("was trained with other options"));
+  CHECK_THROWS_WITH(meshret::train::train(d, other, log), doctest::Contains("was trained with other options"));
 }
 
 TEST_CASE("distillation from a model: teachers by model+refine, not Copy+refine, keyed by the model's weights") {
@@ -210,7 +210,7 @@ TEST_CASE("distillation from a model: teachers by model+refine, not Copy+refine,
   fs::remove_all(tmp("e2e_teacher_model"));
   fs::remove_all(tmp("e2e_teacher_copy"));
   fs::remove_all(tmp("e2e_teacher_iterated"));
-  const TrainResult teacher_run = train(d, options("e2e_teacher_model", 3), log);
+  const TrainResult teacher_run = meshret::train::train(d, options("e2e_teacher_model", 3), log);
   const auto distilled = [&](const std::string& out, int64_t steps, const std::string& teacher) {
     TrainOptions o = options(out, steps);
     o.weights.distill = 10;
@@ -218,9 +218,9 @@ TEST_CASE("distillation from a model: teachers by model+refine, not Copy+refine,
     o.distill_teacher = teacher;
     return o;
   };
-  train(d, distilled("e2e_teacher_copy", 1, ""), log);
+  meshret::train::train(d, distilled("e2e_teacher_copy", 1, ""), log);
   std::ostringstream iterated_log;
-  train(d, distilled("e2e_teacher_iterated", 1, teacher_run.checkpoint), iterated_log);
+  meshret::train::train(d, distilled("e2e_teacher_iterated", 1, teacher_run.checkpoint), iterated_log);
   INFO(iterated_log.str());
   CHECK(iterated_log.str().find("frames of model+refine") != std::string::npos);
   CHECK(iterated_log.str().find("the teachers are " + teacher_run.checkpoint) != std::string::npos);
@@ -240,11 +240,11 @@ TEST_CASE("distillation from a model: teachers by model+refine, not Copy+refine,
   // A resume must use the same teacher: another model's weights are another run.
   TrainOptions other = distilled("e2e_teacher_iterated", 2, checkpoint_path(tmp("e2e_teacher_copy")));
   other.resume = true;
-  CHECK_THROWS_WITH(train(d, other, log), doctest::Contains("was trained with other options"));
+  CHECK_THROWS_WITH(meshret::train::train(d, other, log), doctest::Contains("was trained with other options"));
   TrainOptions same = distilled("e2e_teacher_iterated", 2, teacher_run.checkpoint);
   same.resume = true;
   std::ostringstream same_log;
-  train(d, same, same_log);
+  meshret::train::train(d, same, same_log);
   CHECK(same_log.str().find("teachers read from") != std::string::npos);
 }
 
@@ -252,7 +252,7 @@ TEST_CASE("a shipped model: the weights alone, read back as the checkpoint, and 
   const data::Dataset& d = dataset();
   std::ostringstream log;
   fs::remove_all(tmp("e2e_ship"));
-  const TrainResult run = train(d, options("e2e_ship", 2), log);
+  const TrainResult run = meshret::train::train(d, options("e2e_ship", 2), log);
   const std::string shipped = tmp("e2e_ship/shipped.ckpt");
   export_model(run.checkpoint, shipped);
   const nn::Checkpoint weights = nn::load_checkpoint(shipped);
@@ -308,7 +308,7 @@ TEST_CASE("re-proportioned training bodies: named copies of each training charac
   o.augment_bodies = 1;
   fs::remove_all(o.out);
   std::ostringstream train_log;
-  const TrainResult r = train(d, o, train_log);
+  const TrainResult r = meshret::train::train(d, o, train_log);
   CHECK(r.steps_done == 2);
   CHECK(train_log.str().find("training on 6 characters") != std::string::npos);
 }
@@ -317,7 +317,7 @@ TEST_CASE("the model's guard: a window farther from Copy than the cap is moved t
   const data::Dataset& d = dataset();
   std::ostringstream log;
   fs::remove_all(tmp("e2e_cap"));
-  LoadedModel m = load_model(train(d, options("e2e_cap", 3), log).checkpoint);
+  LoadedModel m = load_model(meshret::train::train(d, options("e2e_cap", 3), log).checkpoint);
   const data::ClipData& clip = d.clips[0];
   const PreparedCharacter &a = d.characters[clip.character], &b = d.characters[(clip.character + 1) % 3];
   geo::MixamoClip input = geo::clip_frames(clip.clip, 0, 30);  // one window of the model

@@ -18,7 +18,7 @@
 #include "train/peer_outputs.h"
 
 using namespace meshret;
-using namespace meshret::cli;
+using namespace meshret::train;
 namespace fs = std::filesystem;
 
 namespace {

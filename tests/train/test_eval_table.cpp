@@ -10,7 +10,7 @@
 #include "train/evaluation.h"
 
 using namespace meshret;
-using namespace meshret::cli;
+using namespace meshret::train;
 namespace fs = std::filesystem;
 
 namespace {

@@ -8,7 +8,7 @@
 
 #include "train/loss_plot.h"
 
-using namespace meshret::cli;
+using namespace meshret::train;
 namespace fs = std::filesystem;
 
 namespace {

@@ -12,6 +12,7 @@
 
 using namespace meshret;
 using namespace meshret::cli;
+using namespace meshret::train;
 namespace fs = std::filesystem;
 
 namespace {

@@ -18,7 +18,7 @@
 
 namespace fs = std::filesystem;
 using namespace meshret;
-using namespace meshret::cli;
+using namespace meshret::train;
 
 TEST_CASE("the shipped model reproduces its recorded numbers on one real clip") {
   const fs::path data = fs::path(MESHRET_SHARED_DATA) / "mixamo";
