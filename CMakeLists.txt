@@ -40,7 +40,8 @@ if(MESHRET_NATIVE AND CMAKE_BUILD_TYPE STREQUAL "Release")
   # (tools/compiler_checks/gcc12_slp_avx512.cpp shows one): run that check with the build's own
   # flags and, when it fails, build without that pass rather than with silently wrong numbers.
   # geometry/ and meshret/ lose up to a third of their speed without it (the penetration metric),
-  # so they keep it with 128-bit vectors preferred, when the same check passes that way.
+  # so they (and formats/, once part of geometry/) keep it with 128-bit vectors preferred, when the
+  # same check passes that way.
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     set(slp_check ${CMAKE_CURRENT_SOURCE_DIR}/tools/compiler_checks/gcc12_slp_avx512.cpp)
     try_run(MESHRET_SLP_RUN MESHRET_SLP_COMPILED ${CMAKE_BINARY_DIR}/compiler_checks ${slp_check}
@@ -54,7 +55,7 @@ if(MESHRET_NATIVE AND CMAKE_BUILD_TYPE STREQUAL "Release")
       endif()
       list(JOIN MESHRET_SLP_SAFE_FLAGS " " safe_flags)
       message(STATUS "GCC ${CMAKE_CXX_COMPILER_VERSION} with -march=native miscompiles tools/compiler_checks/"
-                     "gcc12_slp_avx512.cpp: building with -fno-tree-slp-vectorize (geometry/ and meshret/: "
+                     "gcc12_slp_avx512.cpp: building with -fno-tree-slp-vectorize (geometry/, formats/ and meshret/: "
                      "${safe_flags})")
     endif()
   endif()
