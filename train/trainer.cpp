@@ -399,7 +399,6 @@ class RunFiles {
     return saved_step_ > 0 ? "the last checkpoint (" + ckpt_path_ + ", step " + std::to_string(saved_step_) + ") is kept"
                            : std::string("no checkpoint was written yet");
   }
-  const std::string& checkpoint_file() const { return ckpt_path_; }
   const std::string& log_file() const { return csv_path_; }
 
  private:
