@@ -11,6 +11,7 @@ add_library(autograd STATIC
   shape_ops.cpp
   fused.cpp
   checkpoint.cpp
+  pointnet_op.cpp
   kinematics.cpp
 )
 target_include_directories(autograd PUBLIC ${PROJECT_SOURCE_DIR})

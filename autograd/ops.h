@@ -200,6 +200,22 @@ Tensor<T> linear(const Tensor<T>& x, const Tensor<T>& W, const Tensor<T>& b = {}
 template <typename T>
 Tensor<T> cosine_similarity(const Tensor<T>& a, const Tensor<T>& b, int axis = -1, ScalarOf<T> eps = T(1e-8));
 
+// ---- the block PointNet (pointnet_op.cpp) ----
+// One block of nn/block_pointnet.h: first, second and third [w, in], [w, w], [w, w] with biases
+// [w], and mix [2w, 2w], [2w] (undefined in the last block).
+template <typename T>
+struct PointNetBlock {
+  Tensor<T> first_weight, first_bias, second_weight, second_bias, third_weight, third_bias, mix_weight, mix_bias;
+};
+// The blocks of nn/block_pointnet.h over sets of points, as one op: points [.., P, I] (a valid
+// mask [.., P] or null) -> the last block's relu(norm(global)) [.., w_last]. The same function
+// as composing linear, relu, max, concat and layer_norm (eps 1e-5, no scale or shift), within
+// rounding. With `recompute` it keeps only its inputs and computes its forward again in the
+// backward; without, it keeps its intermediates (about 8 floats per point and unit of width).
+template <typename T>
+Tensor<T> block_pointnet(const Tensor<T>& points, const Mask* valid, const std::vector<PointNetBlock<T>>& blocks,
+                         bool recompute = false);
+
 // ---- recomputation (checkpoint.cpp) ----
 // y = f(inputs), computed without keeping f's intermediate tensors; the backward runs f again,
 // recording, on copies of the inputs and backpropagates through that (gradient checkpointing,

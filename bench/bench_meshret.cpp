@@ -4,7 +4,7 @@
 //
 //   bench_meshret [--repeats N] [--presets tiny,small,paper]
 //   bench_meshret --shapes PRESET                  the network's shapes as JSON, for bench/meshret_torch.py
-//   bench_meshret --network PRESET [--batch B] [--recompute-dmi 0|1]
+//   bench_meshret --network PRESET [--batch B]
 //                                                  the network alone on random inputs of those shapes:
 //                                                  forward and training step (forward, mean of the
 //                                                  squared output, backward) times and peak memory,
@@ -230,17 +230,14 @@ int write_parity(const ModelConfig& c, const std::string& dir) {
 }
 
 // The network alone on random inputs of its real shapes (all pairs and sensors valid).
-void time_network(const ModelConfig& config, int64_t B, int repeats, int recompute) {
-  ModelConfig c = config;
-  if (recompute >= 0) c.recompute_dmi = recompute == 1;
+void time_network(const ModelConfig& c, int64_t B, int repeats) {
   const std::vector<SensorCoord> coords = default_sensor_coords();
   ag::Rng rng(1);
   MeshRetModel<float> model(c, coords, rng);
   DmiPairs pairs;
   ModelInput<float> in;
   random_input(model, int64_t(coords.size()), B, rng, false, pairs, in);
-  std::printf("# meshret %d OpenMP threads, parameters %lld, DMI nets %s\n", omp_get_max_threads(),
-              (long long)model.parameter_count(), c.recompute_dmi ? "recomputed" : "kept");
+  std::printf("# meshret %d OpenMP threads, parameters %lld\n", omp_get_max_threads(), (long long)model.parameter_count());
   model.eval();
   const double t_fwd = median_seconds(
       repeats,
@@ -273,16 +270,14 @@ void time_network(const ModelConfig& config, int64_t B, int repeats, int recompu
 
 int run(int argc, char** argv) {
   // --parity PRESET DIR: the folder is the one argument besides the flags.
-  const meshret::cli::Args args(argc, argv, 1, {"repeats", "presets", "shapes", "network", "batch", "recompute-dmi",
-                                                "parity", "set"}, {}, 1);
+  const meshret::cli::Args args(argc, argv, 1, {"repeats", "presets", "shapes", "network", "batch", "parity", "set"}, {}, 1);
   if (args.help()) {
     std::printf("bench_meshret [--repeats N] [--presets tiny,small,paper] | --shapes PRESET | --network PRESET "
-                "[--batch B] [--repeats N] [--recompute-dmi 0|1] | --parity PRESET DIR; --set \"key=value ...\"\n");
+                "[--batch B] [--repeats N] | --parity PRESET DIR; --set \"key=value ...\"\n");
     return 0;
   }
   const int repeats = int(args.integer_in("repeats", 3, 1, 1000000));
   const int64_t batch = args.integer_in("batch", 1, 1, 1000000);
-  const int recompute = args.has("recompute-dmi") ? (args.integer_in("recompute-dmi", 0, 0, 1) ? 1 : 0) : -1;  // -1: the preset's choice
   const std::string presets = args.get("presets", "tiny,small,paper"), shapes = args.get("shapes"),
                     network = args.get("network"), parity = args.get("parity"), changes = args.get("set");
   if (!parity.empty() && args.positional().empty()) meshret::cli::usage_fail("--parity PRESET DIR needs the folder DIR");
@@ -290,7 +285,7 @@ int run(int argc, char** argv) {
     meshret::cli::usage_fail("unexpected argument '", args.positional()[0], "' (only --parity takes a folder)");
   const std::string parity_dir = parity.empty() ? "" : args.positional()[0];
   if (!shapes.empty()) return print_shapes(config_of(shapes, changes), stdout), 0;
-  if (!network.empty()) return time_network(config_of(network, changes), batch, repeats, recompute), 0;
+  if (!network.empty()) return time_network(config_of(network, changes), batch, repeats), 0;
   if (!parity.empty()) return write_parity(config_of(parity, changes), parity_dir);
   std::printf("%d OpenMP threads, medians of %d runs; the synthetic tube character (%s)\n\n", omp_get_max_threads(),
               repeats, "tests/geometry/synth_character.h");

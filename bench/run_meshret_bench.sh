@@ -90,12 +90,6 @@ for p in "${list[@]}"; do "$bench" --shapes "$p" > "$work/$p.json"; done
 for r in $(seq 1 "$rounds"); do
   for p in "${list[@]}"; do
     run "$p.$r.mr" env OMP_NUM_THREADS="$threads" "$bench" --network "$p" --batch "$batch" --repeats "$repeats"
-    # PyTorch keeps every activation for the backward; where the preset recomputes the DMI
-    # encoders instead, meshret also runs with nothing recomputed, so that memory compares alike.
-    if grep -q "DMI nets recomputed" "$work/$p.$r.mr"; then
-      run "$p.$r.kept" env OMP_NUM_THREADS="$threads" "$bench" --network "$p" --batch "$batch" --repeats "$repeats" \
-        --recompute-dmi 0
-    fi
     for k in "${kernel_settings[@]}"; do
       if [ $have_torch = 1 ]; then
         # shellcheck disable=SC2046  # kernel_env's words are env's options, which precede its assignments
@@ -112,11 +106,8 @@ done
 printf "%-7s %-11s %-22s %-22s %-7s %-18s %-12s %-14s %s\n" preset pass "meshret ms (range)" "torch ms (range)" \
   kernel "torch/mr (range)" "mr frames/s" "peak MB mr/tc" "other load, cores (max)"
 for p in "${list[@]}"; do
-  passes=(forward train_step)
-  [ -f "$work/$p.1.kept" ] && passes+=(train_kept)
-  for row in "${passes[@]}"; do
-    pass=$row; side=mr
-    [ "$row" = train_kept ] && { pass=train_step; side=kept; }
+  for pass in forward train_step; do
+    side=mr
     mr=""; pre=""; own=""; load=0
     for r in $(seq 1 "$rounds"); do
       mr+="$(value "$work/$p.$r.$side" ${pass}_ms) "; pre+="$(value "$work/$p.$r.preset" ${pass}_ms) "
@@ -124,7 +115,7 @@ for p in "${list[@]}"; do
       load=$(cat "$work/$p.$r.mr.load" "$work/$p.$r.preset.load" "$work/$p.$r.own.load" |
              awk -v m="$load" '{ if ($1 > m) m = $1 } END { print m }')
     done
-    awk -v p="$p" -v pass="$row" -v mr="$mr" -v pre="$pre" -v own="$own" -v B="$batch" -v load="$load" \
+    awk -v p="$p" -v pass="$pass" -v mr="$mr" -v pre="$pre" -v own="$own" -v B="$batch" -v load="$load" \
         -v mrm="$(value "$work/$p.1.$side" peak_rss_mb)" -v prem="$(value "$work/$p.1.preset" peak_rss_mb)" \
         -v ownm="$(value "$work/$p.1.own" peak_rss_mb)" '
     function median(a, n,   i, j, t) { for (i = 1; i <= n; ++i) for (j = i + 1; j <= n; ++j) if (a[j] < a[i]) { t = a[i]; a[i] = a[j]; a[j] = t }
@@ -146,5 +137,5 @@ for p in "${list[@]}"; do
     }'
   done
 done
-echo "# train_step: forward + mean(out^2) + backward, meshret with the preset's own DMI recompute setting; train_kept: the same with nothing recomputed on meshret's side, as PyTorch always runs (memory compares alike)"
+echo "# train_step: forward + mean(out^2) + backward. PyTorch keeps every activation; meshret keeps all but the DMI per-sensor nets' (meshret/model.cpp), whose backward computes them again, and that time is in its figure"
 echo "# ranges are min-max over the rounds (the ratio's: worst to best pairing); kernel: the faster OpenBLAS setting for PyTorch (preset: the environment's, own: OpenBLAS's choice); * : more than 0.2 cores of other work during a run, repeat it on an idle machine"

@@ -122,8 +122,11 @@ MeshRetModel<Real>::MeshRetModel(const ModelConfig& c, const std::vector<SensorC
   for (int g = 0; g < kGroups; ++g) {
     const std::string name = "dmi." + interaction_groups()[g].name;
     const int64_t sensor_out = c.dmi_sensor_widths.back();
-    dmi_sensor_.push_back(
-        std::make_unique<nn::BlockPointNet<Real>>(pair_features, c.dmi_sensor_widths, sensor_out, rng));
+    // The per-sensor net runs over every pair of every frame at widths of 8 to 16: its
+    // intermediates would be most of a training step's memory, and computing them again costs
+    // little. The per-frame net's are few and costly to compute (widths up to 256): kept.
+    dmi_sensor_.push_back(std::make_unique<nn::BlockPointNet<Real>>(pair_features, c.dmi_sensor_widths, sensor_out,
+                                                                    rng, /*recompute=*/true));
     dmi_frame_.push_back(std::make_unique<nn::BlockPointNet<Real>>(sensor_out, c.dmi_frame_widths, c.d_model, rng));
     this->register_module(name + ".per_sensor", dmi_sensor_.back().get());
     this->register_module(name + ".per_frame", dmi_frame_.back().get());
@@ -187,21 +190,8 @@ Tensor<Real> MeshRetModel<Real>::encode_dmi(const ModelInput<Real>& in, int64_t 
     std::vector<uint8_t> observer_valid(N * K, 0);
     for (int64_t q = 0; q < N * K * P; ++q) observer_valid[q / P] |= pairs.valid[q];
     const ag::Mask frame_valid(ag::Shape{N, K}, observer_valid);
-    nn::BlockPointNet<Real>*sensor_net = dmi_sensor_[g].get(), *frame_net = dmi_frame_[g].get();
-    const auto nets = [sensor_net, frame_net, pair_valid, frame_valid](const std::vector<Tensor<Real>>& x) {
-      const Tensor<Real> per_sensor = sensor_net->forward(x[0], &pair_valid);  // [N, K, ws]
-      return frame_net->forward(per_sensor, &frame_valid);                  // [N, wf]
-    };
-    if (!config_.recompute_dmi) {
-      per_group.push_back(nets({features}));
-      continue;
-    }
-    // The per-sensor net runs over every pair of every frame and the per-frame net over every
-    // observation sensor: their intermediate tensors are most of a training step's memory.
-    std::vector<Tensor<Real>> weights;
-    for (nn::BlockPointNet<Real>* net : {sensor_net, frame_net})
-      for (const auto& [name, w] : net->named_parameters()) weights.push_back(*w);
-    per_group.push_back(ag::checkpoint<Real>(nets, {features}, weights));
+    const Tensor<Real> per_sensor = dmi_sensor_[g]->forward(features, &pair_valid);  // [N, K, ws]
+    per_group.push_back(dmi_frame_[g]->forward(per_sensor, &frame_valid));           // [N, wf]
   }
   return ag::reshape(dmi_proj_.forward(ag::concat(per_group, -1)), {B, frames, config_.d_model});
 }

@@ -33,14 +33,12 @@ ModelConfig ModelConfig::from_preset(const std::string& name) {
     c.d_model = 128, c.heads = 4, c.ff = 512, c.encoder_layers = 3, c.decoder_layers = 3;
     c.dmi_frame_widths = {16, 32, 64, 128}, c.geometry_widths = {16, 32, 64, 128};
     c.pairs_per_part = 10;
-    c.recompute_dmi = false;  // 350 MB a window kept, and 40 % more step time recomputed
     return c;
   }
   if (name == "tiny") {
     c.d_model = 32, c.heads = 2, c.ff = 64, c.encoder_layers = 1, c.decoder_layers = 1, c.dropout = 0.0;
     c.dmi_sensor_widths = {4, 8}, c.dmi_frame_widths = {8, 16}, c.geometry_widths = {8, 16};
     c.window = 8, c.pairs_per_part = 4, c.discriminator_channels = {8, 16};
-    c.recompute_dmi = false;
     return c;
   }
   ag::fail("unknown model preset '", name, "' (expected paper, small or tiny)");
@@ -53,7 +51,7 @@ std::string ModelConfig::describe() const {
      << " dmi_sensor_widths=" << list(dmi_sensor_widths) << " dmi_frame_widths=" << list(dmi_frame_widths)
      << " geometry_widths=" << list(geometry_widths) << " bone_embedding=" << bone_embedding << " window=" << window << " pairs_per_part=" << pairs_per_part
      << " head=" << head << " discriminator_channels=" << list(discriminator_channels)
-     << " recompute_dmi=" << (recompute_dmi ? 1 : 0) << " extra_inputs=" << (extra_inputs ? 1 : 0);
+     << " extra_inputs=" << (extra_inputs ? 1 : 0);
   return os.str();
 }
 
@@ -100,7 +98,6 @@ ModelConfig ModelConfig::from_description(const std::string& text) {
         c.discriminator_channels = parse_list(value);
       else if (key == "recompute_dmi") {
         AG_CHECK(value == "0" || value == "1", "model configuration: recompute_dmi=", value, " (expected 0 or 1)");
-        c.recompute_dmi = value == "1";
       } else if (key == "extra_inputs") {
         AG_CHECK(value == "0" || value == "1", "model configuration: extra_inputs=", value, " (expected 0 or 1)");
         c.extra_inputs = value == "1";

@@ -38,16 +38,13 @@ struct ModelConfig {
   // token. On in `paper`; off in `small` and `tiny`, whose measured recipe predates them, and in
   // checkpoints whose description does not name them.
   bool extra_inputs = false;
-  // Recompute the DMI encoder's per-sensor and per-frame PointNets in the backward instead of
-  // keeping their intermediate tensors (ag::checkpoint): the same gradients for less memory and
-  // one more forward of those nets. docs/RESULTS.md has both sides.
-  bool recompute_dmi = true;
 
   // "paper", "small" or "tiny"; fails naming the preset otherwise.
   static ModelConfig from_preset(const std::string& name);
   static std::vector<std::string> preset_names() { return {"paper", "small", "tiny"}; }
   // "key=value key=value ..." of every field, for checkpoints and logs; from_description reads
-  // it back (failing on an unknown key or a bad value).
+  // it back (failing on an unknown key or a bad value). Older descriptions' recompute_dmi is
+  // read and ignored: the DMI encoders now always recompute their per-sensor nets (model.cpp).
   std::string describe() const;
   static ModelConfig from_description(const std::string& text);
   // Fails naming the field when head or activation is not one of the known values.

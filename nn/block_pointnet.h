@@ -26,8 +26,10 @@ template <typename T>
 class BlockPointNet : public Module<T> {
  public:
   // widths: one per block (the released code's 32, 64, 128, 256, or 8, 8, 8, 16 for its
-  // per-sensor net); out: the output width.
-  BlockPointNet(int64_t in, const std::vector<int64_t>& widths, int64_t out, ag::Rng& rng);
+  // per-sensor net); out: the output width. recompute: the backward computes the blocks'
+  // forward again instead of keeping their intermediates (ag::block_pointnet); worth it where
+  // the points are many and the widths small, as in the DMI encoders' per-sensor nets.
+  BlockPointNet(int64_t in, const std::vector<int64_t>& widths, int64_t out, ag::Rng& rng, bool recompute = false);
   Tensor<T> forward(const Tensor<T>& points, const ag::Mask* valid = nullptr) const;  // [.., P, I] -> [.., out]
   int64_t out_width() const { return out_.weight.dim(0); }
 
@@ -37,6 +39,7 @@ class BlockPointNet : public Module<T> {
   };
   std::vector<Block> blocks_;
   Linear<T> out_;
+  bool recompute_;
 };
 
 }  // namespace nn

@@ -89,3 +89,61 @@ TEST_CASE("checkpoint: the same values and gradients as without it, and no graph
   const T c = random_tensor({2, 4}, rng);
   CHECK(!checkpoint<double>([](const Ts& in) { return mul(in[0], in[0]); }, {c}).requires_grad());
 }
+
+// The block PointNet op; x[0] is the points, then each block's weights in PointNetBlock's order.
+namespace {
+std::vector<T> pointnet_weights(int64_t in, const std::vector<int64_t>& widths, Rng& rng) {
+  std::vector<T> w;
+  for (size_t k = 0; k < widths.size(); ++k) {
+    const int64_t n = widths[k];
+    for (const Shape& s : {Shape{n, in}, Shape{n}, Shape{n, n}, Shape{n}, Shape{n, n}, Shape{n}})
+      w.push_back(random_tensor(s, rng));
+    if (k + 1 < widths.size()) w.push_back(random_tensor({2 * n, 2 * n}, rng)), w.push_back(random_tensor({2 * n}, rng));
+    in = 2 * n;
+  }
+  return w;
+}
+
+Fn pointnet_of(size_t blocks, const Mask* valid, bool recompute = false) {
+  return [blocks, valid, recompute](const Ts& x) {
+    std::vector<PointNetBlock<double>> b(blocks);
+    size_t i = 1;
+    for (size_t k = 0; k < blocks; ++k) {
+      PointNetBlock<double>& p = b[k];
+      for (T* t : {&p.first_weight, &p.first_bias, &p.second_weight, &p.second_bias, &p.third_weight, &p.third_bias})
+        *t = x[i++];
+      if (k + 1 < blocks) p.mix_weight = x[i++], p.mix_bias = x[i++];
+    }
+    return block_pointnet(x[0], valid, b, recompute);
+  };
+}
+
+Ts with_points(const T& points, const Ts& weights) {
+  Ts all{points};
+  all.insert(all.end(), weights.begin(), weights.end());
+  return all;
+}
+}  // namespace
+
+GRADCHECK_OP(block_pointnet) {
+  Rng rng(58);
+  // No mask, one chunk.
+  CHECK_GRADIENTS(pointnet_of(3, nullptr), with_points(random_tensor({2, 3, 5, 4}, rng), pointnet_weights(4, {3, 5, 4}, rng)));
+  // A mask with an empty set (its output is zero and passes no gradient).
+  const Mask valid(Shape{3, 5}, {1, 0, 1, 1, 0,  //
+                                 0, 0, 0, 0, 0,  //
+                                 0, 1, 0, 0, 0});
+  const Ts masked = with_points(random_tensor({3, 5, 4}, rng), pointnet_weights(4, {3, 2}, rng));
+  CHECK_GRADIENTS(pointnet_of(2, &valid), masked);
+  CHECK_GRADIENTS(pointnet_of(2, &valid, /*recompute=*/true), masked);  // the forward again in the backward
+  // 70 sets of 4 points: two chunks of sets, so two ranges of weight gradients are added.
+  std::vector<uint8_t> some(70 * 4);
+  for (uint8_t& v : some) v = rng.uniform() < 0.7;
+  const Mask many(Shape{70, 4}, some);
+  GradCheckOptions sample;
+  sample.max_elements = 150;
+  CHECK_GRADIENTS(pointnet_of(2, &many, true), with_points(random_tensor({70, 4, 3}, rng), pointnet_weights(3, {2, 3}, rng)),
+                  sample);
+  // One block: the last block alone (no mix layer).
+  CHECK_GRADIENTS(pointnet_of(1, nullptr), with_points(random_tensor({4, 2, 3}, rng), pointnet_weights(3, {3}, rng)));
+}

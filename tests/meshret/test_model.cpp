@@ -205,34 +205,6 @@ TEST_CASE("gradient check of the whole generator loss, tiny preset, double") {
   CHECK(result.ok);
 }
 
-TEST_CASE("recomputing the DMI nets in the backward gives the same loss and gradients as keeping them") {
-  World<double> w(1.0, 1.4);
-  std::vector<std::vector<double>> grads[2];
-  double loss[2];
-  for (int recompute = 0; recompute < 2; ++recompute) {
-    ModelConfig config = ModelConfig::from_preset("tiny");
-    config.recompute_dmi = recompute == 1;
-    ag::Rng rng(8);
-    MeshRetModel<double> model(config, default_sensor_coords(), rng);
-    nn::TemporalDiscriminator<double> disc(22 * 6, config.discriminator_channels, rng);
-    const Sample<double> s = w.sample(rng, 2, 4);
-    LossTerms<double> terms = generator_loss(model, &disc, {s});
-    loss[recompute] = terms.total.item();
-    terms.total.backward();
-    for (auto& [name, p] : model.named_parameters()) grads[recompute].push_back(p->grad().to_vector());
-  }
-  CHECK(loss[0] == loss[1]);
-  REQUIRE(grads[0].size() == grads[1].size());
-  double worst = 0, largest = 0;
-  for (size_t k = 0; k < grads[0].size(); ++k)
-    for (size_t i = 0; i < grads[0][k].size(); ++i) {
-      worst = std::max(worst, std::abs(grads[0][k][i] - grads[1][k][i]));
-      largest = std::max(largest, std::abs(grads[0][k][i]));
-    }
-  CHECK(largest > 0);
-  CHECK(worst <= 1e-12 * largest);
-}
-
 TEST_CASE("the paper preset runs one training step on a short window") {
   World<float> w(1.0, 1.5);
   ag::Rng rng(6);

@@ -3,6 +3,7 @@ add_executable(test_nn
   test_layers_gradcheck.cpp
   test_optim.cpp
   test_checkpoint.cpp
+  test_block_pointnet.cpp
 )
 target_link_libraries(test_nn PRIVATE nn gradcheck test_main)
 target_compile_definitions(test_nn PRIVATE MESHRET_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")

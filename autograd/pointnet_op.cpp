@@ -1,0 +1,383 @@
+// ag::block_pointnet (see ops.h): the blocks of nn/block_pointnet.h as one op.
+//
+// Why fused: composed of linear, relu, max, concat and layer_norm, a block writes and reads back
+// about ten tensors as large as its input. The DMI encoders' per-sensor nets run over every pair
+// of every frame (about 170,000 points a `paper` window) at widths 8 to 16, so that traffic and
+// the ops' own overhead, not arithmetic, decided their time. Here a chunk of whole sets goes
+// through every block while it is in cache, and the backward computes the chunk's forward again
+// instead of keeping it: the op keeps nothing but its inputs.
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include <Eigen/Core>
+
+#include "autograd/ops.h"
+#include "autograd/parallel.h"
+
+namespace ag {
+namespace {
+
+template <typename T>
+using MatR = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+template <typename T>
+using Mat = Eigen::Map<MatR<T>>;
+template <typename T>
+using ConstMat = Eigen::Map<const MatR<T>>;
+template <typename T>
+using Row = Eigen::Map<Eigen::Matrix<T, 1, Eigen::Dynamic>>;
+
+// The released code's LayerNorm epsilon, as ag::layer_norm's default.
+constexpr double kNormEps = 1e-5;
+// A chunk holds whole sets, about this many points: small enough to stay in cache at width 16,
+// large enough that each product is one efficient GEMM.
+constexpr int64_t kChunkPoints = 256;
+// The chunks are split into this many fixed ranges; each range's weight gradients are summed
+// on their own and the ranges added in order, so results do not depend on the thread count.
+constexpr int64_t kRanges = 16;
+
+// One block's weights: first (A, a), second (B, b), third (C, c) and mix (M, m; none in the last
+// block), each [out, in] and [out]; gradients alike, in the same order.
+template <typename T>
+struct BlockWeights {
+  int64_t in = 0, w = 0;
+  bool last = false;
+  T* p[8] = {};  // A, a, B, b, C, c, M, m
+};
+
+template <typename T>
+int64_t block_size(int64_t in, int64_t w, bool last, int part) {
+  const int64_t sizes[8] = {w * in, w, w * w, w, w * w, w, last ? 0 : 4 * w * w, last ? 0 : 2 * w};
+  return sizes[part];
+}
+
+// What a chunk's forward leaves for its backward, per block.
+template <typename T>
+struct Tape {
+  std::vector<T> local, second;  // [R, w]: relu(A x + a), relu(B local + b)
+  std::vector<int32_t> winner;   // [sets, w]: the point that won each max, -1 in an empty set
+  std::vector<T> both;           // [R, 2w]: [global, local]
+  std::vector<T> xhat, rstd;     // normalised (rows [R, 2w]; the last block [sets, w]) and 1/std
+  std::vector<T> out;            // relu(xhat): the next block's input
+};
+template <typename T>
+using ChunkTape = std::vector<Tape<T>>;  // one per block
+
+// Scratch of a chunk's forward and backward, kept from chunk to chunk so that nothing is
+// allocated or zero-filled twice.
+template <typename T>
+struct Workspace {
+  ChunkTape<T> tape;  // when the forward is computed again
+  std::vector<T> third, global, mixed;
+  std::vector<T> out, d_out, d_in, d_global, d_local, d_third, d_mixed;
+  MatR<T> d_both, d_second;
+};
+
+// Normalises each row of x [rows, D] in place into xhat, without scale or shift.
+template <typename T>
+void normalise_rows(const T* x, int64_t rows, int64_t D, T* xhat, T* rstd) {
+  for (int64_t r = 0; r < rows; ++r) {
+    const T* xr = x + r * D;
+    T mu = 0, var = 0;
+    for (int64_t j = 0; j < D; ++j) mu += xr[j];
+    mu /= T(D);
+    for (int64_t j = 0; j < D; ++j) var += (xr[j] - mu) * (xr[j] - mu);
+    rstd[r] = T(1) / std::sqrt(var / T(D) + T(kNormEps));
+    for (int64_t j = 0; j < D; ++j) xhat[r * D + j] = (xr[j] - mu) * rstd[r];
+  }
+}
+
+// d(relu(norm(x))) for rows: dx = rstd (dn - mean(dn) - xhat mean(dn xhat)), dn = g where xhat > 0.
+template <typename T>
+void relu_norm_backward(const T* g, const T* xhat, const T* rstd, int64_t rows, int64_t D, T* dx) {
+  for (int64_t r = 0; r < rows; ++r) {
+    const T *gr = g + r * D, *hr = xhat + r * D;
+    T mean_dn = 0, mean_dnh = 0;
+    for (int64_t j = 0; j < D; ++j) {
+      const T dn = hr[j] > 0 ? gr[j] : T(0);
+      mean_dn += dn, mean_dnh += dn * hr[j];
+    }
+    mean_dn /= T(D), mean_dnh /= T(D);
+    for (int64_t j = 0; j < D; ++j) dx[r * D + j] = rstd[r] * ((hr[j] > 0 ? gr[j] : T(0)) - mean_dn - hr[j] * mean_dnh);
+  }
+}
+
+// y [R, O] = x [R, I] W^T + b.
+template <typename T>
+void affine(const T* x, const T* W, const T* b, int64_t R, int64_t I, int64_t O, T* y) {
+  Mat<T> out(y, R, O);
+  out.noalias() = ConstMat<T>(x, R, I) * ConstMat<T>(W, O, I).transpose();
+  out.rowwise() += Row<T>(const_cast<T*>(b), O);
+}
+
+// into[j] += sum over rows of x[r, j], row after row: Eigen's colwise().sum() would vectorise
+// from the first aligned address, and so round differently wherever the buffer happens to lie.
+template <typename T>
+void add_row_sums(const T* x, int64_t rows, int64_t D, T* into) {
+  for (int64_t r = 0; r < rows; ++r)
+    for (int64_t j = 0; j < D; ++j) into[j] += x[r * D + j];
+}
+
+template <typename T>
+void relu_in_place(std::vector<T>& v) {
+  for (T& x : v) x = std::max(x, T(0));
+}
+
+template <typename T>
+class BlockPointNetRun {
+ public:
+  BlockPointNetRun(int64_t P, int64_t in, std::vector<BlockWeights<T>> blocks, const uint8_t* valid)
+      : P_(P), in_(in), blocks_(std::move(blocks)), valid_(valid) {}
+
+  // The forward of `sets` sets from x [sets * P, in]; out [sets, w_last].
+  void forward(const T* x, int64_t first_set, int64_t sets, ChunkTape<T>& tape, Workspace<T>& ws, T* out) const {
+    const int64_t R = sets * P_;
+    tape.resize(blocks_.size());
+    const T* input = x;
+    int64_t width_in = in_;
+    for (size_t k = 0; k < blocks_.size(); ++k) {
+      const BlockWeights<T>& b = blocks_[k];
+      Tape<T>& t = tape[k];
+      const int64_t w = b.w;
+      std::vector<T>&third = ws.third, &global = ws.global;
+      t.local.resize(R * w), t.second.resize(R * w), third.resize(R * w);
+      affine(input, b.p[0], b.p[1], R, width_in, w, t.local.data());
+      relu_in_place(t.local);
+      affine(t.local.data(), b.p[2], b.p[3], R, w, w, t.second.data());
+      relu_in_place(t.second);
+      affine(t.second.data(), b.p[4], b.p[5], R, w, w, third.data());
+      global.assign(sets * w, T(0));
+      t.winner.assign(sets * w, -1);
+      for (int64_t s = 0; s < sets; ++s)
+        for (int64_t p = 0; p < P_; ++p) {
+          if (valid_ && !valid_[(first_set + s) * P_ + p]) continue;
+          const T* h = third.data() + (s * P_ + p) * w;
+          for (int64_t j = 0; j < w; ++j) {
+            int32_t& best = t.winner[s * w + j];
+            if (best < 0 || h[j] > global[s * w + j]) best = int32_t(p), global[s * w + j] = h[j];
+          }
+        }
+      if (b.last) {
+        t.xhat.resize(sets * w), t.rstd.resize(sets);
+        normalise_rows(global.data(), sets, w, t.xhat.data(), t.rstd.data());
+        for (int64_t i = 0; i < sets * w; ++i) out[i] = std::max(t.xhat[i], T(0));
+        return;
+      }
+      const int64_t w2 = 2 * w;
+      t.both.resize(R * w2);
+      for (int64_t r = 0; r < R; ++r) {
+        std::copy_n(global.data() + (r / P_) * w, w, t.both.data() + r * w2);
+        std::copy_n(t.local.data() + r * w, w, t.both.data() + r * w2 + w);
+      }
+      std::vector<T>& mixed = ws.mixed;
+      mixed.resize(R * w2);
+      affine(t.both.data(), b.p[6], b.p[7], R, w2, w2, mixed.data());
+      for (int64_t i = 0; i < R * w2; ++i) mixed[i] += t.both[i];
+      t.xhat.resize(R * w2), t.rstd.resize(R);
+      normalise_rows(mixed.data(), R, w2, t.xhat.data(), t.rstd.data());
+      t.out = t.xhat;
+      relu_in_place(t.out);
+      input = t.out.data();
+      width_in = w2;
+    }
+  }
+
+  // The backward of one chunk: g [sets, w_last] upstream; accumulates the weights' gradients
+  // into grads (laid out as blocks_) and, when gx is given, adds the input's gradient
+  // [sets * P, in] into it. `kept`: the chunk's tape from the forward, or null to compute it
+  // again.
+  void backward(const T* x, int64_t first_set, int64_t sets, const ChunkTape<T>* kept, const T* g,
+                std::vector<BlockWeights<T>>& grads, T* gx, Workspace<T>& ws) const {
+    if (!kept) {
+      ws.out.resize(sets * blocks_.back().w);
+      forward(x, first_set, sets, ws.tape, ws, ws.out.data());
+    }
+    const ChunkTape<T>& tape = kept ? *kept : ws.tape;
+    const int64_t R = sets * P_;
+    for (int64_t k = int64_t(blocks_.size()) - 1; k >= 0; --k) {
+      const BlockWeights<T>& b = blocks_[k];
+      BlockWeights<T>& gb = grads[k];
+      const Tape<T>& t = tape[k];
+      const int64_t w = b.w, w2 = 2 * w;
+      ws.d_global.assign(sets * w, T(0));
+      ws.d_local.resize(R * w);
+      if (b.last) {
+        relu_norm_backward(g, t.xhat.data(), t.rstd.data(), sets, w, ws.d_global.data());
+        std::fill(ws.d_local.begin(), ws.d_local.end(), T(0));
+      } else {
+        // ws.d_out: the gradient of this block's output, the next block's input.
+        ws.d_mixed.resize(R * w2);
+        relu_norm_backward(ws.d_out.data(), t.xhat.data(), t.rstd.data(), R, w2, ws.d_mixed.data());
+        const ConstMat<T> dm(ws.d_mixed.data(), R, w2);
+        Mat<T>(gb.p[6], w2, w2).noalias() += dm.transpose() * ConstMat<T>(t.both.data(), R, w2);
+        add_row_sums(dm.data(), R, w2, gb.p[7]);
+        ws.d_both.noalias() = dm * ConstMat<T>(b.p[6], w2, w2);
+        ws.d_both += dm;
+        for (int64_t r = 0; r < R; ++r)
+          for (int64_t j = 0; j < w; ++j) {
+            ws.d_global[(r / P_) * w + j] += ws.d_both(r, j);
+            ws.d_local[r * w + j] = ws.d_both(r, w + j);
+          }
+      }
+      ws.d_third.assign(R * w, T(0));
+      for (int64_t s = 0; s < sets; ++s)
+        for (int64_t j = 0; j < w; ++j) {
+          const int32_t p = t.winner[s * w + j];
+          if (p >= 0) ws.d_third[(s * P_ + p) * w + j] += ws.d_global[s * w + j];
+        }
+      const ConstMat<T> dt(ws.d_third.data(), R, w);
+      Mat<T>(gb.p[4], w, w).noalias() += dt.transpose() * ConstMat<T>(t.second.data(), R, w);
+      add_row_sums(dt.data(), R, w, gb.p[5]);
+      ws.d_second.noalias() = dt * ConstMat<T>(b.p[4], w, w);
+      for (int64_t i = 0; i < R * w; ++i)
+        if (t.second[i] <= 0) ws.d_second.data()[i] = 0;
+      Mat<T>(gb.p[2], w, w).noalias() += ws.d_second.transpose() * ConstMat<T>(t.local.data(), R, w);
+      add_row_sums(ws.d_second.data(), R, w, gb.p[3]);
+      Mat<T>(ws.d_local.data(), R, w).noalias() += ws.d_second * ConstMat<T>(b.p[2], w, w);
+      for (int64_t i = 0; i < R * w; ++i)
+        if (t.local[i] <= 0) ws.d_local[i] = 0;
+      const T* input = k == 0 ? x : tape[k - 1].out.data();
+      const ConstMat<T> dl(ws.d_local.data(), R, w);
+      Mat<T>(gb.p[0], w, b.in).noalias() += dl.transpose() * ConstMat<T>(input, R, b.in);
+      add_row_sums(dl.data(), R, w, gb.p[1]);
+      if (k == 0) {
+        if (gx) Mat<T>(gx, R, b.in).noalias() += dl * ConstMat<T>(b.p[0], w, b.in);
+        break;
+      }
+      ws.d_in.resize(R * b.in);
+      Mat<T>(ws.d_in.data(), R, b.in).noalias() = dl * ConstMat<T>(b.p[0], w, b.in);
+      std::swap(ws.d_in, ws.d_out);
+    }
+  }
+
+  int64_t P() const { return P_; }
+  int64_t in() const { return in_; }
+  const std::vector<BlockWeights<T>>& blocks() const { return blocks_; }
+
+ private:
+  int64_t P_, in_;
+  std::vector<BlockWeights<T>> blocks_;
+  const uint8_t* valid_;  // [sets, P] or null (every point valid)
+};
+
+// The chunks' set ranges: chunk c holds sets [c * per, min((c + 1) * per, sets)).
+struct Chunks {
+  int64_t sets, per, count;
+  Chunks(int64_t sets_, int64_t P) : sets(sets_), per(std::max<int64_t>(1, kChunkPoints / std::max<int64_t>(P, 1))) {
+    count = (sets + per - 1) / per;
+  }
+  int64_t first(int64_t c) const { return c * per; }
+  int64_t size(int64_t c) const { return std::min(per, sets - c * per); }
+};
+
+}  // namespace
+
+template <typename T>
+Tensor<T> block_pointnet(const Tensor<T>& points, const Mask* valid, const std::vector<PointNetBlock<T>>& blocks,
+                         bool recompute) {
+  AG_CHECK(points.rank() >= 2, "block_pointnet: points of shape ", points.shape(), ", expected [.., P, I]");
+  AG_CHECK(!blocks.empty(), "block_pointnet: needs at least one block");
+  const int64_t P = points.dim(-2), I = points.dim(-1);
+  AG_CHECK(P > 0, "block_pointnet: sets of no point (shape ", points.shape(), ")");
+  const int64_t sets = points.numel() / (P * I);
+  std::vector<int64_t> set_dims = points.shape().dims();
+  set_dims.pop_back();  // [.., P]
+  AG_CHECK(!valid || valid->shape == Shape(set_dims), "block_pointnet: mask of shape ", valid ? valid->shape : Shape{},
+           " does not fit points ", points.shape());
+  std::vector<Tensor<T>> inputs{points};
+  std::vector<BlockWeights<T>> weights;
+  int64_t width_in = I;
+  for (size_t k = 0; k < blocks.size(); ++k) {
+    const PointNetBlock<T>& b = blocks[k];
+    const bool last = k + 1 == blocks.size();
+    const int64_t w = b.first_weight.defined() ? b.first_weight.dim(0) : 0;
+    const Tensor<T>* parts[8] = {&b.first_weight, &b.first_bias, &b.second_weight, &b.second_bias,
+                                 &b.third_weight, &b.third_bias, &b.mix_weight,   &b.mix_bias};
+    const std::vector<int64_t> expected[8] = {{w, width_in}, {w}, {w, w}, {w}, {w, w}, {w}, {2 * w, 2 * w}, {2 * w}};
+    BlockWeights<T> bw{width_in, w, last, {}};
+    for (int part = 0; part < (last ? 6 : 8); ++part) {
+      AG_CHECK(parts[part]->defined() && parts[part]->shape() == Shape(expected[part]), "block_pointnet: block ", k,
+               " weight ", part, " of shape ", parts[part]->defined() ? parts[part]->shape() : Shape{}, ", expected ",
+               Shape(expected[part]));
+      bw.p[part] = const_cast<T*>(parts[part]->data());
+      inputs.push_back(*parts[part]);
+    }
+    AG_CHECK(!last || (!b.mix_weight.defined() && !b.mix_bias.defined()), "block_pointnet: the last block has no mix layer");
+    weights.push_back(bw);
+    width_in = 2 * w;
+  }
+  const int64_t w_last = weights.back().w;
+  std::vector<int64_t> out_dims(set_dims.begin(), set_dims.end() - 1);
+  out_dims.push_back(w_last);
+  Tensor<T> out = Tensor<T>::empty(Shape(out_dims));
+  std::vector<uint8_t> mask = valid ? valid->values : std::vector<uint8_t>{};
+  const Chunks chunks(sets, P);
+  bool recorded = false;
+  for (const Tensor<T>& t : inputs) recorded = recorded || t.requires_grad();
+  recorded = recorded && grad_enabled();
+  // The chunks' tapes, kept for the backward unless it is to compute them again.
+  std::shared_ptr<std::vector<ChunkTape<T>>> tapes;
+  if (recorded && !recompute) tapes = std::make_shared<std::vector<ChunkTape<T>>>(chunks.count);
+  {
+    const BlockPointNetRun<T> run(P, I, weights, valid ? mask.data() : nullptr);
+    const T* x = points.data();
+    T* y = out.data();
+    const int64_t ranges = std::min(kRanges, chunks.count);
+    detail::parallel_for(ranges, ranges > 1 && points.numel() >= kParallelThreshold / 4, [&](int64_t q) {
+      Workspace<T> ws;
+      for (int64_t c = q * chunks.count / ranges; c < (q + 1) * chunks.count / ranges; ++c)
+        run.forward(x + chunks.first(c) * P * I, chunks.first(c), chunks.size(c), tapes ? (*tapes)[c] : ws.tape, ws,
+                    y + chunks.first(c) * w_last);
+    });
+  }
+  record<T>(out, OpKind::block_pointnet, inputs, [P, I, weights, mask, chunks, w_last, tapes](Node<T>& o) {
+    // Input 0 is the points, then each block's weights in BlockWeights' order.
+    std::vector<BlockWeights<T>> current = weights;
+    size_t node = 1;
+    for (BlockWeights<T>& b : current)
+      for (int part = 0; part < (b.last ? 6 : 8); ++part) b.p[part] = o.inputs[node++]->value.data();
+    const BlockPointNetRun<T> run(P, I, current, mask.empty() ? nullptr : mask.data());
+    Node<T>& points_node = *o.inputs[0];
+    const T* x = points_node.value.data();
+    T* gx = points_node.requires_grad ? points_node.grad_data() : nullptr;
+    const T* g = o.grad.data();
+    // Per range: its own gradient buffers, laid out as the weights.
+    int64_t total = 0;
+    for (const BlockWeights<T>& b : current)
+      for (int part = 0; part < 8; ++part) total += block_size<T>(b.in, b.w, b.last, part);
+    const int64_t ranges = std::min(kRanges, chunks.count);
+    std::vector<T> partial(ranges * total, T(0));
+    detail::parallel_for(ranges, ranges > 1, [&](int64_t q) {
+      std::vector<BlockWeights<T>> grads = current;
+      T* at = partial.data() + q * total;
+      for (BlockWeights<T>& b : grads)
+        for (int part = 0; part < 8; ++part) b.p[part] = at, at += block_size<T>(b.in, b.w, b.last, part);
+      Workspace<T> ws;
+      for (int64_t c = q * chunks.count / ranges; c < (q + 1) * chunks.count / ranges; ++c) {
+        const int64_t s0 = chunks.first(c);
+        run.backward(x + s0 * P * I, s0, chunks.size(c), tapes ? &(*tapes)[c] : nullptr, g + s0 * w_last, grads,
+                     gx ? gx + s0 * P * I : nullptr, ws);
+      }
+    });
+    node = 1;
+    int64_t offset = 0;
+    for (const BlockWeights<T>& b : current)
+      for (int part = 0; part < (b.last ? 6 : 8); ++part) {
+        const int64_t size = block_size<T>(b.in, b.w, b.last, part);
+        Node<T>& weight = *o.inputs[node++];
+        if (weight.requires_grad) {
+          T* into = weight.grad_data();
+          for (int64_t q = 0; q < ranges; ++q)
+            for (int64_t i = 0; i < size; ++i) into[i] += partial[q * total + offset + i];
+        }
+        offset += size;
+      }
+  });
+  return out;
+}
+
+template Tensor<float> block_pointnet(const Tensor<float>&, const Mask*, const std::vector<PointNetBlock<float>>&, bool);
+template Tensor<double> block_pointnet(const Tensor<double>&, const Mask*, const std::vector<PointNetBlock<double>>&,
+                                       bool);
+
+}  // namespace ag
