@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <type_traits>
 
 #include <Eigen/Core>
 
@@ -70,44 +71,149 @@ struct Workspace {
   ChunkTape<T> tape;  // when the forward is computed again
   std::vector<T> third, global, mixed;
   std::vector<T> out, d_out, d_in, d_global, d_local, d_third, d_mixed;
-  MatR<T> d_both, d_second;
+  std::vector<T> d_both, d_second;
 };
 
-// Normalises each row of x [rows, D] in place into xhat, without scale or shift.
+// The sum of f(j) over j < D in 16 interleaved partial sums. One running sum is a chain of
+// dependent additions that the compiler may not reorder (no -ffast-math), so it stays scalar;
+// these vectorise, and their order depends on j alone, not on where the buffer lies.
+template <typename T, typename F>
+T lane_sum(int64_t D, F f) {
+  constexpr int64_t kLanes = 16;
+  T lane[kLanes] = {};
+  int64_t j = 0;
+  for (; j + kLanes <= D; j += kLanes)
+    for (int64_t l = 0; l < kLanes; ++l) lane[l] += f(j + l);
+  for (int64_t l = 0; j + l < D; ++l) lane[l] += f(j + l);
+  T total = 0;
+  for (int64_t l = 0; l < kLanes; ++l) total += lane[l];
+  return total;
+}
+
+// Normalises each row of x [rows, D] into xhat, without scale or shift. The rows are short (16
+// wide in the per-sensor nets), so the square roots and divisions are taken over all rows in
+// one loop, where they vectorise, instead of one dependent chain per row.
 template <typename T>
 void normalise_rows(const T* x, int64_t rows, int64_t D, T* xhat, T* rstd) {
+  std::vector<T> mean(rows);
   for (int64_t r = 0; r < rows; ++r) {
     const T* xr = x + r * D;
-    T mu = 0, var = 0;
-    for (int64_t j = 0; j < D; ++j) mu += xr[j];
-    mu /= T(D);
-    for (int64_t j = 0; j < D; ++j) var += (xr[j] - mu) * (xr[j] - mu);
-    rstd[r] = T(1) / std::sqrt(var / T(D) + T(kNormEps));
-    for (int64_t j = 0; j < D; ++j) xhat[r * D + j] = (xr[j] - mu) * rstd[r];
+    const T mu = lane_sum<T>(D, [xr](int64_t j) { return xr[j]; }) / T(D);
+    mean[r] = mu;
+    rstd[r] = lane_sum<T>(D, [xr, mu](int64_t j) { return (xr[j] - mu) * (xr[j] - mu); }) / T(D) + T(kNormEps);
+  }
+  for (int64_t r = 0; r < rows; ++r) rstd[r] = T(1) / std::sqrt(rstd[r]);
+  for (int64_t r = 0; r < rows; ++r) {
+    const T mu = mean[r], scale = rstd[r];
+    for (int64_t j = 0; j < D; ++j) xhat[r * D + j] = (x[r * D + j] - mu) * scale;
   }
 }
 
 // d(relu(norm(x))) for rows: dx = rstd (dn - mean(dn) - xhat mean(dn xhat)), dn = g where xhat > 0.
+// dn is written out before it is summed: GCC 12 at -O3 -march=native miscompiles lane_sum over
+// the masked term itself (wrong sums from 16 columns up; clang and -O1 are right), which the
+// gradient checks of block_pointnet at widths 16 and 32 catch.
 template <typename T>
 void relu_norm_backward(const T* g, const T* xhat, const T* rstd, int64_t rows, int64_t D, T* dx) {
+  std::vector<T> dn(D);
   for (int64_t r = 0; r < rows; ++r) {
     const T *gr = g + r * D, *hr = xhat + r * D;
-    T mean_dn = 0, mean_dnh = 0;
-    for (int64_t j = 0; j < D; ++j) {
-      const T dn = hr[j] > 0 ? gr[j] : T(0);
-      mean_dn += dn, mean_dnh += dn * hr[j];
-    }
-    mean_dn /= T(D), mean_dnh /= T(D);
-    for (int64_t j = 0; j < D; ++j) dx[r * D + j] = rstd[r] * ((hr[j] > 0 ? gr[j] : T(0)) - mean_dn - hr[j] * mean_dnh);
+    for (int64_t j = 0; j < D; ++j) dn[j] = hr[j] > 0 ? gr[j] : T(0);
+    const T mean_dn = lane_sum<T>(D, [&dn](int64_t j) { return dn[j]; }) / T(D);
+    const T mean_dnh = lane_sum<T>(D, [&dn, hr](int64_t j) { return dn[j] * hr[j]; }) / T(D);
+    for (int64_t j = 0; j < D; ++j) dx[r * D + j] = rstd[r] * (dn[j] - mean_dn - hr[j] * mean_dnh);
   }
 }
 
-// y [R, O] = x [R, I] W^T + b.
+// The three products of a layer y = x W^T + b (x [R, I], W [O, I]) and of its backward. Where
+// the width they run along is one of kWidths (the per-sensor nets, the first blocks of the
+// others), they go row by row through Eigen's fixed-size arrays, which Eigen vectorises itself:
+// through Eigen's GEMM, each such product of a 256-row chunk spent about ten times its
+// arithmetic in packing and dispatch, and the compiler does not vectorise the plain loops here
+// (short runtime trip counts; the build turns its SLP pass off, see CMakeLists.txt). Wider
+// layers go through the GEMM. Either way every element is summed in a fixed order, whatever the
+// buffer's address or the thread.
+constexpr int64_t kNarrow = 64;  // the widest of kWidths
+
+// Calls f(std::integral_constant<int, n>{}) when n is one of the widths compiled for.
+template <typename F>
+bool with_width(int64_t n, F&& f) {
+  switch (n) {
+    case 4: return f(std::integral_constant<int, 4>{}), true;
+    case 8: return f(std::integral_constant<int, 8>{}), true;
+    case 16: return f(std::integral_constant<int, 16>{}), true;
+    case 24: return f(std::integral_constant<int, 24>{}), true;
+    case 32: return f(std::integral_constant<int, 32>{}), true;
+    case 64: return f(std::integral_constant<int, 64>{}), true;
+    default: return false;
+  }
+}
+
+template <typename T, int N>
+using Vec = Eigen::Array<T, N, 1>;
+template <typename T, int N>
+Eigen::Map<const Vec<T, N>> vec(const T* p) {
+  return Eigen::Map<const Vec<T, N>>(p);
+}
+template <typename T, int N>
+Eigen::Map<Vec<T, N>> vec(T* p) {
+  return Eigen::Map<Vec<T, N>>(p);
+}
+
+// y [R, O] = x W^T + b.
 template <typename T>
 void affine(const T* x, const T* W, const T* b, int64_t R, int64_t I, int64_t O, T* y) {
+  const bool done = I <= kNarrow && with_width(O, [&](auto width) {
+    constexpr int N = decltype(width)::value;
+    T wt[kNarrow * N];  // W^T [I, O]: each input scales one contiguous row of it
+    for (int64_t o = 0; o < N; ++o)
+      for (int64_t i = 0; i < I; ++i) wt[i * N + o] = W[o * I + i];
+    for (int64_t r = 0; r < R; ++r) {
+      Vec<T, N> acc = vec<T, N>(b);
+      for (int64_t i = 0; i < I; ++i) acc += x[r * I + i] * vec<T, N>(wt + i * N);
+      vec<T, N>(y + r * N) = acc;
+    }
+  });
+  if (done) return;
   Mat<T> out(y, R, O);
   out.noalias() = ConstMat<T>(x, R, I) * ConstMat<T>(W, O, I).transpose();
   out.rowwise() += Row<T>(const_cast<T*>(b), O);
+}
+
+// gW [O, I] += dy^T x (dy [R, O]).
+template <typename T>
+void add_weight_grad(const T* dy, const T* x, int64_t R, int64_t I, int64_t O, T* gW) {
+  const bool done = with_width(I, [&](auto width) {
+    constexpr int N = decltype(width)::value;
+    for (int64_t o = 0; o < O; ++o) {
+      Vec<T, N> acc = vec<T, N>(gW + o * N);
+      for (int64_t r = 0; r < R; ++r) acc += dy[r * O + o] * vec<T, N>(x + r * N);
+      vec<T, N>(gW + o * N) = acc;
+    }
+  });
+  if (!done) Mat<T>(gW, O, I).noalias() += ConstMat<T>(dy, R, O).transpose() * ConstMat<T>(x, R, I);
+}
+
+// dx [R, I] = (or += with `accumulate`) dy W.
+template <typename T>
+void input_grad(const T* dy, const T* W, int64_t R, int64_t I, int64_t O, T* dx, bool accumulate) {
+  const bool done = O <= 4 * kNarrow && with_width(I, [&](auto width) {
+    constexpr int N = decltype(width)::value;
+    for (int64_t r = 0; r < R; ++r) {
+      Vec<T, N> acc = Vec<T, N>::Zero();
+      for (int64_t o = 0; o < O; ++o) acc += dy[r * O + o] * vec<T, N>(W + o * N);
+      if (accumulate)
+        vec<T, N>(dx + r * N) += acc;
+      else
+        vec<T, N>(dx + r * N) = acc;
+    }
+  });
+  if (done) return;
+  Mat<T> out(dx, R, I);
+  if (accumulate)
+    out.noalias() += ConstMat<T>(dy, R, O) * ConstMat<T>(W, O, I);
+  else
+    out.noalias() = ConstMat<T>(dy, R, O) * ConstMat<T>(W, O, I);
 }
 
 // into[j] += sum over rows of x[r, j], row after row: Eigen's colwise().sum() would vectorise
@@ -148,15 +254,27 @@ class BlockPointNetRun {
       affine(t.second.data(), b.p[4], b.p[5], R, w, w, third.data());
       global.assign(sets * w, T(0));
       t.winner.assign(sets * w, -1);
-      for (int64_t s = 0; s < sets; ++s)
-        for (int64_t p = 0; p < P_; ++p) {
-          if (valid_ && !valid_[(first_set + s) * P_ + p]) continue;
+      // The max-pool: the first valid point's row, then every later valid point's where larger
+      // (so the first of equal maxima wins, as ag::max).
+      for (int64_t s = 0; s < sets; ++s) {
+        const uint8_t* set_valid = valid_ ? valid_ + (first_set + s) * P_ : nullptr;
+        int64_t p = 0;
+        while (set_valid && p < P_ && !set_valid[p]) ++p;
+        if (p == P_) continue;  // no valid point: zeros, and no winner
+        T* g = global.data() + s * w;
+        int32_t* win = t.winner.data() + s * w;
+        std::copy_n(third.data() + (s * P_ + p) * w, w, g);
+        std::fill_n(win, w, int32_t(p));
+        for (++p; p < P_; ++p) {
+          if (set_valid && !set_valid[p]) continue;
           const T* h = third.data() + (s * P_ + p) * w;
           for (int64_t j = 0; j < w; ++j) {
-            int32_t& best = t.winner[s * w + j];
-            if (best < 0 || h[j] > global[s * w + j]) best = int32_t(p), global[s * w + j] = h[j];
+            const bool larger = h[j] > g[j];
+            g[j] = larger ? h[j] : g[j];
+            win[j] = larger ? int32_t(p) : win[j];
           }
         }
+      }
       if (b.last) {
         t.xhat.resize(sets * w), t.rstd.resize(sets);
         normalise_rows(global.data(), sets, w, t.xhat.data(), t.rstd.data());
@@ -208,15 +326,16 @@ class BlockPointNetRun {
         // ws.d_out: the gradient of this block's output, the next block's input.
         ws.d_mixed.resize(R * w2);
         relu_norm_backward(ws.d_out.data(), t.xhat.data(), t.rstd.data(), R, w2, ws.d_mixed.data());
-        const ConstMat<T> dm(ws.d_mixed.data(), R, w2);
-        Mat<T>(gb.p[6], w2, w2).noalias() += dm.transpose() * ConstMat<T>(t.both.data(), R, w2);
-        add_row_sums(dm.data(), R, w2, gb.p[7]);
-        ws.d_both.noalias() = dm * ConstMat<T>(b.p[6], w2, w2);
-        ws.d_both += dm;
+        const T* dm = ws.d_mixed.data();
+        add_weight_grad(dm, t.both.data(), R, w2, w2, gb.p[6]);
+        add_row_sums(dm, R, w2, gb.p[7]);
+        ws.d_both.resize(R * w2);
+        input_grad(dm, b.p[6], R, w2, w2, ws.d_both.data(), false);
+        for (int64_t i = 0; i < R * w2; ++i) ws.d_both[i] += dm[i];
         for (int64_t r = 0; r < R; ++r)
           for (int64_t j = 0; j < w; ++j) {
-            ws.d_global[(r / P_) * w + j] += ws.d_both(r, j);
-            ws.d_local[r * w + j] = ws.d_both(r, w + j);
+            ws.d_global[(r / P_) * w + j] += ws.d_both[r * w2 + j];
+            ws.d_local[r * w + j] = ws.d_both[r * w2 + w + j];
           }
       }
       ws.d_third.assign(R * w, T(0));
@@ -225,27 +344,28 @@ class BlockPointNetRun {
           const int32_t p = t.winner[s * w + j];
           if (p >= 0) ws.d_third[(s * P_ + p) * w + j] += ws.d_global[s * w + j];
         }
-      const ConstMat<T> dt(ws.d_third.data(), R, w);
-      Mat<T>(gb.p[4], w, w).noalias() += dt.transpose() * ConstMat<T>(t.second.data(), R, w);
-      add_row_sums(dt.data(), R, w, gb.p[5]);
-      ws.d_second.noalias() = dt * ConstMat<T>(b.p[4], w, w);
+      const T* dt = ws.d_third.data();
+      add_weight_grad(dt, t.second.data(), R, w, w, gb.p[4]);
+      add_row_sums(dt, R, w, gb.p[5]);
+      ws.d_second.resize(R * w);
+      input_grad(dt, b.p[4], R, w, w, ws.d_second.data(), false);
       for (int64_t i = 0; i < R * w; ++i)
-        if (t.second[i] <= 0) ws.d_second.data()[i] = 0;
-      Mat<T>(gb.p[2], w, w).noalias() += ws.d_second.transpose() * ConstMat<T>(t.local.data(), R, w);
+        if (t.second[i] <= 0) ws.d_second[i] = 0;
+      add_weight_grad(ws.d_second.data(), t.local.data(), R, w, w, gb.p[2]);
       add_row_sums(ws.d_second.data(), R, w, gb.p[3]);
-      Mat<T>(ws.d_local.data(), R, w).noalias() += ws.d_second * ConstMat<T>(b.p[2], w, w);
+      input_grad(ws.d_second.data(), b.p[2], R, w, w, ws.d_local.data(), true);
       for (int64_t i = 0; i < R * w; ++i)
         if (t.local[i] <= 0) ws.d_local[i] = 0;
       const T* input = k == 0 ? x : tape[k - 1].out.data();
-      const ConstMat<T> dl(ws.d_local.data(), R, w);
-      Mat<T>(gb.p[0], w, b.in).noalias() += dl.transpose() * ConstMat<T>(input, R, b.in);
-      add_row_sums(dl.data(), R, w, gb.p[1]);
+      const T* dl = ws.d_local.data();
+      add_weight_grad(dl, input, R, b.in, w, gb.p[0]);
+      add_row_sums(dl, R, w, gb.p[1]);
       if (k == 0) {
-        if (gx) Mat<T>(gx, R, b.in).noalias() += dl * ConstMat<T>(b.p[0], w, b.in);
+        if (gx) input_grad(dl, b.p[0], R, b.in, w, gx, true);
         break;
       }
       ws.d_in.resize(R * b.in);
-      Mat<T>(ws.d_in.data(), R, b.in).noalias() = dl * ConstMat<T>(b.p[0], w, b.in);
+      input_grad(dl, b.p[0], R, b.in, w, ws.d_in.data(), false);
       std::swap(ws.d_in, ws.d_out);
     }
   }
@@ -346,7 +466,8 @@ Tensor<T> block_pointnet(const Tensor<T>& points, const Mask* valid, const std::
     for (const BlockWeights<T>& b : current)
       for (int part = 0; part < 8; ++part) total += block_size<T>(b.in, b.w, b.last, part);
     const int64_t ranges = std::min(kRanges, chunks.count);
-    std::vector<T> partial(ranges * total, T(0));
+    Storage<T> partial(ranges * total);  // from the tensor pool: no fresh pages each step
+    std::fill_n(partial.data(), ranges * total, T(0));
     detail::parallel_for(ranges, ranges > 1, [&](int64_t q) {
       std::vector<BlockWeights<T>> grads = current;
       T* at = partial.data() + q * total;
@@ -368,7 +489,7 @@ Tensor<T> block_pointnet(const Tensor<T>& points, const Mask* valid, const std::
         if (weight.requires_grad) {
           T* into = weight.grad_data();
           for (int64_t q = 0; q < ranges; ++q)
-            for (int64_t i = 0; i < size; ++i) into[i] += partial[q * total + offset + i];
+            for (int64_t i = 0; i < size; ++i) into[i] += partial.data()[q * total + offset + i];
         }
         offset += size;
       }

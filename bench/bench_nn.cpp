@@ -2,6 +2,10 @@
 // shapes in PyTorch; bench/run_nn_bench.sh runs both and prints the ratio):
 //   - PointNet encoder: 60 points per set, input width 23, width 256, six layers, over
 //     B x 30 frames x 48 sensors point sets (input [B, 30, 48, 60, 23], B = 16 in the paper);
+//   - the released code's block PointNet (nn/block_pointnet.h, one fused op) as the `paper`
+//     preset's DMI encoder runs it per interaction group and window: the per-sensor net over
+//     [30 frames, 48 sensors, 20 pairs, 24 features] (widths 8, 8, 8, 16; its forward computed
+//     again in the backward) and the per-frame net over [30, 48, 16] (widths 32 to 256);
 //   - TransformerEncoder and TransformerDecoder, 8 layers each: d 256, 4 heads, ff 256,
 //     batch 16, sequence 31 (the geometry token and 30 frames), dropout 0; the decoder reads a
 //     memory of the same length under the alignment mask.
@@ -12,7 +16,7 @@
 // forward), and how many buffers one more call had to take from the system instead of autograd's
 // pool. Asserts nothing.
 //
-//   bench_nn [--repeats N] [--pointnet-batch B] [--only pointnet|encoder|decoder] [--tsv]
+//   bench_nn [--repeats N] [--pointnet-batch B] [--only pointnet|block|encoder|decoder] [--tsv]
 //
 // Legend: B batch, L sequence length, d model width, H heads, F feed-forward width.
 #include <omp.h>
@@ -27,6 +31,7 @@
 
 #include "cli/args.h"
 #include "bench/timing.h"
+#include "nn/block_pointnet.h"
 #include "nn/mlp.h"
 #include "nn/transformer.h"
 
@@ -42,6 +47,18 @@ using bench::median_seconds;
 double pointnet_flops(double points, double in, double width, int depth) {
   return 2 * points * (in * width + (depth - 1) * width * width);
 }
+// Block PointNet: per point each block's three layers (in x w, w x w, w x w) and, but in the
+// last block, its mix (2w x 2w); per set the output layer.
+double block_pointnet_flops(double points, double sets, double in, const std::vector<int64_t>& widths, double out) {
+  double per_point = 0;
+  for (size_t k = 0; k < widths.size(); ++k) {
+    const double w = double(widths[k]);
+    per_point += in * w + 2 * w * w + (k + 1 < widths.size() ? 4 * w * w : 0);
+    in = 2 * w;
+  }
+  return 2 * (points * per_point + sets * double(widths.back()) * out);
+}
+
 // Multi-head attention with Lq queries and Lk keys: the q, k, v and output projections, the
 // scores Q K^T and the weighted sum of values (over all heads: 2 Lq Lk d each).
 double attention_flops(double B, double Lq, double Lk, double d) {
@@ -116,8 +133,9 @@ int run(int argc, char** argv) {
   const meshret::cli::Args args(argc, argv, 1, {"repeats", "pointnet-batch", "only"}, {"tsv"});
   if (args.help()) {
     std::printf(
-        "bench_nn [--repeats N] [--pointnet-batch B] [--only pointnet|encoder|decoder] [--tsv]\n"
-        "  times nn/ PointNet ([B, 30, 48, 60, 23], width 256, 6 layers; B = 16 by default) and 8-layer\n"
+        "bench_nn [--repeats N] [--pointnet-batch B] [--only pointnet|block|encoder|decoder] [--tsv]\n"
+        "  times nn/ PointNet ([B, 30, 48, 60, 23], width 256, 6 layers; B = 16 by default), the block\n"
+        "  PointNets of the paper preset's DMI encoder (one group, one window) and 8-layer\n"
         "  TransformerEncoder / TransformerDecoder (d 256, 4 heads, ff 256, batch 16, length 31)\n");
     return 0;
   }
@@ -130,6 +148,8 @@ int run(int argc, char** argv) {
   Table table(tsv);
   ag::Rng rng(1);
 
+  if (!only.empty() && only != "pointnet" && only != "block" && only != "encoder" && only != "decoder")
+    meshret::cli::usage_fail("--only ", only, ": expected pointnet, block, encoder or decoder");
   if (only.empty() || only == "pointnet") {
     const int64_t frames = 30, sensors = 48, points = 60, in = 23, width = 256;
     const int depth = 6;
@@ -139,6 +159,20 @@ int run(int argc, char** argv) {
     char name[96];
     std::snprintf(name, sizeof name, "PointNet [%lld,30,48,60,23] w256 x6", (long long)pointnet_batch);
     time_model(table, name, pointnet, [&] { return pointnet.forward(x); }, flops, repeats);
+  }
+
+  if (only.empty() || only == "block") {
+    const int64_t frames = 30, sensors = 48, pairs = 20, features = 24;
+    const std::vector<int64_t> sensor_widths{8, 8, 8, 16}, frame_widths{32, 64, 128, 256};
+    nn::BlockPointNet<float> per_sensor(features, sensor_widths, 16, rng, /*recompute=*/true);
+    nn::BlockPointNet<float> per_frame(16, frame_widths, 256, rng);
+    const Tensor<float> pairs_in = Tensor<float>::randn({frames, sensors, pairs, features}, rng);
+    const Tensor<float> sensors_in = Tensor<float>::randn({frames, sensors, 16}, rng);
+    time_model(table, "BlockPointNet per-sensor [30,48,20,24]", per_sensor,
+               [&] { return per_sensor.forward(pairs_in); },
+               block_pointnet_flops(frames * sensors * pairs, frames * sensors, features, sensor_widths, 16), repeats);
+    time_model(table, "BlockPointNet per-frame [30,48,16]", per_frame, [&] { return per_frame.forward(sensors_in); },
+               block_pointnet_flops(frames * sensors, frames, 16, frame_widths, 256), repeats);
   }
 
   const int64_t B = 16, L = 31, layers = 8;

@@ -144,6 +144,15 @@ GRADCHECK_OP(block_pointnet) {
   sample.max_elements = 150;
   CHECK_GRADIENTS(pointnet_of(2, &many, true), with_points(random_tensor({70, 4, 3}, rng), pointnet_weights(3, {2, 3}, rng)),
                   sample);
+  // Widths the op computes with its fixed-width loops (4, 8, 16, 24, 32, 64) rather than Eigen's GEMM.
+  const Mask some_valid(Shape{6, 5}, std::vector<uint8_t>{1, 1, 0, 1, 1, 0, 1, 1, 1, 1, 1, 0, 0, 0, 0,  //
+                                                          1, 1, 1, 1, 1, 0, 0, 1, 0, 1, 1, 1, 1, 0, 1});
+  GradCheckOptions sampled;
+  sampled.max_elements = 120;
+  CHECK_GRADIENTS(pointnet_of(2, &some_valid),
+                  with_points(random_tensor({6, 5, 8}, rng), pointnet_weights(8, {8, 16}, rng)), sampled);
+  CHECK_GRADIENTS(pointnet_of(2, &some_valid, true),
+                  with_points(random_tensor({6, 5, 24}, rng), pointnet_weights(24, {4, 32}, rng)), sampled);
   // One block: the last block alone (no mix layer).
   CHECK_GRADIENTS(pointnet_of(1, nullptr), with_points(random_tensor({4, 2, 3}, rng), pointnet_weights(3, {3}, rng)));
 }
