@@ -4,8 +4,8 @@
 // about ten tensors as large as its input. The DMI encoders' per-sensor nets run over every pair
 // of every frame (about 170,000 points a `paper` window) at widths 8 to 16, so that traffic and
 // the ops' own overhead, not arithmetic, decided their time. Here a chunk of whole sets goes
-// through every block while it is in cache, and the backward computes the chunk's forward again
-// instead of keeping it: the op keeps nothing but its inputs.
+// through every block while it is in cache. With `recompute` the backward computes the chunk's
+// forward again instead of keeping it, and the op keeps nothing but its inputs.
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -46,7 +46,6 @@ struct BlockWeights {
   T* p[8] = {};  // A, a, B, b, C, c, M, m
 };
 
-template <typename T>
 int64_t block_size(int64_t in, int64_t w, bool last, int part) {
   const int64_t sizes[8] = {w * in, w, w * w, w, w * w, w, last ? 0 : 4 * w * w, last ? 0 : 2 * w};
   return sizes[part];
@@ -126,14 +125,14 @@ void relu_norm_backward(const T* g, const T* xhat, const T* rstd, int64_t rows, 
 }
 
 // The three products of a layer y = x W^T + b (x [R, I], W [O, I]) and of its backward. Where
-// the width they run along is one of kWidths (the per-sensor nets, the first blocks of the
+// the width they run along is one of with_width's (the per-sensor nets, the first blocks of the
 // others), they go row by row through Eigen's fixed-size arrays, which Eigen vectorises itself:
 // through Eigen's GEMM, each such product of a 256-row chunk spent about ten times its
 // arithmetic in packing and dispatch, and the compiler does not vectorise the plain loops here
 // (short runtime trip counts; the build turns its SLP pass off, see CMakeLists.txt). Wider
 // layers go through the GEMM. Either way every element is summed in a fixed order, whatever the
 // buffer's address or the thread.
-constexpr int64_t kNarrow = 64;  // the widest of kWidths
+constexpr int64_t kNarrow = 64;  // the widest of with_width's
 
 // Calls f(std::integral_constant<int, n>{}) when n is one of the widths compiled for.
 template <typename F>
@@ -370,10 +369,6 @@ class BlockPointNetRun {
     }
   }
 
-  int64_t P() const { return P_; }
-  int64_t in() const { return in_; }
-  const std::vector<BlockWeights<T>>& blocks() const { return blocks_; }
-
  private:
   int64_t P_, in_;
   std::vector<BlockWeights<T>> blocks_;
@@ -464,7 +459,7 @@ Tensor<T> block_pointnet(const Tensor<T>& points, const Mask* valid, const std::
     // Per range: its own gradient buffers, laid out as the weights.
     int64_t total = 0;
     for (const BlockWeights<T>& b : current)
-      for (int part = 0; part < 8; ++part) total += block_size<T>(b.in, b.w, b.last, part);
+      for (int part = 0; part < 8; ++part) total += block_size(b.in, b.w, b.last, part);
     const int64_t ranges = std::min(kRanges, chunks.count);
     Storage<T> partial(ranges * total);  // from the tensor pool: no fresh pages each step
     std::fill_n(partial.data(), ranges * total, T(0));
@@ -472,7 +467,7 @@ Tensor<T> block_pointnet(const Tensor<T>& points, const Mask* valid, const std::
       std::vector<BlockWeights<T>> grads = current;
       T* at = partial.data() + q * total;
       for (BlockWeights<T>& b : grads)
-        for (int part = 0; part < 8; ++part) b.p[part] = at, at += block_size<T>(b.in, b.w, b.last, part);
+        for (int part = 0; part < 8; ++part) b.p[part] = at, at += block_size(b.in, b.w, b.last, part);
       Workspace<T> ws;
       for (int64_t c = q * chunks.count / ranges; c < (q + 1) * chunks.count / ranges; ++c) {
         const int64_t s0 = chunks.first(c);
@@ -484,7 +479,7 @@ Tensor<T> block_pointnet(const Tensor<T>& points, const Mask* valid, const std::
     int64_t offset = 0;
     for (const BlockWeights<T>& b : current)
       for (int part = 0; part < (b.last ? 6 : 8); ++part) {
-        const int64_t size = block_size<T>(b.in, b.w, b.last, part);
+        const int64_t size = block_size(b.in, b.w, b.last, part);
         Node<T>& weight = *o.inputs[node++];
         if (weight.requires_grad) {
           T* into = weight.grad_data();

@@ -107,16 +107,15 @@ printf "%-7s %-11s %-22s %-22s %-7s %-18s %-12s %-14s %s\n" preset pass "meshret
   kernel "torch/mr (range)" "mr frames/s" "peak MB mr/tc" "other load, cores (max)"
 for p in "${list[@]}"; do
   for pass in forward train_step; do
-    side=mr
     mr=""; pre=""; own=""; load=0
     for r in $(seq 1 "$rounds"); do
-      mr+="$(value "$work/$p.$r.$side" ${pass}_ms) "; pre+="$(value "$work/$p.$r.preset" ${pass}_ms) "
+      mr+="$(value "$work/$p.$r.mr" ${pass}_ms) "; pre+="$(value "$work/$p.$r.preset" ${pass}_ms) "
       own+="$(value "$work/$p.$r.own" ${pass}_ms) "
       load=$(cat "$work/$p.$r.mr.load" "$work/$p.$r.preset.load" "$work/$p.$r.own.load" |
              awk -v m="$load" '{ if ($1 > m) m = $1 } END { print m }')
     done
     awk -v p="$p" -v pass="$pass" -v mr="$mr" -v pre="$pre" -v own="$own" -v B="$batch" -v load="$load" \
-        -v mrm="$(value "$work/$p.1.$side" peak_rss_mb)" -v prem="$(value "$work/$p.1.preset" peak_rss_mb)" \
+        -v mrm="$(value "$work/$p.1.mr" peak_rss_mb)" -v prem="$(value "$work/$p.1.preset" peak_rss_mb)" \
         -v ownm="$(value "$work/$p.1.own" peak_rss_mb)" '
     function median(a, n,   i, j, t) { for (i = 1; i <= n; ++i) for (j = i + 1; j <= n; ++j) if (a[j] < a[i]) { t = a[i]; a[i] = a[j]; a[j] = t }
                                        return n % 2 ? a[(n + 1) / 2] : (a[n / 2] + a[n / 2 + 1]) / 2 }

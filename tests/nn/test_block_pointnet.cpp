@@ -1,5 +1,6 @@
 // The block PointNet's fused op (autograd/pointnet_op.cpp) against the same net composed of
-// plain ops, on the shapes of the `paper` preset's per-sensor net: outputs and every gradient.
+// plain ops, at the widths and pair count of the `paper` preset's per-sensor net (21 sets, so
+// that the last chunk is a partial one): outputs and every gradient.
 #include <doctest/doctest.h>
 #include <omp.h>
 
