@@ -10,6 +10,9 @@
 #       DATA     ../shared/data/mixamo (default)
 #       ROUNDS   3 (default)
 #       THREADS  2 (default, OMP_NUM_THREADS)
+#   MESHRET_BINS="before=/old/build/bin/meshret after=build/bin/meshret" compares builds: each
+#   round runs every build in turn, and the table's method column names the build. A build
+#   finds its shipped model beside itself (its tree's models/). Default: build/bin/meshret.
 #
 # The clip is Mousey's Macarena_Dance (494 frames at 30 fps), onto Ortiz, Castle_Guard and Mutant.
 set -euo pipefail
@@ -17,7 +20,7 @@ cd "$(dirname "$0")/.."
 data=${1:-../shared/data/mixamo}
 rounds=${2:-3}
 threads=${3:-2}
-bin=build/bin/meshret
+read -r -a bins <<< "${MESHRET_BINS:-=build/bin/meshret}"
 source_npz=$data/characters/test/Mousey.npz
 motion=$data/motions/Mousey/Macarena_Dance.bvh
 targets=(Ortiz Castle_Guard Mutant)
@@ -30,14 +33,18 @@ hz=$(getconf CLK_TCK)
 for r in $(seq "$rounds"); do
   for t in "${targets[@]}"; do
     for m in "${methods[@]}"; do
-      label=${m%%|*}
-      flags=${m#*|}
-      b0=$(busy) o0=$(own) s0=$(date +%s.%N)
-      # shellcheck disable=SC2086
-      line=$(OMP_NUM_THREADS=$threads $bin retarget --source "$source_npz" --target "$data/characters/test/$t.npz" \
-        --motion "$motion" --out "$out/x.bvh" $flags 2>&1 | grep -o '[0-9.]* frames/s)' | tail -1)
-      b1=$(busy) o1=$(own) s1=$(date +%s.%N)
-      echo "$t|$label|${line%% *}|$b0 $b1 $o0 $o1 $s0 $s1" >> "$out/runs"
+      for named in "${bins[@]}"; do
+        build=${named%%=*}
+        bin=${named#*=}
+        label=${build:+$build: }${m%%|*}
+        flags=${m#*|}
+        b0=$(busy) o0=$(own) s0=$(date +%s.%N)
+        # shellcheck disable=SC2086
+        line=$(OMP_NUM_THREADS=$threads $bin retarget --source "$source_npz" --target "$data/characters/test/$t.npz" \
+          --motion "$motion" --out "$out/x.bvh" $flags 2>&1 | grep -o '[0-9.]* frames/s)' | tail -1)
+        b1=$(busy) o1=$(own) s1=$(date +%s.%N)
+        echo "$t|$label|${line%% *}|$b0 $b1 $o0 $o1 $s0 $s1" >> "$out/runs"
+      done
     done
   done
 done
@@ -50,10 +57,10 @@ def foreign(text):  # cores' worth of CPU that other processes used during the r
 rows = [l.strip().split('|') for l in open(sys.argv[1])]
 rows = [r[:3] + [foreign(r[3])] for r in rows]
 print(f"retarget speed, Mousey's Macarena_Dance (494 frames), {sys.argv[3]} threads, {sys.argv[2]} interleaved rounds")
-print(f"{'target':14} {'method':14} {'frames/s (median)':>18} {'range':>16} {'other CPU (cores)':>18}")
+print(f"{'target':14} {'method':22} {'frames/s (median)':>18} {'range':>16} {'other CPU (cores)':>18}")
 for t in dict.fromkeys(r[0] for r in rows):
     for m in dict.fromkeys(r[1] for r in rows):
         v = [float(r[2]) for r in rows if r[0] == t and r[1] == m]
         f = [float(r[3]) for r in rows if r[0] == t and r[1] == m]
-        print(f"{t:14} {m:14} {statistics.median(v):18.1f} {min(v):7.1f} - {max(v):6.1f} {max(f):18.2f}")
+        print(f"{t:14} {m:22} {statistics.median(v):18.1f} {min(v):7.1f} - {max(v):6.1f} {max(f):18.2f}")
 EOF

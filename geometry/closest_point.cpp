@@ -77,30 +77,59 @@ namespace {
 double box_squared_distance(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Eigen::Vector3d& q) {
   return (lo - q).cwiseMax(q - hi).cwiseMax(0.0).squaredNorm();
 }
+
+// Among equally near triangles the lowest row of F wins, so that the answer depends neither on
+// the order of the search nor on a hint (a vertex shared by several triangles is exactly as
+// near from each of them).
+bool nearer(double d2, int face, const ClosestPoint& best) {
+  return d2 < best.squared_distance || (d2 == best.squared_distance && face < best.face);
+}
+
+ClosestPoint closest_on(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, int f, const Eigen::Vector3d& q) {
+  Eigen::Vector3d bary;
+  const Eigen::Vector3d p = closest_point_on_triangle(q, V.row(F(f, 0)).transpose(), V.row(F(f, 1)).transpose(),
+                                                      V.row(F(f, 2)).transpose(), bary);
+  return {f, p, bary, (p - q).squaredNorm()};
+}
 }  // namespace
 
-ClosestPoint ClosestPointTree::nearest(const Eigen::Vector3d& q) const {
+void ClosestPointTree::build(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const std::vector<int>& faces) {
+  tree_.build(V, F, faces, "ClosestPointTree");
+  member_.assign(size_t(F.rows()), 0);
+  for (int f : faces) member_[size_t(f)] = 1;
+}
+
+ClosestPoint ClosestPointTree::nearest(const Eigen::Vector3d& q, int hint) const {
   const std::vector<BoxTree::Node>& nodes = tree_.nodes();
   const std::vector<int>& order = tree_.order();
   const Eigen::MatrixX3d& V = tree_.V();
   const Eigen::MatrixX3i& F = tree_.F();
   ClosestPoint best;
   if (nodes.empty()) return best;
+  if (hint >= 0) {
+    if (hint >= int(member_.size()) || !member_[size_t(hint)])
+      throw std::invalid_argument("ClosestPointTree::nearest: hint " + std::to_string(hint) +
+                                  " is not one of the tree's triangles");
+    best = closest_on(V, F, hint, q);
+  }
+  // A box is skipped only when it is farther than the best by more than rounding can account
+  // for: a triangle on a box's face may come out nearer than the box by a few units in the last
+  // place of the coordinates (size L), and one as near as the best may be of a lower row. So
+  // every triangle the answer could be is compared, and the answer is the lowest row among the
+  // least computed distances, whichever way the search went.
+  const double L = std::max({q.cwiseAbs().maxCoeff(), nodes[0].lo.cwiseAbs().maxCoeff(), nodes[0].hi.cwiseAbs().maxCoeff()});
+  const double absolute_slack = 1e-20 * L * L;
   int stack[128];
   int sp = 0;
   stack[sp++] = 0;
   while (sp > 0) {
     const int index = stack[--sp];
     const BoxTree::Node& node = nodes[size_t(index)];
-    if (box_squared_distance(node.lo, node.hi, q) >= best.squared_distance) continue;
+    if (box_squared_distance(node.lo, node.hi, q) > best.squared_distance * (1 + 1e-9) + absolute_slack) continue;
     if (node.count > 0) {
       for (int k = node.first; k < node.first + node.count; ++k) {
-        const int f = order[size_t(k)];
-        Eigen::Vector3d bary;
-        const Eigen::Vector3d p = closest_point_on_triangle(q, V.row(F(f, 0)).transpose(), V.row(F(f, 1)).transpose(),
-                                                            V.row(F(f, 2)).transpose(), bary);
-        const double d2 = (p - q).squaredNorm();
-        if (d2 < best.squared_distance) best = {f, p, bary, d2};
+        const ClosestPoint c = closest_on(V, F, order[size_t(k)], q);
+        if (nearer(c.squared_distance, c.face, best)) best = c;
       }
       continue;
     }
@@ -119,11 +148,8 @@ ClosestPoint closest_point_brute_force(const Eigen::MatrixX3d& V, const Eigen::M
                                        const std::vector<int>& faces, const Eigen::Vector3d& q) {
   ClosestPoint best;
   for (int f : faces) {
-    Eigen::Vector3d bary;
-    const Eigen::Vector3d p = closest_point_on_triangle(q, V.row(F(f, 0)).transpose(), V.row(F(f, 1)).transpose(),
-                                                        V.row(F(f, 2)).transpose(), bary);
-    const double d2 = (p - q).squaredNorm();
-    if (d2 < best.squared_distance) best = {f, p, bary, d2};
+    const ClosestPoint c = closest_on(V, F, f, q);
+    if (nearer(c.squared_distance, f, best)) best = c;
   }
   return best;
 }

@@ -20,13 +20,48 @@ const Eigen::Vector3d kHullDirections[13] = {
     {0, 1, 1}, {0, 1, -1}, {1, 1, 1}, {1, 1, -1}, {1, -1, 1}, {1, -1, -1}};
 }  // namespace
 
-double solid_angle(const Eigen::Vector3d& A, const Eigen::Vector3d& B, const Eigen::Vector3d& C,
-                   const Eigen::Vector3d& q) {
+namespace {
+// A sum of angles atan2(y_i, x_i), each in (-pi, pi], kept as the complex product z of the
+// (x_i + i y_i) and a count of whole turns, so that a query's near triangles cost one atan2
+// in all instead of one each. Turns: multiplying z (argument a in (-pi, pi]) by w (argument b)
+// gives a + b in (-2pi, 2pi]; the product's argument wraps only when both lie in the same half
+// plane and the product leaves it (a, b >= 0 and arg(zw) < 0 is a + b > pi; the mirror case is
+// a + b <= -pi). The sign bits decide the halves, as atan2 does with a signed zero. z is
+// rescaled by exact powers of two so that a long product neither overflows nor underflows.
+struct AngleSum {
+  double re = 1, im = 0;
+  int turns = 0;
+  void add(double x, double y) {
+    if (x == 0 && y == 0) return;  // atan2(0, 0) = 0: no angle
+    const bool upper_z = !std::signbit(im), upper_w = !std::signbit(y);
+    const double r = re * x - im * y, i = re * y + im * x;
+    if (upper_z && upper_w && std::signbit(i)) ++turns;
+    if (!upper_z && !upper_w && !std::signbit(i)) --turns;
+    re = r, im = i;
+    const double size = std::abs(re) + std::abs(im);
+    if (size > 0x1p+400 || size < 0x1p-400) {
+      const int e = std::ilogb(size);
+      re = std::scalbn(re, -e), im = std::scalbn(im, -e);
+    }
+  }
+  double value() const { return std::atan2(im, re) + 2.0 * M_PI * turns; }
+};
+
+// The solid angle as atan2's arguments (Van Oosterom and Strackee): Omega = 2 atan2(y, x).
+void solid_angle_halves(const Eigen::Vector3d& A, const Eigen::Vector3d& B, const Eigen::Vector3d& C,
+                        const Eigen::Vector3d& q, double& x, double& y) {
   const Eigen::Vector3d a = A - q, b = B - q, c = C - q;
   const double la = a.norm(), lb = b.norm(), lc = c.norm();
-  const double num = a.dot(b.cross(c));
-  const double den = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
-  return 2.0 * std::atan2(num, den);
+  y = a.dot(b.cross(c));
+  x = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
+}
+}  // namespace
+
+double solid_angle(const Eigen::Vector3d& A, const Eigen::Vector3d& B, const Eigen::Vector3d& C,
+                   const Eigen::Vector3d& q) {
+  double x, y;
+  solid_angle_halves(A, B, C, q, x, y);
+  return 2.0 * std::atan2(y, x);
 }
 
 double winding_number(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const Eigen::Vector3d& q) {
@@ -225,7 +260,8 @@ void WindingNumberTree::fit_leaf(int i) {
 
 double WindingNumberTree::query(const Eigen::Vector3d& q) const {
   if (far_.empty()) return 0.0;
-  double s = 0;  // sum of solid angles
+  double s = 0;     // sum of solid angles, far field
+  AngleSum halves;  // the near triangles' halved solid angles
   int stack[128];
   int sp = 0;
   stack[sp++] = 0;
@@ -241,7 +277,9 @@ double WindingNumberTree::query(const Eigen::Vector3d& q) const {
       //   order 2: 1/2 sum_ijk (d_j d_k g_i) C_i,jk
       //          = 1/2 [ -3 (2 sum_i (C_i x)_i + sum_i x_i tr C_i) / |x|^5 + 15 sum_i x_i x^T C_i x / |x|^7 ]
       // with 2 sum_i (C_i x)_i + sum_i x_i tr C_i = L . x.
-      const double d = std::sqrt(d2), inv3 = 1.0 / (d2 * d), inv5 = inv3 / d2, inv7 = inv5 / d2;
+      // One square root and one division: each is slow and the rest waits on them.
+      const double inv1 = 1.0 / std::sqrt(d2), inv2 = inv1 * inv1;
+      const double inv3 = inv2 * inv1, inv5 = inv3 * inv2, inv7 = inv5 * inv2;
       const std::array<double, 6> m = monomials(x);
       const double cubic = x[0] * dot6(node.C_sym[0], m) + x[1] * dot6(node.C_sym[1], m) + x[2] * dot6(node.C_sym[2], m);
       s += (node.N.dot(x) + node.trace_M) * inv3 - (3.0 * dot6(node.M_sym, m) + 1.5 * node.L.dot(x)) * inv5 +
@@ -251,7 +289,9 @@ double WindingNumberTree::query(const Eigen::Vector3d& q) const {
     if (node.count > 0) {
       for (int k = node.first; k < node.first + node.count; ++k) {
         const int f = tri_[k];
-        s += solid_angle(V_.row(F_(f, 0)), V_.row(F_(f, 1)), V_.row(F_(f, 2)), q);
+        double x, y;
+        solid_angle_halves(V_.row(F_(f, 0)), V_.row(F_(f, 1)), V_.row(F_(f, 2)), q, x, y);
+        halves.add(x, y);
       }
     } else {
       if (sp + 2 > 128) throw std::runtime_error("WindingNumberTree: traversal stack overflow");
@@ -259,7 +299,7 @@ double WindingNumberTree::query(const Eigen::Vector3d& q) const {
       stack[sp++] = i + 1;
     }
   }
-  return s / (4.0 * M_PI);
+  return (s + 2.0 * halves.value()) / (4.0 * M_PI);
 }
 
 bool WindingNumberTree::inside(const Eigen::Vector3d& q) const {

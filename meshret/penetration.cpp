@@ -159,12 +159,15 @@ PenetrationObstacle make_penetration_obstacle(const geo::Character& c) {
 
 template <typename Real>
 ObstacleTargets<Real> nearest_obstacles(const PenetrationObstacle& obstacle, const PenetrationQueries<Real>& queries,
-                                        const Tensor<Real>& transforms, ObstacleNormal normal) {
+                                        const Tensor<Real>& transforms, ObstacleNormal normal,
+                                        const std::vector<int>& hints) {
   const int64_t J = obstacle.rest_joints.rows(), Q = queries.size();
   AG_CHECK(transforms.rank() >= 3 && transforms.dim(-3) == J && transforms.dim(-2) == 3 && transforms.dim(-1) == 4,
            "nearest_obstacles: transforms of shape ", transforms.shape(), ", expected [.., ", J, ", 3, 4]");
   AG_CHECK(obstacle.F.rows() > 0, "nearest_obstacles: the obstacle has no triangles");
   const int64_t N = transforms.numel() / (J * 12);
+  AG_CHECK(hints.empty() || int64_t(hints.size()) == N * Q, "nearest_obstacles: ", hints.size(), " hints for ", N,
+           " frames of ", Q, " queries");
   Tensor<Real> v;
   {
     ag::NoGradGuard no_grad;
@@ -209,8 +212,9 @@ ObstacleTargets<Real> nearest_obstacles(const PenetrationObstacle& obstacle, con
     return l > 0 ? Eigen::Vector3d(sum / l) : sum;
   };
   // Frames are independent: each thread poses its frames and refits its own tree, built on frame
-  // 0 (so that the tree, and with it the choice among equally near points, is the same for any
-  // thread count).
+  // 0. The answers do not depend on the tree nor on the hints (the lowest row wins a tie), so
+  // they are the same for any thread count; the last frame's answers are good hints because a
+  // frame moves little from the one before.
   const Eigen::MatrixX3d posed0 = obstacle.lbs * lbs_affine(transforms.data(), obstacle.rest_joints);
 #pragma omp parallel if (N >= 4)
   {
@@ -218,6 +222,7 @@ ObstacleTargets<Real> nearest_obstacles(const PenetrationObstacle& obstacle, con
     tree.build(posed0, obstacle.F, all);
     std::vector<int> stamp(V, -1);
     Eigen::MatrixX3d vn(normal == ObstacleNormal::Interpolated ? V : 0, 3);
+    int64_t previous = -1;  // the last frame this thread did: its answers are the next frame's hints
 #pragma omp for schedule(static)
     for (int64_t t = 0; t < N; ++t) {
       const Eigen::MatrixX3d posed =
@@ -225,8 +230,9 @@ ObstacleTargets<Real> nearest_obstacles(const PenetrationObstacle& obstacle, con
       tree.refit(posed);
       for (int64_t i = 0; i < Q; ++i) {
         const int64_t at = t * Q + i;
+        const int hint = !hints.empty() ? hints[size_t(at)] : t > 0 && previous == t - 1 ? out.face[size_t(at - Q)] : -1;
         const geo::ClosestPoint cp =
-            tree.nearest(Eigen::Map<const Eigen::Matrix<Real, 3, 1>>(v.data() + at * 3).template cast<double>());
+            tree.nearest(Eigen::Map<const Eigen::Matrix<Real, 3, 1>>(v.data() + at * 3).template cast<double>(), hint);
         const Eigen::Vector3i tri = obstacle.F.row(cp.face).transpose();
         const Eigen::Vector3d face_normal =
             (posed.row(tri[1]) - posed.row(tri[0])).cross(posed.row(tri[2]) - posed.row(tri[0])).normalized().transpose();
@@ -250,6 +256,7 @@ ObstacleTargets<Real> nearest_obstacles(const PenetrationObstacle& obstacle, con
         out.on_rim[at] = on_rim(obstacle, cp);
         out.counted.data()[at] = out.on_rim[at] ? Real(0) : Real(1);
       }
+      previous = t;
     }
   }
   return out;
@@ -279,7 +286,7 @@ Tensor<Real> penetration_penalty(const PenetrationQueries<Real>& queries, const 
 #define MESHRET_INSTANTIATE(Real)                                                                                     \
   template PenetrationQueries<Real> make_penetration_queries<Real>(const geo::Character&, const PenetrationOptions&); \
   template ObstacleTargets<Real> nearest_obstacles(const PenetrationObstacle&, const PenetrationQueries<Real>&,       \
-                                                   const Tensor<Real>&, ObstacleNormal);                              \
+                                                   const Tensor<Real>&, ObstacleNormal, const std::vector<int>&);                              \
   template Tensor<Real> penetration_depths(const PenetrationQueries<Real>&, const ObstacleTargets<Real>&,             \
                                            const Tensor<Real>&);                                                      \
   template Tensor<Real> penetration_penalty(const PenetrationQueries<Real>&, const ObstacleTargets<Real>&,            \

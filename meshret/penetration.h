@@ -116,10 +116,15 @@ struct ObstacleTargets {
   std::vector<uint8_t> on_head;  // N*Q: the nearest triangle is on the head
   std::vector<uint8_t> on_rim;   // N*Q: the nearest point is on the obstacle's open rim (an edge or vertex)
 };
+//
+// `hints` (empty, or N*Q rows of the obstacle's F: an earlier call's `face`, as the refinement's
+// refreshes have) only speed the search up; the answers are the same without them (among
+// equally near triangles the lowest row wins, geo::ClosestPointTree::nearest).
 template <typename Real>
 ObstacleTargets<Real> nearest_obstacles(const PenetrationObstacle& obstacle, const PenetrationQueries<Real>& queries,
                                         const Tensor<Real>& transforms,
-                                        ObstacleNormal normal = ObstacleNormal::Interpolated);
+                                        ObstacleNormal normal = ObstacleNormal::Interpolated,
+                                        const std::vector<int>& hints = {});
 
 // Signed depths s = (u - v) . n [.., Q] of the query points v skinned by transforms
 // [.., J, 3, 4]; differentiable in the transforms, u and n held fixed.

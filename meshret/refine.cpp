@@ -204,9 +204,13 @@ RefineTerms<Real> refine_objective(const RefineProblem<Real>& pr, const RefineTa
 
 template <typename Real>
 RefineResult<Real> refine_window(const RefineProblem<Real>& pr, const RefineOptions& o) {
+  return refine_window(pr, o, refine_targets(pr, o));
+}
+
+template <typename Real>
+RefineResult<Real> refine_window(const RefineProblem<Real>& pr, const RefineOptions& o, RefineTargets<Real> targets) {
   const int64_t frames = pr.q_start.dim(1);
   const double lift_cm = o.root_scale * pr.sample->target->height;
-  RefineTargets<Real> targets = refine_targets(pr, o);
   // Adam moves u; the residual is u with the legs' rows scaled by leg_step.
   std::vector<Real> step(kJoints - 1, Real(1));
   for (int j = geo::LeftUpLeg; j <= geo::RightToeBase; ++j) step[size_t(j - 1)] = Real(o.leg_step);
@@ -228,7 +232,8 @@ RefineResult<Real> refine_window(const RefineProblem<Real>& pr, const RefineOpti
       const Tensor<Real> transforms =
           pose_skeleton(*pr.sample->rig_target, refined_rotations(targets.start_local, ag::mul(u, scale)),
                         lifted_root(targets.root_target, lift, lift_cm));
-      targets.obstacles = nearest_obstacles(*pr.obstacle, *pr.queries, transforms);
+      targets.obstacles = nearest_obstacles(*pr.obstacle, *pr.queries, transforms, ObstacleNormal::Interpolated,
+                                            targets.obstacles.face);
     }
     refine_objective(pr, targets, ag::mul(u, scale), lift, o).total.backward();
     adam.step();
@@ -248,7 +253,8 @@ RefineResult<Real> refine_window(const RefineProblem<Real>& pr, const RefineOpti
   template RefineTargets<Real> refine_targets(const RefineProblem<Real>&, const RefineOptions&);               \
   template RefineTerms<Real> refine_objective(const RefineProblem<Real>&, const RefineTargets<Real>&,          \
                                               const Tensor<Real>&, const Tensor<Real>&, const RefineOptions&); \
-  template RefineResult<Real> refine_window(const RefineProblem<Real>&, const RefineOptions&);
+  template RefineResult<Real> refine_window(const RefineProblem<Real>&, const RefineOptions&);                  \
+  template RefineResult<Real> refine_window(const RefineProblem<Real>&, const RefineOptions&, RefineTargets<Real>);
 MESHRET_INSTANTIATE(float)
 MESHRET_INSTANTIATE(double)
 

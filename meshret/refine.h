@@ -158,5 +158,11 @@ struct RefineResult {
 // Runs the optimisation.
 template <typename Real>
 RefineResult<Real> refine_window(const RefineProblem<Real>& problem, const RefineOptions& options);
+// The same from targets already computed by refine_targets(problem, options') with options'
+// differing from options in weights.dmi and weights.contact at most (the targets do not depend
+// on those): the guard's weaker runs of a window (meshret/retarget.cpp) share its first run's.
+template <typename Real>
+RefineResult<Real> refine_window(const RefineProblem<Real>& problem, const RefineOptions& options,
+                                 RefineTargets<Real> targets);
 
 }  // namespace meshret

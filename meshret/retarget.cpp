@@ -1,9 +1,13 @@
 #include "meshret/retarget.h"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 
 #include <Eigen/Geometry>
+#include <atomic>
+#include <exception>
 #include <functional>
 #include <iomanip>
 #include <sstream>
@@ -48,22 +52,56 @@ Tensor<float> root_window(const geo::MixamoClip& clip, int64_t start, int64_t W)
 
 // Runs `window_result(start, W)` -> W x `values` numbers per frame ([1, W, 22, 6] by default)
 // over the windows of a T-frame clip and blends the results into [T, values].
+//
+// `across_windows`: window_result may run on several threads at once, one window per thread
+// (each then computes on one thread inside). Every computation inside gives the same bits on
+// any thread count, and the results are blended in window order, so this changes only the
+// time: the refinement's small autograd ops scale poorly across threads within one window
+// (1.4x on 2 threads), whole windows do not. Used only when there are at least two windows per
+// thread, so that short clips keep all threads inside their few windows.
 Tensor<float> blend_windows(int64_t T, int64_t W, const std::function<Tensor<float>(int64_t, int64_t)>& window_result,
-                            const RetargetProgress& progress, int64_t values = kValues) {
-  std::vector<double> blended(T * values, 0.0), weight(T, 0.0);
+                            const RetargetProgress& progress, int64_t values = kValues, bool across_windows = false) {
   const std::vector<int64_t> starts = window_starts(T, W);
+  const int64_t n = int64_t(starts.size());
+  std::vector<Tensor<float>> results(static_cast<size_t>(n));
   int64_t done = 0;
-  for (int64_t start : starts) {
-    const Tensor<float> pred = window_result(start, W);
+  const auto finished = [&](int64_t k) {
+    const Tensor<float>& pred = results[size_t(k)];
     AG_CHECK(pred.numel() == W * values, "blend_windows: a window result of ", pred.numel(), " values for ", W,
              " frames of ", values);
+    ++done;
+    if (progress)
+      progress(std::min(T, (done * T + n - 1) / n), T, std::to_string(done) + "/" + std::to_string(n) + " windows");
+  };
+  if (across_windows && omp_get_max_threads() > 1 && n >= 2 * omp_get_max_threads()) {
+    std::exception_ptr failure;
+#pragma omp parallel for schedule(dynamic, 1)
+    for (int64_t k = 0; k < n; ++k) {
+      try {
+        results[size_t(k)] = window_result(starts[size_t(k)], W);
+#pragma omp critical(meshret_blend_windows)
+        finished(k);
+      } catch (...) {
+#pragma omp critical(meshret_blend_windows)
+        if (!failure) failure = std::current_exception();
+      }
+    }
+    if (failure) std::rethrow_exception(failure);
+  } else {
+    for (int64_t k = 0; k < n; ++k) {
+      results[size_t(k)] = window_result(starts[size_t(k)], W);
+      finished(k);
+    }
+  }
+  std::vector<double> blended(T * values, 0.0), weight(T, 0.0);
+  for (int64_t k = 0; k < n; ++k) {
+    const int64_t start = starts[size_t(k)];
+    const float* pred = results[size_t(k)].data();
     for (int64_t t = 0; t < W && start + t < T; ++t) {
       const double w = double(std::min(t + 1, W - t));  // triangular: the window's middle counts most
-      for (int k = 0; k < values; ++k) blended[(start + t) * values + k] += w * pred.data()[t * values + k];
+      for (int k2 = 0; k2 < values; ++k2) blended[(start + t) * values + k2] += w * pred[t * values + k2];
       weight[start + t] += w;
     }
-    ++done;
-    if (progress) progress(std::min(T, start + W), T, std::to_string(done) + "/" + std::to_string(starts.size()) + " windows");
   }
   Tensor<float> out = Tensor<float>::empty(values == kValues ? ag::Shape{T, kJoints, 6} : ag::Shape{T, values});
   for (int64_t t = 0; t < T; ++t)
@@ -184,7 +222,8 @@ geo::MixamoClip retarget_clip(const PreparedCharacter& source, const PreparedCha
     RefineOptions ro = o.refine_options;
     ro.iterations = o.refine;
     const Tensor<float> start = q;
-    int64_t guard_windows = 0, guard_refined_again = 0, guard_kept_start = 0;
+    // Counted from the windows' threads (blend_windows runs them at once).
+    std::atomic<int64_t> guard_windows = 0, guard_refined_again = 0, guard_kept_start = 0;
     // The guard's budget starts from the start's penetration, measured here once per frame: the
     // windows overlap by half, so measured per window every frame would be measured twice.
     std::vector<double> start_penetration;
@@ -210,7 +249,8 @@ geo::MixamoClip retarget_clip(const PreparedCharacter& source, const PreparedCha
           prepare_sample(s, layout, prepared);
           RefineProblem<float> problem{&s,        &prepared, &source.sensors, &target.sensors, &queries,
                                        &obstacle, window_of(start, first, W), &feet};
-          RefineResult<float> r = refine_window(problem, ro);
+          const RefineTargets<float> targets = refine_targets(problem, ro);
+          RefineResult<float> r = refine_window(problem, ro, targets);
           if (o.guard) {
             // The penetration metric may not grow: where pulling the source's contacts in pushed
             // the arms into the body (thin targets, docs/QUALITY.md), the window is refined
@@ -236,7 +276,7 @@ geo::MixamoClip retarget_clip(const PreparedCharacter& source, const PreparedCha
               RefineOptions weaker = ro;
               weaker.weights.dmi *= scale;
               weaker.weights.contact *= scale;
-              const RefineResult<float> r2 = refine_window(problem, weaker);
+              const RefineResult<float> r2 = refine_window(problem, weaker, targets);
               const double after2 = penetration_of(r2);
               if (after2 < after) r = r2, after = after2;
             }
@@ -247,7 +287,7 @@ geo::MixamoClip retarget_clip(const PreparedCharacter& source, const PreparedCha
           }
           return ag::concat<float>({ag::reshape(r.q, {W, kValues}), ag::reshape(r.root_lift, {W, 1})}, 1);
         },
-        o.progress, kValues + 1);
+        o.progress, kValues + 1, /*across_windows=*/true);
     if (o.guard_log && guard_refined_again > 0)
       *o.guard_log << "refinement guard: " << guard_refined_again << " of " << guard_windows
                    << " windows refined again with weaker interaction terms, " << guard_kept_start

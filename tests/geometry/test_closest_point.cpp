@@ -66,9 +66,43 @@ TEST_CASE("closest-point tree agrees with brute force, also after a refit") {
                                         fast.bary[1] * V.row(m.F(fast.face, 1)).transpose() +
                                         fast.bary[2] * V.row(m.F(fast.face, 2)).transpose();
         CHECK((rebuilt - fast.point).norm() < 1e-9);
+        // A hint (any triangle of the tree: a far one, the answer itself) changes nothing.
+        for (const int hint : {faces[size_t(i) % faces.size()], fast.face}) {
+          const ClosestPoint hinted = tree.nearest(q, hint);
+          CHECK(hinted.face == fast.face);
+          CHECK(hinted.point == fast.point);
+          CHECK(hinted.bary == fast.bary);
+        }
+        CHECK(slow.face == fast.face);
       }
     }
   }
   CHECK_FALSE(ClosestPointTree(meshes[0].V, meshes[0].F, {}).nearest(Eigen::Vector3d::Zero()).found());
+  // A hint that is not one of the tree's triangles (odd rows are left out above).
+  ClosestPointTree half(meshes[0].V, meshes[0].F, {0, 2, 4});
+  CHECK_THROWS_AS(half.nearest(Eigen::Vector3d::Zero(), 1), std::invalid_argument);
+  CHECK_THROWS_AS(half.nearest(Eigen::Vector3d::Zero(), int(meshes[0].F.rows())), std::invalid_argument);
   CHECK_THROWS_AS(ClosestPointTree(meshes[0].V, meshes[0].F, {int(meshes[0].F.rows())}), std::invalid_argument);
+}
+
+TEST_CASE("closest-point tree: among equally near triangles the lowest row wins, whatever the hint") {
+  // A fan of four triangles around the apex (0, 0, 0), all in the plane z = 0, and a point
+  // straight beyond the apex's corner region of each: every triangle's nearest point is the apex
+  // itself, at the same distance, bit for bit.
+  Eigen::MatrixX3d V(5, 3);
+  V << 0, 0, 0, 1, 0.2, 0, 0.2, 1, 0, -1, 0.3, 0, 0.1, -1, 0;
+  Eigen::MatrixX3i F(4, 3);
+  F << 0, 1, 2, 0, 2, 3, 0, 3, 4, 0, 4, 1;
+  // Listed out of order, so that the tree's leaf order is not the row order.
+  const ClosestPointTree tree(V, F, {3, 1, 2, 0});
+  const Eigen::Vector3d q(0, 0, 2);  // above the apex: the face regions of all four meet there
+  const ClosestPoint none = tree.nearest(q);
+  CHECK(none.face == 0);
+  CHECK(none.point == Eigen::Vector3d::Zero());
+  for (int hint = 0; hint < 4; ++hint) {
+    const ClosestPoint hinted = tree.nearest(q, hint);
+    CHECK(hinted.face == 0);
+    CHECK(hinted.bary == none.bary);
+  }
+  CHECK(closest_point_brute_force(V, F, {3, 1, 2, 0}, q).face == 0);
 }

@@ -268,6 +268,29 @@ TEST_CASE("real characters: 256 distinct queries per arm, and nothing penalised 
     for (int j = 0; j < 22; ++j)
       for (int i = 0; i < 3; ++i) rest.at({0, j, i, i}) = 1, rest.at({0, j, i, 3}) = c.rest_joints(j, i);
     const double R = derive_sensors(c).arm_radius;
-    CHECK(penetration_penalty(q, nearest_obstacles(make_penetration_obstacle(c), q, rest), rest, R).item() == 0);
+    const PenetrationObstacle obstacle = make_penetration_obstacle(c);
+    const ObstacleTargets<double> at_rest = nearest_obstacles(obstacle, q, rest);
+    CHECK(penetration_penalty(q, at_rest, rest, R).item() == 0);
+    // Hints from another pose (the refinement's refreshes pass the last answers) change no
+    // answer: three frames with the arms lowered step by step, searched with the rest pose's
+    // faces as hints and without.
+    std::vector<T> frames;
+    for (int t = 0; t < 3; ++t) {
+      T lowered = T::zeros({22, 3});
+      lowered.at({geo::LeftArm, 2}) = -0.3 * (t + 1);
+      lowered.at({geo::RightArm, 2}) = 0.3 * (t + 1);
+      frames.push_back(pose_by_axis_angles(c, lowered));
+    }
+    const T posed = ag::concat<double>(frames, 0);
+    std::vector<int> hints;
+    for (int t = 0; t < 3; ++t) hints.insert(hints.end(), at_rest.face.begin(), at_rest.face.end());
+    const ObstacleTargets<double> plain = nearest_obstacles(obstacle, q, posed);
+    const ObstacleTargets<double> hinted = nearest_obstacles(obstacle, q, posed, ObstacleNormal::Interpolated, hints);
+    CHECK(hinted.face == plain.face);
+    CHECK(hinted.on_rim == plain.on_rim);
+    CHECK(hinted.u.to_vector() == plain.u.to_vector());
+    CHECK(hinted.n.to_vector() == plain.n.to_vector());
+    CHECK(hinted.counted.to_vector() == plain.counted.to_vector());
+    CHECK_THROWS(nearest_obstacles(obstacle, q, posed, ObstacleNormal::Interpolated, at_rest.face));
   }
 }

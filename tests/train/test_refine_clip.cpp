@@ -1,7 +1,9 @@
 // Retarget-time refinement on a case whose answer is known: a thin performer's hands resting on
 // its belly, copied onto an obese body, sink into that belly; refined, they must rest on it.
 #include <doctest/doctest.h>
+#include <omp.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <sstream>
 
@@ -75,6 +77,35 @@ TEST_CASE("the refinement guard: a window that penetrates more than its start is
   const geo::MixamoClip unguarded = retarget_clip(obese, thin, input, o);
   CHECK(guarded.Q == unguarded.Q);
   CHECK(quiet.str().empty());
+}
+
+TEST_CASE("the refinement gives the same bits on one thread and on two, whole windows at once") {
+  // 120 frames: seven windows, so that two threads refine whole windows side by side.
+  const PreparedCharacter thin = generated(synth::BodyType::Thin, 100, "ThreadsThin");
+  const PreparedCharacter obese = generated(synth::BodyType::Obese, 101, "ThreadsObese");
+  const geo::MixamoClip input = hands_on_belly(thin, 4);
+  RetargetOptions o;
+  o.refine = 5;
+  std::vector<int64_t> reported;
+  o.progress = [&](int64_t done, int64_t total, const std::string&) {
+    CHECK(total == input.frame_count());
+    reported.push_back(done);
+  };
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const geo::MixamoClip one = retarget_clip(thin, obese, input, o);
+  const std::vector<int64_t> reported_one = reported;
+  reported.clear();
+  omp_set_num_threads(2);
+  const geo::MixamoClip two = retarget_clip(thin, obese, input, o);
+  omp_set_num_threads(threads);
+  CHECK(one.Q == two.Q);
+  CHECK(one.root == two.root);
+  // Progress rises to the whole clip either way, one report per window.
+  CHECK(reported == reported_one);
+  REQUIRE(reported.size() == 7);
+  CHECK(std::is_sorted(reported.begin(), reported.end()));
+  CHECK(reported.back() == input.frame_count());
 }
 
 // One 30-frame window of `clip` (30 fps) as the refinement sees it, starting from `start` [T, 22, 6].
