@@ -207,14 +207,21 @@ template <typename T>
 struct PointNetBlock {
   Tensor<T> first_weight, first_bias, second_weight, second_bias, third_weight, third_bias, mix_weight, mix_bias;
 };
+struct PointNetOptions {
+  // Keep only the inputs and compute the forward again in the backward; else keep the
+  // intermediates (about 8 floats per point and unit of width).
+  bool recompute = false;
+  // The norms' variance divides by D - 1, not D: the released code's PointNet norm (torch's
+  // var() is unbiased), where nn.LayerNorm's and layer_norm's divide by D.
+  bool unbiased_variance = false;
+};
 // The blocks of nn/block_pointnet.h over sets of points, as one op: points [.., P, I] (a valid
 // mask [.., P] or null) -> the last block's relu(norm(global)) [.., w_last]. The same function
 // as composing linear, relu, max, concat and layer_norm (eps 1e-5, no scale or shift), within
-// rounding. With `recompute` it keeps only its inputs and computes its forward again in the
-// backward; without, it keeps its intermediates (about 8 floats per point and unit of width).
+// rounding.
 template <typename T>
 Tensor<T> block_pointnet(const Tensor<T>& points, const Mask* valid, const std::vector<PointNetBlock<T>>& blocks,
-                         bool recompute = false);
+                         const PointNetOptions& options = {});
 
 // ---- recomputation (checkpoint.cpp) ----
 // y = f(inputs), computed without keeping f's intermediate tensors; the backward runs f again,

@@ -89,17 +89,22 @@ T lane_sum(int64_t D, F f) {
   return total;
 }
 
+// The variance's divisor over D values: D (LayerNorm's), or D - 1 with `unbiased` (the released
+// code's PointNet norm, which calls torch's var()).
+inline int64_t variance_divisor(int64_t D, bool unbiased) { return unbiased ? D - 1 : D; }
+
 // Normalises each row of x [rows, D] into xhat, without scale or shift. The rows are short (16
 // wide in the per-sensor nets), so the square roots and divisions are taken over all rows in
 // one loop, where they vectorise, instead of one dependent chain per row.
 template <typename T>
-void normalise_rows(const T* x, int64_t rows, int64_t D, T* xhat, T* rstd) {
+void normalise_rows(const T* x, int64_t rows, int64_t D, bool unbiased, T* xhat, T* rstd) {
   std::vector<T> mean(rows);
+  const T divisor = T(variance_divisor(D, unbiased));
   for (int64_t r = 0; r < rows; ++r) {
     const T* xr = x + r * D;
     const T mu = lane_sum<T>(D, [xr](int64_t j) { return xr[j]; }) / T(D);
     mean[r] = mu;
-    rstd[r] = lane_sum<T>(D, [xr, mu](int64_t j) { return (xr[j] - mu) * (xr[j] - mu); }) / T(D) + T(kNormEps);
+    rstd[r] = lane_sum<T>(D, [xr, mu](int64_t j) { return (xr[j] - mu) * (xr[j] - mu); }) / divisor + T(kNormEps);
   }
   for (int64_t r = 0; r < rows; ++r) rstd[r] = T(1) / std::sqrt(rstd[r]);
   for (int64_t r = 0; r < rows; ++r) {
@@ -108,18 +113,20 @@ void normalise_rows(const T* x, int64_t rows, int64_t D, T* xhat, T* rstd) {
   }
 }
 
-// d(relu(norm(x))) for rows: dx = rstd (dn - mean(dn) - xhat mean(dn xhat)), dn = g where xhat > 0.
+// d(relu(norm(x))) for rows: dx = rstd (dn - mean(dn) - xhat sum(dn xhat) / n), dn = g where
+// xhat > 0 and n the variance's divisor (D, or D - 1 unbiased).
 // dn is written out before it is summed: GCC 12 at -O3 -march=native miscompiles lane_sum over
 // the masked term itself (wrong sums from 16 columns up; clang and -O1 are right), which the
 // gradient checks of block_pointnet at widths 16 and 32 catch.
 template <typename T>
-void relu_norm_backward(const T* g, const T* xhat, const T* rstd, int64_t rows, int64_t D, T* dx) {
+void relu_norm_backward(const T* g, const T* xhat, const T* rstd, int64_t rows, int64_t D, bool unbiased, T* dx) {
   std::vector<T> dn(D);
+  const T divisor = T(variance_divisor(D, unbiased));
   for (int64_t r = 0; r < rows; ++r) {
     const T *gr = g + r * D, *hr = xhat + r * D;
     for (int64_t j = 0; j < D; ++j) dn[j] = hr[j] > 0 ? gr[j] : T(0);
     const T mean_dn = lane_sum<T>(D, [&dn](int64_t j) { return dn[j]; }) / T(D);
-    const T mean_dnh = lane_sum<T>(D, [&dn, hr](int64_t j) { return dn[j] * hr[j]; }) / T(D);
+    const T mean_dnh = lane_sum<T>(D, [&dn, hr](int64_t j) { return dn[j] * hr[j]; }) / divisor;
     for (int64_t j = 0; j < D; ++j) dx[r * D + j] = rstd[r] * (dn[j] - mean_dn - hr[j] * mean_dnh);
   }
 }
@@ -142,6 +149,7 @@ bool with_width(int64_t n, F&& f) {
     case 8: return f(std::integral_constant<int, 8>{}), true;
     case 16: return f(std::integral_constant<int, 16>{}), true;
     case 24: return f(std::integral_constant<int, 24>{}), true;
+    case 26: return f(std::integral_constant<int, 26>{}), true;  // the per-sensor input as released
     case 32: return f(std::integral_constant<int, 32>{}), true;
     case 64: return f(std::integral_constant<int, 64>{}), true;
     default: return false;
@@ -231,8 +239,8 @@ void relu_in_place(std::vector<T>& v) {
 template <typename T>
 class BlockPointNetRun {
  public:
-  BlockPointNetRun(int64_t P, int64_t in, std::vector<BlockWeights<T>> blocks, const uint8_t* valid)
-      : P_(P), in_(in), blocks_(std::move(blocks)), valid_(valid) {}
+  BlockPointNetRun(int64_t P, int64_t in, std::vector<BlockWeights<T>> blocks, const uint8_t* valid, bool unbiased)
+      : P_(P), in_(in), blocks_(std::move(blocks)), valid_(valid), unbiased_(unbiased) {}
 
   // The forward of `sets` sets from x [sets * P, in]; out [sets, w_last].
   void forward(const T* x, int64_t first_set, int64_t sets, ChunkTape<T>& tape, Workspace<T>& ws, T* out) const {
@@ -276,7 +284,7 @@ class BlockPointNetRun {
       }
       if (b.last) {
         t.xhat.resize(sets * w), t.rstd.resize(sets);
-        normalise_rows(global.data(), sets, w, t.xhat.data(), t.rstd.data());
+        normalise_rows(global.data(), sets, w, unbiased_, t.xhat.data(), t.rstd.data());
         for (int64_t i = 0; i < sets * w; ++i) out[i] = std::max(t.xhat[i], T(0));
         return;
       }
@@ -291,7 +299,7 @@ class BlockPointNetRun {
       affine(t.both.data(), b.p[6], b.p[7], R, w2, w2, mixed.data());
       for (int64_t i = 0; i < R * w2; ++i) mixed[i] += t.both[i];
       t.xhat.resize(R * w2), t.rstd.resize(R);
-      normalise_rows(mixed.data(), R, w2, t.xhat.data(), t.rstd.data());
+      normalise_rows(mixed.data(), R, w2, unbiased_, t.xhat.data(), t.rstd.data());
       t.out = t.xhat;
       relu_in_place(t.out);
       input = t.out.data();
@@ -319,12 +327,12 @@ class BlockPointNetRun {
       ws.d_global.assign(sets * w, T(0));
       ws.d_local.resize(R * w);
       if (b.last) {
-        relu_norm_backward(g, t.xhat.data(), t.rstd.data(), sets, w, ws.d_global.data());
+        relu_norm_backward(g, t.xhat.data(), t.rstd.data(), sets, w, unbiased_, ws.d_global.data());
         std::fill(ws.d_local.begin(), ws.d_local.end(), T(0));
       } else {
         // ws.d_out: the gradient of this block's output, the next block's input.
         ws.d_mixed.resize(R * w2);
-        relu_norm_backward(ws.d_out.data(), t.xhat.data(), t.rstd.data(), R, w2, ws.d_mixed.data());
+        relu_norm_backward(ws.d_out.data(), t.xhat.data(), t.rstd.data(), R, w2, unbiased_, ws.d_mixed.data());
         const T* dm = ws.d_mixed.data();
         add_weight_grad(dm, t.both.data(), R, w2, w2, gb.p[6]);
         add_row_sums(dm, R, w2, gb.p[7]);
@@ -373,6 +381,7 @@ class BlockPointNetRun {
   int64_t P_, in_;
   std::vector<BlockWeights<T>> blocks_;
   const uint8_t* valid_;  // [sets, P] or null (every point valid)
+  bool unbiased_;         // the norms' variance divides by D - 1 (the released code's)
 };
 
 // The chunks' set ranges: chunk c holds sets [c * per, min((c + 1) * per, sets)).
@@ -389,7 +398,8 @@ struct Chunks {
 
 template <typename T>
 Tensor<T> block_pointnet(const Tensor<T>& points, const Mask* valid, const std::vector<PointNetBlock<T>>& blocks,
-                         bool recompute) {
+                         const PointNetOptions& options) {
+  const bool recompute = options.recompute, unbiased = options.unbiased_variance;
   AG_CHECK(points.rank() >= 2, "block_pointnet: points of shape ", points.shape(), ", expected [.., P, I]");
   AG_CHECK(!blocks.empty(), "block_pointnet: needs at least one block");
   const int64_t P = points.dim(-2), I = points.dim(-1);
@@ -418,6 +428,8 @@ Tensor<T> block_pointnet(const Tensor<T>& points, const Mask* valid, const std::
       inputs.push_back(*parts[part]);
     }
     AG_CHECK(!last || (!b.mix_weight.defined() && !b.mix_bias.defined()), "block_pointnet: the last block has no mix layer");
+    AG_CHECK(!unbiased || w > 1, "block_pointnet: block ", k, " of width ", w,
+             ": the unbiased variance needs at least two values");
     weights.push_back(bw);
     width_in = 2 * w;
   }
@@ -434,7 +446,7 @@ Tensor<T> block_pointnet(const Tensor<T>& points, const Mask* valid, const std::
   std::shared_ptr<std::vector<ChunkTape<T>>> tapes;
   if (recorded && !recompute) tapes = std::make_shared<std::vector<ChunkTape<T>>>(chunks.count);
   {
-    const BlockPointNetRun<T> run(P, I, weights, valid ? mask.data() : nullptr);
+    const BlockPointNetRun<T> run(P, I, weights, valid ? mask.data() : nullptr, unbiased);
     const T* x = points.data();
     T* y = out.data();
     const int64_t ranges = std::min(kRanges, chunks.count);
@@ -445,13 +457,13 @@ Tensor<T> block_pointnet(const Tensor<T>& points, const Mask* valid, const std::
                     y + chunks.first(c) * w_last);
     });
   }
-  record<T>(out, OpKind::block_pointnet, inputs, [P, I, weights, mask, chunks, w_last, tapes](Node<T>& o) {
+  record<T>(out, OpKind::block_pointnet, inputs, [P, I, weights, mask, chunks, w_last, tapes, unbiased](Node<T>& o) {
     // Input 0 is the points, then each block's weights in BlockWeights' order.
     std::vector<BlockWeights<T>> current = weights;
     size_t node = 1;
     for (BlockWeights<T>& b : current)
       for (int part = 0; part < (b.last ? 6 : 8); ++part) b.p[part] = o.inputs[node++]->value.data();
-    const BlockPointNetRun<T> run(P, I, current, mask.empty() ? nullptr : mask.data());
+    const BlockPointNetRun<T> run(P, I, current, mask.empty() ? nullptr : mask.data(), unbiased);
     Node<T>& points_node = *o.inputs[0];
     const T* x = points_node.value.data();
     T* gx = points_node.requires_grad ? points_node.grad_data() : nullptr;
@@ -492,8 +504,9 @@ Tensor<T> block_pointnet(const Tensor<T>& points, const Mask* valid, const std::
   return out;
 }
 
-template Tensor<float> block_pointnet(const Tensor<float>&, const Mask*, const std::vector<PointNetBlock<float>>&, bool);
+template Tensor<float> block_pointnet(const Tensor<float>&, const Mask*, const std::vector<PointNetBlock<float>>&,
+                                      const PointNetOptions&);
 template Tensor<double> block_pointnet(const Tensor<double>&, const Mask*, const std::vector<PointNetBlock<double>>&,
-                                       bool);
+                                       const PointNetOptions&);
 
 }  // namespace ag

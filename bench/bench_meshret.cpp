@@ -89,8 +89,11 @@ void print_shapes(const ModelConfig& c, FILE* out) {
                  (long long)model.layout().pairs_per_observer(g));
   std::fprintf(out, "],\n \"regions\": [");
   for (int r = 0; r < 4; ++r) std::fprintf(out, "%s%zu", r ? ", " : "", model.region_sensors()[r].size());
-  std::fprintf(out, "],\n \"extra_inputs\": %s, \"end_effector_sensors\": %lld}\n", c.extra_inputs ? "true" : "false",
+  std::fprintf(out, "],\n \"extra_inputs\": %s, \"end_effector_sensors\": %lld,\n", c.extra_inputs ? "true" : "false",
                (long long)model.end_effector_sensor_count());
+  std::fprintf(out, " \"as_released\": %s, \"embedding_rows\": %d, \"sensor_coordinates\": %d, \"place_features\": %d}\n",
+               c.as_released ? "true" : "false", c.as_released ? geo::kBodyParts : kJoints,
+               model.sensor_coordinate_width(), kGeometryPlaceFeatures);
 }
 
 // Random inputs of the network's real shapes for B windows of S sensors: pair sensors drawn
@@ -138,12 +141,14 @@ void random_input(MeshRetModel<T>& model, int64_t S, int64_t B, ag::Rng& rng, bo
 
 // The network in double on random inputs with holes, for bench/meshret_torch.py --parity DIR:
 // DIR/shapes.json (print_shapes) and DIR/parity.npz, every number a float64:
-//   parity_version                 1
+//   parity_version                 2
 //   param.NAME, grad.NAME          each parameter of named_parameters() and the gradient of the loss
 //   input.q_source [B, T, J, 6], input.geometry_source|target [B, S, 14], input.valid_source|target
 //   [B, S], input.ee_velocity_source [B, T, E, 3], input.GROUP.d [N, K, P, 4] and input.GROUP.i|j|valid
 //   [N, K, P]: what forward() takes (pair sensor indices, not the bones and coordinates it gathers)
-//   sensor.bone|l|phi [S]          the sensor coordinates; region.R [S_r]: region_sensors()[R]
+//   sensor.embedding [S], sensor.coords [S, C]  each sensor's embedding row and coordinates as the
+//                                  network reads them (MeshRetModel::embedding_rows, sensor_coordinates)
+//   region.R [S_r]                 region_sensors()[R]
 //   output.eval                    forward() in eval mode [B, T, J, 6]
 //   output.train, loss             forward() in train mode and mean(output.train^2), backward from it
 // Needs dropout 0: the twin cannot draw the same dropout masks.
@@ -176,7 +181,7 @@ int write_parity(const ModelConfig& c, const std::string& dir) {
   const auto put_ints = [&](const std::string& name, const ag::Shape& shape, const auto& values) {
     put(name, shape, std::vector<double>(values.begin(), values.end()));
   };
-  put("parity_version", ag::Shape{}, {1});
+  put("parity_version", ag::Shape{}, {2});
   model.eval();
   {
     ag::NoGradGuard no_grad;
@@ -207,12 +212,9 @@ int write_parity(const ModelConfig& c, const std::string& dir) {
     put_ints(name + ".j", shape, p.j);
     put_ints(name + ".valid", shape, p.valid);
   }
-  std::vector<double> bone, l, phi;
-  for (const SensorCoord& sc : coords) bone.push_back(sc.bone), l.push_back(sc.l), phi.push_back(sc.phi);
-  const ag::Shape sensors{int64_t(coords.size())};
-  put("sensor.bone", sensors, bone);
-  put("sensor.l", sensors, l);
-  put("sensor.phi", sensors, phi);
+  const int64_t S = int64_t(coords.size());
+  put_ints("sensor.embedding", ag::Shape{S}, model.embedding_rows());
+  put("sensor.coords", ag::Shape{S, model.sensor_coordinate_width()}, model.sensor_coordinates());
   for (int r = 0; r < 4; ++r)
     put_ints("region." + std::to_string(r), ag::Shape{int64_t(model.region_sensors()[r].size())},
              model.region_sensors()[r]);

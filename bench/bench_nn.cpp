@@ -164,7 +164,7 @@ int run(int argc, char** argv) {
   if (only.empty() || only == "block") {
     const int64_t frames = 30, sensors = 48, pairs = 20, features = 24;
     const std::vector<int64_t> sensor_widths{8, 8, 8, 16}, frame_widths{32, 64, 128, 256};
-    nn::BlockPointNet<float> per_sensor(features, sensor_widths, 16, rng, /*recompute=*/true);
+    nn::BlockPointNet<float> per_sensor(features, sensor_widths, 16, rng, {.recompute = true});
     nn::BlockPointNet<float> per_frame(16, frame_widths, 256, rng);
     const Tensor<float> pairs_in = Tensor<float>::randn({frames, sensors, pairs, features}, rng);
     const Tensor<float> sensors_in = Tensor<float>::randn({frames, sensors, 16}, rng);

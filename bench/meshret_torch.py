@@ -13,7 +13,9 @@ PointNets with masked max-pools, the motion MLP over the rotations with the root
 to the window's first frame, with extra_inputs (paper) the end-effector velocity and root
 rotation MLPs added to the DMI tokens, post-norm Transformer encoder and decoder (GELU or ReLU,
 dropout as configured) with the alignment mask, the linear head ("residual": added to the source
-rotations), the source's root rotation copied. Inputs are random with the real shapes, masks all
+rotations), the source's root rotation copied. With as_released (paper) the released code's
+cross-attention mask, positional-encoding dropout, sensor coordinates, per-part embeddings and
+PointNet norm, as the C++ network (meshret/model_config.h). Inputs are random with the real shapes, masks all
 valid.
 
 Passes, as bench_meshret --network times them: "forward" in eval mode under torch.no_grad();
@@ -30,7 +32,6 @@ one line per tensor and exits 1 on any disagreement. bench/check_torch_twin.sh (
 
 import argparse
 import json
-import math
 import os
 import re
 import resource
@@ -48,8 +49,12 @@ except ImportError:
 from bench_nn_torch import median_seconds  # beside this script
 
 
-def plain_norm(x):
-    return torch.nn.functional.layer_norm(x, x.shape[-1:])
+def plain_norm(x, unbiased=False):
+    """The PointNets' parameter-free norm: LayerNorm's, or with `unbiased` the released code's own
+    (model/pointnet.py), whose variance is torch's var() over D - 1."""
+    if not unbiased:
+        return torch.nn.functional.layer_norm(x, x.shape[-1:])
+    return (x - x.mean(-1, keepdim=True)) / torch.sqrt(x.var(-1, keepdim=True) + 1e-5)
 
 
 def masked_max(h, valid):
@@ -60,8 +65,9 @@ def masked_max(h, valid):
 
 
 class BlockPointNet(tnn.Module):
-    def __init__(self, width_in, widths, out):
+    def __init__(self, width_in, widths, out, unbiased=False):
         super().__init__()
+        self.unbiased = unbiased
         self.blocks = tnn.ModuleList()
         for k, w in enumerate(widths):
             last = k + 1 == len(widths)
@@ -77,10 +83,10 @@ class BlockPointNet(tnn.Module):
             local = torch.relu(block[0](x))
             g = masked_max(block[2](torch.relu(block[1](local))), valid)
             if len(block) == 3:
-                x = torch.relu(plain_norm(g))
+                x = torch.relu(plain_norm(g, self.unbiased))
                 break
             both = torch.cat([g.unsqueeze(-2).expand_as(local), local], dim=-1)
-            x = torch.relu(plain_norm(both + block[3](both)))
+            x = torch.relu(plain_norm(both + block[3](both), self.unbiased))
         return self.out(x)
 
 
@@ -128,15 +134,18 @@ class MeshRet(tnn.Module):
         super().__init__()
         d, e = s["d_model"], s["bone_embedding"]
         self.s = s
-        self.bone_embedding = tnn.Embedding(22, e)
-        pair_width = s["pair_features"] + 2 * e + 4
+        released = s["as_released"]
+        self.bone_embedding = tnn.Embedding(s["embedding_rows"], e)  # per bone, or as released per body part
+        pair_width = s["pair_features"] + 2 * e + 2 * s["sensor_coordinates"]
         sensor_out = s["dmi_sensor_widths"][-1]
         self.per_sensor = tnn.ModuleList(
-            [BlockPointNet(pair_width, s["dmi_sensor_widths"], sensor_out) for _ in s["groups"]])
-        self.per_frame = tnn.ModuleList([BlockPointNet(sensor_out, s["dmi_frame_widths"], d) for _ in s["groups"]])
+            [BlockPointNet(pair_width, s["dmi_sensor_widths"], sensor_out, released) for _ in s["groups"]])
+        self.per_frame = tnn.ModuleList(
+            [BlockPointNet(sensor_out, s["dmi_frame_widths"], d, released) for _ in s["groups"]])
         self.dmi_proj = tnn.Linear(len(s["groups"]) * d, d)
+        geometry_width = s["place_features"] + s["sensor_coordinates"] + e
         self.geometry = tnn.ModuleList(
-            [BlockPointNet(s["geometry_features"] + e, s["geometry_widths"], d) for _ in s["regions"]])
+            [BlockPointNet(geometry_width, s["geometry_widths"], d, released) for _ in s["regions"]])
         self.geometry_proj = tnn.Linear(len(s["regions"]) * d, d)
         self.motion = tnn.Sequential(tnn.Linear(22 * 6, d), tnn.ReLU(), tnn.Linear(d, d))
         kw = dict(d_model=d, nhead=s["heads"], dim_feedforward=s["ff"], dropout=s["dropout"],
@@ -148,11 +157,17 @@ class MeshRet(tnn.Module):
         if s.get("extra_inputs"):
             self.ee_velocity = norm_mlp([s["end_effector_sensors"] * 3, d, d], s["dropout"])
             self.root_rotation = norm_mlp([6, d, d], s["dropout"])
+        # As released: dropout after the positional encoding, one module for both sequences.
+        self.position_dropout = tnn.Dropout(s["dropout"]) if released else tnn.Identity()
 
-    def geometry_token(self, features, bones, valid):
+    def geometry_token(self, features, rows, valid, coords):
+        """features [B, S_r, 14] per region; as released their place features (the first 12) are
+        followed by the sensors' own coordinates (t, cos phi, sin phi) instead of (l, phi / 2 pi)."""
         pooled = []
-        for net, f, b, v in zip(self.geometry, features, bones, valid):
-            pooled.append(net(torch.cat([f, self.bone_embedding(b)], dim=-1), v))
+        for net, f, r, v, c in zip(self.geometry, features, rows, valid, coords):
+            if self.s["as_released"]:
+                f = torch.cat([f[..., :self.s["place_features"]], c], dim=-1)
+            pooled.append(net(torch.cat([f, self.bone_embedding(r)], dim=-1), v))
         return self.geometry_proj(torch.cat(pooled, dim=-1)).unsqueeze(1)
 
     def forward(self, x):
@@ -169,15 +184,18 @@ class MeshRet(tnn.Module):
         if self.s.get("extra_inputs"):
             dmi = dmi + self.ee_velocity(x["ee"].flatten(-2)) + self.root_rotation(q_relative[:, :, 0])
         pe = sinusoidal(T + 1, d, dmi.dtype)
-        target = self.geometry_token(x["geo_target"], x["geo_bones"], x["geo_valid_target"])
-        enc_in = torch.cat([target, dmi], dim=1) + pe
+        target = self.geometry_token(x["geo_target"], x["geo_bones"], x["geo_valid_target"], x["geo_coords"])
+        enc_in = self.position_dropout(torch.cat([target, dmi], dim=1) + pe)
         motion = self.motion(q_relative.reshape(B, T, 22 * 6))
-        source = self.geometry_token(x["geo_source"], x["geo_bones"], x["geo_valid_source"])
-        dec_in = torch.cat([source, motion], dim=1) + pe
+        source = self.geometry_token(x["geo_source"], x["geo_bones"], x["geo_valid_source"], x["geo_coords"])
+        dec_in = self.position_dropout(torch.cat([source, motion], dim=1) + pe)
         memory = self.encoder(enc_in)
         n = T + 1
-        j = torch.arange(n)
-        align = ~((j[None, :] < 1) | (j[None, :] == j[:, None]))
+        query, key = torch.arange(n)[:, None], torch.arange(n)[None, :]
+        if self.s["as_released"]:  # query 0 sees every memory token, query t only token t
+            align = ~((query == 0) | (key == query))
+        else:  # every query sees token 0 and its own
+            align = ~((key < 1) | (key == query))
         out = self.decoder(dec_in, memory, memory_mask=align)
         q = self.head(out[:, 1:]).reshape(B, T, 22, 6)
         if self.s["head"] == "residual":
@@ -192,13 +210,14 @@ def inputs(s, B, gen):
     for grp in s["groups"]:
         K, P = grp["K"], grp["P"]
         x["d"].append(torch.randn(N, K, P, s["pair_features"], generator=gen))
-        x["bi"].append(torch.randint(0, 22, (N, K, P), generator=gen))
-        x["bj"].append(torch.randint(0, 22, (N, K, P), generator=gen))
-        x["coords"].append(torch.rand(N, K, P, 4, generator=gen))
+        x["bi"].append(torch.randint(0, s["embedding_rows"], (N, K, P), generator=gen))
+        x["bj"].append(torch.randint(0, s["embedding_rows"], (N, K, P), generator=gen))
+        x["coords"].append(torch.rand(N, K, P, 2 * s["sensor_coordinates"], generator=gen))
         x["valid"].append(torch.ones(N, K, P, dtype=torch.bool))
     x["geo_source"] = [torch.randn(B, S, s["geometry_features"], generator=gen) for S in s["regions"]]
     x["geo_target"] = [torch.randn(B, S, s["geometry_features"], generator=gen) for S in s["regions"]]
-    x["geo_bones"] = [torch.randint(0, 22, (B, S), generator=gen) for S in s["regions"]]
+    x["geo_bones"] = [torch.randint(0, s["embedding_rows"], (B, S), generator=gen) for S in s["regions"]]
+    x["geo_coords"] = [torch.rand(B, S, s["sensor_coordinates"], generator=gen) for S in s["regions"]]
     x["geo_valid_source"] = x["geo_valid_target"] = [torch.ones(B, S, dtype=torch.bool) for S in s["regions"]]
     x["ee"] = torch.randn(B, T, s["end_effector_sensors"], 3, generator=gen)
     return x
@@ -206,7 +225,7 @@ def inputs(s, B, gen):
 
 # ---- parity with the C++ network (bench_meshret --parity PRESET DIR) ----
 
-PARITY_VERSION = 1
+PARITY_VERSION = 2  # 2: per-sensor embedding rows and coordinates (as_released)
 REGIONS = ["body", "head", "arms", "legs"]  # meshret/model.cpp's geometry regions, in region_sensors() order
 
 
@@ -276,23 +295,26 @@ def load_cpp_weights(model, arrays, s):
 
 
 def parity_inputs(arrays, s):
-    """The twin's inputs from the C++ forward's (bench_meshret --parity): per pair the bones and the
-    coordinates [l_i, l_j, phi_i / 2 pi, phi_j / 2 pi] of its sensors i and j, per region the
-    features, bones and masks of its sensors: what MeshRetModel::forward gathers, gathered again here."""
+    """The twin's inputs from the C++ forward's (bench_meshret --parity): per pair the embedding rows
+    and the coordinates of its sensors i and j, interleaved (c_i[0], c_j[0], c_i[1], c_j[1], ..:
+    [l_i, l_j, phi_i / 2 pi, phi_j / 2 pi], or as released the same of t, cos phi, sin phi), per
+    region the features, rows, coordinates and masks of its sensors: what MeshRetModel::forward
+    gathers, gathered again here."""
     def get(key):
         return torch.from_numpy(arrays[key])
-    bone, l, phi = get("sensor.bone").long(), get("sensor.l"), get("sensor.phi") / (2 * math.pi)
+    rows, coords = get("sensor.embedding").long(), get("sensor.coords")
     x = {"q": get("input.q_source"), "ee": get("input.ee_velocity_source"),
          "d": [], "bi": [], "bj": [], "coords": [], "valid": []}
     for grp in s["groups"]:
         i, j = get("input.%s.i" % grp["name"]).long(), get("input.%s.j" % grp["name"]).long()
         x["d"].append(get("input.%s.d" % grp["name"]))
-        x["bi"].append(bone[i])
-        x["bj"].append(bone[j])
-        x["coords"].append(torch.stack([l[i], l[j], phi[i], phi[j]], dim=-1))
+        x["bi"].append(rows[i])
+        x["bj"].append(rows[j])
+        x["coords"].append(torch.stack([coords[i], coords[j]], dim=-1).flatten(-2))
         x["valid"].append(get("input.%s.valid" % grp["name"]) != 0)
     regions = [get("region.%d" % r).long() for r in range(len(s["regions"]))]
-    x["geo_bones"] = [bone[idx].expand(x["q"].shape[0], -1) for idx in regions]
+    x["geo_bones"] = [rows[idx].expand(x["q"].shape[0], -1) for idx in regions]
+    x["geo_coords"] = [coords[idx].expand(x["q"].shape[0], -1, -1) for idx in regions]
     for side in ("source", "target"):
         features, valid = get("input.geometry_" + side), get("input.valid_" + side) != 0
         x["geo_" + side] = [features[:, idx] for idx in regions]
@@ -349,9 +371,11 @@ def parity(directory, tolerance):
     for kind in sorted(worst_rel):
         print("parity %-6s worst relative error %.3e (%s), worst absolute error %.3e (%s)" % (
             kind, *worst_rel[kind], *worst_abs[kind]))
-    print("parity %s (head %s, %s, extra inputs %s): %d tensors, %d parameters mapped, tolerance %.0e of each "
-          "tensor's scale: %s" % (s["preset"], s["head"], s["activation"], "on" if s["extra_inputs"] else "off",
-                                  len(checks), len(params), tolerance, "MISMATCH" if failures else "same"))
+    print("parity %s (head %s, %s, extra inputs %s, as released %s): %d tensors, %d parameters mapped, tolerance "
+          "%.0e of each tensor's scale: %s" % (s["preset"], s["head"], s["activation"],
+                                              "on" if s["extra_inputs"] else "off", "on" if s["as_released"] else "off",
+                                              len(checks), len(params), tolerance,
+                                              "MISMATCH" if failures else "same"))
     for f in failures:
         print("  " + f)
     sys.exit(1 if failures else 0)

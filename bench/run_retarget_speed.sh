@@ -41,7 +41,7 @@ for r in $(seq "$rounds"); do
         b0=$(busy) o0=$(own) s0=$(date +%s.%N)
         # shellcheck disable=SC2086
         line=$(OMP_NUM_THREADS=$threads $bin retarget --source "$source_npz" --target "$data/characters/test/$t.npz" \
-          --motion "$motion" --out "$out/x.bvh" $flags 2>&1 | grep -o '[0-9.]* frames/s)' | tail -1)
+          --motion "$motion" --out "$out/x.bvh" $flags 2>&1 | grep -o '[0-9.e+]* frames/s)' | tail -1)
         b1=$(busy) o1=$(own) s1=$(date +%s.%N)
         echo "$t|$label|${line%% *}|$b0 $b1 $o0 $o1 $s0 $s1" >> "$out/runs"
       done

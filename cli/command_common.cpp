@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <iomanip>
 #include <sstream>
 #include <vector>
 
@@ -102,6 +103,14 @@ RetargetOptions retarget_options(const Args& args, int fallback) {
     for (int k = 0; k < RefineWeights::kTerms; ++k) *slots[size_t(k)] = read[size_t(k)];
   }
   return o;
+}
+
+std::string frame_rate(int64_t frames, double seconds) {
+  if (seconds < 0.01) return "in under 0.01 s";
+  const double rate = double(frames) / seconds;
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(rate < 100 ? 1 : 0) << rate << " frames/s";
+  return s.str();
 }
 
 }  // namespace meshret::cli

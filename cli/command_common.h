@@ -2,6 +2,7 @@
 // What several of the meshret program's commands share: the error guard around a command's body,
 // and the refinement's flags (retarget and eval), their help text and their reading.
 
+#include <cstdint>
 #include <exception>
 #include <iostream>
 #include <set>
@@ -31,6 +32,10 @@ int guarded(const char* command, F body) {
     return 1;
   }
 }
+
+// "N frames/s" (one decimal below 100, whole frames from there: never an exponent), or how short
+// the time was when it is too short to give a rate (plain Copy).
+std::string frame_rate(int64_t frames, double seconds);
 
 // The refinement's flags, shared by retarget and eval: their help text, and `flags` with them added.
 extern const char* kRefineHelp;

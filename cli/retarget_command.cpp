@@ -23,14 +23,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// "N frames/s", or how short the time was when it is too short to give a rate (plain Copy).
-std::string frame_rate(int frames, double seconds) {
-  if (seconds < 0.01) return "in under 0.01 s";
-  std::ostringstream s;
-  s << std::setprecision(3) << frames / seconds << " frames/s";
-  return s.str();
-}
-
 const std::string kRetargetHelp = std::string(
     R"(usage: meshret retarget --source CHAR --target CHAR --motion IN.bvh --out OUT.bvh|OUT.glb [options]
        meshret retarget --source CHAR --target DIR|A,B,.. --motion DIR|IN.bvh --out OUTDIR [--format bvh|glb]

@@ -3,6 +3,8 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "geometry/skeleton.h"
+
 namespace meshret {
 
 namespace {
@@ -92,6 +94,14 @@ Tensor<Real> with_relative_root(const Tensor<Real>& q) {
   return Tensor<Real>::from_values(q.shape(), v);
 }
 
+int sensor_bone_place(int bone) {
+  const geo::BodyPart part = geo::body_part_of_joint(bone);
+  int place = 0;
+  for (int j = geo::mixamo_parents()[size_t(bone)]; j >= 0; j = geo::mixamo_parents()[size_t(j)])
+    place += geo::body_part_of_joint(j) == part;
+  return place;
+}
+
 bool is_end_effector_bone(int joint) {
   return joint == geo::LeftHand || joint == geo::RightHand || joint == geo::LeftLeg || joint == geo::RightLeg ||
          joint == geo::Head;
@@ -109,15 +119,28 @@ MeshRetModel<Real>::MeshRetModel(const ModelConfig& c, const std::vector<SensorC
     : config_(c),
       coords_(coords),
       layout_(make_dmi_layout(coords, c.pairs_per_part)),
-      bone_embedding_(kJoints, c.bone_embedding, rng),
+      bone_embedding_(c.as_released ? geo::kBodyParts : kJoints, c.bone_embedding, rng),
       dmi_proj_(kGroups * c.d_model, c.d_model, rng),
       geometry_proj_(4 * c.d_model, c.d_model, rng),
       motion_encoder_({kJoints * 6, c.d_model, c.d_model}, nn::Activation::relu, rng),
       encoder_(transformer_config(c), c.encoder_layers, rng),
       decoder_(transformer_config(c), c.decoder_layers, rng),
-      head_(c.d_model, kJoints * 6, rng) {
+      head_(c.d_model, kJoints * 6, rng),
+      position_dropout_(c.dropout) {
   c.check();
-  const int pair_features = kPairFeatures + 2 * c.bone_embedding + 4;
+  for (const SensorCoord& sc : coords) {
+    embedding_row_.push_back(c.as_released ? int64_t(geo::body_part_of_joint(sc.bone)) : int64_t(sc.bone));
+    const std::vector<double> values =
+        c.as_released ? std::vector<double>{sensor_bone_place(sc.bone) + sc.l, std::cos(sc.phi), std::sin(sc.phi)}
+                      : std::vector<double>{sc.l, sc.phi / (2 * M_PI)};
+    sensor_coordinates_.insert(sensor_coordinates_.end(), values.begin(), values.end());
+  }
+  // Per pair: both sensors' embeddings and coordinates.
+  const int pair_features = kPairFeatures + 2 * c.bone_embedding + 2 * sensor_coordinate_width();
+  // Per geometry sensor: its position and frame (the first 12 of geometry_features), its
+  // coordinates and its embedding.
+  const int geometry_in = kGeometryPlaceFeatures + sensor_coordinate_width() + c.bone_embedding;
+  const ag::PointNetOptions norm{.unbiased_variance = c.as_released};
   this->register_module("bone_embedding", &bone_embedding_);
   for (int g = 0; g < kGroups; ++g) {
     const std::string name = "dmi." + interaction_groups()[g].name;
@@ -125,9 +148,11 @@ MeshRetModel<Real>::MeshRetModel(const ModelConfig& c, const std::vector<SensorC
     // The per-sensor net runs over every pair of every frame at widths of 8 to 16: its
     // intermediates would be most of a training step's memory, and computing them again costs
     // little. The per-frame net's are few and costly to compute (widths up to 256): kept.
-    dmi_sensor_.push_back(std::make_unique<nn::BlockPointNet<Real>>(pair_features, c.dmi_sensor_widths, sensor_out,
-                                                                    rng, /*recompute=*/true));
-    dmi_frame_.push_back(std::make_unique<nn::BlockPointNet<Real>>(sensor_out, c.dmi_frame_widths, c.d_model, rng));
+    dmi_sensor_.push_back(std::make_unique<nn::BlockPointNet<Real>>(
+        pair_features, c.dmi_sensor_widths, sensor_out, rng,
+        ag::PointNetOptions{.recompute = true, .unbiased_variance = c.as_released}));
+    dmi_frame_.push_back(
+        std::make_unique<nn::BlockPointNet<Real>>(sensor_out, c.dmi_frame_widths, c.d_model, rng, norm));
     this->register_module(name + ".per_sensor", dmi_sensor_.back().get());
     this->register_module(name + ".per_frame", dmi_frame_.back().get());
   }
@@ -136,8 +161,8 @@ MeshRetModel<Real>::MeshRetModel(const ModelConfig& c, const std::vector<SensorC
     for (int64_t s = 0; s < int64_t(coords.size()); ++s)
       if (in_region(r, geo::body_part_of_joint(coords[s].bone))) region_sensors_[r].push_back(s);
     AG_CHECK(!region_sensors_[r].empty(), "MeshRetModel: no sensor in the ", kRegionNames[r], " region");
-    geometry_.push_back(std::make_unique<nn::BlockPointNet<Real>>(kGeometryFeatures + c.bone_embedding,
-                                                                  c.geometry_widths, c.d_model, rng));
+    geometry_.push_back(
+        std::make_unique<nn::BlockPointNet<Real>>(geometry_in, c.geometry_widths, c.d_model, rng, norm));
     this->register_module(std::string("geometry.") + kRegionNames[r], geometry_.back().get());
   }
   this->register_module("geometry.proj", &geometry_proj_);
@@ -145,6 +170,7 @@ MeshRetModel<Real>::MeshRetModel(const ModelConfig& c, const std::vector<SensorC
   this->register_module("encoder", &encoder_);
   this->register_module("decoder", &decoder_);
   this->register_module("head", &head_);
+  if (c.as_released) this->register_module("position_dropout", &position_dropout_);
   std::vector<int> bones;
   for (const SensorCoord& sc : coords) bones.push_back(sc.bone);
   ee_sensor_count_ = int64_t(end_effector_input_sensors(bones).size());
@@ -173,18 +199,22 @@ Tensor<Real> MeshRetModel<Real>::encode_dmi(const ModelInput<Real>& in, int64_t 
     AG_CHECK(N == B * frames && in.d_source[g].shape() == ag::Shape({N, K, P, kPairFeatures}), "MeshRetModel: group ",
              interaction_groups()[g].name, " pair features of shape ", in.d_source[g].shape(), " for ", N, " frames of ",
              K, " x ", P, " pairs");
-    std::vector<int64_t> bone_i(N * K * P), bone_j(N * K * P);
-    std::vector<Real> coords4(N * K * P * 4);
+    // The pair's coordinates interleaved: (c_i[0], c_j[0], c_i[1], c_j[1], ..).
+    const int C = sensor_coordinate_width();
+    std::vector<int64_t> row_i(N * K * P), row_j(N * K * P);
+    std::vector<Real> pair_coords(N * K * P * 2 * C);
     for (int64_t q = 0; q < N * K * P; ++q) {
-      const SensorCoord &ci = coords_[pairs.i[q]], &cj = coords_[pairs.j[q]];
-      bone_i[q] = ci.bone, bone_j[q] = cj.bone;
-      coords4[q * 4 + 0] = Real(ci.l), coords4[q * 4 + 1] = Real(cj.l);
-      coords4[q * 4 + 2] = Real(ci.phi / (2 * M_PI)), coords4[q * 4 + 3] = Real(cj.phi / (2 * M_PI));
+      const int64_t i = pairs.i[q], j = pairs.j[q];
+      row_i[q] = embedding_row_[size_t(i)], row_j[q] = embedding_row_[size_t(j)];
+      for (int k = 0; k < C; ++k) {
+        pair_coords[(q * C + k) * 2] = Real(sensor_coordinates_[size_t(i * C + k)]);
+        pair_coords[(q * C + k) * 2 + 1] = Real(sensor_coordinates_[size_t(j * C + k)]);
+      }
     }
     const ag::Shape pair_shape{N, K, P};
     const Tensor<Real> features = ag::concat<Real>(
-        {in.d_source[g], bone_embedding_.forward(ag::Index(pair_shape, bone_i)),
-         bone_embedding_.forward(ag::Index(pair_shape, bone_j)), Tensor<Real>::from_values({N, K, P, 4}, coords4)},
+        {in.d_source[g], bone_embedding_.forward(ag::Index(pair_shape, row_i)),
+         bone_embedding_.forward(ag::Index(pair_shape, row_j)), Tensor<Real>::from_values({N, K, P, 2 * C}, pair_coords)},
         -1);
     const ag::Mask pair_valid(pair_shape, pairs.valid);
     std::vector<uint8_t> observer_valid(N * K, 0);
@@ -205,16 +235,25 @@ Tensor<Real> MeshRetModel<Real>::encode_geometry(const Tensor<Real>& features, c
   for (int r = 0; r < 4; ++r) {
     const std::vector<int64_t>& idx = region_sensors_[r];
     const int64_t Sr = int64_t(idx.size());
-    std::vector<int64_t> bones(B * Sr);
+    const int C = sensor_coordinate_width();
+    std::vector<int64_t> rows(B * Sr);
     std::vector<uint8_t> mask(B * Sr);
+    std::vector<Real> sensor_coords(B * Sr * C);
     for (int64_t b = 0; b < B; ++b)
       for (int64_t k = 0; k < Sr; ++k) {
-        bones[b * Sr + k] = coords_[idx[k]].bone;
+        rows[b * Sr + k] = embedding_row_[size_t(idx[k])];
         mask[b * Sr + k] = valid.values[b * S + idx[k]];
+        for (int c = 0; c < C; ++c) sensor_coords[(b * Sr + k) * C + c] = Real(sensor_coordinates_[size_t(idx[k] * C + c)]);
       }
-    const Tensor<Real> x = ag::concat<Real>(
-        {ag::index_select(features, 1, ag::Index(idx)), bone_embedding_.forward(ag::Index(ag::Shape{B, Sr}, bones))},
-        -1);
+    // geometry_features' last two columns are (l, phi / 2 pi), the coordinates without
+    // as_released; with it the place features are followed by the released ones.
+    const Tensor<Real> selected = ag::index_select(features, 1, ag::Index(idx));
+    const Tensor<Real> located =
+        config_.as_released
+            ? ag::concat<Real>({ag::slice(selected, 2, 0, kGeometryPlaceFeatures), Tensor<Real>::from_values({B, Sr, C}, sensor_coords)}, -1)
+            : selected;
+    const Tensor<Real> x =
+        ag::concat<Real>({located, bone_embedding_.forward(ag::Index(ag::Shape{B, Sr}, rows))}, -1);
     const ag::Mask m(ag::Shape{B, Sr}, mask);
     pooled.push_back(geometry_[r]->forward(x, &m));
   }
@@ -240,14 +279,19 @@ Tensor<Real> MeshRetModel<Real>::forward(const ModelInput<Real>& in) {
     frame_tokens = ag::add(frame_tokens,
                            root_rotation_input_->forward(ag::reshape(ag::slice(q_relative, 2, 0, 1), {B, frames, 6})));
   }
+  // The released code drops out after adding the positions (one module, two draws).
+  const auto positioned = [&](const Tensor<Real>& tokens) {
+    const Tensor<Real> x = ag::add(tokens, positions);
+    return config_.as_released ? position_dropout_.forward(x) : x;
+  };
   const Tensor<Real> enc_in =
-      ag::add(ag::concat<Real>({encode_geometry(in.geometry_target, in.valid_target), frame_tokens}, 1), positions);
+      positioned(ag::concat<Real>({encode_geometry(in.geometry_target, in.valid_target), frame_tokens}, 1));
   // Decoder: the source's geometry token, then its motion frame by frame.
   const Tensor<Real> motion = motion_encoder_.forward(ag::reshape(q_relative, {B, frames, kJoints * 6}));
-  const Tensor<Real> dec_in =
-      ag::add(ag::concat<Real>({encode_geometry(in.geometry_source, in.valid_source), motion}, 1), positions);
+  const Tensor<Real> dec_in = positioned(ag::concat<Real>({encode_geometry(in.geometry_source, in.valid_source), motion}, 1));
   const Tensor<Real> memory = encoder_.forward(enc_in);
-  const ag::Mask align = nn::alignment_mask(frames + 1, 1);
+  const ag::Mask align =
+      config_.as_released ? nn::released_alignment_mask(frames + 1) : nn::alignment_mask(frames + 1, 1);
   const Tensor<Real> out = decoder_.forward(dec_in, memory, {}, {.attn_mask = &align});
   Tensor<Real> q = ag::reshape(head_.forward(ag::slice(out, 1, 1, frames + 1)), {B, frames, kJoints, 6});
   if (config_.head == "residual") q = ag::add(in.q_source, q);

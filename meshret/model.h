@@ -40,6 +40,7 @@ namespace meshret {
 inline constexpr int kRecipe = 3;
 inline constexpr int kPairFeatures = 4;  // unit direction (3), distance / height
 inline constexpr int kGeometryFeatures = 14;  // (p - hips) / h (3), t row-major (9), l, phi / 2 pi
+inline constexpr int kGeometryPlaceFeatures = 12;  // the first of them: (p - hips) / h, t
 
 // A character's rest sensors as geometry-encoder input: [S, 14].
 template <typename Real>
@@ -53,6 +54,12 @@ Tensor<Real> pair_features(const Tensor<Real>& d, double height);
 // Q [B, T, J, 6] with each window's root rotation made relative to its first frame's: R_0^T R_t.
 template <typename Real>
 Tensor<Real> with_relative_root(const Tensor<Real>& q);
+
+// A bone's place along its body part's chain (geo::body_part_of_joint): how many of its ancestors
+// are in the same part. Hips 0, Spine 1, Spine1 2, Spine2 3; Neck 0, Head 1; Arm 0, ForeArm 1,
+// Hand 2; UpLeg 0, Leg 1, Foot 2. (The released code counts the shoulder into the arm, so its
+// arms start at 1: a constant offset, which the first layer's bias absorbs.)
+int sensor_bone_place(int bone);
 
 // The end-effector bones of the released code (hands, shins, head), and the sensors on them
 // (indices into sensor_bones, one per sensor), valid or not: the sensors of the extra input.
@@ -83,6 +90,13 @@ class MeshRetModel : public nn::Module<Real> {
   const std::array<std::vector<int64_t>, 4>& region_sensors() const { return region_sensors_; }
   // E: the sensors of the end-effector velocity input (read only with extra_inputs).
   int64_t end_effector_sensor_count() const { return ee_sensor_count_; }
+  // Per sensor, the row of the embedding it reads: its bone, or with as_released its body part.
+  const std::vector<int64_t>& embedding_rows() const { return embedding_row_; }
+  // Per sensor, its coordinates as the network reads them, sensor_coordinate_width() each:
+  // (l, phi / 2 pi), or with as_released (t, cos phi, sin phi), t = the bone's place along its
+  // body part (sensor_bone_place) + l, as the released code's t runs along a joint group.
+  const std::vector<double>& sensor_coordinates() const { return sensor_coordinates_; }
+  int sensor_coordinate_width() const { return config_.as_released ? 3 : 2; }
 
  private:
   Tensor<Real> encode_dmi(const ModelInput<Real>& in, int64_t B, int64_t frames);
@@ -99,6 +113,9 @@ class MeshRetModel : public nn::Module<Real> {
   nn::TransformerEncoder<Real> encoder_;
   nn::TransformerDecoder<Real> decoder_;
   nn::Linear<Real> head_;
+  std::vector<int64_t> embedding_row_;       // per sensor
+  std::vector<double> sensor_coordinates_;   // per sensor, sensor_coordinate_width() values
+  nn::Dropout<Real> position_dropout_;       // with as_released: after the positional encoding
   int64_t ee_sensor_count_ = 0;                                              // E
   std::unique_ptr<nn::NormMLP<Real>> ee_velocity_input_, root_rotation_input_;  // with extra_inputs
 };

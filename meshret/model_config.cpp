@@ -23,10 +23,11 @@ std::vector<int64_t> parse_list(const std::string& text) {
 }  // namespace
 
 ModelConfig ModelConfig::from_preset(const std::string& name) {
-  ModelConfig c;  // the defaults are the paper's, but for extra_inputs (off, as older checkpoints were made)
+  ModelConfig c;  // the defaults are the paper's, but for extra_inputs and as_released (off, as older checkpoints were made)
   c.preset = name;
   if (name == "paper") {
     c.extra_inputs = true;
+    c.as_released = true;
     return c;
   }
   if (name == "small") {
@@ -51,7 +52,7 @@ std::string ModelConfig::describe() const {
      << " dmi_sensor_widths=" << list(dmi_sensor_widths) << " dmi_frame_widths=" << list(dmi_frame_widths)
      << " geometry_widths=" << list(geometry_widths) << " bone_embedding=" << bone_embedding << " window=" << window << " pairs_per_part=" << pairs_per_part
      << " head=" << head << " discriminator_channels=" << list(discriminator_channels)
-     << " extra_inputs=" << (extra_inputs ? 1 : 0);
+     << " extra_inputs=" << (extra_inputs ? 1 : 0) << " as_released=" << (as_released ? 1 : 0);
   return os.str();
 }
 
@@ -101,6 +102,9 @@ ModelConfig ModelConfig::from_description(const std::string& text) {
       } else if (key == "extra_inputs") {
         AG_CHECK(value == "0" || value == "1", "model configuration: extra_inputs=", value, " (expected 0 or 1)");
         c.extra_inputs = value == "1";
+      } else if (key == "as_released") {
+        AG_CHECK(value == "0" || value == "1", "model configuration: as_released=", value, " (expected 0 or 1)");
+        c.as_released = value == "1";
       }
       else
         ag::fail("model configuration: unknown key '", key, "'");

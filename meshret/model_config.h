@@ -38,6 +38,14 @@ struct ModelConfig {
   // token. On in `paper`; off in `small` and `tiny`, whose measured recipe predates them, and in
   // checkpoints whose description does not name them.
   bool extra_inputs = false;
+  // The released network where this one departs from it (docs/DESIGN.md section 8, "The
+  // `paper` preset as released"): the decoder's cross-attention mask (frame t sees memory token
+  // t only, token 0 sees all), dropout after the positional encoding, the sensor coordinates
+  // (t along the body part, cos phi, sin phi), embeddings per body part instead of per bone,
+  // and the PointNets' norm with the unbiased variance. On in `paper`; off in `small` and
+  // `tiny`, whose measured recipes and shipped weights predate it, and in checkpoints whose
+  // description does not name it.
+  bool as_released = false;
 
   // "paper", "small" or "tiny"; fails naming the preset otherwise.
   static ModelConfig from_preset(const std::string& name);

@@ -14,6 +14,13 @@ ag::Mask alignment_mask(int64_t length, int64_t prefix) {
   return ag::Mask(ag::Shape{length, length}, blocked);
 }
 
+ag::Mask released_alignment_mask(int64_t length) {
+  std::vector<uint8_t> blocked(length * length);
+  for (int64_t i = 0; i < length; ++i)
+    for (int64_t j = 0; j < length; ++j) blocked[i * length + j] = !(i == 0 || j == i);
+  return ag::Mask(ag::Shape{length, length}, blocked);
+}
+
 template <typename T>
 MultiheadAttention<T>::MultiheadAttention(int64_t d_, int64_t heads_, ag::Rng& rng, double dropout, uint64_t seed)
     : d(d_), heads(heads_), out_proj(d_, d_, rng), dropout_(dropout, seed) {

@@ -18,6 +18,9 @@ struct AttentionMasks {
 // MeshRet's alignment mask for the decoder's cross-attention over `length` tokens whose first
 // `prefix` are shared (the geometry token): query i may attend to keys j < prefix and j == i.
 ag::Mask alignment_mask(int64_t length, int64_t prefix = 1);
+// The released code's mask for the same attention (model/retnet.py): query 0 (the geometry
+// token) may attend to every key, query i > 0 to key i alone.
+ag::Mask released_alignment_mask(int64_t length);
 
 // Parameters named as PyTorch's: in_proj_weight [3d, d] (xavier-uniform), in_proj_bias [3d]
 // (zeros), out_proj.weight [d, d], out_proj.bias [d] (zeros).

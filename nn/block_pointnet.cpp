@@ -4,8 +4,8 @@ namespace nn {
 
 template <typename T>
 BlockPointNet<T>::BlockPointNet(int64_t in, const std::vector<int64_t>& widths, int64_t out, ag::Rng& rng,
-                                bool recompute)
-    : out_(widths.empty() ? 1 : widths.back(), out, rng), recompute_(recompute) {
+                                ag::PointNetOptions options)
+    : out_(widths.empty() ? 1 : widths.back(), out, rng), options_(options) {
   AG_CHECK(!widths.empty(), "BlockPointNet: needs at least one block");
   int64_t width_in = in;
   for (size_t k = 0; k < widths.size(); ++k) {
@@ -36,7 +36,7 @@ Tensor<T> BlockPointNet<T>::forward(const Tensor<T>& points, const ag::Mask* val
   for (const Block& b : blocks_)
     weights.push_back({b.first->weight, b.first->bias, b.second->weight, b.second->bias, b.third->weight,
                        b.third->bias, b.mix ? b.mix->weight : Tensor<T>(), b.mix ? b.mix->bias : Tensor<T>()});
-  return out_.forward(ag::block_pointnet(points, valid, weights, recompute_));  // the blocks in one op (autograd/pointnet_op.cpp)
+  return out_.forward(ag::block_pointnet(points, valid, weights, options_));  // the blocks in one op (autograd/pointnet_op.cpp)
 }
 
 template class BlockPointNet<float>;

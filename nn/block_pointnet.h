@@ -26,10 +26,12 @@ template <typename T>
 class BlockPointNet : public Module<T> {
  public:
   // widths: one per block (the released code's 32, 64, 128, 256, or 8, 8, 8, 16 for its
-  // per-sensor net); out: the output width. recompute: the backward computes the blocks'
-  // forward again instead of keeping their intermediates (ag::block_pointnet); worth it where
-  // the points are many and the widths small, as in the DMI encoders' per-sensor nets.
-  BlockPointNet(int64_t in, const std::vector<int64_t>& widths, int64_t out, ag::Rng& rng, bool recompute = false);
+  // per-sensor net); out: the output width. options (ag::block_pointnet): recompute, the
+  // backward computes the blocks' forward again instead of keeping their intermediates (worth it
+  // where the points are many and the widths small, as in the DMI encoders' per-sensor nets);
+  // unbiased_variance, the released code's norm.
+  BlockPointNet(int64_t in, const std::vector<int64_t>& widths, int64_t out, ag::Rng& rng,
+                ag::PointNetOptions options = {});
   Tensor<T> forward(const Tensor<T>& points, const ag::Mask* valid = nullptr) const;  // [.., P, I] -> [.., out]
   int64_t out_width() const { return out_.weight.dim(0); }
 
@@ -39,7 +41,7 @@ class BlockPointNet : public Module<T> {
   };
   std::vector<Block> blocks_;
   Linear<T> out_;
-  bool recompute_;
+  ag::PointNetOptions options_;
 };
 
 }  // namespace nn

@@ -104,8 +104,8 @@ std::vector<T> pointnet_weights(int64_t in, const std::vector<int64_t>& widths, 
   return w;
 }
 
-Fn pointnet_of(size_t blocks, const Mask* valid, bool recompute = false) {
-  return [blocks, valid, recompute](const Ts& x) {
+Fn pointnet_of(size_t blocks, const Mask* valid, bool recompute = false, bool unbiased = false) {
+  return [blocks, valid, recompute, unbiased](const Ts& x) {
     std::vector<PointNetBlock<double>> b(blocks);
     size_t i = 1;
     for (size_t k = 0; k < blocks; ++k) {
@@ -114,7 +114,7 @@ Fn pointnet_of(size_t blocks, const Mask* valid, bool recompute = false) {
         *t = x[i++];
       if (k + 1 < blocks) p.mix_weight = x[i++], p.mix_bias = x[i++];
     }
-    return block_pointnet(x[0], valid, b, recompute);
+    return block_pointnet(x[0], valid, b, {.recompute = recompute, .unbiased_variance = unbiased});
   };
 }
 
@@ -144,7 +144,7 @@ GRADCHECK_OP(block_pointnet) {
   sample.max_elements = 150;
   CHECK_GRADIENTS(pointnet_of(2, &many, true), with_points(random_tensor({70, 4, 3}, rng), pointnet_weights(3, {2, 3}, rng)),
                   sample);
-  // Widths the op computes with its fixed-width loops (4, 8, 16, 24, 32, 64) rather than Eigen's GEMM.
+  // Widths the op computes with its fixed-width loops (4, 8, 16, 24, 26, 32, 64) rather than Eigen's GEMM.
   const Mask some_valid(Shape{6, 5}, std::vector<uint8_t>{1, 1, 0, 1, 1, 0, 1, 1, 1, 1, 1, 0, 0, 0, 0,  //
                                                           1, 1, 1, 1, 1, 0, 0, 1, 0, 1, 1, 1, 1, 0, 1});
   GradCheckOptions sampled;
@@ -155,4 +155,12 @@ GRADCHECK_OP(block_pointnet) {
                   with_points(random_tensor({6, 5, 24}, rng), pointnet_weights(24, {4, 32}, rng)), sampled);
   // One block: the last block alone (no mix layer).
   CHECK_GRADIENTS(pointnet_of(1, nullptr), with_points(random_tensor({4, 2, 3}, rng), pointnet_weights(3, {3}, rng)));
+  // The released code's norm (the variance over D - 1), kept and computed again, and through the
+  // fixed-width loops.
+  CHECK_GRADIENTS(pointnet_of(2, &valid, false, /*unbiased=*/true), masked);
+  CHECK_GRADIENTS(pointnet_of(2, &valid, true, true), masked);
+  CHECK_GRADIENTS(pointnet_of(2, &some_valid, false, true),
+                  with_points(random_tensor({6, 5, 26}, rng), pointnet_weights(26, {8, 16}, rng)), sampled);
+  // Width 1 has no unbiased variance: a clear error, not a division by zero.
+  CHECK_THROWS(pointnet_of(1, nullptr, false, true)(with_points(random_tensor({4, 2, 3}, rng), pointnet_weights(3, {1}, rng))));
 }

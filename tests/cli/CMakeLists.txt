@@ -1,6 +1,6 @@
 # The meshret program (cli/): the argument parser, commands run in-process on FBX and A-posed rigs,
 # and the program's flags and errors run as a process.
-add_executable(test_cli test_args.cpp test_fbx_commands.cpp)
+add_executable(test_cli test_args.cpp test_command_common.cpp test_fbx_commands.cpp)
 find_package(assimp REQUIRED)
 # assimp only to write the FBX test files (tests/geometry/fbx_synth.h).
 target_link_libraries(test_cli PRIVATE cli test_main assimp::assimp)

@@ -229,9 +229,13 @@ TEST_CASE("a model configuration reads back from its description") {
     const ModelConfig c = ModelConfig::from_preset(name);
     CHECK(ModelConfig::from_description(c.describe()).describe() == c.describe());
     CHECK(c.extra_inputs == (name == "paper"));
+    CHECK(c.as_released == (name == "paper"));
   }
-  // A description from before extra_inputs existed reads as without them.
+  // A description from before extra_inputs and as_released existed reads as without them.
   CHECK_FALSE(ModelConfig::from_description("preset=paper d_model=256").extra_inputs);
+  CHECK_FALSE(ModelConfig::from_description("preset=paper d_model=256").as_released);
+  CHECK(ModelConfig::from_description("preset=tiny as_released=1").as_released);
+  CHECK_THROWS_WITH_AS(ModelConfig::from_description("as_released=2"), doctest::Contains("as_released=2"), ag::Error);
   CHECK(ModelConfig::from_description("preset=small extra_inputs=1").extra_inputs);
   CHECK_THROWS_WITH_AS(ModelConfig::from_description("extra_inputs=yes"), doctest::Contains("extra_inputs=yes"),
                        ag::Error);
@@ -362,6 +366,21 @@ TEST_CASE("the end-effector velocity input by hand: one per frame, the last repe
   CHECK(one.shape() == ag::Shape({1, 1, 2, 3}));
 }
 
+// The gradient check of the generator loss (no discriminator) with respect to `params`, at most
+// max_elements entries of each.
+void check_loss_gradients(MeshRetModel<double>& model, const std::vector<std::pair<std::string, Tensor<double>*>>& params,
+                          const Sample<double>& s, int64_t max_elements) {
+  std::vector<Tensor<double>> values;
+  for (auto& [name, p] : params) values.push_back(*p);
+  auto f = [&](const std::vector<Tensor<double>>& x) {
+    for (size_t k = 0; k < params.size(); ++k) *params[k].second = x[k];
+    return generator_loss<double>(model, nullptr, {s}).total;
+  };
+  auto result = ag::testing::gradcheck(f, values, {.step = 1e-6, .tolerance = 1e-5, .max_elements = max_elements});
+  INFO(result.message, " (input ", params[std::max(0, result.worst_input)].first, ")");
+  CHECK(result.ok);
+}
+
 TEST_CASE("the extra inputs (paper preset's): their gradients check, and the output depends on them") {
   World<double> w(1.0, 1.4);
   ag::Rng rng(12);
@@ -402,15 +421,78 @@ TEST_CASE("the extra inputs (paper preset's): their gradients check, and the out
   for (auto& p : model.named_parameters())
     if (p.first.rfind("extra.", 0) == 0) params.push_back(p);
   REQUIRE(params.size() == 12);  // per MLP: two linear layers and a LayerNorm, weight and bias each
-  std::vector<Tensor<double>> values;
-  for (auto& [name, p] : params) values.push_back(*p);
-  auto f = [&](const std::vector<Tensor<double>>& x) {
-    for (size_t k = 0; k < params.size(); ++k) *params[k].second = x[k];
-    return generator_loss<double>(model, nullptr, {s}).total;
-  };
-  auto result = ag::testing::gradcheck(f, values, {.step = 1e-6, .tolerance = 1e-5, .max_elements = 4});
-  INFO(result.message, " (input ", params[std::max(0, result.worst_input)].first, ")");
-  CHECK(result.ok);
+  check_loss_gradients(model, params, s, 4);
+}
+
+TEST_CASE("a bone's place along its body part, by hand") {
+  CHECK(sensor_bone_place(geo::Hips) == 0);
+  CHECK(sensor_bone_place(geo::Spine2) == 3);
+  CHECK(sensor_bone_place(geo::Neck) == 0);
+  CHECK(sensor_bone_place(geo::Head) == 1);
+  CHECK(sensor_bone_place(geo::LeftArm) == 0);  // the shoulder belongs to the torso here
+  CHECK(sensor_bone_place(geo::RightHand) == 2);
+  CHECK(sensor_bone_place(geo::LeftUpLeg) == 0);
+  CHECK(sensor_bone_place(geo::RightFoot) == 2);
+}
+
+TEST_CASE("the released layout (paper's as_released): inputs, sizes, gradients, and the old layout unchanged") {
+  ModelConfig config = ModelConfig::from_preset("tiny");
+  config.pairs_per_part = 2;
+  std::vector<SensorCoord> coords;  // l = 0.5 and phi in {0, pi}, as in the whole-loss check above
+  for (const SensorCoord& c : default_sensor_coords())
+    if (c.l == 0.5 && (c.phi == 0 || std::abs(c.phi - M_PI) < 1e-12)) coords.push_back(c);
+  ModelConfig released_config = config;
+  released_config.as_released = true;
+  ag::Rng rng(21), rng2(21);
+  MeshRetModel<double> ours(config, coords, rng), released(released_config, coords, rng2);
+  // What each sensor reads: a forearm sensor at l = 0.5, phi = pi is (0.5, 0.5) per bone, or as
+  // released (1.5, -1, 0) in the arm with the arm's embedding row.
+  int64_t forearm = -1;
+  for (size_t k = 0; k < coords.size(); ++k)
+    if (coords[k].bone == geo::LeftForeArm && coords[k].phi > 1) forearm = int64_t(k);
+  REQUIRE(forearm >= 0);
+  CHECK(ours.embedding_rows()[size_t(forearm)] == geo::LeftForeArm);
+  CHECK(released.embedding_rows()[size_t(forearm)] == int64_t(geo::BodyPart::LeftArm));
+  CHECK(ours.sensor_coordinates()[size_t(2 * forearm)] == 0.5);
+  CHECK(ours.sensor_coordinates()[size_t(2 * forearm + 1)] == doctest::Approx(0.5));
+  CHECK(released.sensor_coordinates()[size_t(3 * forearm)] == 1.5);
+  CHECK(released.sensor_coordinates()[size_t(3 * forearm + 1)] == doctest::Approx(-1));
+  CHECK(released.sensor_coordinates()[size_t(3 * forearm + 2)] == doctest::Approx(0).scale(1));
+  // Sizes: per-part embeddings (6 rows, not 22), two more pair inputs per per-sensor net, one
+  // more geometry input per region.
+  const int64_t e = config.bone_embedding, first_sensor = config.dmi_sensor_widths[0],
+                first_geometry = config.geometry_widths[0];
+  CHECK(released.parameter("bone_embedding.weight").shape() == ag::Shape({geo::kBodyParts, e}));
+  CHECK(released.parameter_count() - ours.parameter_count() ==
+        kGroups * 2 * first_sensor + 4 * first_geometry - (kJoints - geo::kBodyParts) * e);
+  // The gradient of the whole loss in train mode reaches every parameter and checks (the tiny
+  // preset's dropout is 0, so the positional-encoding dropout draws nothing).
+  World<double> w(1.0, 1.4);
+  w.sensors_source = derive_sensors(w.source, coords);
+  w.sensors_target = derive_sensors(w.target, coords);
+  w.rig_source = make_rig<double>(w.source, w.sensors_source);
+  w.rig_target = make_rig<double>(w.target, w.sensors_target);
+  const Sample<double> s = w.sample(rng, 1, 4);
+  for (int64_t i = 0; i < released.parameter("head.weight").numel(); ++i)
+    released.parameter("head.weight").data()[i] *= 30;
+  check_loss_gradients(released, released.named_parameters(), s, 3);
+  // The positional-encoding dropout alone: without transformer layers (whose own dropout would
+  // draw too) two train-mode passes differ as released and agree in the old layout; in eval mode
+  // it is the identity.
+  for (const bool as_released : {false, true}) {
+    ModelConfig dropped = config;
+    dropped.as_released = as_released;
+    dropped.dropout = 0.5;
+    dropped.encoder_layers = dropped.decoder_layers = 0;
+    ag::Rng rng3(22);
+    MeshRetModel<double> noisy(dropped, coords, rng3);
+    PreparedSample<double> prepared;
+    prepare_sample(s, noisy.layout(), prepared);
+    noisy.eval();
+    CHECK(noisy.forward(prepared.in).to_vector() == noisy.forward(prepared.in).to_vector());
+    noisy.train();
+    CHECK((noisy.forward(prepared.in).to_vector() != noisy.forward(prepared.in).to_vector()) == as_released);
+  }
 }
 
 TEST_CASE("a batch of independent samples: each term is the mean over the samples' windows") {

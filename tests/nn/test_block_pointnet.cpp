@@ -16,16 +16,22 @@ using namespace nn;
 namespace {
 
 // The net as the released code writes it (model/pointnet.py), one plain op at a time.
+// With `unbiased` the norm is the released code's own, (x - mean) / sqrt(var + eps) with torch's
+// var() over D - 1, written out op by op.
 template <typename T>
-Tensor<T> composed(BlockPointNet<T>& net, size_t blocks, const Tensor<T>& points, const ag::Mask& valid) {
+Tensor<T> composed(BlockPointNet<T>& net, size_t blocks, const Tensor<T>& points, const ag::Mask& valid,
+                   bool unbiased = false) {
   std::map<std::string, Tensor<T>> p;
   for (auto& [name, t] : net.named_parameters()) p[name] = *t;
   const auto layer = [&](const std::string& name, const Tensor<T>& x) {
     return ag::linear(x, p.at(name + ".weight"), p.at(name + ".bias"));
   };
-  const auto norm = [](const Tensor<T>& x) {
+  const auto norm = [unbiased](const Tensor<T>& x) {
     const int64_t d = x.dim(-1);
-    return ag::layer_norm(x, Tensor<T>::full({d}, T(1)), Tensor<T>::zeros({d}));
+    if (!unbiased) return ag::layer_norm(x, Tensor<T>::full({d}, T(1)), Tensor<T>::zeros({d}));
+    const Tensor<T> centred = ag::sub(x, ag::mean(x, -1, true));
+    const Tensor<T> var = ag::mul_scalar(ag::sum(ag::mul(centred, centred), -1, true), T(1) / T(d - 1));
+    return ag::div(centred, ag::sqrt(ag::add_scalar(var, T(1e-5))));
   };
   Tensor<T> x = points;
   for (size_t k = 0; k < blocks; ++k) {
@@ -52,7 +58,9 @@ struct Case {
   Tensor<float> points;
   ag::Mask valid;
   Tensor<float> upstream;
-  explicit Case(bool recompute) : net(12, {8, 8, 8, 16}, 16, rng, recompute) {
+  bool unbiased;
+  explicit Case(bool recompute, bool unbiased_ = false)
+      : net(12, {8, 8, 8, 16}, 16, rng, {.recompute = recompute, .unbiased_variance = unbiased_}), unbiased(unbiased_) {
     const int64_t frames = 3, sensors = 7, pairs = 20, features = 12;
     std::vector<float> v(frames * sensors * pairs * features);
     for (float& x : v) x = float(rng.normal());
@@ -70,7 +78,7 @@ struct Case {
     for (auto& [name, t] : net.named_parameters()) t->zero_grad();
     Tensor<float> x = points.detach();
     x.set_requires_grad();
-    const Tensor<float> y = fused ? net.forward(x, &valid) : composed(net, 4, x, valid);
+    const Tensor<float> y = fused ? net.forward(x, &valid) : composed(net, 4, x, valid, unbiased);
     ag::sum(ag::mul(y, upstream)).backward();
     std::vector<std::vector<float>> all{y.to_vector(), x.grad().to_vector()};
     for (auto& [name, t] : net.named_parameters()) all.push_back(t->grad().to_vector());
@@ -99,6 +107,18 @@ TEST_CASE("block PointNet: the fused op equals the composed ops, output and ever
   // The sensor with no valid pair pools to zeros, so its output is the out layer's bias.
   const std::vector<float> bias = c.net.named_parameters().back().second->to_vector();
   for (int64_t j = 0; j < 16; ++j) CHECK(fused[0][5 * 16 + j] == bias[j]);
+}
+
+TEST_CASE("block PointNet: the released code's norm (variance over D - 1) equals its composed ops too") {
+  Case c(false, true), biased(false);
+  const std::vector<std::vector<float>> fused = c.run(true), plain = c.run(false), other = biased.run(true);
+  REQUIRE(fused.size() == plain.size());
+  for (size_t k = 0; k < fused.size(); ++k) {
+    INFO("item ", k, " (0: output, 1: points, then the parameters in order)");
+    CHECK(worst_relative(fused[k], plain[k]) < 1e-5f);
+  }
+  // And it is another function than LayerNorm's (normalised values smaller by sqrt((D-1)/D)).
+  CHECK(worst_relative(fused[0], other[0]) > 1e-3f);
 }
 
 TEST_CASE("block PointNet: computing the forward again in the backward gives the same bits as keeping it") {

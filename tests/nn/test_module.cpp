@@ -134,6 +134,15 @@ TEST_CASE("alignment mask: query i sees the prefix and key i only") {
   CHECK(m.values == want);
 }
 
+TEST_CASE("the released alignment mask: query 0 sees every key, query i key i only") {
+  ag::Mask m = released_alignment_mask(4);
+  const std::vector<uint8_t> want{0, 0, 0, 0,  //
+                                  1, 0, 1, 1,  //
+                                  1, 1, 0, 1,  //
+                                  1, 1, 1, 0};
+  CHECK(m.values == want);
+}
+
 TEST_CASE("sinusoidal encoding values") {
   Tensor<float> pe = sinusoidal_encoding<float>(3, 4);
   CHECK(pe.at({0, 0}) == 0);
