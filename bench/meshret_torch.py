@@ -32,6 +32,7 @@ one line per tensor and exits 1 on any disagreement. bench/check_torch_twin.sh (
 
 import argparse
 import json
+import math
 import os
 import re
 import resource
@@ -51,10 +52,14 @@ from bench_nn_torch import median_seconds  # beside this script
 
 def plain_norm(x, unbiased=False):
     """The PointNets' parameter-free norm: LayerNorm's, or with `unbiased` the released code's own
-    (model/pointnet.py), whose variance is torch's var() over D - 1."""
+    (model/pointnet.py), (x - mean) / sqrt(var + 1e-5) with torch's var() over D - 1. Written as the
+    released code writes it, that norm is five elementwise passes, which doubled this twin's `paper`
+    forward; the same function through LayerNorm's fused kernel is
+    sqrt((D - 1) / D) * layer_norm(x, eps = 1e-5 (D - 1) / D), as a competent user would write it."""
     if not unbiased:
         return torch.nn.functional.layer_norm(x, x.shape[-1:])
-    return (x - x.mean(-1, keepdim=True)) / torch.sqrt(x.var(-1, keepdim=True) + 1e-5)
+    D = x.shape[-1]
+    return torch.nn.functional.layer_norm(x, x.shape[-1:], eps=1e-5 * (D - 1) / D) * math.sqrt((D - 1) / D)
 
 
 def masked_max(h, valid):

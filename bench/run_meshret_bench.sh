@@ -20,11 +20,11 @@
 #
 # PyTorch is run as a competent user runs it, not handicapped: Debian's /usr/bin/python3 with
 # python3-torch and libopenblas0-openmp, tcmalloc preloaded (libtcmalloc-minimal4) when it is
-# installed, and with whichever OpenBLAS kernels are faster for it: every round runs PyTorch twice,
-# once on the kernels this environment presets (OPENBLAS_CORETYPE=Haswell, AVX2) and once on
-# OpenBLAS's own choice (OPENBLAS_CORETYPE and OPENBLAS_L2_SIZE unset for that process alone, env
-# -u); the table takes, pass by pass, the setting with the lower median and names it ("kernel").
-# The kernel OpenBLAS used is printed for both (OPENBLAS_VERBOSE=2). Without PyTorch only
+# installed, and in whichever setting is fastest for it: every round runs PyTorch on the kernels
+# this environment presets (OPENBLAS_CORETYPE=Haswell, AVX2) and on OpenBLAS's own choice
+# (OPENBLAS_CORETYPE and OPENBLAS_L2_SIZE unset for that process alone, env -u), each on the
+# given threads and on one; the table takes, pass by pass, the setting with the lowest median and
+# names it ("setting"). The kernel OpenBLAS used is printed (OPENBLAS_VERBOSE=2). Without PyTorch only
 # meshret's columns are filled and the script says so.
 #
 # Foreign load: for every run, the CPU time that other processes used meanwhile (from /proc/stat,
@@ -59,12 +59,17 @@ have_torch=1
   echo "# PyTorch not installed: sudo apt-get install python3-torch libopenblas0-openmp libtcmalloc-minimal4; meshret only"
 }
 tcmalloc=$(ls /usr/lib/*/libtcmalloc_minimal.so.4 2>/dev/null | head -1 || true)
-# The two kernel settings PyTorch is tried with: "preset" keeps the environment's OpenBLAS variables,
-# "own" unsets them so that OpenBLAS detects the CPU itself.
-torch_env=(env OMP_NUM_THREADS="$threads" OPENBLAS_VERBOSE=2)
+# The settings PyTorch is tried with: "preset" keeps the environment's OpenBLAS variables, "own"
+# unsets them so that OpenBLAS detects the CPU itself; each on the given threads and, where that
+# is more than one, on one thread too ("-1t"): on this 2-core machine PyTorch has run its
+# two-thread passes at half its one-thread speed in some sessions (docs/RESULTS.md), and a user
+# who sets the threads would take the faster.
+torch_env=(env OPENBLAS_VERBOSE=2)
 [ -n "$tcmalloc" ] && torch_env+=(LD_PRELOAD="$tcmalloc")
-kernel_settings=(preset own)
-kernel_env() { [ "$1" = own ] && echo "-u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE"; true; }
+settings=(preset own)
+[ "$threads" -gt 1 ] && settings+=(preset-1t own-1t)
+kernel_env() { case "$1" in own*) echo "-u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE" ;; esac; true; }
+setting_threads() { case "$1" in *-1t) echo 1 ;; *) echo "$threads" ;; esac; }
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 value() { awk -v k="$2" '$2 == k { print $3 }' "$1"; }
@@ -84,17 +89,18 @@ run() {
 }
 
 echo "# $(nproc) cores, $threads threads, batch $batch x 30 frames, $rounds interleaved rounds, medians of $repeats runs each; $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
-echo "# PyTorch: $([ $have_torch = 1 ] && echo "tcmalloc ${tcmalloc:-not installed (glibc malloc)}; OpenBLAS kernels: preset (OPENBLAS_CORETYPE=${OPENBLAS_CORETYPE:-unset}) and own (unset), the faster per pass" || echo none)"
+echo "# PyTorch: $([ $have_torch = 1 ] && echo "tcmalloc ${tcmalloc:-not installed (glibc malloc)}; settings ${settings[*]}: OpenBLAS kernels preset (OPENBLAS_CORETYPE=${OPENBLAS_CORETYPE:-unset}) or own (unset), on $threads threads or (-1t) one; the fastest per pass" || echo none)"
 IFS=, read -ra list <<< "$presets"
 for p in "${list[@]}"; do "$bench" --shapes "$p" > "$work/$p.json"; done
 for r in $(seq 1 "$rounds"); do
   for p in "${list[@]}"; do
     run "$p.$r.mr" env OMP_NUM_THREADS="$threads" "$bench" --network "$p" --batch "$batch" --repeats "$repeats"
-    for k in "${kernel_settings[@]}"; do
+    for k in "${settings[@]}"; do
       if [ $have_torch = 1 ]; then
+        t=$(setting_threads "$k")
         # shellcheck disable=SC2046  # kernel_env's words are env's options, which precede its assignments
-        run "$p.$r.$k" env $(kernel_env "$k") "${torch_env[@]:1}" /usr/bin/python3 "$top/bench/meshret_torch.py" \
-          --shapes "$work/$p.json" --batch "$batch" --repeats "$repeats" --threads "$threads"
+        run "$p.$r.$k" env $(kernel_env "$k") "${torch_env[@]:1}" OMP_NUM_THREADS="$t" /usr/bin/python3 \
+          "$top/bench/meshret_torch.py" --shapes "$work/$p.json" --batch "$batch" --repeats "$repeats" --threads "$t"
         [ "$r" = 1 ] && { grep -m1 "^# torch" "$work/$p.$r.$k" | sed "s/^# /# $k kernels: /" || true
                           grep -m1 -i "core" "$work/$p.$r.$k.err" | sed "s/^/# $k kernels: OpenBLAS /" || true; }
       else
@@ -103,38 +109,48 @@ for r in $(seq 1 "$rounds"); do
     done
   done
 done
-printf "%-7s %-11s %-22s %-22s %-7s %-18s %-12s %-14s %s\n" preset pass "meshret ms (range)" "torch ms (range)" \
-  kernel "torch/mr (range)" "mr frames/s" "peak MB mr/tc" "other load, cores (max)"
+printf "%-7s %-11s %-22s %-22s %-10s %-18s %-12s %-14s %s\n" preset pass "meshret ms (range)" "torch ms (range)" \
+  setting "torch/mr (range)" "mr frames/s" "peak MB mr/tc" "other load, cores (max)"
 for p in "${list[@]}"; do
   for pass in forward train_step; do
-    mr=""; pre=""; own=""; load=0
+    mr=""; tc=""; mem=""; load=0
     for r in $(seq 1 "$rounds"); do
-      mr+="$(value "$work/$p.$r.mr" ${pass}_ms) "; pre+="$(value "$work/$p.$r.preset" ${pass}_ms) "
-      own+="$(value "$work/$p.$r.own" ${pass}_ms) "
-      load=$(cat "$work/$p.$r.mr.load" "$work/$p.$r.preset.load" "$work/$p.$r.own.load" |
-             awk -v m="$load" '{ if ($1 > m) m = $1 } END { print m }')
+      mr+="$(value "$work/$p.$r.mr" ${pass}_ms) "
+      load=$(cat "$work/$p.$r.mr.load" | awk -v m="$load" '{ if ($1 > m) m = $1 } END { print m }')
     done
-    awk -v p="$p" -v pass="$pass" -v mr="$mr" -v pre="$pre" -v own="$own" -v B="$batch" -v load="$load" \
-        -v mrm="$(value "$work/$p.1.mr" peak_rss_mb)" -v prem="$(value "$work/$p.1.preset" peak_rss_mb)" \
-        -v ownm="$(value "$work/$p.1.own" peak_rss_mb)" '
+    # Per setting "name=v1 v2 ..;", its rounds' times, and "name=MB;" its first round's memory.
+    for k in "${settings[@]}"; do
+      tc+="$k="; for r in $(seq 1 "$rounds"); do tc+="$(value "$work/$p.$r.$k" ${pass}_ms) "; done; tc+=";"
+      mem+="$k=$(value "$work/$p.1.$k" peak_rss_mb);"
+      for r in $(seq 1 "$rounds"); do
+        load=$(cat "$work/$p.$r.$k.load" | awk -v m="$load" '{ if ($1 > m) m = $1 } END { print m }')
+      done
+    done
+    awk -v p="$p" -v pass="$pass" -v mr="$mr" -v tc="$tc" -v mem="$mem" -v B="$batch" -v load="$load" \
+        -v mrm="$(value "$work/$p.1.mr" peak_rss_mb)" '
     function median(a, n,   i, j, t) { for (i = 1; i <= n; ++i) for (j = i + 1; j <= n; ++j) if (a[j] < a[i]) { t = a[i]; a[i] = a[j]; a[j] = t }
                                        return n % 2 ? a[(n + 1) / 2] : (a[n / 2] + a[n / 2 + 1]) / 2 }
     BEGIN {
-      n = split(mr, m, " "); kp = split(pre, tp, " "); ko = split(own, to, " ")
-      mm = median(m, n); lo = m[1]; hi = m[n]
+      n = split(mr, m, " "); mm = median(m, n); lo = m[1]; hi = m[n]
       cell_mr = sprintf("%.1f (%.1f-%.1f)", mm, lo, hi)
-      cell_tc = "-"; cell_ratio = "-"; kernel = "-"; tcm = ""
-      # The faster kernel setting by median; its rounds give the range.
-      if (kp == n && n > 0) { best = "preset"; k = kp; for (i = 1; i <= k; ++i) t[i] = tp[i]; tm = median(t, k); tcm = prem }
-      if (ko == n && n > 0) { om = median(to, ko)
-                              if (best == "" || om < tm) { best = "own"; k = ko; for (i = 1; i <= k; ++i) t[i] = to[i]; tm = median(t, k); tcm = ownm } }
-      if (best != "") { cell_tc = sprintf("%.1f (%.1f-%.1f)", tm, t[1], t[k]); kernel = best
-                        cell_ratio = sprintf("%.2fx (%.2f-%.2f)", tm / mm, t[1] / hi, t[k] / lo) }
+      cell_tc = "-"; cell_ratio = "-"; best = "-"; tcm = ""
+      ns = split(mem, memory, ";")
+      for (i = 1; i <= ns; ++i) { split(memory[i], kv, "="); peak[kv[1]] = kv[2] }
+      # The fastest setting by median; its rounds give the range.
+      ns = split(tc, settings, ";")
+      for (i = 1; i <= ns; ++i) {
+        split(settings[i], kv, "="); k = split(kv[2], t, " ")
+        if (k != n || n == 0) continue
+        tm = median(t, k)
+        if (best == "-" || tm < bm) { best = kv[1]; bm = tm; bl = t[1]; bh = t[k]; tcm = peak[kv[1]] }
+      }
+      if (best != "-") { cell_tc = sprintf("%.1f (%.1f-%.1f)", bm, bl, bh)
+                         cell_ratio = sprintf("%.2fx (%.2f-%.2f)", bm / mm, bl / hi, bh / lo) }
       fps = (pass == "forward") ? sprintf("%.0f", B * 30 / (mm / 1000)) : ""
-      mem = (pass != "forward") ? mrm "/" (tcm == "" ? "-" : tcm) : ""
-      printf "%-7s %-11s %-22s %-22s %-7s %-18s %-12s %-14s %s%s\n", p, pass, cell_mr, cell_tc, kernel, cell_ratio, fps, mem, load, (load > 0.2 ? " *" : "")
+      memcell = (pass != "forward") ? mrm "/" (tcm == "" ? "-" : tcm) : ""
+      printf "%-7s %-11s %-22s %-22s %-10s %-18s %-12s %-14s %s%s\n", p, pass, cell_mr, cell_tc, best, cell_ratio, fps, memcell, load, (load > 0.2 ? " *" : "")
     }'
   done
 done
 echo "# train_step: forward + mean(out^2) + backward. PyTorch keeps every activation; meshret keeps all but the DMI per-sensor nets' (meshret/model.cpp), whose backward computes them again, and that time is in its figure"
-echo "# ranges are min-max over the rounds (the ratio's: worst to best pairing); kernel: the faster OpenBLAS setting for PyTorch (preset: the environment's, own: OpenBLAS's choice); * : more than 0.2 cores of other work during a run, repeat it on an idle machine"
+echo "# ranges are min-max over the rounds (the ratio's: worst to best pairing); setting: PyTorch's fastest (preset: the environment's OpenBLAS kernels, own: OpenBLAS's choice; -1t: on one thread); * : more than 0.2 cores of other work during a run, repeat it on an idle machine"
