@@ -191,11 +191,14 @@ void to_t_pose(Character& c, std::vector<std::string>& warnings, double toleranc
   forward_kinematics(c.skeleton, change_pose(change), c.skeleton.offsets.row(0), R, P);
   c.rest_change = change;
   c.rest_change.file_vertices = c.V;
-  c.V = linear_blend_skinning(c.V, c.W, rest_joint_positions(c.skeleton), R, P);
+  // The file's rest mesh is most likely the character's own T-posed mesh skinned into the file's
+  // pose by its tool; inverting that skinning gives the T-posed mesh back (skinning forward with
+  // the change would not where the weights blend: docs/YOUR_CHARACTER.md, "A-pose").
+  c.V = unskin_inverse(c.V, c.W, rest_joint_positions(c.skeleton), R, P);
   c.skeleton = t_pose_skeleton(change);
   const std::string& src = c.source.empty() ? c.name : c.source;
   warnings.push_back(src + ": the rest pose is not a T-pose (an arm bone " + std::to_string(change.max_angle_deg) +
-                     " degrees off horizontal): the arms were posed into the T-pose and the rest mesh re-skinned; "
+                     " degrees off horizontal): the arms were posed into the T-pose and the rest mesh unskinned into it; "
                      "output is written back on the file's own rest pose");
   // Skinning may lift the lowest vertex (a hand that hung lowest): the floor stays at y = 0.
   const double floor = c.V.col(1).minCoeff();

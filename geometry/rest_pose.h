@@ -5,7 +5,9 @@
 // The change is a pose: each upper arm and forearm is rotated (the smallest rotation, about its
 // joint) so that its bone points along +X (left) or -X (right), the hands following their
 // forearm; the shoulders (clavicles), spine, head and legs keep theirs. The new rest mesh is the
-// old one skinned with that pose; the new rest joints are the posed joints.
+// one that skinning into the file's pose would give the file's mesh (geo::unskin_inverse: the
+// original T-posed mesh, where the file was made by posing it); the new rest joints are the
+// posed joints.
 //
 // A joint's frame in the world: rest_T = D_j rest_file, with D_j the world rotation of the
 // change (identity off the arms). A clip of world rotations W_j (from the file's rest) is, from

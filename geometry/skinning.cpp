@@ -1,5 +1,9 @@
 #include "geometry/skinning.h"
 
+#include <Eigen/LU>
+
+#include <cmath>
+
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -35,6 +39,39 @@ Eigen::MatrixX3d linear_blend_skinning(const Eigen::MatrixX3d& V0, const Eigen::
       acc += w * (R[b + j] * (x - P0.row(j).transpose()) + P.row(b + j).transpose());
     }
     out.row(v) = acc.transpose();
+  }
+  return out;
+}
+
+Eigen::MatrixX3d unskin_inverse(const Eigen::MatrixX3d& V, const Eigen::MatrixXd& W, const Eigen::MatrixX3d& P0,
+                                const Matrix3dList& R, const Eigen::MatrixX3d& P, int frame) {
+  const Eigen::Index J = P0.rows();
+  if (W.rows() != V.rows() || W.cols() != J)
+    throw std::invalid_argument("unskin_inverse: W is " + std::to_string(W.rows()) + "x" + std::to_string(W.cols()) +
+                                ", expected " + std::to_string(V.rows()) + "x" + std::to_string(J));
+  check_frame(P0, R, P, frame);
+  const Eigen::Index b = static_cast<Eigen::Index>(frame) * J;
+  Eigen::MatrixX3d out(V.rows(), 3);
+  for (Eigen::Index v = 0; v < V.rows(); ++v) {
+    // G_j^-1(x) = R_j^T (x - P_j) + P0_j, blended: A x + c.
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (Eigen::Index j = 0; j < J; ++j) {
+      const double w = W(v, j);
+      if (w == 0.0) continue;
+      A += w * R[b + j].transpose();
+      c += w * (P0.row(j).transpose() - R[b + j].transpose() * P.row(b + j).transpose());
+    }
+    const Eigen::Vector3d x = V.row(v).transpose();
+    const double weight = W.row(v).sum();
+    if (std::abs(A.determinant()) > 1e-6 * weight * weight * weight) {
+      out.row(v) = A.partialPivLu().solve(x - c).transpose();
+    } else {
+      Eigen::Vector3d acc = Eigen::Vector3d::Zero();
+      for (Eigen::Index j = 0; j < J; ++j)
+        if (W(v, j) != 0.0) acc += W(v, j) * (R[b + j] * (x - P0.row(j).transpose()) + P.row(b + j).transpose());
+      out.row(v) = acc.transpose();
+    }
   }
   return out;
 }

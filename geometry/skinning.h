@@ -23,6 +23,17 @@ Eigen::MatrixX3d linear_blend_skinning(const Eigen::MatrixX3d& V0, const Eigen::
                                        const Eigen::MatrixX3d& P0, const Matrix3dList& R,
                                        const Eigen::MatrixX3d& P, int frame = 0);
 
+// The mesh X that skinning with the inverse maps G_j^-1 takes to V: per vertex,
+// sum_j W(v,j) G_j^-1(X_v) = V_v, solved exactly (the blended inverse map is affine,
+// A x + b with A = sum_j W(v,j) R_j^T). A character file whose rest mesh was made by skinning
+// an original mesh X0 into another pose (a DCC tool's A-pose export of a T-posed character)
+// gives X0 back, where skinning V forward with G would not: a blend of rotations is not the
+// inverse of the blend of their inverses, which shows where the weights blend (the shoulders).
+// A vertex whose A is singular (weights on opposite turns cancelling) is skinned forward with G
+// instead. Arguments as linear_blend_skinning's.
+Eigen::MatrixX3d unskin_inverse(const Eigen::MatrixX3d& V, const Eigen::MatrixXd& W, const Eigen::MatrixX3d& P0,
+                                const Matrix3dList& R, const Eigen::MatrixX3d& P, int frame = 0);
+
 // Fast version as one product (libigl's lbs_matrix): M (V x 4J) with M(v, 4j+k) =
 // W(v,j) * [V0_v, 1]_k, built once; per frame, posed = M * A with A (4J x 3) stacking the
 // transposed affine maps [R_j | P_j - R_j P0_j]^T.

@@ -97,13 +97,22 @@ TEST_CASE("LBS of a bent cylinder by hand - fast form equals plain form") {
   CHECK(((M * A) - Vp).norm() < 1e-10);
 }
 
-TEST_CASE("rest pose skinning returns the rest mesh - random smooth weights - clip frames") {
-  std::mt19937 rng(7);
+namespace {
+// Joints a -> b -> c with the given offsets (3 x 3).
+Skeleton chain_of_three(const Eigen::MatrixX3d& offsets) {
   Skeleton s;
   s.names = {"a", "b", "c"};
   s.parents = {-1, 0, 1};
-  s.offsets.resize(3, 3);
-  s.offsets << 1, 2, 3, 0, 5, 0, 0, 4, 1;
+  s.offsets = offsets;
+  return s;
+}
+}  // namespace
+
+TEST_CASE("rest pose skinning returns the rest mesh - random smooth weights - clip frames") {
+  std::mt19937 rng(7);
+  Eigen::MatrixX3d offsets(3, 3);
+  offsets << 1, 2, 3, 0, 5, 0, 0, 4, 1;
+  const Skeleton s = chain_of_three(offsets);
   Eigen::MatrixX3d V0 = Eigen::MatrixX3d::Random(50, 3) * 5;
   Eigen::MatrixXd W = (Eigen::MatrixXd::Random(50, 3).array() + 1.0).matrix();
   for (int v = 0; v < 50; ++v) W.row(v) /= W.row(v).sum();
@@ -126,4 +135,34 @@ TEST_CASE("rest pose skinning returns the rest mesh - random smooth weights - cl
   CHECK((dense - sparse).norm() < 1e-10);
   CHECK((dense - linear_blend_skinning(V0, W, P0, R, P, 1)).norm() < 1e-10);
   CHECK_THROWS_AS(linear_blend_skinning(V0, W, P0, R, P, 2), std::invalid_argument);
+}
+
+TEST_CASE("unskin_inverse gives back the mesh that skinning with the inverse maps posed, where skinning forward does not") {
+  std::mt19937 rng(11);
+  Eigen::MatrixX3d offsets(3, 3);
+  offsets << 0, 1, 0, 3, 0, 0, 3, 0, 0;
+  const Skeleton s = chain_of_three(offsets);
+  const Eigen::MatrixX3d X = Eigen::MatrixX3d::Random(40, 3) * 4;
+  Eigen::MatrixXd W = (Eigen::MatrixXd::Random(40, 3).array() + 1.0).matrix();
+  for (int v = 0; v < 40; ++v) W.row(v) /= W.row(v).sum();
+  W.row(0) << 1, 0, 0;  // a rigid vertex too
+  Eigen::MatrixX4d Q = identity_rotations(1, 3);
+  for (int j = 1; j < 3; ++j) Q.row(j) = quat_to_row(geo_test::random_quat(rng)).transpose();
+  Matrix3dList R;
+  Eigen::MatrixX3d P;
+  forward_kinematics(s, Q, s.offsets.row(0), R, P);
+  const Eigen::MatrixX3d P0 = rest_joint_positions(s);
+  // The file's mesh: X skinned by the inverse maps G_j^-1(x) = R_j^T (x - P_j) + P0_j, by hand.
+  Eigen::MatrixX3d V(40, 3);
+  for (int v = 0; v < 40; ++v) {
+    Eigen::Vector3d acc = Eigen::Vector3d::Zero();
+    for (int j = 0; j < 3; ++j)
+      acc += W(v, j) * (R[j].transpose() * (X.row(v).transpose() - P.row(j).transpose()) + P0.row(j).transpose());
+    V.row(v) = acc.transpose();
+  }
+  CHECK((unskin_inverse(V, W, P0, R, P) - X).cwiseAbs().maxCoeff() < 1e-9);
+  // Skinning the file's mesh forward with G is off where the weights blend.
+  CHECK((linear_blend_skinning(V, W, P0, R, P) - X).cwiseAbs().maxCoeff() > 1e-3);
+  CHECK((linear_blend_skinning(V, W, P0, R, P) - X).row(0).norm() < 1e-9);  // but exact where rigid
+  CHECK_THROWS_AS(unskin_inverse(V, W.leftCols(2), P0, R, P), std::invalid_argument);
 }

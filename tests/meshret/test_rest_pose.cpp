@@ -59,8 +59,12 @@ TEST_CASE("A-posed copy of a character: to_t_pose gives the T-posed original's s
   CHECK((a.rest_joints - t.rest_joints).cwiseAbs().maxCoeff() < 1e-9);  // joints pose back exactly
   CHECK(a.height == doctest::Approx(t.height).epsilon(0.01));
 
-  // Sensors: the same ones valid, at the same places within 1 % of the height. (Skinning back
-  // does not undo skinning exactly where weights blend, at the shoulders.)
+  // The rest mesh itself comes back (the A-posed copy was made by skinning the original; unskinning
+  // inverts that exactly, where skinning back did not at the shoulders: 2 sensors changed validity
+  // and the worst moved 0.25 cm).
+  REQUIRE(a.V.rows() == t.V.rows());
+  CHECK((a.V - t.V).cwiseAbs().maxCoeff() < 1e-9 * t.height);
+  // Sensors: the same ones valid, at the same places.
   const meshret::SensorSet st = meshret::derive_sensors(t), sa = meshret::derive_sensors(a);
   int both = 0, differ = 0;
   double worst = 0;
@@ -72,8 +76,8 @@ TEST_CASE("A-posed copy of a character: to_t_pose gives the T-posed original's s
   }
   MESSAGE("sensors valid on both: " << both << ", valid on one only: " << differ << ", worst distance "
                                     << worst << " cm of height " << t.height);
-  CHECK(differ <= 3);
-  CHECK(worst < 0.01 * t.height);
+  CHECK(differ == 0);
+  CHECK(worst < 1e-9 * t.height);
 
   // Copy onto the T original and onto the converted A-pose, written back on the A rig: the same
   // world motion.
