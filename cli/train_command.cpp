@@ -38,6 +38,10 @@ options:
   --extra-inputs 0|1      the released code's extra encoder inputs, MLPs of the source's
                           end-effector sensor velocities and root rotation added to each frame's
                           DMI token (default: on for paper, off for small and tiny)
+  --as-released 0|1       the released network where this one departs from it: its cross-attention
+                          mask, dropout after the positional encoding, sensor coordinates
+                          (t, cos phi, sin phi), per-part embeddings and PointNet norm
+                          (default: on for paper, off for small and tiny; docs/DESIGN.md 8)
   --lr X                  Adam learning rate (default 1e-4)
   --seed S                seed of initialisation, sampling and dropout (default 1)
   --out RUNDIR            where the checkpoint and log go (default runs/meshret)
@@ -82,7 +86,7 @@ int run_train_command(int argc, char** argv) {
   return guarded("train", [&] {
     Args args(argc, argv, 1,
               with_character_flags({"data", "preset", "steps", "batch", "lr", "seed", "out", "checkpoint-every", "split", "split-file",
-                                    "weights", "warmup", "self-fraction", "head", "extra-inputs", "disc-every",
+                                    "weights", "warmup", "self-fraction", "head", "extra-inputs", "as-released", "disc-every",
                                     "disc-margin", "distill", "distill-teacher", "augment-bodies", "augment-spread"}),
               {"resume", "no-adversarial", "no-mirror", "shared-sample"});
     if (args.help()) return std::cout << kTrainHelp, 0;
@@ -112,6 +116,11 @@ int run_train_command(int argc, char** argv) {
       const std::string v = args.get("extra-inputs");
       AG_CHECK(v == "0" || v == "1", "--extra-inputs wants 0 or 1, not '", v, "'");
       o.extra_inputs = v == "1";
+    }
+    if (args.has("as-released")) {
+      const std::string v = args.get("as-released");
+      AG_CHECK(v == "0" || v == "1", "--as-released wants 0 or 1, not '", v, "'");
+      o.as_released = v == "1";
     }
     o.disc_every = int(args.integer("disc-every", o.disc_every));
     o.disc_margin = args.number("disc-margin", o.disc_margin);

@@ -188,11 +188,12 @@ void export_model(const std::string& checkpoint, const std::string& out) {
 
 namespace {
 
-// The network a run trains: the preset, with the --head and --extra-inputs overrides.
+// The network a run trains: the preset, with the --head, --extra-inputs and --as-released overrides.
 ModelConfig training_config(const TrainOptions& o) {
   ModelConfig config = ModelConfig::from_preset(o.preset);
   if (!o.head.empty()) config.head = o.head;
   if (o.extra_inputs >= 0) config.extra_inputs = o.extra_inputs == 1;
+  if (o.as_released >= 0) config.as_released = o.as_released == 1;
   config.check();
   return config;
 }

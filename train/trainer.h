@@ -30,6 +30,7 @@ struct TrainOptions {
   std::string preset = "small";
   std::string head;  // the output head, if not the preset's: "absolute" or "residual"
   int extra_inputs = -1;  // the released code's extra encoder inputs: 0 off, 1 on, -1 the preset's
+  int as_released = -1;   // the released network's layout (ModelConfig::as_released): 0, 1, -1 the preset's
   int64_t steps = 2000;
   int batch = 16;
   bool shared_sample = false;  // one clip and target per step (the first recipe) instead of independent samples

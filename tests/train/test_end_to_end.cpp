@@ -165,6 +165,23 @@ TEST_CASE("train, resume bit-exactly, retarget and evaluate") {
   CHECK(table.str().find("Copy") != std::string::npos);
 }
 
+TEST_CASE("--as-released trains the released layout, which its checkpoint keeps and a resume checks") {
+  const data::Dataset& d = dataset();
+  std::ostringstream log;
+  fs::remove_all(tmp("e2e_released"));
+  TrainOptions o = options("e2e_released", 2);
+  o.as_released = 1;
+  const TrainResult r = meshret::train::train(d, o, log);
+  CHECK(r.steps_done == 2);
+  CHECK(std::isfinite(r.last_loss));
+  const LoadedModel m = load_model(r.checkpoint);
+  CHECK(m.config.as_released);
+  CHECK(m.model->parameter("bone_embedding.weight").dim(0) == geo::kBodyParts);
+  TrainOptions other = options("e2e_released", 4);
+  other.resume = true;  // without --as-released: tiny's own layout
+  CHECK_THROWS_WITH(meshret::train::train(d, other, log), doctest::Contains("another configuration"));
+}
+
 TEST_CASE("distillation: teachers computed once, cached in the run folder, read back on resume, bit-exact") {
   const data::Dataset& d = dataset();
   std::ostringstream log;
