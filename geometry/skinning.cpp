@@ -17,6 +17,19 @@ void check_frame(const Eigen::MatrixX3d& P0, const Matrix3dList& R, const Eigen:
     throw std::invalid_argument("skinning: frame " + std::to_string(frame) + " out of range for " +
                                 std::to_string(R.size()) + " transforms of " + std::to_string(J) + " joints");
 }
+
+// Rest point x of vertex v moved by its joints' maps G_j of frame offset b: sum_j W(v,j) G_j(x).
+Eigen::Vector3d skin_vertex(const Eigen::Vector3d& x, const Eigen::MatrixXd& W, Eigen::Index v,
+                            const Eigen::MatrixX3d& P0, const Matrix3dList& R, const Eigen::MatrixX3d& P,
+                            Eigen::Index b) {
+  Eigen::Vector3d acc = Eigen::Vector3d::Zero();
+  for (Eigen::Index j = 0; j < P0.rows(); ++j) {
+    const double w = W(v, j);
+    if (w == 0.0) continue;
+    acc += w * (R[b + j] * (x - P0.row(j).transpose()) + P.row(b + j).transpose());
+  }
+  return acc;
+}
 }  // namespace
 
 Eigen::MatrixX3d linear_blend_skinning(const Eigen::MatrixX3d& V0, const Eigen::MatrixXd& W,
@@ -30,16 +43,7 @@ Eigen::MatrixX3d linear_blend_skinning(const Eigen::MatrixX3d& V0, const Eigen::
   check_frame(P0, R, P, frame);
   const Eigen::Index b = static_cast<Eigen::Index>(frame) * J;
   Eigen::MatrixX3d out = Eigen::MatrixX3d::Zero(V0.rows(), 3);
-  for (Eigen::Index v = 0; v < V0.rows(); ++v) {
-    Eigen::Vector3d acc = Eigen::Vector3d::Zero();
-    const Eigen::Vector3d x = V0.row(v).transpose();
-    for (Eigen::Index j = 0; j < J; ++j) {
-      const double w = W(v, j);
-      if (w == 0.0) continue;
-      acc += w * (R[b + j] * (x - P0.row(j).transpose()) + P.row(b + j).transpose());
-    }
-    out.row(v) = acc.transpose();
-  }
+  for (Eigen::Index v = 0; v < V0.rows(); ++v) out.row(v) = skin_vertex(V0.row(v).transpose(), W, v, P0, R, P, b).transpose();
   return out;
 }
 
@@ -67,10 +71,7 @@ Eigen::MatrixX3d unskin_inverse(const Eigen::MatrixX3d& V, const Eigen::MatrixXd
     if (std::abs(A.determinant()) > 1e-6 * weight * weight * weight) {
       out.row(v) = A.partialPivLu().solve(x - c).transpose();
     } else {
-      Eigen::Vector3d acc = Eigen::Vector3d::Zero();
-      for (Eigen::Index j = 0; j < J; ++j)
-        if (W(v, j) != 0.0) acc += W(v, j) * (R[b + j] * (x - P0.row(j).transpose()) + P.row(b + j).transpose());
-      out.row(v) = acc.transpose();
+      out.row(v) = skin_vertex(x, W, v, P0, R, P, b).transpose();
     }
   }
   return out;
