@@ -2,7 +2,9 @@
 // Mousey and Ortiz have frame-aligned, Copy from one onto the other, evaluated against Mixamo's
 // own version on the target (ground truth). Prints one row per source/target/motion and the means.
 //
-//   copy_baseline_real [DATA_DIR] [--frames N]     (default ../shared/data/mixamo, all frames)
+//   copy_baseline_real [DATA_DIR] [--frames N] [--canonical-rest 0|1]
+//   (default ../shared/data/mixamo, all frames; --canonical-rest 1 measures the rest-pose rule
+//    issue 29 asked for, every rest straightened: docs/YOUR_CHARACTER.md, "A-pose")
 #include <cstdio>
 #include <filesystem>
 #include <stdexcept>
@@ -10,6 +12,8 @@
 
 #include "cli/args.h"
 #include "formats/character_npz.h"
+#include "geometry/character.h"
+#include "geometry/rest_pose.h"
 #include "meshret/evaluate.h"
 
 namespace fs = std::filesystem;
@@ -17,20 +21,29 @@ using namespace meshret;
 
 int main(int argc, char** argv) {
   return cli::run_tool("copy_baseline_real", [&] {
-    const cli::Args args(argc, argv, 1, {"frames"}, {}, 1);
+    const cli::Args args(argc, argv, 1, {"frames", "canonical-rest"}, {}, 1);
     if (args.help()) {
-      std::printf("copy_baseline_real [DATA_DIR] [--frames N]: the Copy baseline on the real Mousey/Ortiz pairs\n");
+      std::printf("copy_baseline_real [DATA_DIR] [--frames N] [--canonical-rest 0|1]: the Copy baseline on the real\n"
+                  "Mousey/Ortiz pairs (--canonical-rest 1: with both rests' arms straightened to horizontal)\n");
       return 0;
     }
     const std::string dir = args.positional().empty() ? "../shared/data/mixamo" : args.positional()[0];
     const int max_frames = int(args.integer("frames", 0));
+    // --canonical-rest 1: both characters' arms straightened to horizontal whatever their angle
+    // (the loaders' rule with a tolerance of 0), Copy taken between those rests, the result
+    // brought back to the target's own rest before it is scored.
+    const bool canonical = args.integer("canonical-rest", 0) != 0;
     const std::string names[2] = {"Mousey", "Ortiz"};
-    geo::Character chars[2];
+    geo::Character chars[2], straight[2];
     SensorSet sensors[2];
     for (int k = 0; k < 2; ++k) {
       const geo::CharacterLoadResult r = geo::load_character_npz(dir + "/characters/test/" + names[k] + ".npz");
       if (!r.ok()) throw std::runtime_error(r.error);
       chars[k] = r.character;
+      straight[k] = chars[k];
+      std::vector<std::string> warnings;
+      if (canonical) geo::to_t_pose(straight[k], warnings, 0.0);
+      AG_CHECK(geo::finalize_character(straight[k]).empty(), names[k], ": not a character after straightening");
       sensors[k] = derive_sensors(chars[k]);
       std::printf("%s: height %.1f cm, hips %.1f cm, %d/%d valid sensors, arm radius %.2f cm\n", names[k].c_str(),
                   chars[k].height, chars[k].hip_height, sensors[k].valid_count(), sensors[k].size(), sensors[k].arm_radius);
@@ -57,7 +70,11 @@ int main(int argc, char** argv) {
         // The input plays on the source character's skeleton.
         geo::MixamoClip input = clips[s];
         input.skeleton = chars[s].skeleton;
-        const geo::MixamoClip copy = copy_retarget(input, chars[s], chars[t]);
+        const geo::MixamoClip copy =
+            canonical ? geo::clip_to_file_rest(copy_retarget(geo::clip_to_t_pose(input, straight[s].rest_change),
+                                                             straight[s], straight[t]),
+                                               straight[t].rest_change)
+                      : copy_retarget(input, chars[s], chars[t]);
         const RetargetMetrics m =
             evaluate_retarget({&chars[s], &sensors[s]}, {&chars[t], &sensors[t]}, input, copy, &clips[t]);
         std::printf("%-9s %-9s %-22s %7d %10.5f %10.5f %10.3f %10.5f %9.2f %9.2f\n", names[s].c_str(), names[t].c_str(),
