@@ -175,7 +175,28 @@ void affine(const T* x, const T* W, const T* b, int64_t R, int64_t I, int64_t O,
     T wt[kNarrow * N];  // W^T [I, O]: each input scales one contiguous row of it
     for (int64_t o = 0; o < N; ++o)
       for (int64_t i = 0; i < I; ++i) wt[i * N + o] = W[o * I + i];
-    for (int64_t r = 0; r < R; ++r) {
+    // Four rows at a time share each load of a row of W^T; each row still sums its inputs in
+    // order, so the result is the row-by-row loop's to the bit. Only from 16 lanes: there GCC
+    // fuses the one-row loop's multiply-adds as it does these, while below it rounds each product
+    // apart, so blocking the narrow widths would change every result's last bits (it was measured:
+    // the training log differs from the first step) for a further 5 % of a training step.
+    int64_t r = 0;
+    for (; N >= 16 && r + 4 <= R; r += 4) {
+      const T* xr = x + r * I;
+      Vec<T, N> a0 = vec<T, N>(b), a1 = a0, a2 = a0, a3 = a0;
+      for (int64_t i = 0; i < I; ++i) {
+        const Vec<T, N> w = vec<T, N>(wt + i * N);
+        a0 += xr[i] * w;
+        a1 += xr[I + i] * w;
+        a2 += xr[2 * I + i] * w;
+        a3 += xr[3 * I + i] * w;
+      }
+      vec<T, N>(y + r * N) = a0;
+      vec<T, N>(y + (r + 1) * N) = a1;
+      vec<T, N>(y + (r + 2) * N) = a2;
+      vec<T, N>(y + (r + 3) * N) = a3;
+    }
+    for (; r < R; ++r) {
       Vec<T, N> acc = vec<T, N>(b);
       for (int64_t i = 0; i < I; ++i) acc += x[r * I + i] * vec<T, N>(wt + i * N);
       vec<T, N>(y + r * N) = acc;
@@ -192,7 +213,27 @@ template <typename T>
 void add_weight_grad(const T* dy, const T* x, int64_t R, int64_t I, int64_t O, T* gW) {
   const bool done = with_width(I, [&](auto width) {
     constexpr int N = decltype(width)::value;
-    for (int64_t o = 0; o < O; ++o) {
+    // Four outputs at a time share each pass over x (one load of each row feeds four sums);
+    // each output still sums the rows in order, as the one-output loop does (from 16 lanes, as
+    // affine's).
+    int64_t o = 0;
+    for (; N >= 16 && o + 4 <= O; o += 4) {
+      Vec<T, N> a0 = vec<T, N>(gW + o * N), a1 = vec<T, N>(gW + (o + 1) * N), a2 = vec<T, N>(gW + (o + 2) * N),
+                a3 = vec<T, N>(gW + (o + 3) * N);
+      for (int64_t r = 0; r < R; ++r) {
+        const Vec<T, N> xr = vec<T, N>(x + r * N);
+        const T* d = dy + r * O + o;
+        a0 += d[0] * xr;
+        a1 += d[1] * xr;
+        a2 += d[2] * xr;
+        a3 += d[3] * xr;
+      }
+      vec<T, N>(gW + o * N) = a0;
+      vec<T, N>(gW + (o + 1) * N) = a1;
+      vec<T, N>(gW + (o + 2) * N) = a2;
+      vec<T, N>(gW + (o + 3) * N) = a3;
+    }
+    for (; o < O; ++o) {
       Vec<T, N> acc = vec<T, N>(gW + o * N);
       for (int64_t r = 0; r < R; ++r) acc += dy[r * O + o] * vec<T, N>(x + r * N);
       vec<T, N>(gW + o * N) = acc;
@@ -206,13 +247,31 @@ template <typename T>
 void input_grad(const T* dy, const T* W, int64_t R, int64_t I, int64_t O, T* dx, bool accumulate) {
   const bool done = O <= 4 * kNarrow && with_width(I, [&](auto width) {
     constexpr int N = decltype(width)::value;
-    for (int64_t r = 0; r < R; ++r) {
-      Vec<T, N> acc = Vec<T, N>::Zero();
-      for (int64_t o = 0; o < O; ++o) acc += dy[r * O + o] * vec<T, N>(W + o * N);
+    const auto store = [&](int64_t r, const Vec<T, N>& acc) {
       if (accumulate)
         vec<T, N>(dx + r * N) += acc;
       else
         vec<T, N>(dx + r * N) = acc;
+    };
+    // Four rows at a time share each load of a row of W, each summed in order as one row alone
+    // (from 16 lanes, as affine's).
+    int64_t r = 0;
+    for (; N >= 16 && r + 4 <= R; r += 4) {
+      const T* d = dy + r * O;
+      Vec<T, N> a0 = Vec<T, N>::Zero(), a1 = a0, a2 = a0, a3 = a0;
+      for (int64_t o = 0; o < O; ++o) {
+        const Vec<T, N> w = vec<T, N>(W + o * N);
+        a0 += d[o] * w;
+        a1 += d[O + o] * w;
+        a2 += d[2 * O + o] * w;
+        a3 += d[3 * O + o] * w;
+      }
+      store(r, a0), store(r + 1, a1), store(r + 2, a2), store(r + 3, a3);
+    }
+    for (; r < R; ++r) {
+      Vec<T, N> acc = Vec<T, N>::Zero();
+      for (int64_t o = 0; o < O; ++o) acc += dy[r * O + o] * vec<T, N>(W + o * N);
+      store(r, acc);
     }
   });
   if (done) return;
