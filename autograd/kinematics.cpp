@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "autograd/parallel.h"
+#include "autograd/storage.h"
 
 namespace ag {
 namespace {
@@ -33,6 +34,18 @@ int64_t leading(const Shape& shape, const std::vector<int64_t>& want, const char
   for (int i = 0; i < r - t; ++i) n *= shape[i];
   return n;
 }
+
+// Whether a 3x3 matrix with determinant `det` is safely invertible: the determinant is not
+// negligible against the cube of its largest entry.
+template <typename Derived>
+bool invertible(const Eigen::MatrixBase<Derived>& a, typename Derived::Scalar det) {
+  using T = typename Derived::Scalar;
+  const T m = a.cwiseAbs().maxCoeff();
+  return std::abs(det) > T(1e-12) * std::max(T(1), m * m * m);
+}
+
+// The pairs of relative_in_frame are cut into this many fixed ranges for the threads.
+constexpr int64_t kPairRanges = 16;
 
 // The cross-product matrix [v]x, with [v]x u = v x u.
 template <typename T>
@@ -253,9 +266,7 @@ Tensor<T> solve3(const Tensor<T>& A, const Tensor<T>& b) {
   for (int64_t n = 0; n < N; ++n) {
     Eigen::Map<const M3<T>> a(pa + n * 9);
     const T det = a.determinant();
-    AG_CHECK(std::abs(det) >
-                 T(1e-12) * std::max(T(1), a.cwiseAbs().maxCoeff() * a.cwiseAbs().maxCoeff() * a.cwiseAbs().maxCoeff()),
-             "solve3: matrix ", n, " is singular (determinant ", det, ")");
+    AG_CHECK(invertible(a, det), "solve3: matrix ", n, " is singular (determinant ", det, ")");
     Eigen::Map<V3<T>>(px + n * 3) = a.inverse() * Eigen::Map<const V3<T>>(pb + n * 3);
   }
   // With u = A^-T g: db = u, dA = -u x^T.
@@ -270,6 +281,80 @@ Tensor<T> solve3(const Tensor<T>& A, const Tensor<T>& b) {
       if (ga) Eigen::Map<M3<T>>(ga + n * 9) -= u * Eigen::Map<const V3<T>>(px + n * 3).transpose();
     }
   });
+  return out;
+}
+
+template <typename T>
+Tensor<T> relative_in_frame(const Tensor<T>& frames, const Tensor<T>& points, const Index& index_i,
+                            const Index& index_j) {
+  AG_CHECK(frames.rank() == 3 && frames.dim(1) == 3 && frames.dim(2) == 3, "relative_in_frame: frames of shape ",
+           frames.shape(), ", expected [M, 3, 3]");
+  const int64_t M = frames.dim(0);
+  AG_CHECK(points.shape() == Shape({M, 3}), "relative_in_frame: points of shape ", points.shape(), ", expected [", M,
+           ", 3] (one per frame)");
+  AG_CHECK(index_i.shape.rank() == 1 && index_j.shape == index_i.shape, "relative_in_frame: indices of shapes ",
+           index_i.shape, " and ", index_j.shape, ", expected two of one length");
+  const int64_t Q = index_i.shape[0];
+  const int64_t *I = index_i.values.data(), *J = index_j.values.data();
+  for (int64_t q = 0; q < Q; ++q)
+    AG_CHECK(I[q] >= 0 && I[q] < M && J[q] >= 0 && J[q] < M, "relative_in_frame: pair ", q, " (", I[q], ", ", J[q],
+             ") is out of range for ", M, " rows");
+  Tensor<T> out = Tensor<T>::empty(Shape({Q, 3}));
+  const T *pf = frames.data(), *pp = points.data();
+  T* po = out.data();
+  const int64_t ranges = Q * 9 >= kParallelThreshold ? kPairRanges : 1;
+  std::vector<int64_t> singular(ranges, -1);  // per range, its first pair with a singular frame
+  // Each pair inverts its frame again, as solve3 does: inverting an observer's frame once for its
+  // run of pairs was 3 % faster a training step, but the multiply-adds then fuse differently and
+  // the results change in their last bits (so does computing the check's determinant beside the
+  // product: the frame is checked once per run, apart).
+  detail::parallel_for(ranges, ranges > 1, [&](int64_t r) {
+    int64_t checked = -1;
+    for (int64_t q = r * Q / ranges; q < (r + 1) * Q / ranges; ++q) {
+      const int64_t i = I[q];
+      if (i != checked) {
+        Eigen::Map<const M3<T>> a(pf + i * 9);
+        if (!invertible(a, a.determinant())) return void(singular[r] = q);
+        checked = i;
+      }
+      const V3<T> d = Eigen::Map<const V3<T>>(pp + J[q] * 3) - Eigen::Map<const V3<T>>(pp + i * 3);
+      Eigen::Map<V3<T>>(po + q * 3) = Eigen::Map<const M3<T>>(pf + i * 9).inverse() * d;
+    }
+  });
+  for (const int64_t q : singular)
+    if (q >= 0)
+      fail("relative_in_frame: frame ", I[q], " (pair ", q, ") is singular (determinant ",
+           Eigen::Map<const M3<T>>(pf + I[q] * 9).determinant(), ")");
+  // As solve3's backward with u = A^-T g (dA = -u x^T, db = u), then index_select's and sub's,
+  // rounded as they round (0 + ... where they add into a zeroed gradient): the frames' gradients
+  // in pair order, then the points' as the i rows' (-u) and after them the j rows' (+u).
+  record<T>(out, OpKind::relative_in_frame, {&frames, &points},
+            [Q, ranges, I = index_i.values, J = index_j.values](Node<T>& o) {
+              Node<T>&nf = *o.inputs[0], &np = *o.inputs[1];
+              const T *pf = nf.value.data(), *px = o.value.data(), *g = o.grad.data();
+              Storage<T> u(Q * 3);  // from the tensor pool: no fresh pages each step
+              detail::parallel_for(ranges, ranges > 1, [&](int64_t r) {
+                for (int64_t q = r * Q / ranges; q < (r + 1) * Q / ranges; ++q)
+                  Eigen::Map<V3<T>>(u.data() + q * 3) =
+                      Eigen::Map<const M3<T>>(pf + I[q] * 9).transpose().inverse() * Eigen::Map<const V3<T>>(g + q * 3);
+              });
+              if (nf.requires_grad) {
+                T* gf = nf.grad_data();
+                for (int64_t q = 0; q < Q; ++q) {
+                  const T *uq = u.data() + q * 3, *xq = px + q * 3;
+                  T* into = gf + I[q] * 9;
+                  for (int r = 0; r < 3; ++r)
+                    for (int c = 0; c < 3; ++c) into[r * 3 + c] += T(0) - uq[r] * xq[c];
+                }
+              }
+              if (np.requires_grad) {
+                T* gp = np.grad_data();
+                for (int64_t q = 0; q < Q; ++q)
+                  for (int c = 0; c < 3; ++c) gp[I[q] * 3 + c] += T(0) + -u.data()[q * 3 + c];
+                for (int64_t q = 0; q < Q; ++q)
+                  for (int c = 0; c < 3; ++c) gp[J[q] * 3 + c] += T(0) + u.data()[q * 3 + c];
+              }
+            });
   return out;
 }
 
@@ -315,6 +400,7 @@ Tensor<T> axis_angle_to_matrix(const Tensor<T>& w) {
                                         const std::vector<int>&);                                                      \
   template Tensor<T> skin(const Tensor<T>&, const Tensor<T>&, const Tensor<T>&, const Index&, const Tensor<T>&, bool); \
   template Tensor<T> solve3(const Tensor<T>&, const Tensor<T>&);                                                       \
+  template Tensor<T> relative_in_frame(const Tensor<T>&, const Tensor<T>&, const Index&, const Index&);            \
   template Tensor<T> axis_angle_to_matrix(const Tensor<T>&);
 AG_INSTANTIATE(float)
 AG_INSTANTIATE(double)

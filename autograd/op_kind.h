@@ -15,7 +15,7 @@
       X(reshape) X(permute) X(slice) X(concat) X(stack) X(index_select) X(gather) X(masked_fill) X(where) /* fused */ \
       X(softmax) X(log_softmax) X(layer_norm) X(linear) X(cosine_similarity) X(checkpoint) X(block_pointnet)                      \
   /* kinematics */                                                                             \
-  X(forward_kinematics) X(skin) X(solve3) X(axis_angle_to_matrix)
+  X(forward_kinematics) X(skin) X(solve3) X(relative_in_frame) X(axis_angle_to_matrix)
 
 namespace ag {
 

@@ -131,10 +131,8 @@ template <typename Real>
 Tensor<Real> pair_vectors_at(const PosedSensors<Real>& posed, const std::vector<int64_t>& fi,
                              const std::vector<int64_t>& fj) {
   const int64_t NS = posed.p.dim(0) * posed.p.dim(1);
-  const Tensor<Real> p = ag::reshape(posed.p, {NS, 3}), t = ag::reshape(posed.t, {NS, 3, 3});
-  const ag::Index index_i(fi), index_j(fj);
-  return ag::solve3(ag::index_select(t, 0, index_i),
-                    ag::sub(ag::index_select(p, 0, index_j), ag::index_select(p, 0, index_i)));
+  return ag::relative_in_frame(ag::reshape(posed.t, {NS, 3, 3}), ag::reshape(posed.p, {NS, 3}), ag::Index(fi),
+                               ag::Index(fj));
 }
 
 template DmiPairs select_pairs(const Tensor<float>&, const std::vector<uint8_t>&, const DmiLayout&);

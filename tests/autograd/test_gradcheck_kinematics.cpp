@@ -47,6 +47,56 @@ GRADCHECK_OP(solve3) {
                   {reshape(A, {2, 2, 3, 3}), random_tensor({2, 2, 3}, rng)});
 }
 
+namespace {
+// Well-conditioned frames: identity plus a small random part.
+T random_frames(int64_t M, Rng& rng) {
+  T A = random_tensor({M, 3, 3}, rng, -0.3, 0.3);
+  for (int64_t n = 0; n < M; ++n)
+    for (int64_t i = 0; i < 3; ++i) A.at({n, i, i}) += 1.5;
+  return A;
+}
+// Pairs as the DMI lays them out: runs of one observer i, one pair padded (j = i).
+const Index kPairI(Shape{7}, {0, 0, 0, 2, 2, 3, 1}), kPairJ(Shape{7}, {1, 2, 3, 0, 2, 1, 4});
+}  // namespace
+
+GRADCHECK_OP(relative_in_frame) {
+  Rng rng(64);
+  CHECK_GRADIENTS([](const Ts& x) { return relative_in_frame(x[0], x[1], kPairI, kPairJ); },
+                  {random_frames(5, rng), random_tensor({5, 3}, rng)});
+}
+
+TEST_CASE("relative_in_frame: the values and gradients of solve3(A[i], p[j] - p[i]), errors named") {
+  Rng rng(66);
+  const T A = random_frames(5, rng), p = random_tensor({5, 3}, rng), g = random_tensor({7, 3}, rng);
+  T fused[2] = {A.detach(), p.detach()}, composed[2] = {A.detach(), p.detach()};
+  for (T* leaf : {&fused[0], &fused[1], &composed[0], &composed[1]}) leaf->set_requires_grad();
+  T y = relative_in_frame(fused[0], fused[1], kPairI, kPairJ);
+  T z = solve3(index_select(composed[0], 0, kPairI),
+                     sub(index_select(composed[1], 0, kPairJ), index_select(composed[1], 0, kPairI)));
+  y.backward(g);
+  z.backward(g);
+  // Equal up to rounding: whether the compiler fuses a multiply-add depends on the code around
+  // it. (With GCC 12 the float training step's results are the composed ops' to the bit.)
+  const auto same = [](const T& a, const T& b) {
+    const std::vector<double> u = a.to_vector(), v = b.to_vector();
+    REQUIRE(u.size() == v.size());
+    for (size_t e = 0; e < u.size(); ++e) CHECK(u[e] == doctest::Approx(v[e]).epsilon(1e-14).scale(1e-14));
+  };
+  same(y, z);
+  for (int k = 0; k < 2; ++k) same(fused[k].grad(), composed[k].grad());
+  // By hand: the frame 2I sees the point 2 to 4 as half of it.
+  const T two = T::from_values({2, 3, 3}, {2, 0, 0, 0, 2, 0, 0, 0, 2, 1, 0, 0, 0, 1, 0, 0, 0, 1});
+  const T at = T::from_values({2, 3}, {0, 0, 0, 2, 4, 6});
+  CHECK(relative_in_frame(two, at, Index(Shape{1}, {0}), Index(Shape{1}, {1})).to_vector() ==
+        std::vector<double>{1, 2, 3});
+  CHECK_THROWS_WITH_AS(relative_in_frame(T::zeros({2, 3, 3}), at, Index(Shape{1}, {1}), Index(Shape{1}, {0})),
+                       doctest::Contains("frame 1 (pair 0) is singular"), Error);
+  CHECK_THROWS_WITH_AS(relative_in_frame(two, at, Index(Shape{1}, {0}), Index(Shape{1}, {2})),
+                       doctest::Contains("pair 0 (0, 2) is out of range for 2 rows"), Error);
+  CHECK_THROWS_WITH_AS(relative_in_frame(two, T::zeros({3, 3}), Index(Shape{1}, {0}), Index(Shape{1}, {1})),
+                       doctest::Contains("expected [2, 3] (one per frame)"), Error);
+}
+
 GRADCHECK_OP(axis_angle_to_matrix) {
   Rng rng(65);
   auto rodrigues = [](const Ts& x) { return axis_angle_to_matrix(x[0]); };
