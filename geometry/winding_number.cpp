@@ -222,15 +222,18 @@ void WindingNumberTree::pack(int i) {
   f.first = node.first, f.count = node.count, f.right = node.right;
 }
 
-// A leaf's sums over its own triangles, about their area-weighted centroid.
+// A leaf's sums over its own triangles, about their area-weighted centroid. Each corner is read
+// from V_ once. C[a] is symmetric (a sum of second moments), so only its upper triangle is
+// summed, and mirrored at the end: this runs for every leaf of every refitted frame.
 void WindingNumberTree::fit_leaf(int i) {
   Node& node = nodes_[i];
-  Eigen::Vector3d an[kLeafSize], cc[kLeafSize];
+  Eigen::Vector3d corner[kLeafSize][3], an[kLeafSize], cc[kLeafSize];
   double area = 0;
   Eigen::Vector3d center = Eigen::Vector3d::Zero(), mean = Eigen::Vector3d::Zero();
   for (int k = 0; k < node.count; ++k) {
     const int f = tri_[node.first + k];
-    const Eigen::Vector3d a = V_.row(F_(f, 0)), b = V_.row(F_(f, 1)), c = V_.row(F_(f, 2));
+    for (int q = 0; q < 3; ++q) corner[k][q] = V_.row(F_(f, q)).transpose();
+    const Eigen::Vector3d &a = corner[k][0], &b = corner[k][1], &c = corner[k][2];
     an[k] = 0.5 * (b - a).cross(c - a);
     cc[k] = (a + b + c) / 3.0;
     const double A = an[k].norm();
@@ -240,22 +243,23 @@ void WindingNumberTree::fit_leaf(int i) {
   }
   node.center = area > 0 ? Eigen::Vector3d(center / area) : Eigen::Vector3d(mean / node.count);
   area_[size_t(i)] = area;
+  constexpr int kRow[6] = {0, 0, 0, 1, 1, 2}, kCol[6] = {0, 1, 2, 1, 2, 2};
+  double upper[3][6] = {};  // C[a]'s entries (kRow[e], kCol[e])
   for (int k = 0; k < node.count; ++k) {
     node.N += an[k];
     node.M += an[k] * (cc[k] - node.center).transpose();
     // Second moment per area of a triangle about the centre: (sum v v^T + s s^T) / 12 with v
     // the vertices relative to the centre and s their sum.
-    const int f = tri_[node.first + k];
-    Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    for (int q = 0; q < 3; ++q) {
-      const Eigen::Vector3d v = V_.row(F_(f, q)).transpose() - node.center;
-      S += v * v.transpose();
-      sum += v;
+    const Eigen::Vector3d v0 = corner[k][0] - node.center, v1 = corner[k][1] - node.center,
+                          v2 = corner[k][2] - node.center, sum = v0 + v1 + v2;
+    for (int e = 0; e < 6; ++e) {
+      const int r = kRow[e], c = kCol[e];
+      const double S = (v0[r] * v0[c] + v1[r] * v1[c] + v2[r] * v2[c] + sum[r] * sum[c]) / 12.0;
+      for (int a = 0; a < 3; ++a) upper[a][e] += an[k][a] * S;
     }
-    S = (S + sum * sum.transpose()) / 12.0;
-    for (int a = 0; a < 3; ++a) node.C[a] += an[k][a] * S;
   }
+  for (int a = 0; a < 3; ++a)
+    for (int e = 0; e < 6; ++e) node.C[a](kRow[e], kCol[e]) = node.C[a](kCol[e], kRow[e]) = upper[a][e];
 }
 
 double WindingNumberTree::query(const Eigen::Vector3d& q) const {
