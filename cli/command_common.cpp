@@ -22,7 +22,7 @@ torso and head; interaction targets that ask for penetration are replaced by sur
                           (default 1,40,10,1,5,100,100,20,10); feet: where the source's foot
                           is planted, the target's held still and on the floor (the root may
                           then move vertically); 0 turns a term off
-  --contact-gate X        in target limb diameters (default 2)
+  --contact-gate X        in target limb diameters (default 8)
   --dmi-band X            the direction term keeps the pairs nearer than X source limb
                           diameters in the source (default 1)
   --foot-speed X          in the feet term, a planted foot's squared slide per frame weighs X

@@ -64,7 +64,9 @@ struct RefineOptions {
   // slide of up to 50 cm/s, more than Copy's feet skate (docs/RESULTS.md).
   double leg_step = 0.1;
   int refresh_every = 5;     // nearest obstacle points found anew every this many steps
-  double contact_gate = 2;   // x D_B: contacts are pulled only where the start or Copy is this close
+  double contact_gate = 8;   // x D_B: contacts are pulled only where the start or Copy is this close
+                             // (8 chosen on the validation split, docs/QUALITY.md: 2 dropped most of an
+                             // obese target's contacts, which Copy misses by more)
   double dmi_band = 1;       // x D_A: pairs nearer than this in the source enter the dmi term
   double inside_band = 0.5;  // x D_A: an inside source pair closer than this is cleaned
   double surface_offset = 0.05;  // x R_A: where a cleaned pair sits in front of the surface

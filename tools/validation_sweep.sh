@@ -33,6 +33,10 @@ SETTINGS=(
   "gate1_guard_ladder|--contact-gate 1 --refine-guard 1 --guard-scales 0.25,0 --guard-relative 0"
   "guard_ladder_rel10|--refine-guard 1 --guard-scales 0.25,0 --guard-relative 0.1"
   "guard_ladder_rel25|--refine-guard 1 --guard-scales 0.25,0 --guard-relative 0.25"
+  # The contact gate, measured 2026-12-22 on the defaults above (guard_ladder_rel25, gate 2)
+  "gate4|--contact-gate 4"
+  "gate8|--contact-gate 8"
+  "gate_open|--contact-gate 1000"
 )
 for setting in "${SETTINGS[@]}"; do
   label=${setting%%|*}
