@@ -47,8 +47,9 @@ Tensor<T> solve3(const Tensor<T>& A, const Tensor<T>& b);
 // One point seen from another's frame, for pairs of rows: frames [M, 3, 3], points [M, 3] and
 // two indices of length Q -> [Q, 3], row q = frames[i_q]^-1 (points[j_q] - points[i_q]).
 // The same numbers as solve3(index_select(frames, i), index_select(points, j) -
-// index_select(points, i)), and the same gradients (summed in the same order), but without those [Q, 3, 3] and [Q, 3]
-// copies and their gradients: the DMI's pair vectors need a million pairs a training step.
+// index_select(points, i)), and the same gradients summed in the same order, but without those
+// [Q, 3, 3] and [Q, 3] copies and their gradients: the DMI's pair vectors need a million pairs a
+// training step.
 // Fails naming the pair when a frame is singular.
 template <typename T>
 Tensor<T> relative_in_frame(const Tensor<T>& frames, const Tensor<T>& points, const Index& index_i,

@@ -167,6 +167,22 @@ Eigen::Map<Vec<T, N>> vec(T* p) {
   return Eigen::Map<Vec<T, N>>(p);
 }
 
+// Four rows of a product at once: row k's sum is init + sum over c < count of a[k * stride + c]
+// * rows[c], each summed in c order as a one-row loop would, while each of rows' rows is loaded
+// once for the four. (affine and input_grad use it from 16 lanes, see affine.)
+template <typename T, int N>
+void four_rows(const T* a, int64_t stride, int64_t count, const T* rows, const Vec<T, N>& init, Vec<T, N> out[4]) {
+  Vec<T, N> a0 = init, a1 = init, a2 = init, a3 = init;
+  for (int64_t c = 0; c < count; ++c) {
+    const Vec<T, N> w = vec<T, N>(rows + c * N);
+    a0 += a[c] * w;
+    a1 += a[stride + c] * w;
+    a2 += a[2 * stride + c] * w;
+    a3 += a[3 * stride + c] * w;
+  }
+  out[0] = a0, out[1] = a1, out[2] = a2, out[3] = a3;
+}
+
 // y [R, O] = x W^T + b.
 template <typename T>
 void affine(const T* x, const T* W, const T* b, int64_t R, int64_t I, int64_t O, T* y) {
@@ -182,19 +198,9 @@ void affine(const T* x, const T* W, const T* b, int64_t R, int64_t I, int64_t O,
     // the training log differs from the first step) for a further 5 % of a training step.
     int64_t r = 0;
     for (; N >= 16 && r + 4 <= R; r += 4) {
-      const T* xr = x + r * I;
-      Vec<T, N> a0 = vec<T, N>(b), a1 = a0, a2 = a0, a3 = a0;
-      for (int64_t i = 0; i < I; ++i) {
-        const Vec<T, N> w = vec<T, N>(wt + i * N);
-        a0 += xr[i] * w;
-        a1 += xr[I + i] * w;
-        a2 += xr[2 * I + i] * w;
-        a3 += xr[3 * I + i] * w;
-      }
-      vec<T, N>(y + r * N) = a0;
-      vec<T, N>(y + (r + 1) * N) = a1;
-      vec<T, N>(y + (r + 2) * N) = a2;
-      vec<T, N>(y + (r + 3) * N) = a3;
+      Vec<T, N> acc[4];
+      four_rows<T, N>(x + r * I, I, I, wt, vec<T, N>(b), acc);
+      for (int k = 0; k < 4; ++k) vec<T, N>(y + (r + k) * N) = acc[k];
     }
     for (; r < R; ++r) {
       Vec<T, N> acc = vec<T, N>(b);
@@ -253,20 +259,12 @@ void input_grad(const T* dy, const T* W, int64_t R, int64_t I, int64_t O, T* dx,
       else
         vec<T, N>(dx + r * N) = acc;
     };
-    // Four rows at a time share each load of a row of W, each summed in order as one row alone
-    // (from 16 lanes, as affine's).
+    // Four rows at a time (four_rows; from 16 lanes, as affine's).
     int64_t r = 0;
     for (; N >= 16 && r + 4 <= R; r += 4) {
-      const T* d = dy + r * O;
-      Vec<T, N> a0 = Vec<T, N>::Zero(), a1 = a0, a2 = a0, a3 = a0;
-      for (int64_t o = 0; o < O; ++o) {
-        const Vec<T, N> w = vec<T, N>(W + o * N);
-        a0 += d[o] * w;
-        a1 += d[O + o] * w;
-        a2 += d[2 * O + o] * w;
-        a3 += d[3 * O + o] * w;
-      }
-      store(r, a0), store(r + 1, a1), store(r + 2, a2), store(r + 3, a3);
+      Vec<T, N> acc[4];
+      four_rows<T, N>(dy + r * O, O, O, W, Vec<T, N>::Zero(), acc);
+      for (int k = 0; k < 4; ++k) store(r + k, acc[k]);
     }
     for (; r < R; ++r) {
       Vec<T, N> acc = Vec<T, N>::Zero();

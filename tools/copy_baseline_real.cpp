@@ -41,9 +41,11 @@ int main(int argc, char** argv) {
       if (!r.ok()) throw std::runtime_error(r.error);
       chars[k] = r.character;
       straight[k] = chars[k];
-      std::vector<std::string> warnings;
-      if (canonical) geo::to_t_pose(straight[k], warnings, 0.0);
-      AG_CHECK(geo::finalize_character(straight[k]).empty(), names[k], ": not a character after straightening");
+      if (canonical) {
+        std::vector<std::string> warnings;
+        geo::to_t_pose(straight[k], warnings, 0.0);
+        AG_CHECK(geo::finalize_character(straight[k]).empty(), names[k], ": not a character after straightening");
+      }
       sensors[k] = derive_sensors(chars[k]);
       std::printf("%s: height %.1f cm, hips %.1f cm, %d/%d valid sensors, arm radius %.2f cm\n", names[k].c_str(),
                   chars[k].height, chars[k].hip_height, sensors[k].valid_count(), sensors[k].size(), sensors[k].arm_radius);
