@@ -19,7 +19,7 @@ torso and head; interaction targets that ask for penetration are replaced by sur
   --leg-step X            the legs' step, a fraction of --refine-lr (default 0.1: a full step
                           at the hip jitters the feet by more than Copy's feet slide)
   --refine-weights W      dmi,contact,penetration,ee,pose,spine,size,smooth,feet
-                          (default 1,40,10,1,5,100,100,20,10); feet: where the source's foot
+                          (default 1,40,40,1,5,100,100,20,10); feet: where the source's foot
                           is planted, the target's held still and on the floor (the root may
                           then move vertically); 0 turns a term off
   --contact-gate X        in target limb diameters (default 8)

@@ -150,8 +150,8 @@ RefineTerms<Real> refine_objective(const RefineProblem<Real>& pr, const RefineTa
   const int64_t frames = residual.dim(0);
   RefineTerms<Real> out;
   const double lift_cm = o.root_scale * s.target->height;
-  const Tensor<Real> transforms = pose_skeleton(*s.rig_target, refined_rotations(t.start_local, residual),
-                                                lifted_root(t.root_target, lift, lift_cm));
+  const Tensor<Real> rotations = refined_rotations(t.start_local, residual);
+  const Tensor<Real> transforms = pose_skeleton(*s.rig_target, rotations, lifted_root(t.root_target, lift, lift_cm));
   const PosedSensors<Real> posed = pose_sensors(*s.rig_target, transforms);
   // The dmi term: per group the mean of 1 - cos over its near pairs (loss_dmi with one sample).
   out.dmi = Tensor<Real>::scalar(0);
@@ -177,7 +177,14 @@ RefineTerms<Real> refine_objective(const RefineProblem<Real>& pr, const RefineTa
   if (out.contact_pairs) out.contact = ag::mul_scalar(out.contact, Real(1) / Real(out.contact_pairs));
 
   const double R = pr.sensors_target->arm_radius;
-  out.penetration = penetration_penalty(*pr.queries, t.obstacles, transforms, R, o.margin);
+  // The torso's nearest points are frozen between refreshes, at the root lift of the last
+  // refresh. Posed at the current lift, the arms would move against them while the real torso
+  // moves along, and the penetration term would sink or raise the whole body to get the arms
+  // out of it; so the arms are posed at the obstacles' lift, which no parameter moves.
+  const Tensor<Real> transforms_at_obstacles =
+      t.obstacle_lift.defined() ? pose_skeleton(*s.rig_target, rotations, lifted_root(t.root_target, t.obstacle_lift, lift_cm))
+                                : pose_skeleton(*s.rig_target, rotations, t.root_target);
+  out.penetration = penetration_penalty(*pr.queries, t.obstacles, transforms_at_obstacles, R, o.margin);
   out.ee = loss_ee(end_effector_rotations(transforms), end_effector_rotations(pr.prepared->transforms_a));
   out.pose = ag::mul_scalar(mean_square(ag::sub(ag::slice(transforms, 3, 3, 4), t.start_positions)), Real(3 / (R * R)));
   out.spine = mean_square(ag::slice(residual, 1, 0, 3));  // joints 1-3: Spine, Spine1, Spine2
@@ -234,6 +241,7 @@ RefineResult<Real> refine_window(const RefineProblem<Real>& pr, const RefineOpti
                         lifted_root(targets.root_target, lift, lift_cm));
       targets.obstacles = nearest_obstacles(*pr.obstacle, *pr.queries, transforms, ObstacleNormal::Interpolated,
                                             targets.obstacles.face);
+      targets.obstacle_lift = lift.detach();
     }
     refine_objective(pr, targets, ag::mul(u, scale), lift, o).total.backward();
     adam.step();

@@ -42,10 +42,12 @@
 namespace meshret {
 
 struct RefineWeights {
-  // Chosen on the real Mousey/Ortiz pairs (docs/RESULTS.md, "The refinement before the
-  // guard"): the penetration weight trades penetration against the MSE to Mixamo's (Copy-like)
-  // ground truth, the pose weight keeps the joints near the start.
-  double dmi = 1, contact = 40, penetration = 10, ee = 1, pose = 5, spine = 100, size = 100, smooth = 20;
+  // First chosen on the real Mousey/Ortiz pairs (docs/RESULTS.md, "The refinement before the
+  // guard"); the pose weight keeps the joints near the start. The penetration weight was chosen
+  // again on the validation split of training characters (docs/QUALITY.md, "The penetration
+  // weight"): 10 -> 40 lowers contact and penetration on it, and more would move the joints
+  // further from Copy than the sweep's rule allows (it stands in for the MSE to a ground truth).
+  double dmi = 1, contact = 40, penetration = 40, ee = 1, pose = 5, spine = 100, size = 100, smooth = 20;
   // Chosen on the same pairs against the foot metrics (first 60 frames; docs/RESULTS.md):
   // from 3 to 30 the skating stays within 1 % (0.028 h/s against Copy's 0.085) and the floor
   // penetration falls (0.00083 to 0.00060 h); 10 holds both without moving the hand metrics.
@@ -132,6 +134,7 @@ struct RefineTargets {
   Tensor<Real> start_positions;                    // [T, J, 3, 1] world joint positions of the start
   Tensor<Real> root_target;                        // [T, 3]
   ObstacleTargets<Real> obstacles;                 // refreshed during the optimisation
+  Tensor<Real> obstacle_lift;                      // [T] the root lift they were found at (undefined: 0)
   FootContacts planted;                           // the source's planted frames (with a feet weight)
 };
 template <typename Real>

@@ -112,6 +112,13 @@ TEST_CASE("gradient check of the whole refinement objective, double") {
   }
   CHECK_GRADIENTS([&](const std::vector<Td>& x) { return refine_objective(problem, targets, x[0], x[1], o).total; },
                   {r, lift});
+  // The torso's nearest points are held at the lift they were found at, so lifting the root
+  // moves arms and torso alike and leaves the penetration term as it was.
+  const Td other_lift = ag::add_scalar(lift, 0.3);
+  CHECK(refine_objective(problem, targets, r, other_lift, o).penetration.item() ==
+        refine_objective(problem, targets, r, lift, o).penetration.item());
+  CHECK(refine_objective(problem, targets, r, other_lift, o).feet.item() !=
+        refine_objective(problem, targets, r, lift, o).feet.item());
 
   // The whole optimisation: with the floor raised into the feet the root rises (and never
   // sinks); without a feet weight it stays exactly where it was.
