@@ -12,7 +12,7 @@
       X(leaky_relu) X(gelu) X(tanh) X(sigmoid)          /* reductions */                                              \
       X(sum) X(mean) X(max) X(min) X(norm) X(normalize) /* linear algebra */                                          \
       X(matmul) X(transpose) X(cross)                   /* shape */                                                   \
-      X(reshape) X(permute) X(slice) X(concat) X(stack) X(index_select) X(gather) X(masked_fill) X(where) /* fused */ \
+      X(reshape) X(permute) X(slice) X(concat) X(stack) X(index_select) X(concat_rows) X(gather) X(masked_fill) X(where) /* fused */ \
       X(softmax) X(log_softmax) X(layer_norm) X(linear) X(cosine_similarity) X(checkpoint) X(block_pointnet)                      \
   /* kinematics */                                                                             \
   X(forward_kinematics) X(skin) X(solve3) X(relative_in_frame) X(axis_angle_to_matrix)

@@ -174,6 +174,18 @@ Tensor<T> stack(const std::vector<Tensor<T>>& xs, int axis);
 // Picks entries of `axis` by a 1-D index: out has index.size() there (torch.index_select).
 template <typename T>
 Tensor<T> index_select(const Tensor<T>& x, int axis, const Index& index);
+// One part of concat_rows: a tensor [leading..., w] whose rows are the output's (rows null), or a
+// table [V, w] whose rows the index picks, one for each output row (an embedding lookup).
+template <typename T>
+struct RowPart {
+  Tensor<T> tensor;
+  const Index* rows = nullptr;
+};
+// out[r] = the parts' rows r side by side, of shape leading + [the widths' sum]: the same as
+// concat(.., -1) of the dense parts and index_select(table, 0, rows) reshaped, without writing
+// the lookups out first, in parallel, and with the same gradients to the last bit.
+template <typename T>
+Tensor<T> concat_rows(const std::vector<RowPart<T>>& parts, const Shape& leading);
 // out[.., i, ..] = x[.., index[.., i, ..], ..] along `axis`; index has x's rank and its shape is
 // the output's; on the other axes it must not exceed x (torch.gather).
 template <typename T>

@@ -1,9 +1,10 @@
-// Ops that move elements around: reshape, permute, slice, concat, stack, index_select,
+// Ops that move elements around: reshape, permute, slice, concat, stack, index_select, concat_rows,
 // gather, masked_fill and where. Each backward routes the gradient back along the same path.
 #include <algorithm>
 #include <numeric>
 
 #include "autograd/ops.h"
+#include "autograd/parallel.h"
 #include "autograd/walk.h"
 
 namespace ag {
@@ -258,6 +259,75 @@ Tensor<T> where(const Mask& mask, const Tensor<T>& a, const Tensor<T>& b) {
   return out;
 }
 
+template <typename T>
+Tensor<T> concat_rows(const std::vector<RowPart<T>>& parts, const Shape& leading) {
+  AG_CHECK(!parts.empty(), "concat_rows: no parts given");
+  const int64_t R = leading.numel();
+  std::vector<int64_t> widths, offsets;
+  int64_t width = 0;
+  for (size_t k = 0; k < parts.size(); ++k) {
+    const Tensor<T>& t = parts[k].tensor;
+    if (parts[k].rows) {
+      const Index& rows = *parts[k].rows;
+      AG_CHECK(t.rank() == 2 && rows.shape.numel() == R, "concat_rows: part ", k, " is a table of shape ", t.shape(),
+               " looked up by ", rows.shape.numel(), " rows, expected [V, w] and ", R);
+      for (int64_t r = 0; r < R; ++r)
+        AG_CHECK(rows.values[r] >= 0 && rows.values[r] < t.dim(0), "concat_rows: part ", k, ": row ", rows.values[r],
+                 " at position ", r, " is out of range for a table of ", t.dim(0), " rows");
+    } else {
+      bool ok = t.rank() == leading.rank() + 1;
+      for (int i = 0; ok && i < leading.rank(); ++i) ok = t.shape()[i] == leading[i];
+      AG_CHECK(ok, "concat_rows: part ", k, " of shape ", t.shape(), " does not have the leading shape ", leading);
+    }
+    widths.push_back(t.shape()[t.rank() - 1]);
+    offsets.push_back(width);
+    width += widths.back();
+  }
+  std::vector<int64_t> dims = leading.dims();
+  dims.push_back(width);
+  Tensor<T> out = Tensor<T>::empty(Shape(dims));
+  T* y = out.data();
+  const int64_t rows_per_chunk = std::max<int64_t>(1, kParallelThreshold / std::max<int64_t>(width, 1));
+  const int64_t chunks = (R + rows_per_chunk - 1) / rows_per_chunk;
+  detail::parallel_for(chunks, chunks > 1, [&](int64_t c) {
+    for (size_t k = 0; k < parts.size(); ++k) {
+      const T* x = parts[k].tensor.data();
+      const int64_t w = widths[k];
+      const int64_t* picked = parts[k].rows ? parts[k].rows->values.data() : nullptr;
+      for (int64_t r = c * rows_per_chunk; r < std::min(R, (c + 1) * rows_per_chunk); ++r)
+        std::copy_n(x + (picked ? picked[r] : r) * w, w, y + r * width + offsets[k]);
+    }
+  });
+  std::vector<Tensor<T>> inputs;
+  std::vector<std::vector<int64_t>> picks;
+  for (const RowPart<T>& p : parts) {
+    inputs.push_back(p.tensor);
+    picks.push_back(p.rows ? p.rows->values : std::vector<int64_t>{});
+  }
+  record<T>(out, OpKind::concat_rows, inputs, [R, width, widths, offsets, rows_per_chunk, chunks, picks](Node<T>& o) {
+    const T* g = o.grad.data();
+    // The composed ops' backward reaches the parts from the last to the first (reverse
+    // topological order), and a table's rows in lookup order: so here.
+    for (size_t k = o.inputs.size(); k-- > 0;) {
+      Node<T>& nx = *o.inputs[k];
+      if (!nx.requires_grad) continue;
+      T* gx = nx.grad_data();
+      const int64_t w = widths[k], at = offsets[k];
+      if (!picks[k].empty()) {
+        const int64_t* picked = picks[k].data();
+        for (int64_t r = 0; r < R; ++r)
+          for (int64_t i = 0; i < w; ++i) gx[picked[r] * w + i] += g[r * width + at + i];
+      } else {
+        detail::parallel_for(chunks, chunks > 1, [&](int64_t c) {
+          for (int64_t r = c * rows_per_chunk; r < std::min(R, (c + 1) * rows_per_chunk); ++r)
+            for (int64_t i = 0; i < w; ++i) gx[r * w + i] += g[r * width + at + i];
+        });
+      }
+    }
+  });
+  return out;
+}
+
 #define AG_INSTANTIATE(T)                                                     \
   template Tensor<T> reshape(const Tensor<T>&, const std::vector<int64_t>&);  \
   template Tensor<T> permute(const Tensor<T>&, const std::vector<int>&);      \
@@ -265,6 +335,7 @@ Tensor<T> where(const Mask& mask, const Tensor<T>& a, const Tensor<T>& b) {
   template Tensor<T> concat(const std::vector<Tensor<T>>&, int);              \
   template Tensor<T> stack(const std::vector<Tensor<T>>&, int);               \
   template Tensor<T> index_select(const Tensor<T>&, int, const Index&);       \
+  template Tensor<T> concat_rows(const std::vector<RowPart<T>>&, const Shape&); \
   template Tensor<T> gather(const Tensor<T>&, int, const Index&);             \
   template Tensor<T> masked_fill(const Tensor<T>&, const Mask&, ScalarOf<T>); \
   template Tensor<T> where(const Mask&, const Tensor<T>&, const Tensor<T>&);

@@ -212,10 +212,14 @@ Tensor<Real> MeshRetModel<Real>::encode_dmi(const ModelInput<Real>& in, int64_t 
       }
     }
     const ag::Shape pair_shape{N, K, P};
-    const Tensor<Real> features = ag::concat<Real>(
-        {in.d_source[g], bone_embedding_.forward(ag::Index(pair_shape, row_i)),
-         bone_embedding_.forward(ag::Index(pair_shape, row_j)), Tensor<Real>::from_values({N, K, P, 2 * C}, pair_coords)},
-        -1);
+    // The pair tokens [N, K, P, features]: written once (the embeddings' rows looked up in place),
+    // the same values and gradients as concatenating the looked-up embeddings.
+    const ag::Index lookup_i(std::move(row_i)), lookup_j(std::move(row_j));
+    const Tensor<Real> features = ag::concat_rows<Real>({{in.d_source[g]},
+                                                         {bone_embedding_.weight, &lookup_i},
+                                                         {bone_embedding_.weight, &lookup_j},
+                                                         {Tensor<Real>::from_values({N, K, P, 2 * C}, pair_coords)}},
+                                                        pair_shape);
     const ag::Mask pair_valid(pair_shape, pairs.valid);
     std::vector<uint8_t> observer_valid(N * K, 0);
     for (int64_t q = 0; q < N * K * P; ++q) observer_valid[q / P] |= pairs.valid[q];

@@ -53,6 +53,46 @@ GRADCHECK_OP(index_select) {
   CHECK_GRADIENTS([](const Ts& x) { return index_select(x[0], 1, Index({1, 1})); }, {random_tensor({2, 3, 2}, rng)});
 }
 
+GRADCHECK_OP(concat_rows) {
+  Rng rng(52);
+  // A dense part, a table looked up twice (rows repeated, so the table's gradient sums), and a
+  // second dense part; and a table alone.
+  const Index a({2, 0, 2, 1, 1, 0}), b({0, 0, 1, 2, 2, 2});
+  CHECK_GRADIENTS([&](const Ts& x) { return concat_rows<double>({{x[0]}, {x[1], &a}, {x[1], &b}, {x[2]}}, Shape{2, 3}); },
+                  {random_tensor({2, 3, 2}, rng), random_tensor({3, 4}, rng), random_tensor({2, 3, 1}, rng)});
+  CHECK_GRADIENTS([&](const Ts& x) { return concat_rows<double>({{x[0], &a}}, Shape{6}); }, {random_tensor({3, 2}, rng)});
+}
+
+TEST_CASE("concat_rows gives the values and gradients of index_select, reshape and concat, bit for bit") {
+  ag::Rng rng(53);
+  const int64_t N = 40, K = 7, V = 9;
+  std::vector<int64_t> ri(N * K), rj(N * K);
+  for (int64_t q = 0; q < N * K; ++q) ri[size_t(q)] = int64_t(rng.uniform() * V) % V, rj[size_t(q)] = (q * 5) % V;
+  const Index li(ri), lj(rj);
+  auto leaves = [&] {
+    ag::Rng r(54);
+    return std::vector<Tensor<float>>{Tensor<float>::randn({N, K, 4}, r), Tensor<float>::randn({V, 8}, r).set_requires_grad(),
+                                      Tensor<float>::randn({N, K, 3}, r)};
+  };
+  std::vector<Tensor<float>> x = leaves(), y = leaves();
+  x[0].set_requires_grad();
+  y[0].set_requires_grad();
+  const Tensor<float> upstream = Tensor<float>::randn({N, K, 23}, rng);
+  const Tensor<float> fused = concat_rows<float>({{x[0]}, {x[1], &li}, {x[1], &lj}, {x[2]}}, Shape{N, K});
+  const Tensor<float> composed = concat<float>(
+      {y[0], reshape(index_select(y[1], 0, li), {N, K, 8}), reshape(index_select(y[1], 0, lj), {N, K, 8}), y[2]}, -1);
+  REQUIRE(fused.to_vector() == composed.to_vector());
+  sum(mul(fused, upstream)).backward();
+  sum(mul(composed, upstream)).backward();
+  CHECK(x[0].grad().to_vector() == y[0].grad().to_vector());
+  CHECK(x[1].grad().to_vector() == y[1].grad().to_vector());
+  CHECK_THROWS_WITH_AS(concat_rows<float>({{x[1], &li}}, Shape{N}), doctest::Contains("looked up by 280 rows"),
+                       std::exception);
+  const Index out_of_range({0, 1, int64_t(V)});
+  CHECK_THROWS_WITH_AS(concat_rows<float>({{x[1], &out_of_range}}, Shape{3}), doctest::Contains("out of range"),
+                       std::exception);
+}
+
 GRADCHECK_OP(gather) {
   Rng rng(47);
   Index idx(Shape{2, 3}, {0, 2, 2, 1, 0, 1});
