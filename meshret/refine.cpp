@@ -134,6 +134,7 @@ RefineTargets<Real> refine_targets(const RefineProblem<Real>& pr, const RefineOp
     t.contact[g].target = Tensor<Real>::from_values({t.contact[g].size()}, distances);
   }
   t.obstacles = nearest_obstacles(*pr.obstacle, *pr.queries, transforms);
+  t.obstacle_lift = Tensor<Real>::zeros({frames});
   if (o.weights.feet != 0) {
     AG_CHECK(pr.feet, "refine: a feet weight of ", o.weights.feet, " needs the target's foot points");
     t.planted = planted_frames(*s.source, ag::reshape(pr.prepared->transforms_a, {frames, kJoints, 3, 4}),
@@ -182,8 +183,7 @@ RefineTerms<Real> refine_objective(const RefineProblem<Real>& pr, const RefineTa
   // moves along, and the penetration term would sink or raise the whole body to get the arms
   // out of it; so the arms are posed at the obstacles' lift, which no parameter moves.
   const Tensor<Real> transforms_at_obstacles =
-      t.obstacle_lift.defined() ? pose_skeleton(*s.rig_target, rotations, lifted_root(t.root_target, t.obstacle_lift, lift_cm))
-                                : pose_skeleton(*s.rig_target, rotations, t.root_target);
+      pose_skeleton(*s.rig_target, rotations, lifted_root(t.root_target, t.obstacle_lift, lift_cm));
   out.penetration = penetration_penalty(*pr.queries, t.obstacles, transforms_at_obstacles, R, o.margin);
   out.ee = loss_ee(end_effector_rotations(transforms), end_effector_rotations(pr.prepared->transforms_a));
   out.pose = ag::mul_scalar(mean_square(ag::sub(ag::slice(transforms, 3, 3, 4), t.start_positions)), Real(3 / (R * R)));

@@ -134,7 +134,7 @@ struct RefineTargets {
   Tensor<Real> start_positions;                    // [T, J, 3, 1] world joint positions of the start
   Tensor<Real> root_target;                        // [T, 3]
   ObstacleTargets<Real> obstacles;                 // refreshed during the optimisation
-  Tensor<Real> obstacle_lift;                      // [T] the root lift they were found at (undefined: 0)
+  Tensor<Real> obstacle_lift;                      // [T] the root lift they were found at
   FootContacts planted;                           // the source's planted frames (with a feet weight)
 };
 template <typename Real>

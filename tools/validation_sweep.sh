@@ -82,5 +82,7 @@ for setting in "${SETTINGS[@]}"; do
   run_setting "$label" "${setting#*|}" &
   running=$((running + 1))
 done
-wait
+# Each remaining one in turn, so that a setting that fails stops the sweep (set -e) instead of
+# leaving a hole in the table.
+while [ "$running" -gt 0 ]; do wait -n; running=$((running - 1)); done
 python3 tools/sweep_table.py "$out" "${SETTINGS[@]%%|*}"
